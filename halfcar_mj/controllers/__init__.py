@@ -1,0 +1,79 @@
+"""Controllers for the half-car: passive, LQR, Mamdani fuzzy PD and skyhook.
+
+Build one by name with :func:`make`; every controller follows the protocol in
+:mod:`halfcar_mj.controllers.base`.
+"""
+
+from __future__ import annotations
+
+import inspect
+
+from halfcar_mj.controllers.base import OBS_FIELDS, OBS_INDEX, OBS_SIZE, Controller
+from halfcar_mj.controllers.lqr import LQR, bryson_weights
+from halfcar_mj.controllers.passive import Passive
+from halfcar_mj.controllers.skyhook import Skyhook
+from halfcar_mj.errors import ParameterError
+
+
+def _fuzzy_cls():
+    from halfcar_mj.controllers.fuzzy import FuzzyPDController
+
+    return FuzzyPDController
+
+
+#: Controller names known to :func:`make`.
+CONTROLLERS: tuple[str, ...] = ("passive", "lqr", "fuzzy", "skyhook")
+
+
+def _registry(name: str):
+    return {"passive": Passive, "lqr": LQR, "skyhook": Skyhook}.get(name) or _fuzzy_cls()
+
+
+def make(name: str, params=None, **options) -> Controller:
+    """Build a controller by name.
+
+    Parameters
+    ----------
+    name : {"passive", "lqr", "fuzzy", "skyhook"}
+    params : VehicleParams, optional
+        The parameters the controller is designed for (nominal plant).
+    **options
+        Keyword options of the controller class.
+
+    Raises
+    ------
+    ParameterError
+        Unknown name (the message lists the valid ones) or unknown option.
+    """
+    if name not in CONTROLLERS:
+        raise ParameterError(f"unknown controller {name!r}; expected one of {list(CONTROLLERS)}")
+    cls = _registry(name)
+    valid = [p for p in inspect.signature(cls.__init__).parameters if p not in ("self", "params")]
+    unknown = sorted(set(options) - set(valid))
+    if unknown:
+        raise ParameterError(
+            f"unknown option {unknown[0]!r} for controller {name!r}; expected one of {valid}"
+        )
+    return cls(params=params, **options)
+
+
+def __getattr__(attr: str):
+    if attr in ("FuzzyPD", "FuzzyPDController"):
+        from halfcar_mj.controllers import fuzzy
+
+        return getattr(fuzzy, attr)
+    raise AttributeError(attr)
+
+
+__all__ = [
+    "CONTROLLERS",
+    "LQR",
+    "OBS_FIELDS",
+    "OBS_INDEX",
+    "OBS_SIZE",
+    "Controller",
+    "Passive",
+    "Skyhook",
+    "bryson_weights",
+    "make",
+]
