@@ -54,6 +54,8 @@ class SimResult:
     controller : str; controller_settings : dict
     params : VehicleParams (the plant); speed : m/s; dt, control_dt : s
     scenario : str
+    model_options : ModelOptions, the model the run used
+    road_profile : RoadProfile, the road (rebuilds the model with build_model for replay)
     """
 
     t: np.ndarray
@@ -81,6 +83,7 @@ class SimResult:
     control_dt: float
     scenario: str = ""
     model_options: ModelOptions = field(default_factory=ModelOptions)
+    road_profile: object = None
 
     @property
     def duration(self) -> float:
@@ -177,9 +180,9 @@ def simulate(
         ctrl = controller
     model = build_model(plant, road, opts)
     car = HalfCar(model, plant)
-    return run(car, ctrl, speed, duration, x0, sc.s_start, _control_every(
-        sc.control_dt if control_dt is None else control_dt, model.opt.timestep
-    ), scenario=sc.name, model_options=opts)
+    every = _control_every(sc.control_dt if control_dt is None else control_dt, model.opt.timestep)
+    return run(car, ctrl, speed, duration, x0, sc.s_start, every, scenario=sc.name,
+               model_options=opts, road_profile=road)
 
 
 def run(
@@ -192,6 +195,7 @@ def run(
     control_every: int,
     scenario: str = "",
     model_options: ModelOptions | None = None,
+    road_profile=None,
 ) -> SimResult:
     """Step a built :class:`~halfcar_mj.model.HalfCar` under a controller (the loop).
 
@@ -268,11 +272,11 @@ def run(
     if not np.all(np.isfinite(states)):
         raise FloatingPointError("the simulation diverged (non-finite state)")
     return _result(car, ctrl, t, s_cg, states[:n], sensors, u_cmd, control_every, road_z,
-                   road_zdot, speed, scenario, model_options or ModelOptions())
+                   road_zdot, speed, scenario, model_options or ModelOptions(), road_profile)
 
 
 def _result(car, ctrl, t, s_cg, states, sensors, u_cmd, every, road_z, road_zdot, speed,
-            scenario, model_options) -> SimResult:
+            scenario, model_options, road_profile) -> SimResult:
     m, p = car.model, car.params
     qpos = states[:, car.qpos_adr]
     qvel = states[:, m.nq + car.dof_adr]
@@ -322,4 +326,5 @@ def _result(car, ctrl, t, s_cg, states, sensors, u_cmd, every, road_z, road_zdot
         control_dt=float(m.opt.timestep) * every,
         scenario=scenario,
         model_options=model_options,
+        road_profile=road_profile,
     )

@@ -261,13 +261,15 @@ def _frozen(arr: np.ndarray) -> np.ndarray:
 #                     unimodal sampled output term, -1 if not unimodal)]
 #   fpack (float64): [input universe (n_in), input mf (t_in x n_in), output universe
 #                     (n_out), output mf (t_out x n_out), output slopes (t_out x
-#                     (n_out - 1))]
+#                     (n_out - 1)), output centres (t_out), output sigmas (t_out)]
 # --------------------------------------------------------------------------------------
 
 _IHEAD = 5
 
 
-def _pack(uin, mfin, rule_idx, uout, mfout, slopes, peaks) -> tuple[np.ndarray, np.ndarray]:
+def _pack(
+    uin, mfin, rule_idx, uout, mfout, slopes, peaks, centers, sigmas
+) -> tuple[np.ndarray, np.ndarray]:
     ipack = np.concatenate(
         [
             np.array([uin.size, mfin.shape[0], uout.size, mfout.shape[0], rule_idx.shape[0]]),
@@ -276,7 +278,7 @@ def _pack(uin, mfin, rule_idx, uout, mfout, slopes, peaks) -> tuple[np.ndarray, 
         ]
     ).astype(np.int64)
     fpack = np.concatenate(
-        [uin, mfin.reshape(-1), uout, mfout.reshape(-1), slopes.reshape(-1)]
+        [uin, mfin.reshape(-1), uout, mfout.reshape(-1), slopes.reshape(-1), centers, sigmas]
     ).astype(np.float64)
     return _frozen(fpack), _frozen(ipack)
 
@@ -367,6 +369,11 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
     o_uout = o_mfin + t_in * n_in
     o_mfout = o_uout + n_out
     o_sl = o_mfout + t_out * n_out
+    o_ctr = o_sl + t_out * (n_out - 1)
+    o_sig = o_ctr + t_out
+    u_lo = fp[o_uout]
+    u_hi = fp[o_uout + n_out - 1]
+    inv_h = (n_out - 1) / (u_hi - u_lo)
     mu_e = work[0:t_in]
     mu_de = work[t_in:2 * t_in]
     cut = work[2 * t_in:2 * t_in + t_out]
@@ -416,33 +423,38 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
         strict = c == 0.0
         pk = ip[o_peaks + t]
         if pk >= 0:
-            # Unimodal samples: at most one crossing on each side of the peak.
+            # Unimodal samples: at most one crossing on each side of the peak. The
+            # inverse Gaussian gives a guess that is corrected on the samples.
             top = fp[o_row + pk]
             if not ((top > c) if strict else (top >= c)):
                 continue
-            a = 0
-            b = pk
-            while a < b:  # first index on the rising side at or above the cut
-                mid = (a + b) // 2
-                m = fp[o_row + mid]
-                if (m > c) if strict else (m >= c):
-                    b = mid
-                else:
-                    a = mid + 1
+            if strict:
+                ga = 0.0
+                gb = n_out - 1.0
+            elif c >= 1.0:
+                ga = float(pk)
+                gb = float(pk)
+            else:
+                half = fp[o_sig + t] * math.sqrt(-2.0 * math.log(c))
+                ga = math.ceil((fp[o_ctr + t] - half - u_lo) * inv_h)
+                gb = math.floor((fp[o_ctr + t] + half - u_lo) * inv_h)
+            a = int(min(max(ga, 0.0), float(pk)))
+            while a > 0 and ((fp[o_row + a - 1] > c) if strict else (fp[o_row + a - 1] >= c)):
+                a -= 1
+            while a < pk and not ((fp[o_row + a] > c) if strict else (fp[o_row + a] >= c)):
+                a += 1
             if a > 0 and n_cross < n_cross_max:
                 cross[n_cross] = _crossing(fp, o_uout, o_row, a - 1, c)
                 n_cross += 1
-            a = pk
-            b = n_out - 1
-            while a < b:  # last index on the falling side at or above the cut
-                mid = (a + b + 1) // 2
-                m = fp[o_row + mid]
-                if (m > c) if strict else (m >= c):
-                    a = mid
-                else:
-                    b = mid - 1
-            if a < n_out - 1 and n_cross < n_cross_max:
-                cross[n_cross] = _crossing(fp, o_uout, o_row, a, c)
+            b = int(min(max(gb, float(pk)), n_out - 1.0))
+            while b < n_out - 1 and (
+                (fp[o_row + b + 1] > c) if strict else (fp[o_row + b + 1] >= c)
+            ):
+                b += 1
+            while b > pk and not ((fp[o_row + b] > c) if strict else (fp[o_row + b] >= c)):
+                b -= 1
+            if b < n_out - 1 and n_cross < n_cross_max:
+                cross[n_cross] = _crossing(fp, o_uout, o_row, b, c)
                 n_cross += 1
         else:
             m = fp[o_row]
@@ -468,9 +480,6 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
     # and the crossing points: first over the universe alone, then each universe
     # segment holding crossing points is replaced by its refined pieces.
     sm, sa = _universe_sums(fp, o_uout, agg, n_out)
-    u_lo = fp[o_uout]
-    u_hi = fp[o_uout + n_out - 1]
-    inv_h = (n_out - 1) / (u_hi - u_lo)
     q = 0
     while q < n_cross:
         x = cross[q]
@@ -674,6 +683,8 @@ class FuzzyPD:
             self.output_mf,
             slopes,
             _unimodal_peaks(self.output_mf),
+            out_c,
+            out_s,
         )
         # Compile (or load from numba's cache) now rather than inside a loop.
         _evaluate_scalar(0.0, 0.0, self._fp, self._ip)
