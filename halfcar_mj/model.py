@@ -144,7 +144,8 @@ def build_spec(
     chassis.explicitinertial = True
     spec.site("front_suspension_top").pos = [l1, 0.0, 0.0]
     spec.site("rear_suspension_top").pos = [-l2, 0.0, 0.0]
-    for side, x, mass in (("front", l1, p.front_unsprung_mass), ("rear", -l2, p.rear_unsprung_mass)):
+    wheels = (("front", l1, p.front_unsprung_mass), ("rear", -l2, p.rear_unsprung_mass))
+    for side, x, mass in wheels:
         wheel = spec.body(f"{side}_wheel")
         wheel.pos = [x, 0.0, WHEEL_RADIUS]
         wheel.mass = mass
@@ -154,9 +155,10 @@ def build_spec(
 
     susp_load = p.static_suspension_load
     tire_load = p.static_tire_load
+    travel = CG_HEIGHT - WHEEL_RADIUS
     springs = {
-        "front_suspension": (p.front_spring_stiffness, p.front_damping, susp_load[0], CG_HEIGHT - WHEEL_RADIUS),
-        "rear_suspension": (p.rear_spring_stiffness, p.rear_damping, susp_load[1], CG_HEIGHT - WHEEL_RADIUS),
+        "front_suspension": (p.front_spring_stiffness, p.front_damping, susp_load[0], travel),
+        "rear_suspension": (p.rear_spring_stiffness, p.rear_damping, susp_load[1], travel),
         "front_tire": (p.front_tire_stiffness, p.front_tire_damping, tire_load[0], WHEEL_RADIUS),
         "rear_tire": (p.rear_tire_stiffness, p.rear_tire_damping, tire_load[1], WHEEL_RADIUS),
     }
@@ -216,7 +218,7 @@ def build_model(
     """
     if kw:
         if options is not None:
-            raise ParameterError("give either options=ModelOptions(...) or keyword options, not both")
+            raise ParameterError("give either options=ModelOptions(...) or keywords, not both")
         valid = sorted(ModelOptions.__dataclass_fields__)
         unknown = sorted(set(kw) - set(valid))
         if unknown:

@@ -195,7 +195,8 @@ class VehicleParams:
                 data = tomllib.loads(text)
         except (ValueError, json.JSONDecodeError) as exc:
             msg = str(exc).splitlines()[0]
-            raise ParameterError(f"{path}: not valid {path.suffix[1:].upper() or 'TOML'}: {msg}") from None
+            kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
+            raise ParameterError(f"{path}: not valid {kind}: {msg}") from None
         if isinstance(data, dict) and set(data) == {"vehicle"}:
             data = data["vehicle"]
         return cls.from_dict(data, source=str(path))

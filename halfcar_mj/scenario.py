@@ -130,7 +130,9 @@ def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
     src = source
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
-        raise ScenarioError(f"{src}: unknown key {unknown[0]!r}; expected one of {sorted(_TOP_KEYS)}")
+        raise ScenarioError(
+            f"{src}: unknown key {unknown[0]!r}; expected one of {sorted(_TOP_KEYS)}"
+        )
     kw: dict = {"source": src, "name": str(data.get("name", Path(src).stem))}
     if "description" in data:
         kw["description"] = str(data["description"])

@@ -201,7 +201,7 @@ def run(
 
     Most users call :func:`simulate`; this is the part that advances time.
     """
-    m, d, p = car.model, car.data, car.params
+    m, d = car.model, car.data
     dt = float(m.opt.timestep)
     n = int(round(duration / dt))
     if n < 2:

@@ -187,7 +187,8 @@ def validate(params: VehicleParams | None = None, time_domain: bool = True) -> V
             checks.append(Check(3, "discrete A (mjd_transitionFD vs Euler)", _rel(Ax, Ad), 1e-6,
                                 f"dt={dt:g} s"))
             checks.append(Check(3, "discrete B", _rel(Bx, Bd), 1e-6, f"dt={dt:g} s"))
-        errors[dt] = _rel(Ax, scipy.linalg.expm(A * dt))
+        # Absolute: every entry's one-step error is O(dt^(p+1)) for an order-p method.
+        errors[dt] = float(np.abs(Ax - scipy.linalg.expm(A * dt)).max())
     order = math.log(errors[1e-3] / errors[5e-4]) / math.log(2.0) - 1.0
     checks.append(Check(
         3, "integrator order from |Ad - expm(A dt)|", abs(order - 1.0), 0.1,
@@ -236,9 +237,10 @@ def _time_domain(p: VehicleParams) -> tuple[float, str]:
         w = speed * car.road.slope(s)
         return A @ x + B1 @ w
 
-    # Integrate segment by segment between the heightfield's kinks (w is piecewise constant).
-    sol = scipy.integrate.solve_ivp(rhs, (t[0], t[-1]), np.zeros(8), t_eval=t, method="DOP853",
-                                    rtol=1e-10, atol=1e-12, max_step=car.road.s[1] - car.road.s[0])
+    # w is piecewise constant (one value per heightfield cell): cap the step at one cell.
+    cell_time = float(car.road.s[1] - car.road.s[0]) / speed
+    sol = scipy.integrate.solve_ivp(rhs, (t[0], t[-1]), np.zeros(8), t_eval=t, method="RK45",
+                                    rtol=1e-8, atol=1e-12, max_step=cell_time)
     x_ref = sol.y.T
     peak = np.abs(x_ref).max(axis=0)
     rel = np.abs(res.x - x_ref).max(axis=0) / peak

@@ -32,10 +32,10 @@
         <geom group="1" rgba="0.75 0.2 0.15 1"/>
       </default>
       <default class="wheel">
-        <geom type="cylinder" size="0.3 0.12" euler="1.5707963267948966 0 0" rgba="0.12 0.12 0.12 1"/>
+        <geom type="cylinder" size="0.3 0.12" euler="1.5707963267948966 0 0" rgba="0.12 0.12 0.12 0.75"/>
       </default>
       <default class="hub">
-        <geom type="cylinder" size="0.15 0.125" euler="1.5707963267948966 0 0" rgba="0.7 0.7 0.72 1"/>
+        <geom type="cylinder" size="0.15 0.125" euler="1.5707963267948966 0 0" rgba="0.7 0.7 0.72 0.6"/>
       </default>
       <default class="suspension">
         <tendon width="0.04" rgba="0.9 0.75 0.1 1"/>
@@ -54,7 +54,7 @@
 
   <worldbody>
     <body name="carrier" mocap="true" childclass="halfcar">
-      <camera name="side" pos="-0.25 -7.5 1.1" xyaxes="1 0 0 0 0.1 1" mode="fixed" fovy="40"/>
+      <camera name="side" pos="-0.25 -6.5 0.95" xyaxes="1 0 0 0 0.03 1" mode="fixed" fovy="40"/>
       <camera name="chase" pos="-7.5 -4.5 2.8" xyaxes="0.5145 -0.8575 0 0.2 0.12 0.97" mode="fixed" fovy="40"/>
       <!-- Sprung mass. Its frame is at the CG at static equilibrium. -->
       <body name="chassis" pos="0 0 0.8">
@@ -62,7 +62,7 @@
         <inertial pos="0 0 0" mass="1300" diaginertia="500 2000 2000"/>
         <joint name="body_z" type="slide" axis="0 0 1"/>
         <joint name="body_pitch" type="hinge" axis="0 1 0"/>
-        <geom name="chassis_body" class="visual" type="box" size="1.9 0.75 0.22" pos="-0.25 0 0.12"/>
+        <geom name="chassis_body" class="visual" type="box" size="1.9 0.75 0.22" pos="-0.25 0 0.12" rgba="0.75 0.2 0.15 0.6"/>
         <geom name="chassis_cabin" class="visual" type="box" size="0.9 0.7 0.22" pos="-0.45 0 0.5" rgba="0.6 0.7 0.8 0.9"/>
         <site name="cg" pos="0 0 0"/>
         <!-- Reference: seed Table 2, l1 = 1.0 m (CG to front), l2 = 1.5 m (CG to rear). -->

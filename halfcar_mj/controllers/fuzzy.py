@@ -29,7 +29,11 @@ scikit-fuzzy 0.5.0 are:
   universe without exact duplicates (``numpy.union1d``); the clipped
   memberships are interpolated onto that grid and max-aggregated there;
 * the centroid is the exact centroid of the piecewise-linear aggregate on that
-  grid (trapezoid moments), divided by ``max(area, eps)``.
+  grid (trapezoid moments), divided by ``max(area, eps)``. Points where two
+  clipped terms intersect are *not* added to the grid, so this is the centroid
+  of skfuzzy's piecewise-linear approximation, and every crossing point
+  matters however small its cut (dropping those of cuts below 1e-6 would
+  shift the output by ~1e-5); all of them are kept.
 
 :class:`FuzzyPDController` wraps one :class:`FuzzyPD` into the controller
 protocol of :mod:`halfcar_mj.controllers.base`.
@@ -74,6 +78,8 @@ SEED_RULES: tuple[tuple[int, int, int], ...] = tuple(
 ERROR_MODES: tuple[str, ...] = ("corner", "suspension")
 
 _EPS = float(np.finfo(float).eps)
+#: Narrowest Gaussian accepted (normalised units); narrower ones cannot be sampled.
+_MIN_SIGMA = 1e-9
 
 
 def crossing_sigma(spacing: float) -> float:
@@ -121,7 +127,7 @@ def _is_real(value: Any) -> bool:
 
 def _positive(name: str, value: Any, unit: str = "") -> float:
     if not _is_real(value) or not math.isfinite(float(value)) or float(value) <= 0.0:
-        unit_text = f" {unit}" if unit else ""
+        unit_text = f" (in {unit})" if unit else ""
         raise ParameterError(f"{name} must be a finite number > 0{unit_text}, got {_show(value)}")
     return float(value)
 
@@ -162,7 +168,7 @@ def _sigmas(name: str, value: Any, centers: np.ndarray) -> np.ndarray:
     if value is None:
         spacing = (centers[-1] - centers[0]) / (n - 1)
         return np.full(n, crossing_sigma(spacing))
-    expected = f"{name} must be a finite number > 0 or a sequence of {n} of them"
+    expected = f"{name} must be a finite number >= {_MIN_SIGMA:g} or a sequence of {n} of them"
     if _is_real(value):
         arr = np.full(n, float(value))
     else:
@@ -172,25 +178,30 @@ def _sigmas(name: str, value: Any, centers: np.ndarray) -> np.ndarray:
             raise ParameterError(f"{expected}, got {_show(value)}") from None
         if arr.shape != (n,):
             raise ParameterError(f"{expected}, got {_show(value)}")
-    if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
+    if not np.all(np.isfinite(arr)) or np.any(arr < _MIN_SIGMA):
         raise ParameterError(f"{expected}, got {_show(value)}")
     return arr
 
 
 def _label(text: str, value: Any, half: int) -> int:
     if not isinstance(value, (int, np.integer)) or isinstance(value, (bool, np.bool_)):
-        raise ParameterError(f"{text} must be an integer label in [{-half}, {half}], got "
-                             f"{_show(value)}")
+        raise ParameterError(
+            f"{text} must be an integer label in [{-half}, {half}], got {_show(value)}"
+        )
     if not -half <= int(value) <= half:
-        raise ParameterError(f"{text} must be an integer label in [{-half}, {half}], got "
-                             f"{_show(value)}")
+        raise ParameterError(
+            f"{text} must be an integer label in [{-half}, {half}], got {_show(value)}"
+        )
     return int(value)
 
 
 def _rules(value: Any, half_in: int, half_out: int) -> tuple[tuple[int, int, int], ...]:
     if value is None:
-        rows = [(i, j, -(i + j)) for i in range(-half_in, half_in + 1)
-                for j in range(-half_in, half_in + 1)]
+        rows = [
+            (i, j, -(i + j))
+            for i in range(-half_in, half_in + 1)
+            for j in range(-half_in, half_in + 1)
+        ]
         if any(abs(k) > half_out for _, _, k in rows):
             raise ParameterError(
                 f"rules must be given explicitly when the output has only {2 * half_out + 1} "
@@ -262,6 +273,7 @@ def _frozen(arr: np.ndarray) -> np.ndarray:
 #   fpack (float64): [input universe (n_in), input mf (t_in x n_in), output universe
 #                     (n_out), output mf (t_out x n_out), output slopes (t_out x
 #                     (n_out - 1)), output centres (t_out), output sigmas (t_out)]
+# The kernels take 2-D views of fpack so that the hot loops vectorise.
 # --------------------------------------------------------------------------------------
 
 _IHEAD = 5
@@ -293,20 +305,22 @@ def _work_size(ip):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, error_model="numpy")
 def _segment(x1, y1, x2, y2):  # pragma: no cover - compiled
-    # (moment * area, area) of the linear piece from (x1, y1) to (x2, y2), times (6, 2).
+    # (6 * moment * area, 2 * area) of the linear piece from (x1, y1) to (x2, y2);
+    # the same integral as skfuzzy's rectangle / triangle / trapezoid cases.
     dx = x2 - x1
     s = y1 + y2
     return dx * (dx * (2.0 * y2 + y1) + 3.0 * x1 * s), dx * s
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract"})
-def _universe_sums(fp, o_u, agg, n):  # pragma: no cover - compiled
-    # Sum of _segment over the universe points (vectorised; only rounding differs).
+def _universe_sums(uni, agg):  # pragma: no cover - compiled
+    # Sum of _segment over consecutive universe points (vectorised; only rounding
+    # differs from a sequential sum).
     sm = 0.0
     sa = 0.0
-    for k in range(n - 1):
-        x1 = fp[o_u + k]
-        dx = fp[o_u + k + 1] - x1
+    for k in range(uni.shape[0] - 1):
+        x1 = uni[k]
+        dx = uni[k + 1] - x1
         y1 = agg[k]
         y2 = agg[k + 1]
         s = y1 + y2
@@ -316,41 +330,51 @@ def _universe_sums(fp, o_u, agg, n):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _fuzzify(x, fp, o_u, o_mf, n, nt, out):  # pragma: no cover - compiled
-    # np.interp(x, universe, mf[t]) for every term t; x is already inside the universe.
-    lo = fp[o_u]
-    hi = fp[o_u + n - 1]
-    if x == hi:
-        for t in range(nt):
-            out[t] = fp[o_mf + t * n + n - 1]
-        return
-    j = int((x - lo) * ((n - 1) / (hi - lo)))
+def _segment_index(x, uni, inv_h):  # pragma: no cover - compiled
+    # j with uni[j] <= x < uni[j + 1] (j = n - 2 at the top), as numpy.interp finds it.
+    n = uni.shape[0]
+    j = int((x - uni[0]) * inv_h)
     if j < 0:
         j = 0
     elif j > n - 2:
         j = n - 2
-    while j > 0 and fp[o_u + j] > x:
+    while j > 0 and uni[j] > x:
         j -= 1
-    while j < n - 2 and fp[o_u + j + 1] <= x:
+    while j < n - 2 and uni[j + 1] <= x:
         j += 1
-    xj = fp[o_u + j]
-    if xj == x:
-        for t in range(nt):
-            out[t] = fp[o_mf + t * n + j]
+    return j
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _fuzzify(x, uni, inv_h, mf, out):  # pragma: no cover - compiled
+    # numpy.interp(x, uni, mf[t]) for every term t; x is already inside the universe.
+    n = uni.shape[0]
+    if x == uni[n - 1]:
+        for t in range(mf.shape[0]):
+            out[t] = mf[t, n - 1]
         return
-    dx = fp[o_u + j + 1] - xj
-    for t in range(nt):
-        y0 = fp[o_mf + t * n + j]
-        slope = (fp[o_mf + t * n + j + 1] - y0) / dx
+    j = _segment_index(x, uni, inv_h)
+    xj = uni[j]
+    if xj == x:
+        for t in range(mf.shape[0]):
+            out[t] = mf[t, j]
+        return
+    dx = uni[j + 1] - xj
+    for t in range(mf.shape[0]):
+        y0 = mf[t, j]
+        slope = (mf[t, j + 1] - y0) / dx
         out[t] = slope * (x - xj) + y0
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _crossing(fp, o_u, o_row, k, c):  # pragma: no cover - compiled
-    # skfuzzy's _interp_universe_fast for the segment k of one sampled term.
-    x0 = fp[o_u + k]
-    y0 = fp[o_row + k]
-    return x0 + (c - y0) * (fp[o_u + k + 1] - x0) / (fp[o_row + k + 1] - y0)
+def _crossing(uni, row, k, c):  # pragma: no cover - compiled
+    # skfuzzy's _interp_universe_fast on the segment k of one sampled term.
+    return uni[k] + (c - row[k]) * (uni[k + 1] - uni[k]) / (row[k + 1] - row[k])
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _above(m, c, strict):  # pragma: no cover - compiled
+    return (m > c) if strict else (m >= c)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -364,31 +388,39 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
     t_out = ip[3]
     n_rules = ip[4]
     o_peaks = _IHEAD + 3 * n_rules
-    o_uin = 0
-    o_mfin = n_in
-    o_uout = o_mfin + t_in * n_in
-    o_mfout = o_uout + n_out
-    o_sl = o_mfout + t_out * n_out
-    o_ctr = o_sl + t_out * (n_out - 1)
-    o_sig = o_ctr + t_out
-    u_lo = fp[o_uout]
-    u_hi = fp[o_uout + n_out - 1]
-    inv_h = (n_out - 1) / (u_hi - u_lo)
+    o = 0
+    uin = fp[o : o + n_in]
+    o += n_in
+    mfin = fp[o : o + t_in * n_in].reshape((t_in, n_in))
+    o += t_in * n_in
+    uout = fp[o : o + n_out]
+    o += n_out
+    mfout = fp[o : o + t_out * n_out].reshape((t_out, n_out))
+    o += t_out * n_out
+    slout = fp[o : o + t_out * (n_out - 1)].reshape((t_out, n_out - 1))
+    o += t_out * (n_out - 1)
+    ctr = fp[o : o + t_out]
+    o += t_out
+    sig = fp[o : o + t_out]
     mu_e = work[0:t_in]
-    mu_de = work[t_in:2 * t_in]
-    cut = work[2 * t_in:2 * t_in + t_out]
-    used = work[2 * t_in + t_out:2 * t_in + 2 * t_out]
-    agg = work[2 * t_in + 2 * t_out:2 * t_in + 2 * t_out + n_out]
-    cross = work[2 * t_in + 2 * t_out + n_out:]
+    mu_de = work[t_in : 2 * t_in]
+    cut = work[2 * t_in : 2 * t_in + t_out]
+    used = work[2 * t_in + t_out : 2 * t_in + 2 * t_out]
+    agg = work[2 * t_in + 2 * t_out : 2 * t_in + 2 * t_out + n_out]
+    cross = work[2 * t_in + 2 * t_out + n_out :]
     n_cross_max = cross.shape[0]
+    u_lo = uout[0]
+    u_hi = uout[n_out - 1]
+    inv_h = (n_out - 1) / (u_hi - u_lo)
 
     # Clip to the universe (clip_to_bounds=True), then fuzzify by interpolation.
-    lo = fp[o_uin]
-    hi = fp[o_uin + n_in - 1]
+    lo = uin[0]
+    hi = uin[n_in - 1]
     e = hi if e > hi else (lo if e < lo else e)
     de = hi if de > hi else (lo if de < lo else de)
-    _fuzzify(e, fp, o_uin, o_mfin, n_in, t_in, mu_e)
-    _fuzzify(de, fp, o_uin, o_mfin, n_in, t_in, mu_de)
+    inv_h_in = (n_in - 1) / (hi - lo)
+    _fuzzify(e, uin, inv_h_in, mfin, mu_e)
+    _fuzzify(de, uin, inv_h_in, mfin, mu_de)
 
     # Rule firing (min AND) and max accumulation per output term.
     for t in range(t_out):
@@ -399,10 +431,10 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
         v = mu_de[ip[_IHEAD + 3 * r + 1]]
         if v < w:
             w = v
-        o = ip[_IHEAD + 3 * r + 2]
-        used[o] = 1.0
-        if w > cut[o]:
-            cut[o] = w
+        t = ip[_IHEAD + 3 * r + 2]
+        used[t] = 1.0
+        if w > cut[t]:
+            cut[t] = w
 
     # Clipped memberships max-aggregated on the universe points, and the points
     # where each sampled output membership crosses its cut level (strict test
@@ -414,9 +446,9 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
         if used[t] == 0.0:
             continue
         c = cut[t]
-        o_row = o_mfout + t * n_out
+        row = mfout[t]
         for k in range(n_out):
-            m = fp[o_row + k]
+            m = row[k]
             m = c if m > c else m
             a = agg[k]
             agg[k] = m if m > a else a
@@ -424,9 +456,8 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
         pk = ip[o_peaks + t]
         if pk >= 0:
             # Unimodal samples: at most one crossing on each side of the peak. The
-            # inverse Gaussian gives a guess that is corrected on the samples.
-            top = fp[o_row + pk]
-            if not ((top > c) if strict else (top >= c)):
+            # inverse Gaussian gives a first guess that is corrected on the samples.
+            if not _above(row[pk], c, strict):
                 continue
             if strict:
                 ga = 0.0
@@ -435,35 +466,31 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
                 ga = float(pk)
                 gb = float(pk)
             else:
-                half = fp[o_sig + t] * math.sqrt(-2.0 * math.log(c))
-                ga = math.ceil((fp[o_ctr + t] - half - u_lo) * inv_h)
-                gb = math.floor((fp[o_ctr + t] + half - u_lo) * inv_h)
+                half = sig[t] * math.sqrt(-2.0 * math.log(c))
+                ga = math.ceil((ctr[t] - half - u_lo) * inv_h)
+                gb = math.floor((ctr[t] + half - u_lo) * inv_h)
             a = int(min(max(ga, 0.0), float(pk)))
-            while a > 0 and ((fp[o_row + a - 1] > c) if strict else (fp[o_row + a - 1] >= c)):
+            while a > 0 and _above(row[a - 1], c, strict):
                 a -= 1
-            while a < pk and not ((fp[o_row + a] > c) if strict else (fp[o_row + a] >= c)):
+            while a < pk and not _above(row[a], c, strict):
                 a += 1
             if a > 0 and n_cross < n_cross_max:
-                cross[n_cross] = _crossing(fp, o_uout, o_row, a - 1, c)
+                cross[n_cross] = _crossing(uout, row, a - 1, c)
                 n_cross += 1
             b = int(min(max(gb, float(pk)), n_out - 1.0))
-            while b < n_out - 1 and (
-                (fp[o_row + b + 1] > c) if strict else (fp[o_row + b + 1] >= c)
-            ):
+            while b < n_out - 1 and _above(row[b + 1], c, strict):
                 b += 1
-            while b > pk and not ((fp[o_row + b] > c) if strict else (fp[o_row + b] >= c)):
+            while b > pk and not _above(row[b], c, strict):
                 b -= 1
             if b < n_out - 1 and n_cross < n_cross_max:
-                cross[n_cross] = _crossing(fp, o_uout, o_row, b, c)
+                cross[n_cross] = _crossing(uout, row, b, c)
                 n_cross += 1
         else:
-            m = fp[o_row]
-            prev = (m > c) if strict else (m >= c)
+            prev = _above(row[0], c, strict)
             for k in range(n_out - 1):
-                m = fp[o_row + k + 1]
-                nxt = (m > c) if strict else (m >= c)
+                nxt = _above(row[k + 1], c, strict)
                 if nxt != prev and n_cross < n_cross_max:
-                    cross[n_cross] = _crossing(fp, o_uout, o_row, k, c)
+                    cross[n_cross] = _crossing(uout, row, k, c)
                     n_cross += 1
                 prev = nxt
 
@@ -479,41 +506,36 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
     # Centroid of the piecewise-linear aggregate on the union of the universe
     # and the crossing points: first over the universe alone, then each universe
     # segment holding crossing points is replaced by its refined pieces.
-    sm, sa = _universe_sums(fp, o_uout, agg, n_out)
+    sm, sa = _universe_sums(uout, agg)
     q = 0
     while q < n_cross:
         x = cross[q]
         if not (u_lo < x < u_hi):
             q += 1  # on or (by round-off) just outside the ends: nothing to refine
             continue
-        j = int((x - u_lo) * inv_h)
-        if j > n_out - 2:
-            j = n_out - 2
-        while j > 0 and fp[o_uout + j] > x:
-            j -= 1
-        while j < n_out - 2 and fp[o_uout + j + 1] <= x:
-            j += 1
-        xa = fp[o_uout + j]
+        j = _segment_index(x, uout, inv_h)
+        xa = uout[j]
         if x == xa:
             q += 1  # a universe point already
             continue
-        xb = fp[o_uout + j + 1]
+        xb = uout[j + 1]
         ya = agg[j]
         yb = agg[j + 1]
         dm, da = _segment(xa, ya, xb, yb)
         sm -= dm
         sa -= da
+        x0 = xa
         while q < n_cross and cross[q] < xb:
             x = cross[q]
             q += 1
             if x == xa:
                 continue  # exact duplicate
-            d = x - fp[o_uout + j]
+            d = x - x0
             y = 0.0
             for t in range(t_out):
                 if used[t] == 0.0:
                     continue
-                m = fp[o_sl + t * (n_out - 1) + j] * d + fp[o_mfout + t * n_out + j]
+                m = slout[t, j] * d + mfout[t, j]
                 m = cut[t] if m > cut[t] else m
                 y = m if m > y else y
             dm, da = _segment(xa, ya, x, y)
@@ -525,7 +547,7 @@ def _infer(e, de, fp, ip, work):  # pragma: no cover - compiled
         sm += dm
         sa += da
     # skfuzzy divides by max(area, eps); sm and sa carry factors 6 and 2.
-    return (sm / 6.0) / max(0.5 * sa, 2.220446049250313e-16)
+    return (sm / 6.0) / max(0.5 * sa, _EPS)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -562,6 +584,10 @@ def _controller_forces(obs, ctl, fp, ip):  # pragma: no cover - compiled
 # --------------------------------------------------------------------------------------
 
 
+#: Argument types that take the scalar fast path of FuzzyPD.evaluate.
+_SCALAR_TYPES = (float, int, np.float64)
+
+
 class FuzzyPD:
     """Mamdani fuzzy PD inference on normalised inputs and output.
 
@@ -580,7 +606,7 @@ class FuzzyPD:
         (0-based) has label ``k - m``. Default ``linspace(-1, 1, 5)``, labels
         ``-2 ... +2``.
     input_sigma : float or array_like of float, optional
-        Width(s) of the input Gaussians, > 0, one value for all terms or one per
+        Width(s) of the input Gaussians, >= 1e-9, one value for all terms or one per
         term. Default ``0.5 / sqrt(2 ln 2) * spacing`` (neighbours cross at
         0.5), with ``spacing`` the mean distance between centres: 0.2123305 for
         the default centres.
@@ -663,10 +689,12 @@ class FuzzyPD:
         self.input_universe = _frozen(_symmetric_linspace(n_in))
         self.output_universe = _frozen(_symmetric_linspace(n_out))
         self.input_mf = _frozen(
-            np.array([_gaussmf(self.input_universe, c, s) for c, s in zip(in_c, in_s)])
+            np.array([_gaussmf(self.input_universe, c, s) for c, s in zip(in_c, in_s, strict=True)])
         )
         self.output_mf = _frozen(
-            np.array([_gaussmf(self.output_universe, c, s) for c, s in zip(out_c, out_s)])
+            np.array(
+                [_gaussmf(self.output_universe, c, s) for c, s in zip(out_c, out_s, strict=True)]
+            )
         )
         # Same expression as numpy.interp's slope table.
         slopes = np.diff(self.output_mf, axis=1) / np.diff(self.output_universe)
@@ -723,6 +751,15 @@ class FuzzyPD:
             return _evaluate_scalar(float(e), float(de), self._fp, self._ip)
         ea = np.asarray(e, dtype=np.float64)
         da = np.asarray(de, dtype=np.float64)
+        if (
+            ea.ndim == 1
+            and ea.shape == da.shape
+            and ea.flags.c_contiguous
+            and da.flags.c_contiguous
+        ):
+            out = np.empty(ea.shape[0])
+            _evaluate_array(ea, da, out, self._fp, self._ip)
+            return out
         if ea.shape != da.shape:
             ea, da = np.broadcast_arrays(ea, da)
         out = np.empty(ea.shape)
@@ -756,11 +793,12 @@ class FuzzyPD:
         float or numpy.ndarray
             Normalised output (dimensionless), as for :meth:`evaluate`.
         """
-        ea, da = np.broadcast_arrays(np.asarray(e, dtype=np.float64),
-                                     np.asarray(de, dtype=np.float64))
+        ea, da = np.broadcast_arrays(
+            np.asarray(e, dtype=np.float64), np.asarray(de, dtype=np.float64)
+        )
         out = np.empty(ea.shape)
         flat = out.reshape(-1)
-        for k, (x, y) in enumerate(zip(ea.reshape(-1), da.reshape(-1))):
+        for k, (x, y) in enumerate(zip(ea.reshape(-1), da.reshape(-1), strict=True)):
             flat[k] = self._infer_numpy(float(x), float(y))
         if out.ndim == 0:
             return float(out)
@@ -783,13 +821,17 @@ class FuzzyPD:
             mf = self.output_mf[t]
             above = mf > c if c == 0.0 else mf >= c
             idx = np.nonzero(np.diff(above))[0]
-            points.append(uout[idx] + (c - mf[idx]) * (uout[idx + 1] - uout[idx])
-                          / (mf[idx + 1] - mf[idx]))
+            points.append(
+                uout[idx] + (c - mf[idx]) * (uout[idx + 1] - uout[idx]) / (mf[idx + 1] - mf[idx])
+            )
         grid = np.union1d(uout, np.concatenate(points))
         agg = np.zeros_like(grid)
         for t, c in cuts.items():
-            np.maximum(agg, np.minimum(c, np.interp(grid, uout, self.output_mf[t],
-                                                    left=0.0, right=0.0)), out=agg)
+            np.maximum(
+                agg,
+                np.minimum(c, np.interp(grid, uout, self.output_mf[t], left=0.0, right=0.0)),
+                out=agg,
+            )
         x1, x2, y1, y2 = grid[:-1], grid[1:], agg[:-1], agg[1:]
         dx = x2 - x1
         keep = ~(((y1 == 0.0) & (y2 == 0.0)) | (dx == 0.0))
@@ -800,8 +842,11 @@ class FuzzyPD:
                 np.where(
                     y1 == 0.0,
                     2.0 / 3.0 * dx + x1,
-                    np.where(y2 == 0.0, 1.0 / 3.0 * dx + x1,
-                             (2.0 / 3.0 * dx * (y2 + 0.5 * y1)) / (y1 + y2) + x1),
+                    np.where(
+                        y2 == 0.0,
+                        1.0 / 3.0 * dx + x1,
+                        (2.0 / 3.0 * dx * (y2 + 0.5 * y1)) / (y1 + y2) + x1,
+                    ),
                 ),
             )
         area = 0.5 * dx * (y1 + y2)
@@ -830,10 +875,14 @@ class FuzzyPD:
         e = control.Antecedent(np.array(self.input_universe), "e")
         de = control.Antecedent(np.array(self.input_universe), "de")
         u = control.Consequent(np.array(self.output_universe), "u", defuzzify_method="centroid")
-        for label, c, s in zip(self.input_labels, self.input_centers, self.input_sigma):
+        for label, c, s in zip(
+            self.input_labels, self.input_centers, self.input_sigma, strict=True
+        ):
             e[_label_name(label)] = skfuzzy.gaussmf(e.universe, c, s)
             de[_label_name(label)] = skfuzzy.gaussmf(de.universe, c, s)
-        for label, c, s in zip(self.output_labels, self.output_centers, self.output_sigma):
+        for label, c, s in zip(
+            self.output_labels, self.output_centers, self.output_sigma, strict=True
+        ):
             u[_label_name(label)] = skfuzzy.gaussmf(u.universe, c, s)
         rules = [
             control.Rule(
@@ -872,9 +921,6 @@ class FuzzyPD:
             f"terms, {len(self.rules)} rules, n_input={self.input_universe.size}, "
             f"n_output={self.output_universe.size})"
         )
-
-
-_SCALAR_TYPES = (float, int, np.float64)
 
 
 class FuzzyPDController:

@@ -1,0 +1,382 @@
+r"""Frequency responses of the half-car: analytic curves and MuJoCo sine sweeps.
+
+What is plotted
+---------------
+The magnitude, per unit road **displacement**, of six outputs (the analytic
+model's :data:`~halfcar_mj.analytic.OUTPUT_NAMES` without the tire
+deflections): body vertical acceleration at the CG, pitch acceleration, front
+and rear suspension travel x1, x2 and front and rear dynamic tire load, for the
+passive car and the LQR closed loop.
+
+The model's disturbance is the road *velocity* w = dz_r/dt, so a transfer from
+road displacement is ``G_z(jw) = jw G_w(jw)``. Two inputs are shown:
+
+* ``front``: the road displacement under the front wheel alone, ``jw G_wf``
+  (dotted curves);
+* ``road``: a road profile driven over at speed ``v``; the rear wheel sees the
+  front wheel's input ``tau = (l1 + l2) / v`` later, so
+  ``G_road = jw (G_wf + G_wr e^{-jw tau})`` (solid curves). This is the
+  transfer the MuJoCo sine sweep measures: a road profile always feeds both
+  wheels.
+
+The analytic responses are ``C (jwI - A)^-1 B + D`` evaluated directly
+(:func:`halfcar_mj.analytic.frequency_response`), never through polynomials.
+For the LQR, ``u = -K x`` is folded in: ``A_cl = A - B K`` and the outputs'
+direct force terms become ``C_cl = C - D_u K``.
+
+MuJoCo sine sweep
+-----------------
+At each sweep frequency the MuJoCo model drives at ``speed`` over a sine road of
+small amplitude (default 1 mm; bilateral tires, no actuator saturation, so the
+model is linear) starting under the front wheel at t = 0. After the slowest
+closed-loop mode has decayed to ``transient_tol`` of its initial amplitude
+(plus the wheelbase delay) a sinusoid at the known frequency, plus a constant,
+is fitted by least squares over a whole number of periods, to each output and
+to the road height under the front wheel; the ratio of the two complex
+amplitudes is the measured ``G_road``. Dividing by the *measured* road
+fundamental removes the small attenuation of the road's piecewise-linear
+heightfield (about 0.1 % at 50 samples per wavelength).
+
+The physics timestep of a sweep run is ``min(timestep, 1 / (steps_per_period
+f))``: the semi-implicit Euler integrator's error grows with ``w dt``, and for
+the LQR closed loop (stiff gains on the tire deflection and corner velocity) the
+body acceleration is a near cancellation of the actuator and suspension forces,
+so at 20 Hz a 1 ms step misses the analytic magnitude by about 19 %, 0.25 ms by
+4 %, and 1000 steps per period keeps every point within 1 %.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from halfcar_mj import analytic
+from halfcar_mj.errors import HalfcarError, ParameterError
+from halfcar_mj.params import VehicleParams
+
+#: Outputs of the Bode plots, as names of :data:`halfcar_mj.analytic.OUTPUT_NAMES`.
+BODE_OUTPUTS: tuple[str, ...] = (
+    "z_c_acc", "phi_acc", "travel_f", "travel_r", "dyn_tire_load_f", "dyn_tire_load_r",
+)
+#: Unit of each output per unit road displacement.
+BODE_UNITS: dict[str, str] = {
+    "z_c_acc": "(m/s^2)/m",
+    "phi_acc": "(rad/s^2)/m",
+    "travel_f": "m/m",
+    "travel_r": "m/m",
+    "dyn_tire_load_f": "N/m",
+    "dyn_tire_load_r": "N/m",
+}
+#: Plot titles of the outputs.
+BODE_TITLES: dict[str, str] = {
+    "z_c_acc": "body acceleration at the CG",
+    "phi_acc": "pitch acceleration",
+    "travel_f": "front suspension travel x1",
+    "travel_r": "rear suspension travel x2",
+    "dyn_tire_load_f": "front dynamic tire load",
+    "dyn_tire_load_r": "rear dynamic tire load",
+}
+#: Default sweep frequencies, Hz.
+DEFAULT_SWEEP_HZ: tuple[float, ...] = tuple(float(f) for f in np.geomspace(0.5, 20.0, 10))
+#: Controllers of the Bode plots.
+BODE_CONTROLLERS: tuple[str, ...] = ("passive", "lqr")
+
+_OUT_IDX = [analytic.OUTPUT_NAMES.index(name) for name in BODE_OUTPUTS]
+
+
+# --------------------------------------------------------------------------- analytic
+
+
+def closed_loop(params: VehicleParams, K: np.ndarray | None = None):
+    """State-space (A, B_w, C, D_w) of the car under ``u = -K x`` (K = 0: passive).
+
+    Returns
+    -------
+    A_cl (8, 8), B1 (8, 2), C_cl (6, 8), D_w (6, 2)
+        For the outputs :data:`BODE_OUTPUTS` and the road-velocity inputs.
+    """
+    A, B, B1 = analytic.matrices(params)
+    C, D = analytic.output_matrices(params)
+    K = np.zeros((2, 8)) if K is None else np.asarray(K, dtype=float)
+    C_cl = C - D[:, :2] @ K
+    return A - B @ K, B1, C_cl[_OUT_IDX], D[_OUT_IDX, 2:]
+
+
+def analytic_response(params: VehicleParams, K, freqs_hz, speed: float) -> dict:
+    """Complex responses per unit road displacement.
+
+    Parameters
+    ----------
+    params : VehicleParams
+    K : array (2, 8) or None
+        State-feedback gain (None: passive).
+    freqs_hz : array_like
+        Frequencies in Hz, > 0.
+    speed : float
+        Forward speed in m/s, > 0 (sets the front-to-rear delay).
+
+    Returns
+    -------
+    dict
+        ``"front"``: (F, 6) response to the front-wheel road displacement alone;
+        ``"road"``: (F, 6) response to a road profile at ``speed``.
+    """
+    f = np.asarray(freqs_hz, dtype=float)
+    A, B1, C, D = closed_loop(params, K)
+    G = analytic.frequency_response(A, B1, C, D, f)  # per unit road velocity
+    jw = 2j * np.pi * f
+    tau = params.wheelbase / speed
+    front = jw[:, None] * G[:, :, 0]
+    road = jw[:, None] * (G[:, :, 0] + G[:, :, 1] * np.exp(-jw * tau)[:, None])
+    return {"front": front, "road": road}
+
+
+# --------------------------------------------------------------------------- MuJoCo
+
+
+def _fit(t: np.ndarray, y: np.ndarray, omega: float) -> np.ndarray:
+    """Complex amplitude(s) c with y ~ Im(c e^{jwt}) + const, by least squares."""
+    X = np.column_stack([np.sin(omega * t), np.cos(omega * t), np.ones_like(t)])
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    return coef[0] + 1j * coef[1]
+
+
+def sweep_point(params: VehicleParams, controller, freq_hz: float, *, amplitude: float = 1e-3,
+                speed: float = 20.0, timestep: float = 1e-3, steps_per_period: int = 1000,
+                transient_tol: float = 1e-3, fit_seconds: float = 1.0) -> dict:
+    """Measure G_road at one frequency in MuJoCo (see the module notes).
+
+    Returns
+    -------
+    dict
+        ``response``: (6,) complex, per unit road displacement; ``timestep``,
+        ``duration`` (s), ``peak_u`` (N, largest commanded force: the run is
+        linear only if it stays below the actuator limit).
+    """
+    from halfcar_mj import road as roadmod
+    from halfcar_mj.controllers import make
+    from halfcar_mj.model import ModelOptions
+    from halfcar_mj.scenario import Scenario
+    from halfcar_mj.simulate import simulate
+
+    ctrl = make(controller, params) if isinstance(controller, str) else controller
+    K = np.asarray(getattr(ctrl, "K", np.zeros((2, 8))), dtype=float)
+    A_cl = closed_loop(params, K)[0]
+    sigma = float(np.min(-np.linalg.eigvals(A_cl).real))
+    if sigma <= 0:
+        raise ParameterError(f"the {controller} closed loop is not stable; no steady state")
+    f = float(freq_hz)
+    period = 1.0 / f
+    dt = min(timestep, period / steps_per_period)
+    t_settle = params.wheelbase / speed + math.log(1.0 / transient_tol) / sigma
+    n_per = max(4, math.ceil(fit_seconds / period))
+    duration = t_settle + n_per * period + 2 * dt
+    s_start = 5.0 + params.cg_to_rear
+    front0 = s_start + params.cg_to_front  # the sine starts under the front wheel at t = 0
+    length = front0 + speed * duration + 5.0
+    road = roadmod.sine(amplitude=amplitude, wavelength=speed / f, start=front0,
+                        length=length, ds=0.02)
+    sc = Scenario(name=f"sine-{f:g}Hz", speed=speed, duration=duration, s_start=s_start,
+                  model=ModelOptions(timestep=dt, unilateral_tires=False))
+    r = simulate(ctrl, sc, params=params, road=road, speed=speed)
+    t = r.t
+    window = (t >= t_settle) & (t < t_settle + n_per * period - 0.5 * dt)
+    dyn = r.tire_load - r.static_tire_load
+    ys = np.column_stack([r.z_c_acc, r.phi_acc, r.x[:, 0], r.x[:, 1], dyn[:, 0], dyn[:, 1]])
+    tw = t[window]
+    z_in = _fit(tw, r.road[window, 0], 2 * np.pi * f)
+    y_out = _fit(tw, ys[window], 2 * np.pi * f)
+    return {"response": y_out / z_in, "timestep": dt, "duration": duration,
+            "peak_u": float(np.max(np.abs(r.u_cmd)))}
+
+
+# --------------------------------------------------------------------------- driver
+
+
+def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
+         sweep_hz=DEFAULT_SWEEP_HZ, *, amplitude: float = 1e-3, speed: float = 20.0,
+         curve_hz=None, mujoco: bool = True, steps_per_period: int = 1000) -> dict:
+    """Analytic frequency responses and (optionally) the MuJoCo sweep points.
+
+    Parameters
+    ----------
+    params : VehicleParams, optional
+        Vehicle (seed Table 2 when omitted).
+    controllers : sequence of {"passive", "lqr"}
+        Each is a linear state feedback; the LQR uses its default Bryson weights.
+    sweep_hz : sequence of float
+        MuJoCo sweep frequencies, Hz.
+    amplitude : float
+        Road sine amplitude in m (small: the check is in the linear regime).
+    speed : float
+        Forward speed in m/s.
+    curve_hz : array_like, optional
+        Frequencies of the analytic curves (default 300 log-spaced, 0.1-30 Hz).
+    mujoco : bool
+        Run the MuJoCo sweep (False: analytic curves only).
+
+    Returns
+    -------
+    dict
+        JSON-ready except for complex arrays under ``"curves"`` / ``"points"``
+        (see :func:`to_json`). ``max_rel_error`` is the largest
+        ``| |G_mujoco| / |G_analytic| - 1 |`` over every point and output.
+    """
+    from halfcar_mj.controllers import make
+
+    p = VehicleParams() if params is None else params
+    if not (math.isfinite(speed) and speed > 0):
+        raise ParameterError(f"speed must be a finite number > 0 m/s, got {speed!r}")
+    if not (math.isfinite(amplitude) and amplitude > 0):
+        raise ParameterError(f"amplitude must be a finite number > 0 m, got {amplitude!r}")
+    curve_hz = np.geomspace(0.1, 30.0, 300) if curve_hz is None else np.asarray(curve_hz, float)
+    sweep = np.asarray(sweep_hz, dtype=float)
+    out: dict = {"params": p.to_dict(), "speed": speed, "amplitude": amplitude,
+                 "outputs": list(BODE_OUTPUTS), "units": BODE_UNITS, "curve_hz": curve_hz,
+                 "sweep_hz": sweep, "controllers": {}}
+    worst = 0.0
+    for name in controllers:
+        ctrl = make(name, p)
+        K = getattr(ctrl, "K", None)
+        entry: dict = {"curves": analytic_response(p, K, curve_hz, speed)}
+        entry["analytic_at_sweep"] = analytic_response(p, K, sweep, speed)["road"]
+        if mujoco:
+            pts = [sweep_point(p, ctrl, f, amplitude=amplitude, speed=speed,
+                               steps_per_period=steps_per_period) for f in sweep]
+            meas = np.array([pt["response"] for pt in pts])
+            rel = np.abs(meas) / np.abs(entry["analytic_at_sweep"]) - 1.0
+            entry.update(mujoco=meas, rel_error=rel, timestep=[pt["timestep"] for pt in pts],
+                         peak_u=max(pt["peak_u"] for pt in pts))
+            worst = max(worst, float(np.max(np.abs(rel))))
+        out["controllers"][name] = entry
+    out["max_rel_error"] = worst if mujoco else None
+    return out
+
+
+def _mag_phase(z: np.ndarray) -> dict:
+    return {"mag": np.abs(z).tolist(), "phase_deg": np.degrees(np.angle(z)).tolist()}
+
+
+def to_json(result: dict) -> dict:
+    """The :func:`bode` result as plain JSON (magnitudes and phases in degrees)."""
+    out = {k: result[k] for k in ("params", "speed", "amplitude", "outputs", "units",
+                                  "max_rel_error")}
+    out["curve_hz"] = np.asarray(result["curve_hz"]).tolist()
+    out["sweep_hz"] = np.asarray(result["sweep_hz"]).tolist()
+    out["input"] = ("road displacement (m); 'front': front wheel only, 'road': road profile "
+                    "at speed (rear delayed by wheelbase/speed)")
+    ctrls = {}
+    for name, e in result["controllers"].items():
+        c: dict = {}
+        for i, o in enumerate(BODE_OUTPUTS):
+            d = {"front": _mag_phase(e["curves"]["front"][:, i]),
+                 "road": _mag_phase(e["curves"]["road"][:, i]),
+                 "analytic_at_sweep": _mag_phase(e["analytic_at_sweep"][:, i])}
+            if "mujoco" in e:
+                d["mujoco"] = _mag_phase(e["mujoco"][:, i])
+                d["rel_error"] = e["rel_error"][:, i].tolist()
+            c[o] = d
+        if "timestep" in e:
+            c["sweep_timestep"] = e["timestep"]
+            c["peak_u"] = e["peak_u"]
+        ctrls[name] = c
+    out["controllers"] = ctrls
+    return out
+
+
+def table_md(result: dict) -> str:
+    """Markdown tables of analytic vs MuJoCo magnitudes at the sweep frequencies."""
+    lines = [
+        "# Frequency response: analytic model vs MuJoCo sine sweep",
+        "",
+        f"Input: road displacement driven over at {result['speed']:g} m/s (rear wheel "
+        f"delayed by wheelbase / speed), sine amplitude {result['amplitude'] * 1e3:g} mm, "
+        "bilateral tires. Magnitudes per metre of road; the error is "
+        "|G_mujoco| / |G_analytic| - 1.",
+        "",
+    ]
+    if result.get("max_rel_error") is not None:
+        lines += [f"Largest deviation over all points: {100 * result['max_rel_error']:.3f} %.", ""]
+    for name, e in result["controllers"].items():
+        lines += [f"## {name}", ""]
+        head = "| f (Hz) | " + " | ".join(f"{o} [{BODE_UNITS[o]}]" for o in BODE_OUTPUTS) + " |"
+        lines += [head, "|" + "---|" * (len(BODE_OUTPUTS) + 1)]
+        for k, f in enumerate(result["sweep_hz"]):
+            cells = []
+            for i in range(len(BODE_OUTPUTS)):
+                a = abs(e["analytic_at_sweep"][k, i])
+                if "mujoco" in e:
+                    m = abs(e["mujoco"][k, i])
+                    cells.append(f"{a:.4g} / {m:.4g} ({100 * e['rel_error'][k, i]:+.2f} %)")
+                else:
+                    cells.append(f"{a:.4g}")
+            lines.append(f"| {f:.3g} | " + " | ".join(cells) + " |")
+        lines.append("")
+    lines += ["Cells: analytic / MuJoCo (deviation).", ""]
+    return "\n".join(lines)
+
+
+def plot(result: dict, path: Path) -> None:
+    """Six log-log magnitude panels (x in Hz) with the MuJoCo points."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 2, figsize=(11, 10), constrained_layout=True)
+    colors = {"passive": "tab:blue", "lqr": "tab:orange"}
+    fh = np.asarray(result["curve_hz"])
+    for i, (ax, o) in enumerate(zip(axes.ravel(), BODE_OUTPUTS)):
+        for name, e in result["controllers"].items():
+            col = colors.get(name, None)
+            ax.loglog(fh, np.abs(e["curves"]["road"][:, i]), color=col, lw=1.6,
+                      label=f"{name}: road at {result['speed']:g} m/s")
+            ax.loglog(fh, np.abs(e["curves"]["front"][:, i]), color=col, lw=1.0, ls=":",
+                      label=f"{name}: front wheel only")
+            if "mujoco" in e:
+                ax.loglog(result["sweep_hz"], np.abs(e["mujoco"][:, i]), "o", color=col,
+                          mfc="none", ms=6, label=f"{name}: MuJoCo sweep")
+        ax.set_title(BODE_TITLES[o])
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel(f"|G| {BODE_UNITS[o]}")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.savefig(path, dpi=110, format="png")
+    plt.close(fig)
+
+
+def write_bode(result: dict, out: Path) -> dict[str, Path]:
+    """Write ``bode.png``, ``bode.json`` and ``bode.md`` into ``out`` (each atomically)."""
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise HalfcarError(f"cannot create {out}: {exc.strerror}") from None
+    paths = {"png": out / "bode.png", "json": out / "bode.json", "md": out / "bode.md"}
+    tmp = {k: p.with_name(p.name + ".part") for k, p in paths.items()}
+    try:
+        plot(result, tmp["png"])
+        tmp["json"].write_text(json.dumps(to_json(result), indent=2, allow_nan=False) + "\n")
+        tmp["md"].write_text(table_md(result))
+        for k in ("png", "json", "md"):
+            tmp[k].replace(paths[k])
+    except OSError as exc:
+        raise HalfcarError(f"cannot write into {out}: {exc.strerror}") from None
+    finally:
+        for p in tmp.values():
+            p.unlink(missing_ok=True)
+    return paths
+
+
+def cli_bode(args: argparse.Namespace) -> int:
+    """``halfcar bode --out DIR [--params FILE]``."""
+    params = VehicleParams.from_file(args.params) if getattr(args, "params", None) else None
+    result = bode(params)
+    paths = write_bode(result, Path(args.out))
+    print(table_md(result))
+    print(f"wrote {paths['png']}, {paths['json']}, {paths['md']}")
+    return 0

@@ -1,0 +1,61 @@
+"""The foundation's proof: the MuJoCo model equals the analytic model (checks 1-7)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+from hypothesis import given, settings
+
+from halfcar_mj import VehicleParams
+from halfcar_mj.validate import validate
+from tests.conftest import vehicles
+
+
+@pytest.mark.parametrize("tire_damping", [0.0, 7020.0])
+def test_seed_parameters_pass_every_check(tire_damping):
+    p = VehicleParams(front_tire_damping=tire_damping, rear_tire_damping=tire_damping)
+    v = validate(p)
+    assert {c.number for c in v.checks} == {1, 2, 3, 4, 5, 6, 7}
+    failed = [c for c in v.checks if not c.passed]
+    assert not failed, v.table()
+
+
+@given(vehicles(tire_damping=False))
+@settings(max_examples=4)
+def test_random_vehicles_pass_every_check_undamped_tires(p):
+    v = validate(p)
+    assert v.ok, v.table()
+
+
+@given(vehicles(tire_damping=True))
+@settings(max_examples=4)
+def test_random_vehicles_pass_every_check_damped_tires(p):
+    v = validate(p)
+    assert v.ok, v.table()
+
+
+def test_validate_cli(tmp_path):
+    out = tmp_path / "v.json"
+    proc = subprocess.run([sys.executable, "-m", "halfcar_mj", "validate", "--json", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    assert "all 11 checks pass" in proc.stdout
+    data = json.loads(out.read_text())
+    assert data["ok"] and len(data["checks"]) == 11
+
+
+@pytest.mark.parametrize(
+    "content, needle",
+    [("body_mass = -3.0\n", "body_mass"), ("wheel = 3\n", "wheel"), ("body_mass = [", "TOML")],
+)
+def test_validate_cli_bad_parameter_file(tmp_path, content, needle):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(content)
+    proc = subprocess.run([sys.executable, "-m", "halfcar_mj", "validate", "--params", str(bad)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and str(bad) in lines[0]
