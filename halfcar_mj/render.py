@@ -347,7 +347,10 @@ class _DisplayScene:
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = high
         flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = high
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = high
-        self.context = mujoco.MjrContext(m, font_scale)
+        try:
+            self.context = mujoco.MjrContext(m, font_scale)
+        except Exception:  # e.g. "gladLoadGL error" when no usable GL was chosen
+            raise RenderError(_gl.INSTALL_HINT) from None
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
         self.zero = np.zeros(2)
 

@@ -835,9 +835,13 @@ def batch_size(specs: list[dict], workers: int, requested: int | None = None) ->
 
 
 def _progress(total: int, quiet: bool, desc: str):
+    import shutil
+
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit="run", dynamic_ncols=True,
+    # A pseudo-terminal may report a 0 x 0 size; tqdm then hides the bar.
+    cols, rows = shutil.get_terminal_size((100, 20))
+    return tqdm(total=total, desc=desc, unit="run", ncols=cols, nrows=rows,
                 disable=quiet or not sys.stdout.isatty(), file=sys.stdout)
 
 
@@ -971,6 +975,9 @@ def cli_sweep(args) -> int:
     stats = run_sweep(sw, args.out, workers=workers, scheduler=getattr(args, "scheduler", None),
                       quiet=getattr(args, "quiet", False))
     new = stats["ok"] + stats["failed"]
+    if not new and not stats["lost"]:
+        print(f"sweep {sw.name}: all {stats['total']} runs already stored in {args.out}")
+        return 0
     rate = f", {new / stats['seconds']:.1f} runs/s" if stats["seconds"] > 0 and new else ""
     print(f"sweep {sw.name}: {stats['total']} runs, {stats['skipped']} already stored, "
           f"{new} new ({stats['ok']} ok, {stats['failed']} failed) in "
@@ -1161,6 +1168,9 @@ def bench(n_runs: int = 200, duration: float = 10.0, workers=(1, 2),
     mass +-20 %, spring and tire stiffness +-15 %, over ``controllers``) of
     ``duration`` s on each cluster size, timed from the first submission to the
     last stored row (the cluster's start-up is timed apart).
+
+    Worker processes are spawned, so a script calling this must do so under
+    ``if __name__ == "__main__":``.
 
     Returns
     -------

@@ -1,0 +1,112 @@
+"""Controllers: LQR design and its use in MuJoCo, skyhook, passive, the factory."""
+
+import control
+import mujoco
+import numpy as np
+import pytest
+import scipy.linalg
+from hypothesis import given, settings
+
+from halfcar_mj import ParameterError, VehicleParams
+from halfcar_mj.analytic import matrices
+from halfcar_mj.controllers import CONTROLLERS, LQR, Skyhook, bryson_weights, make
+from halfcar_mj.controllers.base import OBS_SIZE, Controller
+from halfcar_mj.model import HalfCar, build_model
+from halfcar_mj.simulate import simulate
+from tests.conftest import vehicles
+
+
+def test_lqr_gain_is_control_lqr_on_the_analytic_model():
+    p = VehicleParams()
+    ctrl = LQR(p)
+    A, B, _ = matrices(p)
+    Q, R = bryson_weights()
+    K, S, E = control.lqr(A, B, Q, R)
+    np.testing.assert_array_equal(ctrl.K, K)
+    np.testing.assert_array_equal(ctrl.Q, Q)
+    np.testing.assert_array_equal(ctrl.R, R)
+    assert ctrl.K.shape == (2, 8) and ctrl.poles.shape == (8,)
+    np.testing.assert_allclose(np.sort_complex(ctrl.poles),
+                               np.sort_complex(np.linalg.eigvals(A - B @ K)), rtol=1e-8)
+    assert np.all(ctrl.poles.real < 0)
+    # The Riccati equation (19) holds.
+    res = A.T @ S + S @ A - S @ B @ np.linalg.solve(R, B.T) @ S + Q
+    assert np.abs(res).max() < 1e-6 * np.abs(Q).max()
+
+
+def test_gain_applied_in_mujoco_is_the_analytic_gain():
+    res = simulate("lqr", "seed", duration=3.0)
+    K = np.asarray(res.controller_settings["K"])
+    unsat = np.all(np.abs(res.u_cmd) < 2999.0, axis=1)
+    assert unsat.sum() > 2000
+    np.testing.assert_allclose(res.u_cmd[unsat], -res.x[unsat] @ K.T, rtol=1e-9, atol=1e-8)
+    np.testing.assert_allclose(res.u[unsat], res.u_cmd[unsat], rtol=1e-12, atol=1e-9)
+
+
+def _mujoco_closed_loop_spectral_radius(p: VehicleParams, K: np.ndarray) -> float:
+    m = build_model(p)
+    car = HalfCar(m, p)
+    Am = np.zeros((8, 8))
+    Bm = np.zeros((8, 2))
+    mujoco.mjd_transitionFD(m, car.data, 1e-6, True, Am, Bm, None, None)
+    T = scipy.linalg.block_diag(car.P, car.V)
+    Ax, Bx = T @ Am @ np.linalg.inv(T), T @ Bm
+    return float(np.abs(np.linalg.eigvals(Ax - Bx @ K)).max())
+
+
+def test_closed_loop_is_stable_in_mujoco_seed():
+    ctrl = LQR()
+    assert _mujoco_closed_loop_spectral_radius(VehicleParams(), ctrl.K) < 1.0
+    res = simulate("lqr", "seed", duration=12.0)
+    late = res.t > 11.0
+    assert np.abs(res.x[late]).max() < 1e-3 * np.abs(res.x).max()
+
+
+@given(vehicles())
+@settings(max_examples=10)
+def test_closed_loop_is_stable_in_mujoco_random_vehicles(p):
+    ctrl = LQR(p)
+    assert np.all(ctrl.poles.real < 0)
+    assert _mujoco_closed_loop_spectral_radius(p, ctrl.K) < 1.0
+
+
+@pytest.mark.parametrize(
+    "kwargs, needle",
+    [
+        ({"x_max": [0.1] * 7}, "x_max must have shape (8,), found (7,)"),
+        ({"x_max": [0.0] + [0.1] * 7}, "x_max must be finite and > 0"),
+        ({"u_max": [3000.0, -1.0]}, "u_max must be finite and > 0"),
+        ({"R": np.zeros((2, 2))}, "R must be positive definite"),
+        ({"Q": -np.eye(8)}, "Q must be positive semi-definite"),
+        ({"Q": np.eye(7)}, "Q must have shape (8, 8), found (7, 7)"),
+    ],
+)
+def test_bad_lqr_weights(kwargs, needle):
+    with pytest.raises(ParameterError) as exc:
+        LQR(**kwargs)
+    assert needle in str(exc.value)
+
+
+def test_factory_names_and_options():
+    for name in CONTROLLERS:
+        c = make(name, VehicleParams())
+        assert isinstance(c, Controller) and c.name == name
+        u = c(np.zeros(OBS_SIZE))
+        np.testing.assert_allclose(u, np.zeros(2), atol=1e-9)  # fuzzy: 0 up to rounding
+    with pytest.raises(ParameterError) as exc:
+        make("mpc")
+    assert "mpc" in str(exc.value) and "lqr" in str(exc.value) and "skyhook" in str(exc.value)
+    with pytest.raises(ParameterError, match="unknown option 'gain' for controller 'lqr'"):
+        make("lqr", gain=3)
+    with pytest.raises(ParameterError, match="c_sky"):
+        Skyhook(c_sky=-1.0)
+    with pytest.raises(ParameterError, match="e_scale"):
+        make("fuzzy", e_scale=-0.1)
+    with pytest.raises(ParameterError, match="force_scale"):
+        make("fuzzy", force_scale=0.0)
+
+
+def test_skyhook_pushes_against_body_corner_velocity():
+    obs = np.zeros(OBS_SIZE)
+    obs[4], obs[5] = 0.2, -0.1
+    np.testing.assert_allclose(Skyhook(c_sky=2000.0)(obs), [-400.0, 200.0])
