@@ -41,8 +41,10 @@ The physics timestep of a sweep run is ``min(timestep, 1 / (steps_per_period
 f))``: the semi-implicit Euler integrator's error grows with ``w dt``, and for
 the LQR closed loop (stiff gains on the tire deflection and corner velocity) the
 body acceleration is a near cancellation of the actuator and suspension forces,
-so at 20 Hz a 1 ms step misses the analytic magnitude by about 19 %, 0.25 ms by
-4 %, and 1000 steps per period keeps every point within 1 %.
+and at 20 Hz (at 20 m/s a bounce notch of the wheelbase filter: front and rear
+inputs arrive in anti-phase) a 1 ms step misses the analytic LQR body
+acceleration by about 19 %, 0.25 ms by 4 %; 1000 steps per period keeps every
+point within 1 % (0.9 % worst, that same point).
 """
 
 from __future__ import annotations
@@ -322,12 +324,10 @@ def table_md(result: dict) -> str:
 
 def plot(result: dict, path: Path) -> None:
     """Six log-log magnitude panels (x in Hz) with the MuJoCo points."""
-    import matplotlib
+    from matplotlib.figure import Figure  # object-oriented: no pyplot, no global backend
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(3, 2, figsize=(11, 10), constrained_layout=True)
+    fig = Figure(figsize=(11, 10), constrained_layout=True)
+    axes = fig.subplots(3, 2)
     colors = {"passive": "tab:blue", "lqr": "tab:orange"}
     fh = np.asarray(result["curve_hz"])
     for i, (ax, o) in enumerate(zip(axes.ravel(), BODE_OUTPUTS)):
@@ -346,7 +346,6 @@ def plot(result: dict, path: Path) -> None:
         ax.grid(True, which="both", alpha=0.3)
     axes[0, 0].legend(fontsize=7)
     fig.savefig(path, dpi=110, format="png")
-    plt.close(fig)
 
 
 def write_bode(result: dict, out: Path) -> dict[str, Path]:

@@ -96,9 +96,13 @@ _ROAD_AHEAD, _ROAD_BEHIND = 90.0, 40.0
 _REF_ASPECT = 4.0 / 3.0
 #: Smallest vertical field of view (deg): very wide panes still show the whole car.
 _MIN_FOVY = 17.0
+#: Shadow map size at quality="high" (at most; the scene asks for 4096).
+_HIGH_SHADOW_SIZE = 2048
 _GAP = 2  # pixels between comparison panes
 #: Panes lower than this (pixels) get the compact overlay (two short tables).
 _COMPACT_BELOW = 330
+#: Smallest pane (width, height) that shows the telemetry overlay.
+_MIN_OVERLAY_PANE = (150, 100)
 _SKY_RGB = (0.62, 0.75, 0.92)
 
 _ENCODER_ARGS = {
@@ -290,6 +294,8 @@ def _display_model(result, quality: str, size: tuple[int, int]) -> mujoco.MjMode
     model.vis.quality.offsamples = 0 if fast else 4
     if fast:
         model.vis.quality.shadowsize = 16
+    else:  # llvmpipe draws the shadow map on the CPU: 2048 looks the same here, 4x cheaper
+        model.vis.quality.shadowsize = min(int(model.vis.quality.shadowsize), _HIGH_SHADOW_SIZE)
     return model
 
 
@@ -410,10 +416,11 @@ class _Compositor:
 
     def __init__(self, results, labels, width, height, camera, quality, overlay, layout):
         self.width, self.height = width, height
-        self.overlay = overlay
         rows, cols = _layout(len(results), layout)
         pw = (width - _GAP * (cols - 1)) // cols
         ph = (height - _GAP * (rows - 1)) // rows
+        # Telemetry needs room: none on panes smaller than _MIN_OVERLAY_PANE.
+        self.overlay = overlay and pw >= _MIN_OVERLAY_PANE[0] and ph >= _MIN_OVERLAY_PANE[1]
         if pw < 16 or ph < 16:
             raise ParameterError(
                 f"width x height ({width} x {height}) is too small for {len(results)} panes "

@@ -275,7 +275,8 @@ def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None) -> 
         top = max(red.values())
         lo, hi = REDUCTION_BAND
         rows.append({
-            "id": f"C{int(cid[1:]) + 1}", "claim": text.replace(" lower", " up to 25 % lower"),
+            "id": f"C{int(cid[1:]) + 1}",
+            "claim": text.replace(" lower", " up to 25 % lower") + " (magnitude)",
             "paper": "up to 25 %", "ours": f"largest reduction {100 * top:+.1f} %",
             "rule": f"largest reduction in [{100 * lo:.0f}, {100 * hi:.0f}] %",
             "verdict": _verdict(lo <= top <= hi), "values": {"largest_reduction": top},
@@ -456,10 +457,13 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned=Fa
         tuning = tune_fuzzy(sc, maxiter=tune_maxiter)
         r = simulate("fuzzy", sc, controller_options=tuning["tuned"]["options"])
         results[TUNED_LABEL] = dataclasses.replace(r, controller=TUNED_LABEL)
-    # A passive run that has not settled within the record is extended for the claim.
     summaries = {k: metrics.summary(r, Q, R) for k, r in results.items()}
+    # A passive run that has not settled after a discrete road event is extended for
+    # the settling claim (a random road never settles: no extension there).
     extra = {k: extra_metrics(r, Q, R) for k, r in results.items()}
-    if "passive" in results and not math.isfinite(extra["passive"]["settling_time_z_c_after"]):
+    discrete = sc.road_spec.get("kind") in ("bump", "pothole", "step")
+    if discrete and "passive" in results and not math.isfinite(
+            extra["passive"]["settling_time_z_c_after"]):
         t_ev = extra["passive"]["t_event"]
         long = simulate("passive", sc, duration=max(sc.duration, t_ev + 150.0))
         extra["passive"]["settling_time_z_c_after"] = extra_metrics(long, Q, R)[
@@ -657,18 +661,23 @@ def _fmt(v: float) -> str:
     return f"{v:.4g}"
 
 
+def _row(*cells) -> str:
+    """One markdown table row; a "|" inside a cell (as in |u|) is escaped."""
+    return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
+
+
 def _claims_table(claims: list[dict], tuned: list[dict]) -> list[str]:
     if tuned:
         lines = ["| id | claim | paper | ours | verdict | ours, fuzzy-tuned | verdict, fuzzy-tuned "
                  "| rule |", "|---|---|---|---|---|---|---|---|"]
         for c, t in zip(claims, tuned):
-            lines.append(f"| {c['id']} | {c['claim']} | {c['paper']} | {c['ours']} | "
-                         f"**{c['verdict']}** | {t['ours']} | **{t['verdict']}** | {c['rule']} |")
+            lines.append(_row(c["id"], c["claim"], c["paper"], c["ours"], f"**{c['verdict']}**",
+                              t["ours"], f"**{t['verdict']}**", c["rule"]))
     else:
         lines = ["| id | claim | paper | ours | verdict | rule |", "|---|---|---|---|---|---|"]
         for c in claims:
-            lines.append(f"| {c['id']} | {c['claim']} | {c['paper']} | {c['ours']} | "
-                         f"**{c['verdict']}** | {c['rule']} |")
+            lines.append(_row(c["id"], c["claim"], c["paper"], c["ours"], f"**{c['verdict']}**",
+                              c["rule"]))
     return lines
 
 
@@ -688,6 +697,9 @@ def report_md(data: dict, files: dict[str, str], video: str | None = None) -> st
               "never gives the Q and R behind them, so **the absolute J depends entirely on "
               "Q, R and cannot be reproduced**; compare the ratios (C2-C4) first. Verdicts are "
               "computed from our numbers by the rule in the last column.", ""]
+        if sc.name != "seed":
+            L += [f"The claims concern the paper's own bump scenario; on `{sc.name}` they are "
+                  "our extrapolation of them.", ""]
         L += _claims_table(data["claims"], data["claims_tuned"])
         L += ["", "Reductions are 1 - LQR / fuzzy (positive: LQR lower). Measures: "
               "`rms_z_c`, `rms_phi` over the whole record; `peak_z_c_after`, `peak_phi_after` "
@@ -713,13 +725,14 @@ def report_md(data: dict, files: dict[str, str], video: str | None = None) -> st
                  f"{md['settling_2pct_s']:.2f} |")
     L += ["", "## Assumptions (what the paper leaves open, and what this run used)", "",
           "| topic | value |", "|---|---|"]
-    L += [f"| {topic} | {value} |" for topic, value in assumptions(sc, data["results"])]
+    L += [_row(topic, value) for topic, value in assumptions(sc, data["results"])]
     if data["tuning"]:
         tu = data["tuning"]
         L += ["", "## Fuzzy gains tuned for J", "",
               f"{tu['method']} on the log of the gains, {tu['n_runs']} runs "
               f"({tu['seconds']:.1f} s), bounds {tu['bounds']}.", "",
-              "| run | e_scale (m) | de_scale (m/s) | force_scale (N) | J |", "|---|---|---|---|---|"]
+              "| run | e_scale (m) | de_scale (m/s) | force_scale (N) | J |",
+              "|---|---|---|---|---|"]
         for key in ("default", "tuned"):
             o = tu[key]["options"]
             L.append(f"| {key} | {o['e_scale']:.4g} | {o['de_scale']:.4g} | "
@@ -730,12 +743,11 @@ def report_md(data: dict, files: dict[str, str], video: str | None = None) -> st
     L += ["", "## Metrics", "", "| metric | unit | " + " | ".join(labels) + " | meaning |",
           "|---|---|" + "---|" * len(labels) + "---|"]
     for key, unit in METRIC_UNITS.items():
-        L.append(f"| `{key}` | {unit} | " + " | ".join(_fmt(m[lab][key]) for lab in labels)
-                 + f" | {METRIC_DESCRIPTIONS.get(key, '')} |")
+        L.append(_row(f"`{key}`", unit, *(_fmt(m[lab][key]) for lab in labels),
+                      METRIC_DESCRIPTIONS.get(key, "")))
     for key, unit in EXTRA_UNITS.items():
-        L.append(f"| `{key}` | {unit} | "
-                 + " | ".join(_fmt(data["extra"][lab][key]) for lab in labels)
-                 + f" | {EXTRA_DESCRIPTIONS[key]} |")
+        L.append(_row(f"`{key}`", unit, *(_fmt(data["extra"][lab][key]) for lab in labels),
+                      EXTRA_DESCRIPTIONS[key]))
     L += ["", "## Plots", "",
           f"![road under the wheels]({files['road']})", "",
           f"![bounce and pitch]({files['bounce_pitch']})", "",

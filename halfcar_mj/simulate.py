@@ -212,7 +212,8 @@ def run(
     road_z = car.road.height(axle_s)
     road_zdot = speed * car.road.slope(axle_s)
 
-    # Mocap rows per step: carrier at s_cg, road points under the wheels.
+    # Mocap rows per step: carrier at s_cg, road points under the wheels (the
+    # precomputed road: mocap z is what the tire springs see).
     mocap = np.zeros((n, m.nmocap, 3))
     mocap[:] = d.mocap_pos
     mocap[:, car.carrier_mocap, 0] = s_cg
@@ -229,48 +230,50 @@ def run(
     mujoco.mj_forward(m, d)
     ctrl.reset()
 
-    spec = mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_QVEL | mujoco.mjtState.mjSTATE_ACT
+    # One row per step, captured after the road is placed and before the step:
+    # [qpos, qvel, act, ctrl (the command of the previous step), mocap_pos].
+    spec = (mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_QVEL
+            | mujoco.mjtState.mjSTATE_ACT | mujoco.mjtState.mjSTATE_CTRL
+            | mujoco.mjtState.mjSTATE_MOCAP_POS)
     ns = mujoco.mj_stateSize(m, spec)
+    ctrl_col = m.nq + m.nv + m.na
+    mocap_col = ctrl_col + m.nu
     states = np.zeros((n + 1, ns))
-    mujoco.mj_getState(m, d, states[0], spec)
     sensors = np.zeros((n, m.nsensordata))
-    ncontrol = (n + control_every - 1) // control_every
-    u_cmd = np.zeros((ncontrol, 2))
 
-    # Observation = obs_map @ state - obs_road[k] (see controllers.base).
+    # Observation = obs_map @ row (see controllers.base): x3, x4 subtract the road points' z.
     obs_map = np.zeros((OBS_SIZE, ns))
     obs_map[0:4, car.qpos_adr] = car.P
     obs_map[4:8, m.nq + car.dof_adr] = car.V
     obs_map[8:10, car.qpos_adr] = car.V[0:2]
-    obs_road = np.zeros((n, OBS_SIZE))
-    obs_road[:, 2:4] = road_z
+    obs_map[2, mocap_col + 3 * car.road_mocap[0] + 2] = -1.0
+    obs_map[3, mocap_col + 3 * car.road_mocap[1] + 2] = -1.0
     gain = getattr(ctrl, "obs_gain", None)
-    if gain is not None:  # linear state feedback: fuse u = -G (M s - r) into one product
-        state_gain = -np.asarray(gain) @ obs_map
-        road_gain = -obs_road @ np.asarray(gain).T
+    if gain is not None:  # linear state feedback: u = -G obs = (-G obs_map) row, one product
+        state_gain = -np.asarray(gain, dtype=float) @ obs_map
     obs = np.zeros(OBS_SIZE)
 
     mocap_pos, qfrc_applied, ctrl_buf = d.mocap_pos, d.qfrc_applied, d.ctrl
     sensordata = d.sensordata
-    step, get_state, dot = mujoco.mj_step, mujoco.mj_getState, np.dot
+    step, get_state, matmul = mujoco.mj_step, mujoco.mj_getState, np.matmul
     for k in range(n):
         mocap_pos[:] = mocap[k]
         if damped:
             qfrc_applied[:] = qfrc[k]
+        row = states[k]
+        get_state(m, d, row, spec)
         if k % control_every == 0:
             if gain is not None:
-                dot(state_gain, states[k], out=ctrl_buf)
-                ctrl_buf -= road_gain[k]
+                matmul(state_gain, row, out=ctrl_buf)
             else:
-                dot(obs_map, states[k], out=obs)
-                obs -= obs_road[k]
+                matmul(obs_map, row, out=obs)
                 ctrl_buf[:] = ctrl(obs)
-            u_cmd[k // control_every] = ctrl_buf
         step(m, d)
-        get_state(m, d, states[k + 1], spec)
         sensors[k] = sensordata
+    get_state(m, d, states[n], spec)
     if not np.all(np.isfinite(states)):
         raise FloatingPointError("the simulation diverged (non-finite state)")
+    u_cmd = states[1:, ctrl_col : ctrl_col + m.nu]
     return _result(car, ctrl, t, s_cg, states[:n], sensors, u_cmd, control_every, road_z,
                    road_zdot, speed, scenario, model_options or ModelOptions(), road_profile)
 
@@ -304,7 +307,7 @@ def _result(car, ctrl, t, s_cg, states, sensors, u_cmd, every, road_z, road_zdot
         t=t,
         x=x,
         u=u,
-        u_cmd=np.repeat(u_cmd, every, axis=0)[: len(t)],
+        u_cmd=u_cmd.copy(),
         road=road_z,
         road_velocity=road_zdot,
         z_c=qpos[:, 0].copy(),

@@ -635,6 +635,9 @@ def expand(sw: Sweep) -> list[dict]:
 
 _SCENARIOS: OrderedDict = OrderedDict()
 _ROADS: OrderedDict = OrderedDict()
+# Controllers designed on the same parameters are reused (simulate resets them):
+# with design = "nominal" a worker solves each controller's design once.
+_CONTROLLERS: OrderedDict = OrderedDict()
 
 
 def _cached(cache: OrderedDict, key: str, build, size: int = 8):
@@ -665,8 +668,11 @@ def _road_from_spec(spec: dict):
 def run_spec(spec: dict) -> dict[str, float]:
     """Run one spec (simulate + metrics.summary) and return its metrics.
 
-    The scenario and the road are cached per process, so a worker parses a
-    scenario once and builds a road once for all the controllers of a case.
+    The scenario, the road and the controller are cached per process (a few
+    of each), so a worker parses a scenario once, builds a road once for all
+    the controllers of a case and designs a controller once per set of design
+    parameters; the result is the same as ``simulate(name, ...)`` with the
+    spec's fields.
     """
     from halfcar_mj.metrics import summary
     from halfcar_mj.simulate import simulate
@@ -676,11 +682,19 @@ def run_spec(spec: dict) -> dict[str, float]:
     sc, weights = _cached(_SCENARIOS, sc_key, lambda: _scenario_entry(sd))
     road = _cached(_ROADS, _canonical(spec["road"]), lambda: _road_from_spec(spec["road"]))
     params = VehicleParams(**spec["params"])
-    design = VehicleParams(**spec["design_params"])
-    result = simulate(spec["controller"], sc, params=params, duration=spec["duration"],
-                      controller_options=spec["controller_options"], design_params=design,
-                      road=road, speed=spec["speed"])
+    ctrl = _cached(_CONTROLLERS, _canonical([spec["controller"], spec["controller_options"],
+                                            spec["design_params"]]),
+                   lambda: _make_controller(spec))
+    result = simulate(ctrl, sc, params=params, duration=spec["duration"], road=road,
+                      speed=spec["speed"])
     return summary(result, *weights)
+
+
+def _make_controller(spec: dict):
+    from halfcar_mj.controllers import make
+
+    return make(spec["controller"], VehicleParams(**spec["design_params"]),
+                **spec["controller_options"])
 
 
 def _scenario_entry(sd: dict):

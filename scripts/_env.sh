@@ -1,5 +1,5 @@
 # Shared by scripts/demo and scripts/test: make .venv if missing and install the package.
-# Usage: source scripts/_env.sh [EXTRAS]
+# Usage: [EXTRAS=dev] source scripts/_env.sh
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -8,7 +8,7 @@ if [ ! -x .venv/bin/python ]; then
   echo "creating .venv with $($PYTHON --version)"
   "$PYTHON" -m venv .venv
 fi
-extras="${1:-}"
+extras="${EXTRAS:-}"
 target="."
 [ -n "$extras" ] && target=".[$extras]"
 .venv/bin/python -m pip install --quiet --disable-pip-version-check -e "$target"

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import gc
 import os
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import imageio_ffmpeg
@@ -30,10 +32,19 @@ def passive():
 
 
 def _read(path: Path) -> tuple[dict, np.ndarray]:
-    gen = imageio_ffmpeg.read_frames(str(path))
-    meta = next(gen)
-    w, h = meta["size"]
-    video = np.stack([np.frombuffer(f, np.uint8).reshape(h, w, 3) for f in gen])
+    # imageio-ffmpeg leaves its pipes to the garbage collector: collect them here,
+    # where their ResourceWarning is expected.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        gen = imageio_ffmpeg.read_frames(str(path))
+        try:
+            meta = next(gen)
+            w, h = meta["size"]
+            video = np.stack([np.frombuffer(f, np.uint8).reshape(h, w, 3) for f in gen])
+        finally:
+            gen.close()
+            del gen
+            gc.collect()
     return meta, video
 
 
@@ -99,10 +110,13 @@ def test_compare_has_one_labelled_pane_per_controller(tmp_path, lqr, passive):
 
 
 def test_compare_grid_of_four(lqr, passive):
-    video = render.compare_frames([lqr, passive, lqr, passive], width=160, height=120,
+    video = render.compare_frames([lqr, passive, lqr, passive], width=320, height=240,
                                   fps=4, seconds=0.25)
-    assert video.shape == (1, 120, 160, 3)
-    assert (video[0, :, 79:81] == 0).all() and (video[0, 59:61] == 0).all()
+    assert video.shape == (1, 240, 320, 3)
+    assert (video[0, :, 159:161] == 0).all() and (video[0, 119:121] == 0).all()
+    for y0 in (0, 121):
+        for x0 in (0, 161):
+            assert video[0, y0 : y0 + 119, x0 : x0 + 159].std() > 20
     with pytest.raises(ParameterError, match="labels"):
         render.compare_frames([lqr, passive], labels=["one"])
 

@@ -301,7 +301,7 @@ def test_sigkill_mid_sweep_resumes_without_loss_or_duplicates(tmp_path: Path) ->
     text = """
 scenario = "seed"
 controllers = ["passive", "lqr"]
-duration = 4.0
+duration = 2.0
 batch_size = 3
 [grid]
 road_class = ["B"]

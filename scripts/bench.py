@@ -1,0 +1,154 @@
+"""Benchmarks of halfcar_mj; see scripts/bench. Speed is compared as ratios in one process."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+import halfcar_mj  # noqa: F401  (GL backend before mujoco)
+
+SECTIONS = ("loop", "fuzzy", "render", "compare", "sweep")
+
+
+def _median_time(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def bench_loop(repeats: int = 7) -> dict:
+    """µs per physics step: raw mj_step loop vs the closed loops, same model, same process."""
+    import mujoco
+
+    from halfcar_mj.controllers import make
+    from halfcar_mj.model import HalfCar, build_model
+    from halfcar_mj.scenario import load_scenario
+    from halfcar_mj.simulate import run
+
+    sc = load_scenario("seed")
+    p = sc.vehicle
+    model = build_model(p, sc.road(), sc.model)
+    car = HalfCar(model, p)
+    n = int(round(sc.duration / model.opt.timestep))
+
+    def raw():
+        m, d, step = car.model, car.data, mujoco.mj_step
+        for _ in range(n):
+            step(m, d)
+
+    out = {"steps": n, "timestep_s": float(model.opt.timestep)}
+    ctrls = {name: make(name, p, **sc.controller_options.get(name, {}))
+             for name in ("passive", "lqr", "fuzzy", "skyhook")}
+    car.reset(sc.s_start)
+    raw()  # warm up
+    timings = {"raw_mj_step": []}
+    timings.update({name: [] for name in ctrls})
+    for _ in range(repeats):  # interleave so load changes hit every entry alike
+        car.reset(sc.s_start)
+        timings["raw_mj_step"].append(_median_time(raw, 1))
+        for name, ctrl in ctrls.items():
+            timings[name].append(_median_time(
+                lambda c=ctrl: run(car, c, sc.speed, sc.duration, np.array(sc.x0), sc.s_start, 1),
+                1))
+    raw_us = statistics.median(timings["raw_mj_step"]) / n * 1e6
+    out["raw_mj_step_us"] = raw_us
+    for name in ctrls:
+        us = statistics.median(timings[name]) / n * 1e6
+        out[f"{name}_us"] = us
+        out[f"{name}_ratio"] = us / raw_us
+    out["targets"] = {"lqr_ratio": 2.0, "fuzzy_ratio": 6.0}
+    return out
+
+
+def bench_fuzzy(n_calls: int = 300, seed: int = 0) -> dict:
+    """Per-call time of FuzzyPD.evaluate vs skfuzzy ControlSystemSimulation.compute()."""
+    from skfuzzy import control as ctrl
+
+    from halfcar_mj.controllers.fuzzy import FuzzyPD
+
+    fis = FuzzyPD()
+    sim = ctrl.ControlSystemSimulation(fis.to_skfuzzy())
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-1.3, 1.3, size=(n_calls, 2))
+    ref = np.empty(n_calls)
+    t0 = time.perf_counter()
+    for i, (e, de) in enumerate(pts):
+        sim.input["e"] = e
+        sim.input["de"] = de
+        sim.compute()
+        ref[i] = sim.output["u"]
+    sk_us = (time.perf_counter() - t0) / n_calls * 1e6
+    fast = np.array([fis.evaluate(e, de) for e, de in pts])
+    reps = 20000
+    e, de = float(pts[0, 0]), float(pts[0, 1])
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        fis.evaluate(e, de)
+    ev_us = (time.perf_counter() - t0) / reps * 1e6
+    pair_e, pair_de = pts[:2, 0].copy(), pts[:2, 1].copy()
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        fis.evaluate(pair_e, pair_de)
+    pair_us = (time.perf_counter() - t0) / reps * 1e6
+    return {
+        "skfuzzy_compute_us": sk_us,
+        "evaluate_scalar_us": ev_us,
+        "evaluate_pair_us": pair_us,
+        "speedup_scalar": sk_us / ev_us,
+        "speedup_pair_vs_two_computes": 2 * sk_us / pair_us,
+        "max_abs_error": float(np.abs(fast - ref).max()),
+        "n_compared": n_calls,
+        "targets": {"speedup": 1000.0, "max_abs_error": 1e-9},
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--only", default=",".join(SECTIONS), help="comma-separated sections")
+    ap.add_argument("--out", default="out/bench.json")
+    args = ap.parse_args()
+    wanted = [s.strip() for s in args.only.split(",") if s.strip()]
+    bad = sorted(set(wanted) - set(SECTIONS))
+    if bad:
+        raise SystemExit(f"bench: unknown section {bad[0]!r}; expected some of {SECTIONS}")
+    results: dict = {}
+    for section in wanted:
+        t0 = time.perf_counter()
+        if section == "loop":
+            results[section] = bench_loop()
+        elif section == "fuzzy":
+            results[section] = bench_fuzzy()
+        elif section == "render":
+            from halfcar_mj.render import bench
+
+            results[section] = bench()
+        elif section == "compare":
+            from halfcar_mj.report import bench_compare
+
+            results[section] = bench_compare()
+        elif section == "sweep":
+            from halfcar_mj.sweep import bench
+
+            results[section] = bench()
+        print(f"== {section} ({time.perf_counter() - t0:.1f} s)")
+        for key, value in results[section].items():
+            if isinstance(value, float):
+                print(f"   {key:<36} {value:12.4g}")
+            else:
+                print(f"   {key:<36} {value}")
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
