@@ -548,12 +548,9 @@ def _plan(results, *, width, height, fps, seconds, camera, quality, overlay, lab
         raise ParameterError(
             f"labels must give one label per result ({len(results)}), got {len(labels)}"
         )
-    dts = {r.dt for r in results}
     span = min(r.duration for r in results)
     length = span if seconds is None else min(seconds, span)
     n = max(1, int(math.floor(length * fps + 1e-9)))
-    if len(results) > 1 and len(dts) > 1:
-        pass  # different timesteps are fine: each pane picks its own sample per instant
     return _Plan(results, labels, width, height, fps, n, camera, quality, bool(overlay), layout)
 
 
@@ -777,8 +774,10 @@ def bench(width: int = 640, height: int = 480, n_frames: int = 120) -> dict:
     Returns
     -------
     dict
-        ``{"width", "height", "n_frames", "fast_render_ms", "fast_encode_ms"
-        (render + encode), "high_render_ms", "high_encode_ms", "setup_s"}``.
+        ``width``, ``height``, ``n_frames``; for q in fast, high: ``q_render_ms``
+        (draw and read back), ``q_encode_ms`` (draw, read back and H.264 encode
+        to an MP4, ffmpeg start-up included) and ``q_setup_s`` (display model,
+        GL and MuJoCo contexts).
     """
     import tempfile
 
