@@ -1,18 +1,39 @@
-"""halfcar_mj: a half-car active suspension in MuJoCo, and controllers compared on it."""
+"""halfcar_mj: a half-car active suspension in MuJoCo, and controllers compared on it.
+
+>>> import halfcar_mj
+>>> result = halfcar_mj.simulate("lqr", "seed")      # doctest: +SKIP
+>>> halfcar_mj.metrics.summary(result, *halfcar_mj.load_scenario("seed").weights())  # doctest: +SKIP
+
+Note: ``halfcar_mj.simulate`` is the function; the module of the same name is
+``halfcar_mj.simulate`` in ``sys.modules`` (``from halfcar_mj.simulate import SimResult``).
+"""
 
 from halfcar_mj import _gl
 
 _gl.select_backend()  # before anything imports mujoco
 
-
-from halfcar_mj.errors import HalfcarError, ParameterError, RenderError, ScenarioError  # noqa: E402
+from halfcar_mj import metrics, road  # noqa: E402
+from halfcar_mj.errors import (  # noqa: E402
+    HalfcarError,
+    ParameterError,
+    RenderError,
+    ScenarioError,
+)
 from halfcar_mj.params import VehicleParams  # noqa: E402
+from halfcar_mj.scenario import Scenario, load_scenario  # noqa: E402
+from halfcar_mj.simulate import SimResult, simulate  # noqa: E402
 
 __all__ = [
     "HalfcarError",
     "ParameterError",
     "RenderError",
+    "Scenario",
     "ScenarioError",
+    "SimResult",
     "VehicleParams",
+    "load_scenario",
+    "metrics",
+    "road",
+    "simulate",
 ]
 __version__ = "0.1.0"

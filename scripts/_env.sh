@@ -8,6 +8,15 @@ if [ ! -x .venv/bin/python ]; then
   echo "creating .venv with $($PYTHON --version)"
   "$PYTHON" -m venv .venv
 fi
+# Offscreen rendering needs EGL (Mesa llvmpipe works on CPU); the image usually has it.
+if ! ldconfig -p 2>/dev/null | grep -q 'libEGL.so.1'; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    echo "installing EGL for offscreen rendering (libegl1, libgl1-mesa-dri)"
+    apt-get update -qq && apt-get install -y -qq libegl1 libgl1-mesa-dri >/dev/null
+  else
+    echo "warning: libEGL not found; video rendering will fail (apt-get install libegl1 libgl1-mesa-dri)" >&2
+  fi
+fi
 extras="${EXTRAS:-}"
 target="."
 [ -n "$extras" ] && target=".[$extras]"

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import control
 import numpy as np
@@ -58,8 +56,8 @@ def test_road_response_is_front_plus_delayed_rear():
     G = analytic.frequency_response(A, B1, C, D, f)
     jw = 2j * np.pi * f
     rear = jw[:, None] * G[:, :, 1]
-    np.testing.assert_allclose(r["road"], r["front"] + rear * np.exp(-jw * p.wheelbase / v)[:, None],
-                               rtol=1e-12)
+    delay = np.exp(-jw * p.wheelbase / v)[:, None]
+    np.testing.assert_allclose(r["road"], r["front"] + rear * delay, rtol=1e-12)
 
 
 def test_low_frequency_limits():
@@ -85,10 +83,12 @@ def test_write_bode_files(sweep, tmp_path):
     assert not list((tmp_path / "b").glob("*.part"))
 
 
-@pytest.mark.slow
-def test_cli_bode(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "halfcar_mj", "bode", "--out", str(tmp_path)],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stderr == ""
-    assert (tmp_path / "bode.json").is_file() and (tmp_path / "bode.png").is_file()
+def test_cli_bode_writes_the_files(sweep, tmp_path, monkeypatch, capsys):
+    # The CLI path (parser, lazy import, handler) with the sweep above, not a second one.
+    from halfcar_mj import cli
+
+    monkeypatch.setattr(frequency, "bode", lambda params=None: sweep)
+    assert cli.main(["bode", "--out", str(tmp_path)]) == 0
+    assert "Largest deviation" in capsys.readouterr().out
+    for name in ("bode.json", "bode.png", "bode.md"):
+        assert (tmp_path / name).is_file()
