@@ -260,9 +260,13 @@ def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None) -> 
         return {m: 1.0 - _get(runs["lqr"], m) / _get(runs[fuzzy], m)
                 if _get(runs[fuzzy], m) > 0 else 0.0 for m in measures}
 
-    for cid, text, measures in (
-        ("C6", "LQR bounce and pitch lower than fuzzy", MOTION_MEASURES),
-        ("C8", "LQR initial |u| lower than fuzzy", FORCE_MEASURES),
+    for cid, text, size_text, measures in (
+        ("C6", "LQR bounce and pitch lower than fuzzy",
+         "largest LQR-vs-fuzzy reduction of bounce / pitch about 25 % (\"up to 25 % lower\")",
+         MOTION_MEASURES),
+        ("C8", "LQR initial |u| lower than fuzzy",
+         "largest LQR-vs-fuzzy reduction of the initial |u| about 25 % (\"up to 25 % lower\")",
+         FORCE_MEASURES),
     ):
         red = reductions(measures)
         lower = all(r > 0 for r in red.values())
@@ -275,8 +279,7 @@ def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None) -> 
         top = max(red.values())
         lo, hi = REDUCTION_BAND
         rows.append({
-            "id": f"C{int(cid[1:]) + 1}",
-            "claim": text.replace(" lower", " up to 25 % lower") + " (magnitude)",
+            "id": f"C{int(cid[1:]) + 1}", "claim": size_text,
             "paper": "up to 25 %", "ours": f"largest reduction {100 * top:+.1f} %",
             "rule": f"largest reduction in [{100 * lo:.0f}, {100 * hi:.0f}] %",
             "verdict": _verdict(lo <= top <= hi), "values": {"largest_reduction": top},

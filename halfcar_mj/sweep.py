@@ -92,7 +92,7 @@ Storage
 -------
 Table ``runs(key TEXT PRIMARY KEY, status TEXT, controller TEXT, spec JSON,
 metrics JSON, error TEXT, seconds REAL, finished_at TEXT, sweep TEXT, case_id
-INTEGER, worker TEXT)``; ``status`` is ``"ok"`` (``metrics`` holds
+INTEGER, worker TEXT, cpu_seconds REAL)``; ``status`` is ``"ok"`` (``metrics`` holds
 :func:`halfcar_mj.metrics.summary`) or ``"failed"`` (``error`` holds the one-line
 message). The journal is in WAL mode and each arriving batch of rows is
 committed at once with ``INSERT OR IGNORE``.
@@ -720,7 +720,7 @@ def run_batch(specs: list[dict]) -> list[dict]:
     rows = []
     worker = _worker_name()
     for spec in specs:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         metrics, error = None, None
         try:
             metrics = run_spec(spec)
@@ -730,7 +730,7 @@ def run_batch(specs: list[dict]) -> list[dict]:
         rows.append({
             "key": spec["key"], "status": status, "controller": spec["controller"],
             "spec": spec, "metrics": metrics, "error": error,
-            "seconds": time.perf_counter() - t0,
+            "seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0,
             "finished_at": datetime.now(UTC).isoformat(timespec="milliseconds"),
             "sweep": spec.get("sweep"), "case_id": spec.get("case"), "worker": worker,
         })
@@ -760,11 +760,13 @@ CREATE TABLE IF NOT EXISTS runs (
     finished_at TEXT,
     sweep TEXT,
     case_id INTEGER,
-    worker TEXT
+    worker TEXT,
+    cpu_seconds REAL
 )
 """
 _COLUMNS = ("key", "status", "controller", "spec", "metrics", "error", "seconds",
-            "finished_at", "sweep", "case_id", "worker")
+            "finished_at", "sweep", "case_id", "worker", "cpu_seconds")
+_ADDED = {"sweep": "TEXT", "case_id": "INTEGER", "worker": "TEXT", "cpu_seconds": "REAL"}
 
 
 def connect(path, create: bool = True) -> sqlite3.Connection:
@@ -787,6 +789,11 @@ def connect(path, create: bool = True) -> sqlite3.Connection:
             if not found:
                 con.close()
                 raise HalfcarError(f"{path}: not a sweep results file (no 'runs' table)")
+        have = {row[1] for row in con.execute("PRAGMA table_info(runs)")}
+        for col in _COLUMNS:  # a file written before a column was added
+            if col not in have:
+                con.execute(f"ALTER TABLE runs ADD COLUMN {col} {_ADDED[col]}")
+        con.commit()
     except (sqlite3.Error, OSError) as exc:
         raise HalfcarError(f"{path}: cannot open as SQLite ({exc})") from None
     return con
@@ -804,7 +811,7 @@ def _store(con: sqlite3.Connection, rows: list[dict]) -> int:
         f"({', '.join('?' * len(_COLUMNS))})",
         [(r["key"], r["status"], r["controller"], _dump(r["spec"]), _dump(r["metrics"]),
           r["error"], r["seconds"], r["finished_at"], r.get("sweep"), r.get("case_id"),
-          r.get("worker")) for r in rows],
+          r.get("worker"), r.get("cpu_seconds")) for r in rows],
     )
     con.commit()
     return con.total_changes - before
@@ -1192,7 +1199,11 @@ def bench(n_runs: int = 200, duration: float = 10.0, workers=(1, 2),
         ``n_runs``, ``duration``, ``runs_per_s`` and ``startup_s`` per worker
         count, ``speedup`` (runs/s at the largest over the smallest worker
         count), ``projected_1e4_runs_s`` (10^4 runs of 10 s simulated time at the
-        largest worker count, start-up included).
+        largest worker count, start-up included), ``busy`` (fraction of the
+        workers' time spent in runs), ``cpu_per_run_s`` and
+        ``projected_1e4_runs_cpu_s`` (the projection from CPU time: what an
+        otherwise idle machine gives), ``load_average`` (of the machine after
+        the bench; other processes competing for the cores lower the rates).
     """
     import tempfile
 
@@ -1209,7 +1220,8 @@ def bench(n_runs: int = 200, duration: float = 10.0, workers=(1, 2),
     sw = parse_sweep(data, source="<bench>")
     specs = expand(sw)
     result: dict[str, Any] = {"n_runs": len(specs), "duration": float(duration),
-                              "runs_per_s": {}, "startup_s": {}, "seconds": {}}
+                              "runs_per_s": {}, "startup_s": {}, "seconds": {},
+                              "busy": {}, "cpu_per_run_s": {}}
     with tempfile.TemporaryDirectory(dir=out) as tmp:
         for w in workers:
             t0 = time.perf_counter()
@@ -1224,10 +1236,19 @@ def bench(n_runs: int = 200, duration: float = 10.0, workers=(1, 2),
             if stats["failed"] or stats["lost"]:
                 raise HalfcarError(f"bench: {stats['failed']} runs failed, {stats['lost']} "
                                    f"batches lost on {w} workers")
+            rows = read_runs(Path(tmp) / f"bench-{w}.sqlite")
             result["seconds"][w] = stats["seconds"]
             result["runs_per_s"][w] = len(specs) / stats["seconds"]
+            # Fraction of the workers' time spent inside runs (the rest: scheduling,
+            # transfers, storing) and the CPU time of one run (independent of load).
+            result["busy"][w] = sum(r["seconds"] for r in rows) / (w * stats["seconds"])
+            result["cpu_per_run_s"][w] = sum(r["cpu_seconds"] for r in rows) / len(rows)
     lo, hi = min(workers), max(workers)
     result["speedup"] = result["runs_per_s"][hi] / result["runs_per_s"][lo]
-    result["projected_1e4_runs_s"] = (
-        1e4 * (10.0 / duration) / result["runs_per_s"][hi] + result["startup_s"][hi])
+    scale = 1e4 * (10.0 / duration)
+    result["projected_1e4_runs_s"] = scale / result["runs_per_s"][hi] + result["startup_s"][hi]
+    # The same on an otherwise idle machine: CPU time per run spread over the workers.
+    result["projected_1e4_runs_cpu_s"] = (scale * result["cpu_per_run_s"][hi] / hi
+                                          + result["startup_s"][hi])
+    result["load_average"] = os.getloadavg()
     return result
