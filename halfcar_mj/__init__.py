@@ -2,7 +2,8 @@
 
 >>> import halfcar_mj
 >>> result = halfcar_mj.simulate("lqr", "seed")      # doctest: +SKIP
->>> halfcar_mj.metrics.summary(result, *halfcar_mj.load_scenario("seed").weights())  # doctest: +SKIP
+>>> Q, R = halfcar_mj.load_scenario("seed").weights()                 # doctest: +SKIP
+>>> halfcar_mj.metrics.summary(result, Q, R)                           # doctest: +SKIP
 
 Note: ``halfcar_mj.simulate`` is the function; the module of the same name is
 ``halfcar_mj.simulate`` in ``sys.modules`` (``from halfcar_mj.simulate import SimResult``).
