@@ -717,9 +717,21 @@ def report_md(data: dict, files: dict[str, str], video: str | None = None) -> st
                   f"{ex['J_after_event']:.4g} after. The LQR is optimal for the initial error, "
                   "not for an unannounced bump, which is why another controller can beat it on "
                   "J over the whole run.", ""]
-    L += ["## Passive modes (analytic A)", "",
-          "Why the passive car settles in seconds, not the paper's 50 s: the Table 2 car's "
-          "body modes are damped at about 15-20 % of critical.", "",
+    body = [md for md in data["modes"] if md["kind"] in ("bounce", "pitch")]
+    why = ""
+    if body:
+        slow = body[0]
+        why = ("The body modes are damped at " + ", ".join(
+            f"{md['damping_ratio']:.3f} ({md['kind']}, {md['damped_freq_hz']:.2f} Hz)"
+            for md in body) + f" of critical, so the slowest decays to 2 % in ln(50) / sigma = "
+            f"{slow['settling_2pct_s']:.1f} s. ")
+        ts = data["extra"].get("passive", {}).get("settling_time_z_c_after", math.nan)
+        if math.isfinite(ts):
+            why += (f"The passive run settles {ts:.1f} s after the first road event "
+                    "(paper: about 50 s). ")
+    L += ["## Passive modes (analytic A)", "", why + "Eigenvalues of the passive A with the "
+          "scenario's vehicle; kind from the eigenvector (body vs wheel velocities, bounce vs "
+          "pitch kinetic energy).", "",
           "| mode | natural frequency (Hz) | damped frequency (Hz) | damping ratio | "
           "decay rate (1/s) | 2 % settling ln(50)/sigma (s) |", "|---|---|---|---|---|---|"]
     for md in data["modes"]:
@@ -740,9 +752,14 @@ def report_md(data: dict, files: dict[str, str], video: str | None = None) -> st
             o = tu[key]["options"]
             L.append(f"| {key} | {o['e_scale']:.4g} | {o['de_scale']:.4g} | "
                      f"{o['force_scale']:.4g} | {tu[key]['J']:.4g} |")
-        L += ["", f"Tuned / default J = {tu['ratio']:.3f}. The claims table shows the verdicts "
-              "with both fuzzy runs: how much the paper's conclusion depends on gains it does "
-              "not publish.", ""]
+        cmp = ""
+        if "lqr" in m:
+            jt, jl = tu["tuned"]["J"], m["lqr"]["J"]
+            cmp = (f" The tuned fuzzy J ({jt:.4g}) is {'below' if jt < jl else 'above'} the "
+                   f"LQR's ({jl:.4g}).")
+        L += ["", f"Tuned / default J = {tu['ratio']:.3f}.{cmp} The claims table shows the "
+              "verdicts with both fuzzy runs: how much the paper's conclusion depends on gains "
+              "it does not publish.", ""]
     L += ["", "## Metrics", "", "| metric | unit | " + " | ".join(labels) + " | meaning |",
           "|---|---|" + "---|" * len(labels) + "---|"]
     for key, unit in METRIC_UNITS.items():

@@ -312,7 +312,8 @@ def _result(car, ctrl, t, s_cg, states, sensors, u_cmd, every, road_z, road_zdot
         road_velocity=road_zdot,
         z_c=qpos[:, 0].copy(),
         phi=qpos[:, 1].copy(),
-        z_c_acc=sensor("body_acc")[:, 2].copy(),
+        # framelinacc reports the acceleration MuJoCo's RNE uses, which carries -gravity.
+        z_c_acc=sensor("body_acc")[:, 2] + m.opt.gravity[2],
         phi_acc=sensor("body_angacc")[:, 1].copy(),
         tire_load=tire_load,
         static_tire_load=np.array(p.static_tire_load),

@@ -18,6 +18,7 @@ Example
     scenario = "seed"              # shipped name, or a TOML path (relative to this file)
     controllers = ["passive", "lqr", "skyhook"]
     duration = 10.0                # s, overrides the scenario's
+    x0 = [0, 0, 0, 0, 0, 0, 0, 0]  # start at equilibrium (the seed starts 5 cm off)
     design = "nominal"             # controllers designed on the scenario's car (default),
                                    # or "perturbed": on the car they drive
 
@@ -45,6 +46,8 @@ scenario                 required: shipped scenario name or TOML path
 controllers              required: list of controller names
 name, description        strings (name defaults to the file's stem)
 duration                 s, > 0: simulated time of every run (default: the scenario's)
+x0                       8 numbers: initial Table 1 state of every run (default: the
+                         scenario's; ``[0, 0, 0, 0, 0, 0, 0, 0]`` starts at equilibrium)
 design                   ``"nominal"`` (default) or ``"perturbed"``: the parameters the
                          controllers are designed on (``design_params`` of simulate)
 batch_size               runs per Dask task (default: about 1.5 s of work per task,
@@ -109,6 +112,7 @@ run specs; :func:`run_key`; :func:`run_spec` (one run, what a worker does);
 from __future__ import annotations
 
 import csv
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -144,8 +148,8 @@ ALIASES: dict[str, tuple[str, str]] = {
 _ROAD_NAMES = ("road_class", "road_seed")
 _SWEEPABLE = (*UNITS, *ALIASES, "speed", *_ROAD_NAMES)
 _TOP_KEYS = (
-    "name", "description", "scenario", "controllers", "duration", "design", "batch_size",
-    "grid", "monte_carlo", "road", "controller_options",
+    "name", "description", "scenario", "controllers", "duration", "x0", "design",
+    "batch_size", "grid", "monte_carlo", "road", "controller_options",
 )
 _ROAD_KEYS = ("length", "ds", "n_min", "n_max", "start", "fade_in")
 _ROAD_MARGIN = 10.0  # m beyond the front axle's last position
@@ -383,6 +387,11 @@ def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None
         raise _fail(src, "description", "a string", desc)
     kw["description"] = desc
     sc = _load_base(src, data["scenario"], base_dir)
+    if "x0" in data:
+        x0 = data["x0"]
+        if not (isinstance(x0, list) and len(x0) == 8 and all(_is_number(v) for v in x0)):
+            raise _fail(src, "x0", "a list of 8 numbers (Table 1 state)", x0)
+        sc = dataclasses.replace(sc, x0=tuple(float(v) for v in x0))
     kw["scenario"] = sc
     ctrls = data["controllers"]
     if not (isinstance(ctrls, list) and ctrls and all(isinstance(c, str) for c in ctrls)):
@@ -509,7 +518,7 @@ def _members(name: str) -> tuple[str, ...]:
     return ALIASES.get(name, (name,))
 
 
-def _mc_draw(dist: dict, nominal: float | None, seed: int, i: int, name: str):
+def _mc_draw(dist: dict, seed: int, i: int, name: str):
     rng = np.random.default_rng([seed, i, zlib.crc32(name.encode())])
     kind = dist["kind"]
     if kind == "choice":
@@ -536,7 +545,7 @@ def _cases(sw: Sweep) -> list[dict[str, tuple[str, Any]]]:
             case = dict(zip(grid_names, point))
             if i is not None:
                 for name in sorted(sw.monte_carlo):
-                    case[name] = _mc_draw(sw.monte_carlo[name], None, sw.seed, i, name)
+                    case[name] = _mc_draw(sw.monte_carlo[name], sw.seed, i, name)
             cases.append(case)
     return cases
 

@@ -161,3 +161,12 @@ def test_design_params_differ_from_plant():
     np.testing.assert_allclose(res.controller_settings["K"], LQR(VehicleParams()).K)
     ctrl = make("lqr", plant)
     assert not np.allclose(ctrl.K, LQR(VehicleParams()).K)
+
+
+def test_accelerations_from_mujoco_sensors_match_the_integrator():
+    """Sensor accelerations equal (v[k+1] - v[k]) / dt of MuJoCo's Euler step."""
+    res = simulate("lqr", "seed", duration=6.0)
+    np.testing.assert_allclose(res.z_c_acc[:-1], np.diff(res.qvel[:, 0]) / res.dt,
+                               rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(res.phi_acc[:-1], np.diff(res.qvel[:, 1]) / res.dt,
+                               rtol=1e-6, atol=1e-6)

@@ -115,6 +115,7 @@ def test_grid_forms_and_perturbed_design(tmp_path: Path) -> None:
 scenario = "seed"
 controllers = ["lqr"]
 design = "perturbed"
+x0 = [0.01, 0, 0, 0, 0, 0, 0, 0]
 [grid]
 body_mass = { relative = 0.1, points = 3 }
 tire_stiffness = [100000.0, 200000.0]
@@ -127,6 +128,7 @@ speed = { range = [5.0, 10.0], points = 2 }
     assert all(s["design_params"] == s["params"] for s in specs)
     assert all(s["road"] == dict(load_scenario("seed").road_spec) for s in specs)
     assert {s["swept"]["rear_tire_stiffness"] for s in specs} == {100000.0, 200000.0}
+    assert all(s["scenario"]["x0"] == [0.01] + [0.0] * 7 for s in specs)
 
 
 @pytest.mark.parametrize(("text", "needle"), [
@@ -139,6 +141,7 @@ speed = { range = [5.0, 10.0], points = 2 }
     ("[grid]\nroad_class = ['Z']", "road_class"),
     ("[grid]\nroad_seed = [1]", "road_seed"),
     ("design = 'robust'", "design"),
+    ("x0 = [0.0, 1.0]", "x0"),
     ("[controller_options.lqr]\nbogus = 1", "bogus"),
 ])
 def test_malformed_sweep_names_file_and_key(tmp_path: Path, text: str, needle: str) -> None:
