@@ -160,6 +160,8 @@ MAIN_METRICS: tuple[str, ...] = (
     "J", "iso2631_awk", "peak_travel_front", "peak_travel_rear",
     "rms_dtl_front", "rms_dtl_rear", "peak_u_front", "peak_u_rear",
 )
+_UNITS = {"J": "", "iso2631_awk": "m/s^2", "peak_travel_front": "m", "peak_travel_rear": "m",
+          "rms_dtl_front": "", "rms_dtl_rear": "", "peak_u_front": "N", "peak_u_rear": "N"}
 #: Relative cost of one simulated second per controller (for batch sizing).
 _COST = {"fuzzy": 3.0}
 _STEP_SECONDS = 8.5e-6  # measured wall time of one 1 ms physics step, passive/LQR
@@ -1086,7 +1088,7 @@ def report(db, out, csv_path=None) -> dict:
             if present:
                 ax.boxplot([d for _, d in present], tick_labels=[c for c, _ in present],
                            showmeans=True)
-            ax.set_title(m)
+            ax.set_title(f"{m} ({_UNITS[m]})" if _UNITS.get(m) else m)
             ax.grid(True, axis="y", alpha=0.3)
         for ax in list(axes.flat)[len(MAIN_METRICS):]:
             ax.set_visible(False)
