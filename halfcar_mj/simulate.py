@@ -250,12 +250,16 @@ def run(
     obs_map[3, mocap_col + 3 * car.road_mocap[1] + 2] = -1.0
     gain = getattr(ctrl, "obs_gain", None)
     if gain is not None:  # linear state feedback: u = -G obs = (-G obs_map) row, one product
-        state_gain = -np.asarray(gain, dtype=float) @ obs_map
+        state_gain = np.ascontiguousarray(-np.asarray(gain, dtype=float) @ obs_map)
     obs = np.zeros(OBS_SIZE)
+    # ndarray.dot(v, out) is the cheapest matrix-vector product from Python (no ufunc
+    # machinery); out must be C-contiguous float64 of the right shape, as d.ctrl is.
+    gain_dot = state_gain.dot if gain is not None else None
+    obs_dot = obs_map.dot
 
     mocap_pos, qfrc_applied, ctrl_buf = d.mocap_pos, d.qfrc_applied, d.ctrl
     sensordata = d.sensordata
-    step, get_state, matmul = mujoco.mj_step, mujoco.mj_getState, np.matmul
+    step, get_state = mujoco.mj_step, mujoco.mj_getState
     for k in range(n):
         mocap_pos[:] = mocap[k]
         if damped:
@@ -264,9 +268,9 @@ def run(
         get_state(m, d, row, spec)
         if k % control_every == 0:
             if gain is not None:
-                matmul(state_gain, row, out=ctrl_buf)
+                gain_dot(row, ctrl_buf)
             else:
-                matmul(obs_map, row, out=obs)
+                obs_dot(row, obs)
                 ctrl_buf[:] = ctrl(obs)
         step(m, d)
         sensors[k] = sensordata
