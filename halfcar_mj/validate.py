@@ -70,7 +70,7 @@ class Validation:
         rows = [f"{'#':<3}{'check':<46}{'error':>11}{'bound':>10}  result  detail"]
         for c in self.checks:
             rows.append(
-                f"{c.number:<3}{c.name:<46}{c.error:>11.2e}{c.bound:>10.0e}  "
+                f"{c.number:<3}{c.name:<46}{c.error:>11.2e}{c.bound:>10.2g}  "
                 f"{'PASS' if c.passed else 'FAIL':<6}  {c.detail}"
             )
         rows.append(f"all {len(self.checks)} checks {'pass' if self.ok else 'do NOT pass'}")
@@ -190,8 +190,11 @@ def validate(params: VehicleParams | None = None, time_domain: bool = True) -> V
         # Absolute: every entry's one-step error is O(dt^(p+1)) for an order-p method.
         errors[dt] = float(np.abs(Ax - scipy.linalg.expm(A * dt)).max())
     order = math.log(errors[1e-3] / errors[5e-4]) / math.log(2.0) - 1.0
+    # Euler is first order: the one-step error falls ~4x when dt halves. For stiff
+    # vehicles (omega dt ~ 0.1) the next-order term shifts the estimate by up to ~0.1,
+    # so 0.25 separates order 1 from order 0 or 2 without false alarms.
     checks.append(Check(
-        3, "integrator order from |Ad - expm(A dt)|", abs(order - 1.0), 0.1,
+        3, "integrator order from |Ad - expm(A dt)|", abs(order - 1.0), ORDER_TOLERANCE,
         f"err {errors[1e-3]:.2e} @1ms, {errors[5e-4]:.2e} @0.5ms -> order {order:.3f}",
     ))
 
@@ -213,6 +216,8 @@ def validate(params: VehicleParams | None = None, time_domain: bool = True) -> V
     return Validation(p, checks)
 
 
+#: Allowed |estimated order - 1| in check 3.
+ORDER_TOLERANCE = 0.25
 #: Physics step of check 5 (s).
 TIME_DOMAIN_DT = 1e-4
 

@@ -12,7 +12,11 @@ import halfcar_mj  # noqa: F401  (chooses the GL backend before mujoco is import
 from halfcar_mj import VehicleParams
 
 settings.register_profile("default", deadline=None, print_blob=True)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
+# CI draws the same examples every run, so a red run is reproducible; locally new
+# examples are drawn each time.
+settings.register_profile("ci", deadline=None, print_blob=True, derandomize=True)
+_profile = os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "default")
+settings.load_profile(_profile)
 
 
 @st.composite
