@@ -21,3 +21,7 @@ class ScenarioError(HalfcarError, ValueError):
 
 class RenderError(HalfcarError, RuntimeError):
     """Offscreen rendering or video encoding cannot be done here."""
+
+
+class SimulationError(HalfcarError, RuntimeError):
+    """A simulation diverged (MuJoCo reported bad accelerations or non-finite state)."""

@@ -753,7 +753,12 @@ def cli_render(args) -> int:
     _check_size(options["width"], options["height"], _scene_limits())
     _check_fps(options["fps"])
     _check_out(args.out)
-    result = simulate(args.controller, args.scenario, duration=args.seconds)
+    duration = args.seconds
+    if duration is not None:
+        from halfcar_mj.scenario import load_scenario
+
+        duration = min(duration, load_scenario(args.scenario).duration)
+    result = simulate(args.controller, args.scenario, duration=duration)
     path = render_video(result, args.out, **options)
     print(path)
     return 0

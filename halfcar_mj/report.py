@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from halfcar_mj.errors import HalfcarError, ParameterError
+from halfcar_mj.road import make as road_make
 
 #: Controllers of ``halfcar compare`` by default.
 DEFAULT_CONTROLLERS: tuple[str, ...] = ("passive", "fuzzy", "lqr", "skyhook")
@@ -468,7 +469,12 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned=Fa
     if discrete and "passive" in results and not math.isfinite(
             extra["passive"]["settling_time_z_c_after"]):
         t_ev = extra["passive"]["t_event"]
-        long = simulate("passive", sc, duration=max(sc.duration, t_ev + 150.0))
+        duration = max(sc.duration, t_ev + 150.0)
+        # The same road, lengthened so the wheels stay on it for the longer run.
+        need = sc.s_start + sc.vehicle.cg_to_front + sc.speed * duration + 1.0
+        spec = dict(sc.road_spec)
+        spec["length"] = max(float(spec.get("length", 0.0)), need - float(spec.get("s0", 0.0)))
+        long = simulate("passive", sc, duration=duration, road=road_make(**spec))
         extra["passive"]["settling_time_z_c_after"] = extra_metrics(long, Q, R)[
             "settling_time_z_c_after"]
         extra["passive"]["settling_extended_duration"] = long.duration

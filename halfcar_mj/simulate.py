@@ -22,7 +22,7 @@ import numpy as np
 
 from halfcar_mj.controllers import make
 from halfcar_mj.controllers.base import OBS_SIZE, Controller
-from halfcar_mj.errors import ParameterError
+from halfcar_mj.errors import ParameterError, SimulationError
 from halfcar_mj.model import HalfCar, ModelOptions, build_model
 from halfcar_mj.params import VehicleParams
 
@@ -209,6 +209,12 @@ def run(
     t = np.arange(n) * dt
     s_cg = s_start + speed * t
     axle_s = s_cg[:, None] + car.axle_x[None, :]
+    lo, hi = float(axle_s.min()), float(axle_s.max())
+    if lo < car.road.s[0] - 1e-9 or hi > car.road.s[-1] + 1e-9:
+        raise ParameterError(
+            f"the road covers s = {car.road.s[0]:g}..{car.road.s[-1]:g} m but the wheels travel "
+            f"s = {lo:g}..{hi:g} m; use a longer road (length), a shorter duration or a lower speed"
+        )
     road_z = car.road.height(axle_s)
     road_zdot = speed * car.road.slope(axle_s)
 
@@ -260,26 +266,62 @@ def run(
     mocap_pos, qfrc_applied, ctrl_buf = d.mocap_pos, d.qfrc_applied, d.ctrl
     sensordata = d.sensordata
     step, get_state = mujoco.mj_step, mujoco.mj_getState
-    for k in range(n):
-        mocap_pos[:] = mocap[k]
-        if damped:
-            qfrc_applied[:] = qfrc[k]
-        row = states[k]
-        get_state(m, d, row, spec)
-        if k % control_every == 0:
-            if gain is not None:
-                gain_dot(row, ctrl_buf)
-            else:
-                obs_dot(row, obs)
-                ctrl_buf[:] = ctrl(obs)
-        step(m, d)
-        sensors[k] = sensordata
-    get_state(m, d, states[n], spec)
-    if not np.all(np.isfinite(states)):
-        raise FloatingPointError("the simulation diverged (non-finite state)")
+    # MuJoCo's default warning handler prints and writes MUJOCO_LOG.TXT into the
+    # working directory; during the loop warnings are only counted in d.warning
+    # and turned into a SimulationError below.
+    previous_handler = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(_count_only)
+    try:
+        for k in range(n):
+            mocap_pos[:] = mocap[k]
+            if damped:
+                qfrc_applied[:] = qfrc[k]
+            row = states[k]
+            get_state(m, d, row, spec)
+            if k % control_every == 0:
+                if gain is not None:
+                    gain_dot(row, ctrl_buf)
+                else:
+                    obs_dot(row, obs)
+                    ctrl_buf[:] = ctrl(obs)
+            step(m, d)
+            sensors[k] = sensordata
+        get_state(m, d, states[n], spec)
+    finally:
+        mujoco.set_mju_user_warning(previous_handler)
+    _check_diverged(d, states)
     u_cmd = states[1:, ctrl_col : ctrl_col + m.nu]
     return _result(car, ctrl, t, s_cg, states[:n], sensors, u_cmd, control_every, road_z,
                    road_zdot, speed, scenario, model_options or ModelOptions(), road_profile)
+
+
+def _count_only(message: str) -> None:
+    """MuJoCo warning handler for the loop: MjData's warning counters keep the record."""
+
+
+_DIVERGENCE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
+
+
+def _check_diverged(d: mujoco.MjData, states: np.ndarray) -> None:
+    """Raise SimulationError if MuJoCo flagged bad values or the state is not finite.
+
+    On a bad acceleration MuJoCo resets the data and carries on, so a finite state
+    alone does not prove a healthy run: its warning counters do.
+    """
+    for w in _DIVERGENCE_WARNINGS:
+        info = d.warning[w]
+        if info.number > 0:
+            raise SimulationError(
+                f"the simulation diverged: MuJoCo warning {w.name} ({info.number}x, "
+                f"last info {info.lastinfo}); check the parameters and the timestep"
+            )
+    if not np.all(np.isfinite(states)):
+        raise SimulationError("the simulation diverged (non-finite state)")
 
 
 def _result(car, ctrl, t, s_cg, states, sensors, u_cmd, every, road_z, road_zdot, speed,

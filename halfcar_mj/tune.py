@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from halfcar_mj.errors import HalfcarError, ParameterError
+from halfcar_mj.errors import HalfcarError, ParameterError, SimulationError
 
 #: Searched gains and their bounds (low, high); force_scale's high end is min(u_max).
 BOUNDS: dict[str, tuple[float, float]] = {
@@ -69,7 +69,7 @@ def fuzzy_cost(scenario, gains: dict, base_options: dict | None = None) -> float
     opts.update(gains)
     try:
         r = simulate("fuzzy", scenario, controller_options=opts)
-    except FloatingPointError:
+    except SimulationError:
         return _FAILED
     j = cost(r.t, r.x, r.u, Q, R)
     return j if math.isfinite(j) else _FAILED

@@ -170,3 +170,20 @@ def test_accelerations_from_mujoco_sensors_match_the_integrator():
                                rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(res.phi_acc[:-1], np.diff(res.qvel[:, 1]) / res.dt,
                                rtol=1e-6, atol=1e-6)
+
+
+def test_divergence_is_an_error_not_a_result(tmp_path):
+    """MuJoCo resets the data on a bad acceleration; the loop must not call that a run."""
+    from halfcar_mj.errors import SimulationError
+
+    tiny = VehicleParams(front_unsprung_mass=0.001, rear_unsprung_mass=0.001)
+    with pytest.raises(SimulationError, match="diverged"):
+        simulate("passive", "seed", params=tiny, duration=1.0)
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_road_must_cover_the_run():
+    with pytest.raises(ParameterError, match="the road covers s = 0..100 m"):
+        simulate("passive", "seed", duration=30.0)
+    with pytest.raises(ParameterError, match="wheels travel"):
+        simulate("passive", "seed", speed=9.0)
