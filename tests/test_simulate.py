@@ -187,3 +187,23 @@ def test_road_must_cover_the_run():
         simulate("passive", "seed", duration=30.0)
     with pytest.raises(ParameterError, match="wheels travel"):
         simulate("passive", "seed", speed=9.0)
+
+
+def test_a_damper_never_injects_power():
+    """A controller u = -c (x5 - x7) is a damper: the actuator power u * dx1/dt <= 0."""
+
+    class Damper:
+        name = "damper"
+
+        def reset(self):
+            pass
+
+        def __call__(self, obs):
+            return -2000.0 * (obs[4:6] - obs[6:8])
+
+        def settings(self):
+            return {}
+
+    res = simulate(Damper(), "seed")
+    assert res.actuator_power.max() <= 1e-9
+    assert res.actuator_power.min() < -1.0
