@@ -372,7 +372,8 @@ def peak(y: Any, axis: int = 0) -> Any:
     return float(out) if np.ndim(out) == 0 else out
 
 
-def settling_time(t: Any, y: Any, band: float = 0.02, reference: float | None = None) -> float:
+def settling_time(t: Any, y: Any, band: float = 0.02, reference: float | None = None,
+                  atol: float = 0.0) -> float:
     """Time after which ``|y|`` stays within ``band * reference`` to the end of the record.
 
     ``y`` is a deviation from its target (the package's displacements are
@@ -381,6 +382,12 @@ def settling_time(t: Any, y: Any, band: float = 0.02, reference: float | None = 
     ``band * max|y|`` (the 2 % settling time). The crossing out of the last
     excursion is placed by linear interpolation between the last sample outside
     the band and the next one, so the result is not quantised to the sampling.
+
+    ``atol`` is an absolute floor under the band: the threshold is
+    ``max(band * |reference|, atol)``. Without it a signal that is only
+    rounding noise (a car at rest on a flat road, ``|y| ~ 1e-16``) has a
+    relative band of the same noise and is reported as never settling; with it,
+    a signal that never leaves the floor settles at 0.
 
     Parameters
     ----------
@@ -392,13 +399,17 @@ def settling_time(t: Any, y: Any, band: float = 0.02, reference: float | None = 
         Band as a fraction of the reference, > 0 (default 0.02).
     reference : float or None, optional
         Reference amplitude in the unit of ``y``; ``None`` uses ``max|y|``.
+    atol : float, optional
+        Absolute floor of the threshold in the unit of ``y``, >= 0 (default 0:
+        purely relative band). :func:`summary` uses :data:`SETTLING_ATOL`.
 
     Returns
     -------
     float
         Settling time in s, measured from ``t[0]``. 0 if ``|y|`` never leaves
-        the band (including an all-zero signal); ``inf`` if the last sample is
-        still outside it (not settled within the record).
+        the band (including an all-zero signal, and any signal within
+        ``atol``); ``inf`` if the last sample is still outside it (not settled
+        within the record).
     """
     ta = _times(t)
     ya = _array("y", y, "signal units", shape=(ta.size,))
@@ -411,7 +422,10 @@ def settling_time(t: Any, y: Any, band: float = 0.02, reference: float | None = 
         ) or not math.isfinite(float(reference)):
             raise ParameterError(f"reference must be a finite number or None, got {reference!r}")
         ref = abs(float(reference))
-    threshold = band * ref
+    if isinstance(atol, bool) or not isinstance(atol, (int, float, np.integer, np.floating)) \
+            or not (math.isfinite(float(atol)) and float(atol) >= 0.0):
+        raise ParameterError(f"atol must be a finite number >= 0 in the unit of y, got {atol!r}")
+    threshold = max(band * ref, float(atol))
     mag = np.abs(ya)
     outside = np.flatnonzero(mag > threshold)
     if outside.size == 0:
@@ -425,6 +439,12 @@ def settling_time(t: Any, y: Any, band: float = 0.02, reference: float | None = 
 
 
 # --------------------------------------------------------------------------- summary
+
+#: Absolute floors of the :func:`summary` settling times: 1 um of bounce z_c (m) and
+#: 1 urad of pitch phi (rad). Far below any motion that matters for ride (the 2 %
+#: band of a 1 cm bounce is 200 um) and far above floating-point noise (~1e-16), so
+#: a body that never moves more than this settles at 0 instead of ``inf``.
+SETTLING_ATOL: dict[str, float] = {"z_c": 1e-6, "phi": 1e-6}
 
 #: Unit of every :func:`summary` key, in output order.
 METRIC_UNITS: dict[str, str] = {
@@ -478,8 +498,10 @@ METRIC_DESCRIPTIONS: dict[str, str] = {
     "energy_front": "front actuator energy, integral of |power| dt",
     "energy_rear": "rear actuator energy, integral of |power| dt",
     "mean_power": "mean total actuator power, (energy_front + energy_rear) / duration",
-    "settling_time_z_c": "2 % settling time of z_c from the start (inf if not settled)",
-    "settling_time_phi": "2 % settling time of phi from the start (inf if not settled)",
+    "settling_time_z_c": "2 % settling time of z_c from the start, band at least "
+                         "1e-6 m (inf if not settled)",
+    "settling_time_phi": "2 % settling time of phi from the start, band at least "
+                         "1e-6 rad (inf if not settled)",
 }
 
 
@@ -533,8 +555,10 @@ def summary(result: Any, Q: Any, R: Any) -> dict[str, float]:
         rms_u_front / _rear    N         RMS force per actuator
         energy_front / _rear   J         ``integral |power| dt``, trapezoidal
         mean_power             W         ``(energy_front + energy_rear) / duration``
-        settling_time_z_c      s         2 % settling time of ``z_c`` from ``t[0]``
-        settling_time_phi      s         2 % settling time of ``phi`` from ``t[0]``
+        settling_time_z_c      s         2 % settling time of ``z_c`` from ``t[0]``,
+                                         band at least 1e-6 m (:data:`SETTLING_ATOL`)
+        settling_time_phi      s         2 % settling time of ``phi`` from ``t[0]``,
+                                         band at least 1e-6 rad
         =====================  ========  ===============================================
 
         The comfort metrics use the acceleration at the CG: no seat or driver
@@ -543,7 +567,9 @@ def summary(result: Any, Q: Any, R: Any) -> dict[str, float]:
         pushing and for braking alike, so this is the energy the actuators
         handle, not their net work. A settling time is ``inf`` when the signal
         is still outside its band at the end of the record (``json.dumps``
-        writes it as ``Infinity``).
+        writes it as ``Infinity``), and 0 when the signal never leaves the
+        absolute floor :data:`SETTLING_ATOL` (a car left at rest on a flat
+        road: otherwise its 2 % band would be 2 % of rounding noise).
 
     Raises
     ------
@@ -604,7 +630,7 @@ def summary(result: Any, Q: Any, R: Any) -> dict[str, float]:
         "energy_front": energy[0],
         "energy_rear": energy[1],
         "mean_power": (energy[0] + energy[1]) / duration,
-        "settling_time_z_c": settling_time(t, z_c),
-        "settling_time_phi": settling_time(t, phi),
+        "settling_time_z_c": settling_time(t, z_c, atol=SETTLING_ATOL["z_c"]),
+        "settling_time_phi": settling_time(t, phi, atol=SETTLING_ATOL["phi"]),
     }
     return {key: float(out[key]) for key in METRIC_UNITS}

@@ -21,6 +21,10 @@ file                   content
 Every file is first written into a hidden staging folder inside ``out`` and
 moved into place only once all of them exist, ``report.md`` last, so a failure
 leaves the previous report (or none) rather than a half-written one.
+``metrics.json`` lists every file of the report (``files``); a rerun into the
+same folder removes the files of the previous report that the new one does not
+write again (a ``skyhook.csv`` or ``compare.mp4`` of an earlier run), and only
+those: a file this tool did not write is never touched.
 
 The seed's claims
 -----------------
@@ -28,6 +32,9 @@ The paper gives J = 4.46e7 (passive), 2.90e7 (fuzzy) and 1.92e7 (LQR) but not
 the Q, R behind them, so its absolute J cannot be reproduced; the ratios are
 compared first. Each verdict is computed from our numbers with the rule stated
 in the table (:data:`RATIO_TOL`, :data:`REDUCTION_BAND`, :data:`SETTLING_BAND`).
+A claim is "n/a" (not evaluated) when a run it needs is missing or when the
+scenario hardly excites the car (passive J at most :data:`NEGLIGIBLE_J`, e.g. a
+car at rest on a flat road): ratios of rounding errors prove nothing.
 """
 
 from __future__ import annotations
@@ -77,6 +84,16 @@ INITIAL_WINDOW: float = 0.1
 MOTION_MEASURES: tuple[str, ...] = ("rms_z_c", "rms_phi", "peak_z_c_after", "peak_phi_after")
 #: Force measures compared for the "initial |u| up to 25 % lower" claim.
 FORCE_MEASURES: tuple[str, ...] = ("u_abs_t0", "u_abs_max_initial")
+#: The claims are "n/a" when the passive J is at or below this, cost units: the
+#: scenario does not excite the car. A car at rest on a flat road gives J ~ 1e-29
+#: (rounding noise); with the seed's Bryson weights 1e-12 is a body offset of
+#: about 50 nm held for 1 s, far below any ride motion.
+NEGLIGIBLE_J: float = 1e-12
+#: Verdict of a claim that is not evaluated.
+NOT_EVALUATED = "n/a"
+#: Fixed file names a report may hold besides the per-run ``<run>.csv``.
+PLOT_FILES: tuple[str, ...] = ("road.png", "bounce_pitch.png", "forces.png", "cost.png")
+REPORT_FILES: tuple[str, ...] = (*PLOT_FILES, "compare.mp4", "metrics.json", "report.md")
 
 #: Units and meanings of the extra per-run metrics (``extra`` in metrics.json).
 EXTRA_UNITS: dict[str, str] = {
@@ -96,8 +113,9 @@ EXTRA_DESCRIPTIONS: dict[str, str] = {
     "peak_phi_after": "peak |phi| from t_event on",
     "rms_phi_after": "RMS phi from t_event on",
     "settling_time_z_c_after": "2 % settling time of z_c after t_event (band: 2 % of the "
-                               "post-event peak), measured from t_event",
-    "settling_time_phi_after": "2 % settling time of phi after t_event, measured from t_event",
+                               "post-event peak, at least 1e-6 m), measured from t_event",
+    "settling_time_phi_after": "2 % settling time of phi after t_event (band at least "
+                               "1e-6 rad), measured from t_event",
 }
 
 
@@ -137,9 +155,11 @@ def extra_metrics(result, Q, R) -> dict[str, float]:
         "rms_z_c_after": float(np.sqrt(np.mean(result.z_c[after] ** 2))),
         "peak_phi_after": float(np.max(np.abs(result.phi[after]))),
         "rms_phi_after": float(np.sqrt(np.mean(result.phi[after] ** 2))),
-        "settling_time_z_c_after": metrics.settling_time(ta, result.z_c[after])
+        "settling_time_z_c_after": metrics.settling_time(
+            ta, result.z_c[after], atol=metrics.SETTLING_ATOL["z_c"])
         if len(ta) > 1 else math.inf,
-        "settling_time_phi_after": metrics.settling_time(ta, result.phi[after])
+        "settling_time_phi_after": metrics.settling_time(
+            ta, result.phi[after], atol=metrics.SETTLING_ATOL["phi"])
         if len(ta) > 1 else math.inf,
     }
     return out
@@ -199,11 +219,55 @@ def _verdict(ok: bool) -> str:
     return "holds" if ok else "does not hold"
 
 
-def _ratio_row(cid, text, paper, ours, what):
-    ok = abs(ours / paper - 1.0) <= RATIO_TOL
-    return {"id": cid, "claim": text, "paper": f"{paper:.3f}", "ours": f"{ours:.3f}",
-            "rule": f"{what} within {100 * RATIO_TOL:.0f} % of {paper:.3f}",
-            "verdict": _verdict(ok), "values": {"paper": paper, "ours": ours}}
+def _claim_texts() -> dict[str, tuple[str, str, str]]:
+    """Claim id -> (claim, paper's value, rule of the verdict)."""
+    lo, hi = REDUCTION_BAND
+    slo, shi = SETTLING_BAND
+    tol = f"{100 * RATIO_TOL:.0f} %"
+
+    def ratio(what: str, a: str, b: str) -> str:
+        return f"{what} within {tol} of {SEED_J[a] / SEED_J[b]:.3f}"
+
+    lower = "LQR below fuzzy in every measure (reduction = 1 - LQR / fuzzy > 0)"
+    size = f"largest reduction in [{100 * lo:.0f}, {100 * hi:.0f}] %"
+    return {
+        "C1": ("J ranks LQR < fuzzy < passive", "1.92e7 < 2.90e7 < 4.46e7",
+               "J_lqr < J_fuzzy < J_passive"),
+        "C2": ("J fuzzy / passive = 0.650", f"{SEED_J['fuzzy'] / SEED_J['passive']:.3f}",
+               ratio("J_fuzzy / J_passive", "fuzzy", "passive")),
+        "C3": ("J LQR / passive = 0.430", f"{SEED_J['lqr'] / SEED_J['passive']:.3f}",
+               ratio("J_lqr / J_passive", "lqr", "passive")),
+        "C4": ("J LQR / fuzzy = 0.662", f"{SEED_J['lqr'] / SEED_J['fuzzy']:.3f}",
+               ratio("J_lqr / J_fuzzy", "lqr", "fuzzy")),
+        "C5": ("J = 4.46e7 / 2.90e7 / 1.92e7 (passive / fuzzy / LQR)",
+               "4.46e7 / 2.90e7 / 1.92e7",
+               f"our J / 2 (the paper's 1/2 factor) within {tol} of each; depends entirely "
+               "on the unpublished Q, R"),
+        "C6": ("LQR bounce and pitch lower than fuzzy", "lower", lower),
+        "C7": ("largest LQR-vs-fuzzy reduction of bounce / pitch about 25 % "
+               "(\"up to 25 % lower\")", "up to 25 %", size),
+        "C8": ("LQR initial |u| lower than fuzzy", "lower", lower),
+        "C9": ("largest LQR-vs-fuzzy reduction of the initial |u| about 25 % "
+               "(\"up to 25 % lower\")", "up to 25 %", size),
+        "C10": ("passive car settles after about 50 s", "about 50 s",
+                f"2 % settling time of the passive bounce after the bump in "
+                f"[{slo:g}, {shi:g}] s"),
+    }
+
+
+def _claim_row(cid: str, ours: str, ok: bool | None, values: dict) -> dict:
+    """One claim; ``ok`` None means not evaluated (verdict :data:`NOT_EVALUATED`)."""
+    claim, paper, rule = _claim_texts()[cid]
+    return {"id": cid, "claim": claim, "paper": paper, "ours": ours, "rule": rule,
+            "verdict": NOT_EVALUATED if ok is None else _verdict(ok), "values": values}
+
+
+def _ratio_row(cid: str, paper: float, num: float, den: float) -> dict:
+    if not den > 0.0:
+        return _claim_row(cid, "n/a: zero denominator", None, {"paper": paper, "ours": None})
+    ours = num / den
+    return _claim_row(cid, f"{ours:.3f}", abs(ours / paper - 1.0) <= RATIO_TOL,
+                      {"paper": paper, "ours": ours})
 
 
 def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None) -> list[dict]:
@@ -213,7 +277,7 @@ def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None) -> 
     ----------
     runs : dict
         Label -> ``{"metrics": summary dict, "extra": extra_metrics dict}``;
-        needs ``passive``, ``lqr`` and ``fuzzy``.
+        the claims need ``passive``, ``lqr`` and ``fuzzy``.
     fuzzy : str
         Label of the fuzzy run to use (``"fuzzy"`` or ``"fuzzy-tuned"``).
     modes : list, optional
@@ -222,69 +286,44 @@ def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None) -> 
     Returns
     -------
     list of dict
-        ``id``, ``claim``, ``paper``, ``ours``, ``rule``, ``verdict`` ("holds" /
-        "does not hold") and ``values`` (the numbers behind the verdict).
+        ``id``, ``claim``, ``paper``, ``ours``, ``rule``, ``verdict`` ("holds",
+        "does not hold" or "n/a") and ``values`` (the numbers behind the
+        verdict). Every claim is "n/a", with the reason in ``ours``, when a run
+        it needs is missing or when the passive J is at most
+        :data:`NEGLIGIBLE_J` (the scenario does not excite the car, so the
+        ratios would be ratios of rounding errors).
     """
     missing = [k for k in ("passive", "lqr", fuzzy) if k not in runs]
-    if missing:
-        raise ParameterError(f"the seed claims need the runs passive, lqr and {fuzzy}; "
-                             f"missing {missing[0]!r}")
+    reason = f"n/a: run {missing[0]!r} missing" if missing else ""
+    if not missing and runs["passive"]["metrics"]["J"] <= NEGLIGIBLE_J:
+        reason = (f"n/a: passive J = {runs['passive']['metrics']['J']:.3g} <= "
+                  f"{NEGLIGIBLE_J:g}, no excitation")
+    if reason:
+        return [_claim_row(cid, reason, None, {}) for cid in _claim_texts()]
     J = {k: runs[k]["metrics"]["J"] for k in ("passive", "lqr")}
     J["fuzzy"] = runs[fuzzy]["metrics"]["J"]
-    rows = []
-    order = J["lqr"] < J["fuzzy"] < J["passive"]
-    rows.append({
-        "id": "C1", "claim": "J ranks LQR < fuzzy < passive",
-        "paper": "1.92e7 < 2.90e7 < 4.46e7",
-        "ours": f"{J['lqr']:.4g} / {J['fuzzy']:.4g} / {J['passive']:.4g}",
-        "rule": "J_lqr < J_fuzzy < J_passive", "verdict": _verdict(order),
-        "values": dict(J),
-    })
-    rows.append(_ratio_row("C2", "J fuzzy / passive = 0.650", SEED_J["fuzzy"] / SEED_J["passive"],
-                           J["fuzzy"] / J["passive"], "J_fuzzy / J_passive"))
-    rows.append(_ratio_row("C3", "J LQR / passive = 0.430", SEED_J["lqr"] / SEED_J["passive"],
-                           J["lqr"] / J["passive"], "J_lqr / J_passive"))
-    rows.append(_ratio_row("C4", "J LQR / fuzzy = 0.662", SEED_J["lqr"] / SEED_J["fuzzy"],
-                           J["lqr"] / J["fuzzy"], "J_lqr / J_fuzzy"))
+    rows = [_claim_row("C1", f"{J['lqr']:.4g} / {J['fuzzy']:.4g} / {J['passive']:.4g}",
+                       J["lqr"] < J["fuzzy"] < J["passive"], dict(J))]
+    for cid, a, b in (("C2", "fuzzy", "passive"), ("C3", "lqr", "passive"),
+                      ("C4", "lqr", "fuzzy")):
+        rows.append(_ratio_row(cid, SEED_J[a] / SEED_J[b], J[a], J[b]))
     half = {k: v / 2.0 for k, v in J.items()}
     absolute = all(abs(half[k] / SEED_J[k] - 1.0) <= RATIO_TOL for k in SEED_J)
-    rows.append({
-        "id": "C5", "claim": "J = 4.46e7 / 2.90e7 / 1.92e7 (passive / fuzzy / LQR)",
-        "paper": "4.46e7 / 2.90e7 / 1.92e7",
-        "ours": " / ".join(f"{half[k]:.3g}" for k in ("passive", "fuzzy", "lqr")),
-        "rule": f"our J / 2 (the paper's 1/2 factor) within {100 * RATIO_TOL:.0f} % of each; "
-                "depends entirely on the unpublished Q, R",
-        "verdict": _verdict(absolute), "values": {k: half[k] for k in SEED_J},
-    })
+    rows.append(_claim_row("C5", " / ".join(f"{half[k]:.3g}" for k in ("passive", "fuzzy", "lqr")),
+                           absolute, {k: half[k] for k in SEED_J}))
 
     def reductions(measures):
         return {m: 1.0 - _get(runs["lqr"], m) / _get(runs[fuzzy], m)
                 if _get(runs[fuzzy], m) > 0 else 0.0 for m in measures}
 
-    for cid, text, size_text, measures in (
-        ("C6", "LQR bounce and pitch lower than fuzzy",
-         "largest LQR-vs-fuzzy reduction of bounce / pitch about 25 % (\"up to 25 % lower\")",
-         MOTION_MEASURES),
-        ("C8", "LQR initial |u| lower than fuzzy",
-         "largest LQR-vs-fuzzy reduction of the initial |u| about 25 % (\"up to 25 % lower\")",
-         FORCE_MEASURES),
-    ):
+    lo, hi = REDUCTION_BAND
+    for cid, measures in (("C6", MOTION_MEASURES), ("C8", FORCE_MEASURES)):
         red = reductions(measures)
-        lower = all(r > 0 for r in red.values())
-        rows.append({
-            "id": cid, "claim": text, "paper": "lower",
-            "ours": ", ".join(f"{m} {100 * r:+.1f} %" for m, r in red.items()),
-            "rule": "LQR below fuzzy in every measure (reduction = 1 - LQR / fuzzy > 0)",
-            "verdict": _verdict(lower), "values": red,
-        })
+        rows.append(_claim_row(cid, ", ".join(f"{m} {100 * r:+.1f} %" for m, r in red.items()),
+                               all(r > 0 for r in red.values()), red))
         top = max(red.values())
-        lo, hi = REDUCTION_BAND
-        rows.append({
-            "id": f"C{int(cid[1:]) + 1}", "claim": size_text,
-            "paper": "up to 25 %", "ours": f"largest reduction {100 * top:+.1f} %",
-            "rule": f"largest reduction in [{100 * lo:.0f}, {100 * hi:.0f}] %",
-            "verdict": _verdict(lo <= top <= hi), "values": {"largest_reduction": top},
-        })
+        rows.append(_claim_row(f"C{int(cid[1:]) + 1}", f"largest reduction {100 * top:+.1f} %",
+                               lo <= top <= hi, {"largest_reduction": top}))
     ts = runs["passive"]["extra"]["settling_time_z_c_after"]
     lo, hi = SETTLING_BAND
     body = [m for m in (modes or []) if m["kind"] in ("bounce", "pitch")]
@@ -294,13 +333,9 @@ def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None) -> 
         why = (f"; slowest body mode ({slow['kind']}) {slow['damped_freq_hz']:.2f} Hz, "
                f"damping ratio {slow['damping_ratio']:.3f}, ln(50)/sigma = "
                f"{slow['settling_2pct_s']:.1f} s")
-    rows.append({
-        "id": "C10", "claim": "passive car settles after about 50 s", "paper": "about 50 s",
-        "ours": (f"{ts:.2f} s" if math.isfinite(ts) else "not settled in the record") + why,
-        "rule": f"2 % settling time of the passive bounce after the bump in [{lo:g}, {hi:g}] s",
-        "verdict": _verdict(math.isfinite(ts) and lo <= ts <= hi),
-        "values": {"settling_time": ts},
-    })
+    rows.append(_claim_row(
+        "C10", (f"{ts:.2f} s" if math.isfinite(ts) else "not settled in the record") + why,
+        math.isfinite(ts) and lo <= ts <= hi, {"settling_time": ts}))
     return rows
 
 
@@ -520,8 +555,12 @@ def _jsonable(obj):
     return obj
 
 
-def metrics_json(data: dict) -> dict:
-    """The JSON document of ``metrics.json`` (non-finite numbers become null)."""
+def metrics_json(data: dict, files: list[str] | None = None) -> dict:
+    """The JSON document of ``metrics.json`` (non-finite numbers become null).
+
+    ``files`` (names inside the report folder) is stored as ``files``: the files
+    this report wrote, which a rerun into the same folder may remove.
+    """
     sc = data["scenario"]
     runs = {}
     for label, r in data["results"].items():
@@ -552,6 +591,8 @@ def metrics_json(data: dict) -> dict:
         "claims": data["claims"],
         "claims_tuned": data["claims_tuned"],
         "tuning": data["tuning"],
+        "negligible_J": NEGLIGIBLE_J,
+        "files": list(files) if files is not None else [],
     }
     return _jsonable(doc)
 
@@ -710,6 +751,13 @@ def report_md(data: dict, files: dict[str, str], video: str | None = None) -> st
             L += [f"The claims concern the paper's own bump scenario; on `{sc.name}` they are "
                   "our extrapolation of them.", ""]
         L += _claims_table(data["claims"], data["claims_tuned"])
+        na = [c for c in [*data["claims"], *data["claims_tuned"]]
+              if c["verdict"] == NOT_EVALUATED]
+        if na:
+            L += ["", f"**n/a**: not evaluated ({na[0]['ours'][len('n/a: '):]}). A claim "
+                  f"needs the passive, fuzzy and LQR runs and a scenario that excites the car "
+                  f"(passive J > {NEGLIGIBLE_J:g}); below that the ratios of J and the "
+                  "settling times are ratios of rounding errors."]
         L += ["", "Reductions are 1 - LQR / fuzzy (positive: LQR lower). Measures: "
               "`rms_z_c`, `rms_phi` over the whole record; `peak_z_c_after`, `peak_phi_after` "
               "from the bump on (the whole-record peak of z_c is the initial error for every "
@@ -786,8 +834,48 @@ def report_md(data: dict, files: dict[str, str], video: str | None = None) -> st
     return "\n".join(L)
 
 
+def _written_by_us(name) -> bool:
+    """Whether ``name`` is a plain file name of a kind :func:`write_report` writes."""
+    return (isinstance(name, str) and name == Path(name).name and not name.startswith(".")
+            and (name in REPORT_FILES or name.endswith(".csv")))
+
+
+def previous_files(out: Path) -> set[str]:
+    """Names of the files the report already in ``out`` wrote (empty if there is none).
+
+    Read from that report's ``metrics.json``: its ``files`` list, or for a report
+    written before the list existed, its runs' CSV files, the plots and a
+    ``compare.mp4`` its ``report.md`` links. Only plain names of the kinds this
+    tool writes (``*.csv`` and :data:`REPORT_FILES`) are returned, so an edited
+    or foreign ``metrics.json`` cannot point outside the folder.
+    """
+    out = Path(out)
+    try:
+        doc = json.loads((out / "metrics.json").read_text())
+    except (OSError, UnicodeDecodeError, ValueError):
+        return set()
+    if not isinstance(doc, dict) or not isinstance(doc.get("runs"), dict) or "seed" not in doc:
+        return set()  # not a metrics.json of ours
+    files = doc.get("files")
+    if isinstance(files, list):
+        names = [n for n in files if isinstance(n, str)]
+    else:
+        names = [r.get("csv") for r in doc["runs"].values() if isinstance(r, dict)]
+        names += [*PLOT_FILES, "metrics.json", "report.md"]
+        try:
+            if "](compare.mp4)" in (out / "report.md").read_text():
+                names.append("compare.mp4")
+        except (OSError, UnicodeDecodeError):
+            pass
+    return {n for n in names if _written_by_us(n)}
+
+
 def write_report(data: dict, out: Path, *, video_args=None, quiet: bool = True) -> dict:
-    """Write the report folder (see the module docstring); returns name -> path."""
+    """Write the report folder (see the module docstring); returns name -> path.
+
+    Files of a previous report in ``out`` (:func:`previous_files`) that this one
+    does not write again are removed, once the new files are all staged.
+    """
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise HalfcarError(f"--out {out} exists and is not a folder")
@@ -811,18 +899,25 @@ def write_report(data: dict, out: Path, *, video_args=None, quiet: bool = True) 
             compare_video(list(data["results"].values()), vpath, video_args)
             video = "compare.mp4"
             names.append(video)
+        written = [*names, "metrics.json", "report.md"]
         (stage / "metrics.json").write_text(
-            json.dumps(metrics_json(data), indent=2, allow_nan=False) + "\n")
+            json.dumps(metrics_json(data, written), indent=2, allow_nan=False) + "\n")
         (stage / "report.md").write_text(report_md(data, files, video))
-        # Move into place: data first, metrics.json and report.md last.
+        # Move into place: report.md out first, stale files of the previous report
+        # removed, data next, metrics.json and report.md last.
+        stale = previous_files(out) - set(written)
         (out / "report.md").unlink(missing_ok=True)
-        for name in [*names, "metrics.json", "report.md"]:
+        for name in sorted(stale):
+            old = out / name
+            if old.is_symlink() or old.is_file():
+                old.unlink()
+        for name in written:
             (stage / name).replace(out / name)
     except OSError as exc:
         raise HalfcarError(f"cannot write the report into {out}: {exc.strerror or exc}") from None
     finally:
         shutil.rmtree(stage, ignore_errors=True)
-    return {name: out / name for name in [*names, "metrics.json", "report.md"]}
+    return {name: out / name for name in written}
 
 
 # --------------------------------------------------------------------------- CLI, bench

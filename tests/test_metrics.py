@@ -173,6 +173,41 @@ def test_settling_time_edge_cases() -> None:
         metrics.settling_time(t, t, band=0.0)
 
 
+def test_settling_time_absolute_floor() -> None:
+    t = np.linspace(0.0, 1.0, 101)
+    noise = 1e-16 * np.random.default_rng(0).standard_normal(t.size)
+    noise[-1] = 1e-16  # the last sample outside its own relative band
+    assert metrics.settling_time(t, noise) == math.inf  # 2 % of rounding noise
+    assert metrics.settling_time(t, noise, atol=1e-6) == 0.0  # never leaves the floor
+    # a real excursion above the floor is timed as before (the floor is below 2 %)
+    y = np.exp(-8.0 * t)
+    assert metrics.settling_time(t, y, atol=1e-6) == metrics.settling_time(t, y)
+    # a floor above 2 % of the peak sets the threshold: exp(-8 T) = 0.1
+    assert metrics.settling_time(t, y, atol=0.1) == pytest.approx(math.log(10.0) / 8.0,
+                                                                  abs=0.01)
+    for bad in (-1e-6, math.nan, True, "1e-6"):
+        with pytest.raises(ParameterError, match="atol must be a finite number >= 0"):
+            metrics.settling_time(t, y, atol=bad)
+
+
+def test_summary_of_a_car_at_rest_settles_at_zero() -> None:
+    # rounding-noise motion (|z_c|, |phi| ~ 1e-16) is below SETTLING_ATOL: settled at 0
+    n = 1001
+    t = np.linspace(0.0, 1.0, n)
+    rng = np.random.default_rng(1)
+    res = SimpleNamespace(
+        t=t, x=1e-16 * rng.standard_normal((n, 8)), u=np.zeros((n, 2)),
+        z_c=1e-16 * rng.standard_normal(n), phi=1e-17 * rng.standard_normal(n),
+        z_c_acc=np.zeros(n), phi_acc=np.zeros(n), tire_load=np.full((n, 2), 5000.0),
+        static_tire_load=np.array([5000.0, 5000.0]),
+        wheel_off_ground=np.zeros((n, 2), bool), actuator_power=np.zeros((n, 2)),
+    )
+    out = metrics.summary(res, np.eye(8), np.eye(2))
+    assert out["settling_time_z_c"] == 0.0
+    assert out["settling_time_phi"] == 0.0
+    assert metrics.SETTLING_ATOL == {"z_c": 1e-6, "phi": 1e-6}
+
+
 # ---------------------------------------------------------------- summary
 
 

@@ -8,6 +8,7 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -254,3 +255,130 @@ def test_shipped_extra_scenarios_run(name):
     for m in data["metrics"].values():
         assert math.isfinite(m["J"]) and m["J"] > 0
     assert data["metrics"]["lqr"]["J"] < data["metrics"]["passive"]["J"]
+
+
+# ---------------------------------------------------------------- rerun into one folder
+
+
+FLAT_TOML = """\
+name = "flat-rest"
+description = "at rest on a flat road: nothing excites the car"
+speed = 5.0
+duration = 1.0
+x0 = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+
+[road]
+kind = "flat"
+"""
+
+
+@pytest.fixture
+def flat(tmp_path) -> str:
+    """A short, cheap scenario file (the car at rest on a flat road)."""
+    path = tmp_path / "flat.toml"
+    path.write_text(FLAT_TOML)
+    return str(path)
+
+
+def _fake_video(monkeypatch):
+    import halfcar_mj.render as render
+
+    def fake(results, path, args):
+        Path(path).write_bytes(b"not really an mp4")
+
+    monkeypatch.setattr(render, "compare_video", fake)
+
+
+def _own_files(controllers, video: bool) -> set[str]:
+    names = {"metrics.json", "report.md", *PNGS, *(f"{c}.csv" for c in controllers)}
+    return names | {"compare.mp4"} if video else names
+
+
+def test_rerun_into_one_folder_leaves_only_its_own_files(tmp_path, monkeypatch, flat):
+    _fake_video(monkeypatch)
+    out = tmp_path / "rep"
+    out.mkdir()
+    user = {"notes.txt": "mine\n", "mine.csv": "a,b\n", ".hidden.csv": "x\n"}
+    for name, text in user.items():
+        (out / name).write_text(text)
+    (out / "sub").mkdir()
+    compare(flat, controllers=("passive", "skyhook"), out=out,
+            video_args=SimpleNamespace())
+    first = json.loads((out / "metrics.json").read_text())
+    assert set(first["files"]) == _own_files(("passive", "skyhook"), video=True)
+    assert (out / "compare.mp4").is_file() and (out / "skyhook.csv").is_file()
+
+    data = compare(flat, controllers=("passive",), out=out)
+    own = _own_files(("passive",), video=False)
+    assert {p.name for p in out.iterdir()} == own | set(user) | {"sub"}
+    assert set(data["files"]) == own
+    assert set(json.loads((out / "metrics.json").read_text())["files"]) == own
+    for name, text in user.items():  # never written by the tool: untouched
+        assert (out / name).read_text() == text
+    assert "skyhook" not in (out / "report.md").read_text()
+
+
+def test_rerun_over_a_report_without_files_list(tmp_path, monkeypatch, flat):
+    # A report written before metrics.json listed its files: its runs' CSVs, the plots
+    # and the video its report.md links are the previous run's.
+    _fake_video(monkeypatch)
+    out = tmp_path / "rep"
+    compare(flat, controllers=("passive", "skyhook"), out=out, video_args=SimpleNamespace())
+    doc = json.loads((out / "metrics.json").read_text())
+    del doc["files"]
+    (out / "metrics.json").write_text(json.dumps(doc))
+    (out / "other.csv").write_text("not ours\n")
+    assert report.previous_files(out) == _own_files(("passive", "skyhook"), video=True)
+    compare(flat, controllers=("passive",), out=out)
+    assert {p.name for p in out.iterdir()} == _own_files(("passive",), False) | {"other.csv"}
+
+
+def test_previous_files_never_points_outside_the_folder(tmp_path):
+    out = tmp_path / "rep"
+    out.mkdir()
+    (tmp_path / "outside.csv").write_text("keep\n")
+    (out / "metrics.json").write_text(json.dumps({
+        "runs": {}, "seed": {},
+        "files": ["../outside.csv", "/etc/passwd", "sub/x.csv", ".x.csv", "notes.txt",
+                  "a.csv", 3, None, "compare.mp4"],
+    }))
+    assert report.previous_files(out) == {"a.csv", "compare.mp4"}
+    (out / "metrics.json").write_text(json.dumps({"files": ["a.csv"]}))  # not ours
+    assert report.previous_files(out) == set()
+    (out / "metrics.json").write_text("{broken")
+    assert report.previous_files(out) == set()
+    assert report.previous_files(tmp_path / "none") == set()
+
+
+# ---------------------------------------------------------------- no excitation
+
+
+def test_flat_road_at_rest_claims_are_not_evaluated(tmp_path, flat):
+    data = compare(flat, controllers=("passive", "fuzzy", "lqr"), out=tmp_path / "o")
+    assert data["metrics"]["passive"]["J"] <= report.NEGLIGIBLE_J  # rounding noise only
+    for label in ("passive", "fuzzy", "lqr"):
+        m, ex = data["metrics"][label], data["extra"][label]
+        assert m["settling_time_z_c"] == 0.0 and m["settling_time_phi"] == 0.0
+        assert ex["settling_time_z_c_after"] == 0.0 and ex["settling_time_phi_after"] == 0.0
+    ids = [c["id"] for c in data["claims"]]
+    assert ids == [f"C{i}" for i in range(1, 11)]
+    assert {c["verdict"] for c in data["claims"]} == {"n/a"}
+    assert all("no excitation" in c["ours"] for c in data["claims"])
+    md = (tmp_path / "o" / "report.md").read_text()
+    assert "holds" not in md and md.count("**n/a**") >= 10
+    doc = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert {c["verdict"] for c in doc["claims"]} == {"n/a"}
+
+
+def test_seed_claims_missing_run_is_not_evaluated():
+    data = compare("seed", controllers=("passive", "lqr"))
+    runs = {k: {"metrics": data["metrics"][k], "extra": data["extra"][k]} for k in data["metrics"]}
+    rows = report.seed_claims(runs)
+    assert len(rows) == 10 and {r["verdict"] for r in rows} == {"n/a"}
+    assert "'fuzzy' missing" in rows[0]["ours"]
+    # the texts of a not-evaluated claim are those of an evaluated one
+    seed = {c["id"]: c for c in compare("seed", controllers=("passive", "fuzzy", "lqr"))["claims"]}
+    for r in rows:
+        assert (r["claim"], r["paper"], r["rule"]) == (
+            seed[r["id"]]["claim"], seed[r["id"]]["paper"], seed[r["id"]]["rule"])
+        assert seed[r["id"]]["verdict"] in ("holds", "does not hold")
