@@ -57,7 +57,8 @@ batch_size               runs per Dask task (default: about 1.5 s of work per ta
                          ``NAME = DISTRIBUTION`` entries; each grid point gets
                          ``samples`` draws (all draws when there is no grid)
 [road]                   options of the ISO 8608 roads: ``length``, ``ds``, ``n_min``,
-                         ``n_max``, ``start``, ``fade_in`` (see road.iso8608)
+                         ``n_max``, ``start``, ``fade_in`` (see road.iso8608); ``start``
+                         defaults to the front wheel's starting position (below)
 [controller_options.C]   options of controller C (override the scenario's)
 =======================  ==================================================================
 
@@ -78,8 +79,14 @@ uniform on ``[1 - r, 1 + r]``, or ``1 + r z`` with z standard normal when
 ``distribution = "normal"``); ``{range = [lo, hi]}`` (uniform on ``[lo, hi]``;
 for ``road_seed`` an integer in ``lo .. hi - 1``); ``{choice = [v1, v2, ...]}``
 (one of the values, equally likely). Draw ``i`` of entry ``NAME`` comes from
-``numpy.random.default_rng([seed, i, crc32(NAME)])``, so adding samples or
-entries leaves the existing draws, and their stored runs, unchanged.
+``numpy.random.default_rng([seed, i, crc32(NAME)])``, the same for every grid
+point, so raising ``samples`` (or adding a grid value) keeps the existing cases
+and their stored runs, and only adds new ones. Adding, removing or changing an
+entry (in [grid] or [monte_carlo]) changes the parameters of every case, and so
+every run key: the other entries' draws stay the same, but all the runs are
+new. So do changes that move a derived value shared by the runs: with
+``road_class`` swept, the default road ``length`` (from the fastest run) and
+``start`` (from the largest ``cg_to_front``).
 
 The nominal values are the base scenario's (its ``[vehicle]`` and ``speed``).
 With ``road_class`` swept, a run's road is
@@ -87,7 +94,12 @@ With ``road_class`` swept, a run's road is
 swept and ``L`` long enough for the longest run of the sweep
 (``s_start + cg_to_front + speed * duration + 10 m``, rounded up to 10 m, or
 ``[road] length``), so every run with the same class and seed drives the same
-road whatever its speed; without it, the scenario's own road. A drawn value that
+road whatever its speed; without it, the scenario's own road. The random part of
+an ISO road (and its ``fade_in``) starts where the front wheel starts,
+``start = s_start + cg_to_front`` (the largest ``cg_to_front`` of the sweep, so
+the runs still share their roads; 6 m for the seed scenario), unless
+``[road] start`` is set: every run starts on a flat, level road (no road
+height or velocity at t = 0) and drives onto the fade-in. A drawn value that
 the model refuses (a negative mass, a zero stiffness) is not an error of the
 file: its runs are stored as failed with the message, and the sweep goes on.
 
@@ -111,6 +123,7 @@ run specs; :func:`run_key`; :func:`run_spec` (one run, what a worker does);
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import hashlib
@@ -119,9 +132,11 @@ import json
 import logging
 import math
 import os
+import signal
 import socket
 import sqlite3
 import sys
+import threading
 import time
 import tomllib
 import zlib
@@ -605,18 +620,23 @@ def expand(sw: Sweep) -> list[dict]:
         resolved.append((case, params, swept, speed, road_class, road_seed))
 
     road_length = sw.road.get("length")
-    if road_length is None and any(r[4] is not None for r in resolved):
-        need = max(sc.s_start + max(r[1]["cg_to_front"], 0.0) + abs(r[3]) * duration
-                   for r in resolved) + _ROAD_MARGIN
-        road_length = _ROAD_ROUND * math.ceil(need / _ROAD_ROUND)
+    road_start = sw.road.get("start")
+    if any(r[4] is not None for r in resolved):
+        if road_length is None:
+            need = max(sc.s_start + max(r[1]["cg_to_front"], 0.0) + abs(r[3]) * duration
+                       for r in resolved) + _ROAD_MARGIN
+            road_length = _ROAD_ROUND * math.ceil(need / _ROAD_ROUND)
+        if road_start is None:  # where the front wheel starts (the farthest one)
+            road_start = float(sc.s_start + max(max(r[1]["cg_to_front"], 0.0)
+                                                for r in resolved))
     specs, seen = [], set()
     for i, (_case, params, swept, speed, road_class, road_seed) in enumerate(resolved):
         if road_class is None:
             road = dict(sc.road_spec)
         else:
             road = {"kind": "iso8608", "road_class": road_class, "seed": road_seed,
-                    "length": float(road_length)}
-            road.update({k: v for k, v in sw.road.items() if k != "length"})
+                    "length": float(road_length), "start": road_start}
+            road.update({k: v for k, v in sw.road.items() if k not in ("length", "start")})
         design = params if sw.design == "perturbed" else nominal
         for ctrl in sw.controllers:
             spec = {
@@ -877,13 +897,50 @@ def _progress(total: int, quiet: bool, desc: str):
                 disable=quiet or not sys.stdout.isatty(), file=sys.stdout)
 
 
+@contextlib.contextmanager
+def _sigint_ignored():
+    """Ignore SIGINT in this process meanwhile (in the main thread; else a no-op).
+
+    Processes started meanwhile inherit the ignored disposition across exec, and
+    Python then leaves it ignored, so they are not interrupted by a Ctrl-C sent
+    to the terminal's whole process group.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old if old is not None else signal.default_int_handler)
+
+
+def dask_setup(worker=None) -> None:
+    """Dask preload hook of the local workers: ignore SIGINT (Ctrl-C).
+
+    The client process handles Ctrl-C and closes the cluster; a worker (also a
+    worker the nanny restarts) must not die of it with a traceback on stderr.
+    """
+    with contextlib.suppress(ValueError):  # not the main thread: nothing to do
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _local_cluster(workers: int):
+    """A LocalCluster of ``workers`` single-threaded processes that ignore Ctrl-C."""
     from distributed import Client, LocalCluster
 
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=None,
-                           silence_logs=logging.CRITICAL)
-    return cluster, Client(cluster)
+    with _sigint_ignored():  # the worker processes are spawned now and inherit it
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None,
+                               silence_logs=logging.CRITICAL, preload=[__name__],
+                               # no dashboard; its HTTP server on a free port, not 8787
+                               # (no "Port 8787 is already in use" warning on stderr)
+                               scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
+    try:
+        return cluster, Client(cluster)
+    except BaseException:
+        cluster.close()
+        raise
 
 
 def _remote_client(address: str, timeout: float = 30.0):
@@ -992,10 +1049,30 @@ def run_sweep(sweep, db, *, workers: int | None = None, scheduler: str | None = 
         return stats
     finally:
         con.close()
-        if owned is not None:
-            owned.close()
-        if cluster is not None:
-            cluster.close()
+        _close(owned, cluster)
+
+
+def _close(client, cluster) -> None:
+    """Close a client and a local cluster quietly (also after a Ctrl-C).
+
+    Logs of ``distributed`` (closed comms, cancelled futures) are silenced
+    meanwhile and a second Ctrl-C does not break off the shutdown.
+    """
+    if client is None and cluster is None:
+        return
+    log = logging.getLogger("distributed")
+    level = log.level
+    log.setLevel(logging.CRITICAL + 1)
+    try:
+        with _sigint_ignored():
+            if client is not None:
+                with contextlib.suppress(Exception):
+                    client.close()
+            if cluster is not None:
+                with contextlib.suppress(Exception):
+                    cluster.close()
+    finally:
+        log.setLevel(level)
 
 
 def cli_sweep(args) -> int:
@@ -1031,18 +1108,35 @@ def _percentiles(values: list[float]) -> dict[str, float]:
             "mean": float(a.mean())}
 
 
+@contextlib.contextmanager
+def _replacing(path: Path):
+    """Yield a temporary name next to ``path``; rename it to ``path`` when the body is done.
+
+    A body that fails leaves no partial file (and an older ``path`` untouched).
+    """
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise HalfcarError(f"cannot write {path}: {exc.strerror or exc}") from None
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+
+
 def report(db, out, csv_path=None) -> dict:
     """Write ``out/report.md``, ``out/percentiles.csv`` and box plots of a results file.
 
     Per controller and main metric (:data:`MAIN_METRICS`): p5, p50, p95 and
-    mean over the successful runs (non-finite values left out). Returns
-    ``{"files": [...], "percentiles": {controller: {metric: {...}}}, "runs": n,
-    "failed": {controller: n}}``.
+    mean over the successful runs (non-finite values left out). Each file is
+    written under a temporary name in its folder and renamed when complete. The
+    plots use matplotlib's object-oriented API (no pyplot, the global backend is
+    left alone). Returns ``{"files": [...], "percentiles": {controller: {metric:
+    {...}}}, "runs": n, "failed": {controller: n}}``.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     runs = read_runs(db)
     out = Path(out)
@@ -1068,7 +1162,7 @@ def report(db, out, csv_path=None) -> dict:
 
     files = []
     pct = out / "percentiles.csv"
-    with pct.open("w", newline="") as fh:
+    with _replacing(pct) as tmp, tmp.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["controller", "metric", "n", "p5", "p50", "p95", "mean"])
         for c in controllers:
@@ -1081,7 +1175,9 @@ def report(db, out, csv_path=None) -> dict:
     if controllers and any(table[c] for c in controllers):
         ncol = 4
         nrow = math.ceil(len(MAIN_METRICS) / ncol)
-        fig, axes = plt.subplots(nrow, ncol, figsize=(4 * ncol, 3.4 * nrow), squeeze=False)
+        fig = Figure(figsize=(4 * ncol, 3.4 * nrow))
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(nrow, ncol, squeeze=False)
         for ax, m in zip(axes.flat, MAIN_METRICS):
             data = [values[c][m] for c in controllers]
             present = [(c, d) for c, d in zip(controllers, data) if d]
@@ -1095,8 +1191,8 @@ def report(db, out, csv_path=None) -> dict:
         sweeps = sorted({r["sweep"] or "" for r in runs})
         fig.suptitle(f"sweep {', '.join(sweeps)}: {len(runs)} runs")
         fig.tight_layout()
-        fig.savefig(png, dpi=100)
-        plt.close(fig)
+        with _replacing(png) as tmp:
+            fig.savefig(tmp, dpi=100, format="png")
         files.append(png)
 
     md = out / "report.md"
@@ -1135,7 +1231,8 @@ def report(db, out, csv_path=None) -> dict:
         lines += ["", "## Failures", "", "| runs | error |", "|---|---|"]
         for msg, n in sorted(errors.items(), key=lambda kv: -kv[1]):
             lines.append(f"| {n} | {msg.replace('|', '/')} |")
-    md.write_text("\n".join(lines) + "\n")
+    with _replacing(md) as tmp:
+        tmp.write_text("\n".join(lines) + "\n")
     files.insert(0, md)
     if csv_path:
         files.append(export_csv(runs, csv_path))
@@ -1150,7 +1247,8 @@ def _fmt(v) -> str:
 def export_csv(runs, path) -> Path:
     """One row per run: key, status, controller, swept values, metrics, error, seconds.
 
-    ``runs`` is a results file path or the list of :func:`read_runs`.
+    ``runs`` is a results file path or the list of :func:`read_runs`. The file
+    is written under a temporary name in its folder and renamed when complete.
     """
     if not isinstance(runs, list):
         runs = read_runs(runs)
@@ -1166,19 +1264,19 @@ def export_csv(runs, path) -> Path:
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["key", "status", "controller", "sweep", "case", *swept, *metrics,
-                        "error", "seconds"])
-            for r in runs:
-                sv = r["spec"].get("swept") or {}
-                mv = r["metrics"] or {}
-                w.writerow([r["key"], r["status"], r["controller"], r["sweep"], r["case_id"],
-                            *(sv.get(k, "") for k in swept),
-                            *(repr(mv[k]) if k in mv else "" for k in metrics),
-                            r["error"] or "", r["seconds"]])
     except OSError as exc:
-        raise HalfcarError(f"cannot write {path}: {exc.strerror}") from None
+        raise HalfcarError(f"cannot create {path.parent}: {exc.strerror}") from None
+    with _replacing(path) as tmp, tmp.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["key", "status", "controller", "sweep", "case", *swept, *metrics,
+                    "error", "seconds"])
+        for r in runs:
+            sv = r["spec"].get("swept") or {}
+            mv = r["metrics"] or {}
+            w.writerow([r["key"], r["status"], r["controller"], r["sweep"], r["case_id"],
+                        *(sv.get(k, "") for k in swept),
+                        *(repr(mv[k]) if k in mv else "" for k in metrics),
+                        r["error"] or "", r["seconds"]])
     return path
 
 

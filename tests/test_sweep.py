@@ -110,6 +110,31 @@ def test_expansion_is_deterministic_and_extends(tmp_path: Path) -> None:
     assert specs[0]["road"]["length"] >= sc.s_start + 1.0 + 15.0 * 2.0 + 5.0
 
 
+def test_iso_road_starts_where_the_front_wheel_starts(tmp_path: Path) -> None:
+    from halfcar_mj.road import make
+
+    sc = load_scenario("seed")
+    specs = sweep.expand(sweep.load_sweep(_write(tmp_path, SMALL)))
+    front = sc.s_start + sc.vehicle.cg_to_front
+    assert front == 6.0
+    assert all(s["road"]["start"] == front for s in specs)
+    road = make(**{"kind": specs[0]["road"]["kind"],
+                   **{k: v for k, v in specs[0]["road"].items() if k != "kind"}})
+    # Flat and level up to the front wheel's start: no road velocity at t = 0.
+    s_flat = np.linspace(0.0, front, 50)
+    assert np.all(road.height(s_flat) == 0.0) and np.all(road.slope(s_flat[:-1]) == 0.0)
+    assert abs(road.slope(np.array([front]))[0]) < 1e-4  # the first grid cell of the fade-in
+    assert np.any(road.height(np.linspace(front + 1.0, front + 10.0, 50)) != 0.0)
+    # A swept cg_to_front: the farthest front wheel, one road per class and seed.
+    text = SMALL.replace("speed = [15.0]", "speed = [15.0]\ncg_to_front = [1.0, 1.4]")
+    specs = sweep.expand(sweep.load_sweep(_write(tmp_path, text)))
+    assert {s["road"]["start"] for s in specs} == {sc.s_start + 1.4}
+    # [road] start wins.
+    text = SMALL + "[road]\nstart = 2.5\n"
+    assert {s["road"]["start"] for s in sweep.expand(sweep.load_sweep(_write(tmp_path, text)))
+            } == {2.5}
+
+
 def test_grid_forms_and_perturbed_design(tmp_path: Path) -> None:
     text = """
 scenario = "seed"
@@ -180,7 +205,8 @@ def test_local_cluster_sweep_matches_direct_simulation(tmp_path: Path) -> None:
     row = next(r for r in rows if r["controller"] == "lqr")
     spec = row["spec"]
     sc = load_scenario("seed")
-    road = iso8608("C", spec["road"]["seed"], length=spec["road"]["length"])
+    road = iso8608("C", spec["road"]["seed"], length=spec["road"]["length"],
+                   start=spec["road"]["start"])
     plant = VehicleParams(**spec["params"])
     assert plant != sc.vehicle
     res = simulate("lqr", "seed", params=plant, design_params=sc.vehicle, road=road,
@@ -234,6 +260,103 @@ body_mass = { relative = [-1.5, 0.0] }
         runs = list(csv.DictReader(fh))
     assert len(runs) == 8 and {"key", "status", "controller", "front_tire_stiffness",
                                "body_mass", "J", "error"} <= set(runs[0])
+
+
+def test_too_fast_for_the_road_is_a_failed_run(tmp_path: Path, client) -> None:
+    text = """
+scenario = "seed"
+controllers = ["passive"]
+duration = 2.0
+[grid]
+speed = [5.0, 60.0]   # the seed's 100 m road: 6 + 120 m is off its end
+"""
+    db = tmp_path / "r.sqlite"
+    stats = sweep.run_sweep(sweep.load_sweep(_write(tmp_path, text)), db, client=client)
+    assert (stats["ok"], stats["failed"], stats["lost"]) == (1, 1, 0)
+    rows = {r["spec"]["speed"]: r for r in sweep.read_runs(db)}
+    assert rows[5.0]["status"] == "ok" and rows[5.0]["error"] is None
+    bad = rows[60.0]
+    assert bad["status"] == "failed" and bad["metrics"] is None
+    assert bad["error"].startswith("ParameterError: ") and "the road covers" in bad["error"]
+    assert "\n" not in bad["error"]
+
+
+def _small_db(tmp_path: Path) -> Path:
+    """A results file of 4 short runs (2 controllers, one failed draw), run in-process."""
+    text = """
+scenario = "seed"
+controllers = ["passive", "lqr"]
+duration = 0.3
+[grid]
+body_mass = { relative = [-1.5, 0.0] }
+"""
+    specs = sweep.expand(sweep.load_sweep(_write(tmp_path, text, "small.toml")))
+    db = tmp_path / "small.sqlite"
+    con = sweep.connect(db)
+    try:
+        sweep._store(con, sweep.run_batch(specs))
+    finally:
+        con.close()
+    return db
+
+
+def test_report_writes_whole_files_and_leaves_pyplot_alone(tmp_path: Path,
+                                                           monkeypatch) -> None:
+    import matplotlib
+    from matplotlib.figure import Figure
+
+    def no_use(*args, **kwargs):
+        raise AssertionError("report() must not change the matplotlib backend")
+
+    monkeypatch.setattr(matplotlib, "use", no_use)
+    had_pyplot = "matplotlib.pyplot" in sys.modules
+    db = _small_db(tmp_path)
+    out = tmp_path / "rep"
+    res = sweep.report(db, out, tmp_path / "runs.csv")
+    assert had_pyplot or "matplotlib.pyplot" not in sys.modules
+    names = ["report.md", "percentiles.csv", "boxplots.png"]
+    assert {p.name for p in out.iterdir()} == set(names)
+    assert (out / "boxplots.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [Path(f).name for f in res["files"]] == ["report.md", "percentiles.csv",
+                                                    "boxplots.png", "runs.csv"]
+    before = {n: (out / n).read_bytes() for n in names}
+    before_csv = (tmp_path / "runs.csv").read_bytes()
+
+    # A failure while writing leaves the complete older files and no partial one.
+    def broken_savefig(self, fname, *args, **kwargs):
+        Path(fname).write_bytes(b"partial")
+        raise RuntimeError("disk on fire")
+
+    monkeypatch.setattr(Figure, "savefig", broken_savefig)
+    with pytest.raises(RuntimeError, match="disk on fire"):
+        sweep.report(db, out)
+    assert {p.name for p in out.iterdir()} == set(names)
+    assert {n: (out / n).read_bytes() for n in names} == before
+
+    real_writer = csv.writer
+
+    def broken_writer(fh, *args, **kwargs):
+        w = real_writer(fh, *args, **kwargs)
+
+        class Half:
+            n = 0
+
+            def writerow(self, row):
+                self.n += 1
+                if self.n > 2:
+                    raise RuntimeError("disk on fire")
+                return w.writerow(row)
+
+        return Half()
+
+    monkeypatch.setattr(csv, "writer", broken_writer)
+    with pytest.raises(RuntimeError, match="disk on fire"):
+        sweep.export_csv(db, tmp_path / "runs.csv")
+    assert (tmp_path / "runs.csv").read_bytes() == before_csv
+    with pytest.raises(RuntimeError, match="disk on fire"):
+        sweep.export_csv(db, tmp_path / "new" / "runs.csv")
+    assert list((tmp_path / "new").iterdir()) == []
+    assert not [p for p in tmp_path.rglob("*.part")]
 
 
 def test_report_cli_refuses_missing_db(tmp_path: Path) -> None:
@@ -349,6 +472,60 @@ body_mass = { relative = 0.2 }
     assert _count(db) == (expected, expected)
     after = {r["key"]: r["finished_at"] for r in sweep.read_runs(db)}
     assert {k: after[k] for k in before} == before  # the stored runs were not redone
+    assert set(after) == {s["key"] for s in sweep.expand(sweep.load_sweep(path))}
+    assert all(r["status"] == "ok" for r in sweep.read_runs(db))
+
+
+def test_ctrl_c_mid_sweep_prints_one_line_and_resumes(tmp_path: Path, client) -> None:
+    text = """
+scenario = "seed"
+controllers = ["passive", "lqr"]
+duration = 2.0
+batch_size = 3
+[grid]
+road_class = ["B"]
+[monte_carlo]
+samples = 20
+body_mass = { relative = 0.2 }
+"""
+    path = _write(tmp_path, text)
+    expected = len(sweep.expand(sweep.load_sweep(path)))
+    db = tmp_path / "r.sqlite"
+    cmd = [sys.executable, "-m", "halfcar_mj", "sweep", str(path), "--out", str(db),
+           "--workers", "2", "--quiet"]
+    # A new session: the SIGINT goes to the whole process group, as a terminal's Ctrl-C.
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and proc.poll() is None:
+            try:
+                if db.exists() and _count(db)[0] > 0:
+                    break
+            except sqlite3.OperationalError:
+                pass
+            time.sleep(0.02)
+        assert proc.poll() is None, "the sweep ended before it could be interrupted"
+        os.killpg(proc.pid, signal.SIGINT)
+        _out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+    assert proc.returncode == 130, err
+    lines = err.strip().splitlines()
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    assert len(lines) <= 2 and lines[-1] == "halfcar sweep: interrupted", err
+    partial, distinct = _count(db)
+    assert 0 < partial < expected and partial == distinct
+
+    # The rerun (on the shared cluster, to save a cluster start-up) finishes the sweep.
+    before = {r["key"]: r["finished_at"] for r in sweep.read_runs(db)}
+    stats = sweep.run_sweep(sweep.load_sweep(path), db, client=client)
+    assert stats["skipped"] == partial and stats["ok"] == expected - partial
+    assert _count(db) == (expected, expected)
+    after = {r["key"]: r["finished_at"] for r in sweep.read_runs(db)}
+    assert {k: after[k] for k in before} == before
     assert set(after) == {s["key"] for s in sweep.expand(sweep.load_sweep(path))}
     assert all(r["status"] == "ok" for r in sweep.read_runs(db))
 
