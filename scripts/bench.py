@@ -129,7 +129,7 @@ def main() -> None:
         elif section == "render":
             from halfcar_mj.render import bench
 
-            results[section] = bench()
+            results[section] = bench(n_frames=240)  # 8 s at 30 fps: encoder start-up amortised
         elif section == "compare":
             from halfcar_mj.report import bench_compare
 
