@@ -184,6 +184,11 @@ def joint_maps(params: VehicleParams | None = None) -> tuple[np.ndarray, np.ndar
 
     x[0:4] = P q - [0, 0, z_rf, z_rr],   x[4:8] = V dq/dt.
 
+    Parameters
+    ----------
+    params : VehicleParams, optional
+        Vehicle parameters (only l1, l2 enter); the seed's Table 2 when omitted.
+
     Returns
     -------
     P, V : numpy.ndarray, shape (4, 4)
@@ -204,6 +209,11 @@ def output_matrices(
     params: VehicleParams | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Output equations y = C x + D [u; w] for :data:`OUTPUT_NAMES`.
+
+    Parameters
+    ----------
+    params : VehicleParams, optional
+        Vehicle parameters; the seed's Table 2 when omitted.
 
     Returns
     -------
@@ -242,6 +252,11 @@ def statespace(params: VehicleParams | None = None) -> control.StateSpace:
 
     Inputs are ``u_f, u_r`` (N) and ``w_f, w_r`` (road velocity, m/s); outputs
     are :data:`OUTPUT_NAMES` (units in :data:`OUTPUT_UNITS`).
+
+    Parameters
+    ----------
+    params : VehicleParams, optional
+        Vehicle parameters; the seed's Table 2 when omitted.
     """
     A, B, B1 = matrices(params)
     C, D = output_matrices(params)

@@ -200,6 +200,36 @@ def run(
     """Step a built :class:`~halfcar_mj.model.HalfCar` under a controller (the loop).
 
     Most users call :func:`simulate`; this is the part that advances time.
+
+    Parameters
+    ----------
+    car : HalfCar
+        The compiled model with its data; it is reset to equilibrium first.
+    ctrl : Controller
+        Called every ``control_every`` steps (or served by its ``obs_gain``).
+    speed : float
+        Forward speed in m/s.
+    duration : float
+        Simulated time in s (rounded to whole timesteps).
+    x0 : numpy.ndarray, shape (8,)
+        Initial Table 1 state (error from equilibrium).
+    s_start : float
+        Distance of the CG along the road at t = 0, in m.
+    control_every : int
+        Control period in physics steps (>= 1).
+    scenario : str
+        Name recorded in the result.
+    model_options : ModelOptions, optional
+        Recorded in the result (the model itself is already built).
+    road_profile : RoadProfile, optional
+        Recorded in the result so the run can be replayed (video).
+
+    Raises
+    ------
+    ParameterError
+        If the road does not cover the wheels' travel, or the duration is too short.
+    SimulationError
+        If MuJoCo reports bad accelerations or the state becomes non-finite.
     """
     m, d = car.model, car.data
     dt = float(m.opt.timestep)

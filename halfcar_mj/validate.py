@@ -41,7 +41,21 @@ from halfcar_mj.params import VehicleParams
 
 @dataclass(frozen=True)
 class Check:
-    """One validation check: a measured error against its bound."""
+    """One validation check: a measured error against its bound.
+
+    Parameters
+    ----------
+    number : int
+        The check's number (1-7, as in the module docstring).
+    name : str
+        What is compared.
+    error : float
+        The measured error (relative unless the detail gives a unit).
+    bound : float
+        The largest error that passes.
+    detail : str, optional
+        Extra information (timestep, units, worst state).
+    """
 
     number: int
     name: str
@@ -56,7 +70,15 @@ class Check:
 
 @dataclass(frozen=True)
 class Validation:
-    """All checks for one parameter set."""
+    """All checks for one parameter set.
+
+    Parameters
+    ----------
+    params : VehicleParams
+        The parameters checked.
+    checks : list of Check
+        The checks, in order.
+    """
 
     params: VehicleParams
     checks: list[Check] = field(default_factory=list)
@@ -104,6 +126,13 @@ def _xdot(car: HalfCar) -> np.ndarray:
 
 def continuous_fd(car: HalfCar, eps: float = 1e-6):
     """Continuous A, B, and the road-height and road-velocity columns, by central differences.
+
+    Parameters
+    ----------
+    car : HalfCar
+        The model; it is reset to ``equilibrium`` before and after.
+    eps : float
+        Perturbation of each state, input and road value (SI units).
 
     Returns
     -------
@@ -155,7 +184,19 @@ def continuous_fd(car: HalfCar, eps: float = 1e-6):
 
 
 def validate(params: VehicleParams | None = None, time_domain: bool = True) -> Validation:
-    """Run every check for one parameter set (see the module docstring)."""
+    """Run every check for one parameter set (see the module docstring).
+
+    Parameters
+    ----------
+    params : VehicleParams, optional
+        The vehicle (seed Table 2 when omitted).
+    time_domain : bool
+        Run check 5 (a 4 s simulation at 0.1 ms plus solve_ivp), about 1 s.
+
+    Returns
+    -------
+    Validation
+    """
     p = VehicleParams() if params is None else params
     checks: list[Check] = []
     A, B, B1 = matrices(p)

@@ -110,3 +110,26 @@ def test_skyhook_pushes_against_body_corner_velocity():
     obs = np.zeros(OBS_SIZE)
     obs[4], obs[5] = 0.2, -0.1
     np.testing.assert_allclose(Skyhook(c_sky=2000.0)(obs), [-400.0, 200.0])
+
+
+def test_measured_lqr_cost_equals_the_riccati_cost():
+    """dm_control's LQR check: the cost MuJoCo accumulates from x0 is x0' S x0.
+
+    Our J has no 1/2 (so it is x0' S x0, not 0.5 x0' S x0). Euler at 1 ms is
+    first order: the gap shrinks ~4x when the step is 4x smaller.
+    """
+    from halfcar_mj import metrics
+    from halfcar_mj import road as roads
+    from halfcar_mj.model import ModelOptions
+
+    lqr = LQR()
+    x0 = np.array([0.02, -0.01, 0.002, -0.001, 0.05, -0.02, 0.1, 0.0])
+    expected = x0 @ lqr.S @ x0
+    gaps = []
+    for dt in (1e-3, 2.5e-4):
+        res = simulate(lqr, "seed", road=roads.flat(), x0=x0, duration=15.0,
+                       model_options=ModelOptions(timestep=dt))
+        assert np.abs(res.u).max() < 2999.0  # unsaturated: the LQ problem applies
+        gaps.append(abs(metrics.cost(res.t, res.x, res.u, lqr.Q, lqr.R) / expected - 1.0))
+    assert gaps[0] < 5e-3
+    assert 3.0 < gaps[0] / gaps[1] < 5.0

@@ -51,6 +51,13 @@ def bryson_weights(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Q = diag(1/x_max^2) (8x8) and R = diag(1/u_max^2) (2x2), the seed's eq. (17).
 
+    Parameters
+    ----------
+    x_max : float or sequence of 8 floats
+        Largest acceptable value of each Table 1 state (m, m/s).
+    u_max : float or sequence of 2 floats
+        Largest acceptable force of each actuator (N).
+
     Raises
     ------
     ParameterError

@@ -12,6 +12,11 @@ class Passive:
 
     It is also a linear state feedback with a zero gain, so the loop's fast
     path serves it.
+
+    Parameters
+    ----------
+    params : VehicleParams, optional
+        Unused; accepted for a uniform factory signature.
     """
 
     name = "passive"
