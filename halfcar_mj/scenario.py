@@ -49,7 +49,41 @@ _TOP_KEYS = {
 
 @dataclass(frozen=True)
 class Scenario:
-    """A parsed scenario (see the module docstring for the keys and units)."""
+    """A parsed scenario (see the module docstring for the keys and units).
+
+    Attributes
+    ----------
+    name : str
+        Scenario name (defaults to the file's stem).
+    description : str
+        Free-text description.
+    speed : float
+        Constant forward speed in m/s (>= 0).
+    duration : float
+        Simulated time in s (> 0).
+    s_start : float
+        Distance of the CG along the road at t = 0, in m.
+    control_dt : float or None
+        Control period in s (an integer multiple of the physics timestep);
+        None means the controller runs every physics step.
+    x0 : tuple of float
+        Initial Table 1 state (8 numbers, error from equilibrium; m and m/s).
+    road_spec : dict
+        Road ``kind`` plus the options of :func:`halfcar_mj.road.make`.
+    vehicle : VehicleParams
+        Vehicle parameters (Table 2, with the file's overrides).
+    model : ModelOptions
+        MuJoCo model options (force limits in N, actuator lag in s, tires, timestep in s).
+    x_max : tuple of float
+        Bryson bounds on the 8 Table 1 states (m, m, m, m, m/s, m/s, m/s, m/s): Q of J.
+    u_max : tuple of float
+        Bryson bounds on the (front, rear) actuator forces in N: R of J.
+    controller_options : dict
+        Controller name to its keyword options (``[controllers.NAME]``).
+    source : str
+        Where the scenario came from (file path, ``"<dict>"`` or ``"<builtin>"``);
+        used in error messages.
+    """
 
     name: str
     description: str = ""
@@ -126,7 +160,25 @@ def _table(src: str, key: str, value) -> dict:
 
 
 def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
-    """Check a scenario mapping (a parsed TOML document) and build the Scenario."""
+    """Check a scenario mapping (a parsed TOML document) and build the Scenario.
+
+    Parameters
+    ----------
+    data : dict
+        The scenario mapping (keys as in the module docstring).
+    source : str
+        Name of where ``data`` came from (e.g. the file path), used in error messages.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    ScenarioError
+        On an unknown key or a bad value.
+    """
     src = source
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
@@ -199,7 +251,23 @@ def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
 
 
 def load_scenario(scenario) -> Scenario:
-    """A Scenario from a shipped name, a TOML path or a Scenario (returned as is)."""
+    """A Scenario from a shipped name, a TOML path or a Scenario (returned as is).
+
+    Parameters
+    ----------
+    scenario : str, os.PathLike or Scenario
+        A shipped scenario name, the path of a TOML file, or a Scenario.
+
+    Returns
+    -------
+    Scenario
+        The loaded (or given) scenario.
+
+    Raises
+    ------
+    ScenarioError
+        If the name/path is unknown or unreadable, or the file is invalid.
+    """
     if isinstance(scenario, Scenario):
         return scenario
     shipped = shipped_scenarios()

@@ -188,7 +188,41 @@ _TASK_SECONDS = 1.5  # target work per Dask task
 
 @dataclass(frozen=True)
 class Sweep:
-    """A parsed sweep file (see the module docstring for the keys)."""
+    """A parsed sweep file (see the module docstring for the keys).
+
+    Attributes
+    ----------
+    name : str
+        Sweep name (defaults to the file's stem); stored with every run.
+    scenario : halfcar_mj.scenario.Scenario
+        The base scenario (with the sweep's ``x0`` applied, if given).
+    controllers : tuple of str
+        Names of the controllers to run on every case.
+    description : str
+        Free-text description.
+    duration : float or None
+        Simulated time of every run in s; None means the scenario's.
+    design : str
+        ``"nominal"`` (controllers designed on the scenario's car) or ``"perturbed"``
+        (designed on the car they drive).
+    batch_size : int or None
+        Runs per Dask task; None means automatic (see :func:`batch_size`).
+    grid : dict
+        Swept name to its list of ``("abs" | "rel", value)`` entries (cartesian product).
+    monte_carlo : dict
+        Swept name to its distribution dict (one draw per sample).
+    samples : int
+        Monte-Carlo draws per grid point (0: no Monte-Carlo part).
+    seed : int
+        Seed of the Monte-Carlo draws (>= 0).
+    road : dict
+        ISO 8608 road options (``length``, ``ds`` in m; ``n_min``, ``n_max`` in
+        cycles/m; ``start``, ``fade_in`` in m).
+    controller_options : dict
+        Controller name to the options overriding the scenario's.
+    source : str
+        Where the sweep came from (file path or ``"<dict>"``), used in error messages.
+    """
 
     name: str
     scenario: Any  # halfcar_mj.scenario.Scenario
@@ -379,6 +413,21 @@ def _check_name(src: str, table: str, name: str) -> None:
 
 def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None) -> Sweep:
     """Check a sweep mapping (a parsed TOML document) and build the :class:`Sweep`.
+
+    Parameters
+    ----------
+    data : dict
+        The sweep mapping (keys as in the module docstring).
+    source : str
+        Name of where ``data`` came from (e.g. the file path), used in error messages.
+    base_dir : Path or None
+        Folder a relative ``scenario`` path is looked up in first (the sweep file's
+        folder); otherwise, or with None, the path is taken as given.
+
+    Returns
+    -------
+    Sweep
+        The validated sweep.
 
     Raises
     ------
@@ -589,6 +638,11 @@ def expand(sw: Sweep) -> list[dict]:
     :func:`halfcar_mj.road.make`), ``duration``, ``version``, and the labels
     ``sweep``, ``case`` and ``swept`` (the absolute value of every swept field).
     Specs with equal keys (repeated grid values) appear once.
+
+    Parameters
+    ----------
+    sw : Sweep
+        The parsed sweep to expand.
     """
     from halfcar_mj import __version__
 
@@ -801,7 +855,21 @@ _ADDED = {"sweep": "TEXT", "case_id": "INTEGER", "worker": "TEXT", "cpu_seconds"
 
 
 def connect(path, create: bool = True) -> sqlite3.Connection:
-    """Open (and with ``create``, initialise) a sweep results file in WAL mode."""
+    """Open (and with ``create``, initialise) a sweep results file in WAL mode.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The SQLite results file.
+    create : bool
+        If True, create the file (and its folder) and the ``runs`` table when
+        missing; if False the file must already be a sweep results file.
+
+    Returns
+    -------
+    sqlite3.Connection
+        The open connection (the caller closes it).
+    """
     path = Path(path)
     if not create and not path.is_file():
         raise HalfcarError(f"{path}: no such sweep results file")
@@ -849,12 +917,24 @@ def _store(con: sqlite3.Connection, rows: list[dict]) -> int:
 
 
 def stored_keys(con: sqlite3.Connection) -> set[str]:
-    """Keys of the runs already in a results file."""
+    """Keys of the runs already in a results file.
+
+    Parameters
+    ----------
+    con : sqlite3.Connection
+        An open results file (see :func:`connect`).
+    """
     return {k for (k,) in con.execute("SELECT key FROM runs")}
 
 
 def read_runs(path) -> list[dict]:
-    """Every stored run as a dict (``spec`` and ``metrics`` decoded), in insertion order."""
+    """Every stored run as a dict (``spec`` and ``metrics`` decoded), in insertion order.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An existing SQLite results file.
+    """
     con = connect(path, create=False)
     try:
         cur = con.execute(f"SELECT {', '.join(_COLUMNS)} FROM runs ORDER BY rowid")
@@ -873,7 +953,18 @@ def read_runs(path) -> list[dict]:
 
 
 def batch_size(specs: list[dict], workers: int, requested: int | None = None) -> int:
-    """Runs per Dask task: about 1.5 s of work, but at least 4 tasks per worker."""
+    """Runs per Dask task: about 1.5 s of work, but at least 4 tasks per worker.
+
+    Parameters
+    ----------
+    specs : list of dict
+        The run specs (from :func:`expand`) to be batched.
+    workers : int
+        Number of Dask workers.
+    requested : int or None
+        An explicit batch size (e.g. the sweep's ``batch_size``); returned as is
+        when given.
+    """
     if requested:
         return int(requested)
     if not specs:
@@ -1134,6 +1225,15 @@ def report(db, out, csv_path=None) -> dict:
     plots use matplotlib's object-oriented API (no pyplot, the global backend is
     left alone). Returns ``{"files": [...], "percentiles": {controller: {metric:
     {...}}}, "runs": n, "failed": {controller: n}}``.
+
+    Parameters
+    ----------
+    db : str or os.PathLike
+        The SQLite results file to report on.
+    out : str or os.PathLike
+        Output folder (created if missing).
+    csv_path : str, os.PathLike or None
+        If given, also export every run to this CSV file (see :func:`export_csv`).
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -1301,6 +1401,19 @@ def bench(n_runs: int = 200, duration: float = 10.0, workers=(1, 2),
 
     Worker processes are spawned, so a script calling this must do so under
     ``if __name__ == "__main__":``.
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs per cluster size (split evenly over ``controllers``).
+    duration : float
+        Simulated time of each run in s.
+    workers : tuple of int
+        The cluster sizes (worker counts) to time.
+    controllers : tuple of str
+        Names of the controllers to run.
+    out : str, os.PathLike or None
+        Folder for the temporary results files; None means the system's temp folder.
 
     Returns
     -------

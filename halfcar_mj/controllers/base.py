@@ -75,3 +75,38 @@ class Controller(Protocol):
 
     def settings(self) -> dict:
         """Return the controller's options as a JSON-serialisable dict."""
+
+
+class LinearFeedback:
+    """Static linear feedback on the observation, u = -obs_gain @ obs.
+
+    Subclasses set :attr:`obs_gain` once in their constructor (via
+    :meth:`_set_gain`). The simulation loop recognises the attribute and folds
+    the gain into one matrix-vector product per step; ``__call__`` gives the
+    same force for any other caller.
+
+    Attributes
+    ----------
+    obs_gain : numpy.ndarray, shape (2, OBS_SIZE)
+        Gain in N per unit of each observation entry.
+    """
+
+    name = "linear"
+    obs_gain: np.ndarray
+
+    def _set_gain(self, gain: np.ndarray) -> None:
+        gain = np.array(gain, dtype=float)
+        if gain.shape != (2, OBS_SIZE):
+            raise ValueError(f"obs_gain must have shape (2, {OBS_SIZE}), found {gain.shape}")
+        gain.setflags(write=False)
+        self.obs_gain = gain
+        self._neg = -gain
+
+    def reset(self) -> None:
+        """Nothing to reset: the gain is static."""
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return self._neg @ obs
+
+    def settings(self) -> dict:
+        return {}

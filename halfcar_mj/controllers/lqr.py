@@ -25,7 +25,7 @@ import control
 import numpy as np
 
 from halfcar_mj.analytic import matrices
-from halfcar_mj.controllers.base import OBS_SIZE
+from halfcar_mj.controllers.base import OBS_SIZE, LinearFeedback
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import VehicleParams
 
@@ -68,7 +68,7 @@ def bryson_weights(
     return np.diag(1.0 / xm**2), np.diag(1.0 / um**2)
 
 
-class LQR:
+class LQR(LinearFeedback):
     """Infinite-horizon LQR on the analytic half-car, u = -K x.
 
     Parameters
@@ -127,15 +127,7 @@ class LQR:
         self.poles = np.asarray(poles)
         gain = np.zeros((2, OBS_SIZE))
         gain[:, :8] = self.K
-        #: Feedback gain on the observation (2, OBS_SIZE): u = -obs_gain @ obs.
-        self.obs_gain = gain
-        self._neg = -gain
-
-    def reset(self) -> None:
-        """Nothing to reset: the gain is static."""
-
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        return self._neg @ obs
+        self._set_gain(gain)
 
     def settings(self) -> dict:
         return {

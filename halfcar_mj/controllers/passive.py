@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from halfcar_mj.controllers.base import OBS_SIZE
+from halfcar_mj.controllers.base import OBS_SIZE, LinearFeedback
 
 
-class Passive:
+class Passive(LinearFeedback):
     """u = 0: the car on its springs and dampers alone.
 
-    It is also a linear state feedback with a zero gain, so the loop's fast
-    path serves it.
+    A linear state feedback with a zero gain, so the loop's fast path serves it.
 
     Parameters
     ----------
@@ -22,15 +21,4 @@ class Passive:
     name = "passive"
 
     def __init__(self, params=None) -> None:
-        self._u = np.zeros(2)
-        #: Feedback gain on the observation (2, OBS_SIZE): u = -gain @ obs.
-        self.obs_gain = np.zeros((2, OBS_SIZE))
-
-    def reset(self) -> None:
-        """Nothing to reset."""
-
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        return self._u
-
-    def settings(self) -> dict:
-        return {}
+        self._set_gain(np.zeros((2, OBS_SIZE)))

@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 
-from halfcar_mj.controllers.base import OBS_INDEX, OBS_SIZE
+from halfcar_mj.controllers.base import OBS_INDEX, OBS_SIZE, LinearFeedback
 from halfcar_mj.errors import ParameterError
 
 
-class Skyhook:
+class Skyhook(LinearFeedback):
     """Ideal active skyhook: u_i = -c_sky * dz_si/dt at each body corner.
 
     Parameters
@@ -33,15 +33,7 @@ class Skyhook:
         gain = np.zeros((2, OBS_SIZE))
         gain[0, OBS_INDEX["x5"]] = self.c_sky
         gain[1, OBS_INDEX["x6"]] = self.c_sky
-        #: Feedback gain on the observation (2, OBS_SIZE): u = -gain @ obs.
-        self.obs_gain = gain
-        self._neg = -gain
-
-    def reset(self) -> None:
-        """Nothing to reset."""
-
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        return self._neg @ obs
+        self._set_gain(gain)
 
     def settings(self) -> dict:
         return {"c_sky": self.c_sky}
