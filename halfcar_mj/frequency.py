@@ -96,6 +96,13 @@ _OUT_IDX = [analytic.OUTPUT_NAMES.index(name) for name in BODE_OUTPUTS]
 def closed_loop(params: VehicleParams, K: np.ndarray | None = None):
     """State-space (A, B_w, C, D_w) of the car under ``u = -K x`` (K = 0: passive).
 
+    Parameters
+    ----------
+    params : VehicleParams
+        Vehicle parameters.
+    K : array (2, 8), optional
+        State-feedback gain, N per state unit (None: passive).
+
     Returns
     -------
     A_cl (8, 8), B1 (8, 2), C_cl (6, 8), D_w (6, 2)
@@ -151,6 +158,27 @@ def sweep_point(params: VehicleParams, controller, freq_hz: float, *, amplitude:
                 speed: float = 20.0, timestep: float = 1e-3, steps_per_period: int = 1000,
                 transient_tol: float = 1e-3, fit_seconds: float = 1.0) -> dict:
     """Measure G_road at one frequency in MuJoCo (see the module notes).
+
+    Parameters
+    ----------
+    params : VehicleParams
+        Vehicle parameters.
+    controller : str or Controller
+        Controller name or instance (a linear state feedback for a valid Bode point).
+    freq_hz : float
+        Sine frequency in Hz, > 0.
+    amplitude : float
+        Road sine amplitude in m.
+    speed : float
+        Forward speed in m/s.
+    timestep : float
+        Largest simulation time step in s.
+    steps_per_period : int
+        Least number of time steps per sine period (sets a smaller time step if needed).
+    transient_tol : float
+        Fraction the slowest closed-loop transient must decay to before fitting.
+    fit_seconds : float
+        Least length in s of the steady-state window fitted (at least 4 periods).
 
     Returns
     -------
@@ -220,6 +248,8 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
         Frequencies of the analytic curves (default 300 log-spaced, 0.1-30 Hz).
     mujoco : bool
         Run the MuJoCo sweep (False: analytic curves only).
+    steps_per_period : int
+        Least number of MuJoCo time steps per sine period of a sweep point.
 
     Returns
     -------
@@ -291,7 +321,17 @@ def to_json(result: dict) -> dict:
 
 
 def table_md(result: dict) -> str:
-    """Markdown tables of analytic vs MuJoCo magnitudes at the sweep frequencies."""
+    """Markdown tables of analytic vs MuJoCo magnitudes at the sweep frequencies.
+
+    Parameters
+    ----------
+    result : dict
+        The result of :func:`bode`.
+
+    Returns
+    -------
+    str
+    """
     lines = [
         "# Frequency response: analytic model vs MuJoCo sine sweep",
         "",
@@ -323,7 +363,15 @@ def table_md(result: dict) -> str:
 
 
 def plot(result: dict, path: Path) -> None:
-    """Six log-log magnitude panels (x in Hz) with the MuJoCo points."""
+    """Six log-log magnitude panels (x in Hz) with the MuJoCo points.
+
+    Parameters
+    ----------
+    result : dict
+        The result of :func:`bode`.
+    path : Path
+        PNG file to write.
+    """
     from matplotlib.figure import Figure  # object-oriented: no pyplot, no global backend
 
     fig = Figure(figsize=(11, 10), constrained_layout=True)
@@ -349,7 +397,20 @@ def plot(result: dict, path: Path) -> None:
 
 
 def write_bode(result: dict, out: Path) -> dict[str, Path]:
-    """Write ``bode.png``, ``bode.json`` and ``bode.md`` into ``out`` (each atomically)."""
+    """Write ``bode.png``, ``bode.json`` and ``bode.md`` into ``out`` (each atomically).
+
+    Parameters
+    ----------
+    result : dict
+        The result of :func:`bode`.
+    out : Path
+        Folder to write into (created if needed).
+
+    Returns
+    -------
+    dict of str to Path
+        ``png``, ``json`` and ``md`` paths.
+    """
     out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -579,6 +579,30 @@ def iter_frames(result, *, width=640, height=480, fps=30, seconds=None, camera="
 
     The options are those of :func:`frames`; they are checked when this is
     called, before the first frame is drawn.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run to replay.
+    width, height : int
+        Frame size in pixels (even, at most 1920 x 1080); see the module docstring.
+    fps : float
+        Frames per second of the video (frame i shows t = i / fps).
+    seconds : float, optional
+        Length of the video in s (default: the run's duration).
+    camera : {"side", "chase"}
+        Camera riding on the mocap carrier.
+    quality : {"fast", "high"}
+        Rendering quality (shadows, MSAA, road mesh resolution).
+    overlay : bool
+        Draw the telemetry overlay (t, z_c in mm, phi in deg, u_f, u_r in N, label).
+    label : str, optional
+        Text of the label (default: the controller's name).
+
+    Returns
+    -------
+    Iterator of numpy.ndarray
+        (height, width, 3) uint8 frames.
     """
     plan = _plan([result], width=width, height=height, fps=fps, seconds=seconds,
                  camera=camera, quality=quality, overlay=overlay,
@@ -688,6 +712,33 @@ def render_video(result, out, *, width=640, height=480, fps=30, seconds=None, ca
 
     Every option is checked (and the output folder probed) before rendering.
     A progress bar is drawn on stderr when the terminal shows it and not ``quiet``.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run to replay.
+    out : str or Path
+        ``.mp4`` file to write; its folder is created if needed.
+    width, height : int
+        Frame size in pixels (even, at most 1920 x 1080); see the module docstring.
+    fps : float
+        Frames per second of the video (frame i shows t = i / fps).
+    seconds : float, optional
+        Length of the video in s (default: the run's duration).
+    camera : {"side", "chase"}
+        Camera riding on the mocap carrier.
+    quality : {"fast", "high"}
+        Rendering quality (shadows, MSAA, road mesh resolution).
+    overlay : bool
+        Draw the telemetry overlay (t, z_c in mm, phi in deg, u_f, u_r in N, label).
+    label : str, optional
+        Text of the label (default: the controller's name).
+    quiet : bool
+        No progress bar.
+
+    Returns
+    -------
+    Path
     """
     plan = _plan([result], width=width, height=height, fps=fps, seconds=seconds,
                  camera=camera, quality=quality, overlay=overlay,
@@ -728,7 +779,34 @@ def render_compare(results, out, *, labels=None, layout="tiles", width=640, heig
 
 def compare_frames(results, *, labels=None, layout="tiles", width=640, height=480, fps=30,
                    seconds=None, camera="side", quality="fast", overlay=True) -> np.ndarray:
-    """The frames of :func:`render_compare` as an (F, H, W, 3) uint8 array."""
+    """The frames of :func:`render_compare` as an (F, H, W, 3) uint8 array.
+
+    Parameters
+    ----------
+    results : list of SimResult
+        Runs on the same road, one pane each.
+    labels : list of str, optional
+        One label per pane (default: each run's controller name).
+    layout : {"tiles", "stack", "row"}
+        Arrangement of the panes; the whole frame is ``width`` x ``height``.
+    width, height : int
+        Frame size in pixels (even, at most 1920 x 1080); see the module docstring.
+    fps : float
+        Frames per second of the video (frame i shows t = i / fps).
+    seconds : float, optional
+        Length of the video in s (default: the run's duration).
+    camera : {"side", "chase"}
+        Camera riding on the mocap carrier.
+    quality : {"fast", "high"}
+        Rendering quality (shadows, MSAA, road mesh resolution).
+    overlay : bool
+        Draw the telemetry overlay (t, z_c in mm, phi in deg, u_f, u_r in N, label).
+
+    Returns
+    -------
+    numpy.ndarray
+        (F, height, width, 3) uint8.
+    """
     plan = _plan(results, width=width, height=height, fps=fps, seconds=seconds,
                  camera=camera, quality=quality, overlay=overlay, labels=labels, layout=layout)
     return np.stack(list(_iter_plan(plan)))
@@ -765,7 +843,21 @@ def cli_render(args) -> int:
 
 
 def compare_video(results, out, args) -> Path:
-    """``halfcar compare --video``: the runs side by side, with the flags in ``args``."""
+    """``halfcar compare --video``: the runs side by side, with the flags in ``args``.
+
+    Parameters
+    ----------
+    results : list of SimResult
+        Runs on the same road, one pane each.
+    out : str or Path
+        ``.mp4`` file to write.
+    args : argparse.Namespace
+        Parsed CLI flags (width, height, fps, seconds, camera, quality, quiet).
+
+    Returns
+    -------
+    Path
+    """
     return render_compare(results, out, **_video_options(args))
 
 

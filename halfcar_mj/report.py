@@ -130,7 +130,23 @@ def _event_time(result) -> float:
 
 
 def extra_metrics(result, Q, R) -> dict[str, float]:
-    """Per-run numbers the claims need beyond :func:`halfcar_mj.metrics.summary`."""
+    """Per-run numbers the claims need beyond :func:`halfcar_mj.metrics.summary`.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    Q : numpy.ndarray
+        (8, 8) state weight of the cost J = integral (x'Qx + u'Ru) dt.
+    R : numpy.ndarray
+        (2, 2) control weight of the cost (on u_f, u_r in N).
+
+    Returns
+    -------
+    dict of str to float
+        Event time (s), J before / after the road event, peak and RMS bounce (m)
+        and pitch (rad) after it, settling times (s) and actuator forces (N).
+    """
     from scipy import integrate
 
     from halfcar_mj import metrics
@@ -167,6 +183,11 @@ def extra_metrics(result, Q, R) -> dict[str, float]:
 
 def modal_analysis(params) -> list[dict]:
     """Modes of the passive car from the eigenvalues of the analytic A.
+
+    Parameters
+    ----------
+    params : VehicleParams
+        Vehicle parameters (masses in kg, stiffnesses in N/m, damping in N s/m).
 
     Returns
     -------
@@ -344,7 +365,19 @@ def _get(run: dict, key: str) -> float:
 
 
 def assumptions(sc, results: dict) -> list[tuple[str, str]]:
-    """What the paper leaves open and the value this run used, as (topic, value) rows."""
+    """What the paper leaves open and the value this run used, as (topic, value) rows.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario that was run.
+    results : dict of str to SimResult
+        The runs, by label (the first gives the road event time).
+
+    Returns
+    -------
+    list of (str, str)
+    """
     from halfcar_mj.params import VehicleParams
 
     rows: list[tuple[str, str]] = []
@@ -459,6 +492,8 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned=Fa
         Optimiser iterations of the tuning.
     video_args : argparse.Namespace, optional
         Video flags; when given (and ``out``), ``compare.mp4`` is rendered too.
+    quiet : bool
+        No progress bar while rendering the video.
 
     Returns
     -------
@@ -560,6 +595,17 @@ def metrics_json(data: dict, files: list[str] | None = None) -> dict:
 
     ``files`` (names inside the report folder) is stored as ``files``: the files
     this report wrote, which a rerun into the same folder may remove.
+
+    Parameters
+    ----------
+    data : dict
+        The result of :func:`compare`.
+    files : list of str, optional
+        Names of the files written into the report folder.
+
+    Returns
+    -------
+    dict
     """
     sc = data["scenario"]
     runs = {}
@@ -604,7 +650,15 @@ def _metric_units() -> dict:
 
 
 def write_csv(result, path: Path) -> None:
-    """One run as CSV (:data:`CSV_COLUMNS`), 10 significant digits."""
+    """One run as CSV (:data:`CSV_COLUMNS`), 10 significant digits.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run to write.
+    path : Path
+        CSV file to write.
+    """
     cols = np.column_stack([
         result.t, result.x, result.u, result.road, result.z_c, result.phi, result.z_c_acc,
         result.phi_acc, result.tire_load,
@@ -732,7 +786,21 @@ def _claims_table(claims: list[dict], tuned: list[dict]) -> list[str]:
 
 
 def report_md(data: dict, files: dict[str, str], video: str | None = None) -> str:
-    """The markdown report."""
+    """The markdown report.
+
+    Parameters
+    ----------
+    data : dict
+        The result of :func:`compare`.
+    files : dict of str to str
+        Plot files inside the report folder, by plot name.
+    video : str, optional
+        Name of the comparison video in the folder (none when omitted).
+
+    Returns
+    -------
+    str
+    """
     from halfcar_mj.metrics import METRIC_DESCRIPTIONS, METRIC_UNITS
 
     sc = data["scenario"]
@@ -875,6 +943,21 @@ def write_report(data: dict, out: Path, *, video_args=None, quiet: bool = True) 
 
     Files of a previous report in ``out`` (:func:`previous_files`) that this one
     does not write again are removed, once the new files are all staged.
+
+    Parameters
+    ----------
+    data : dict
+        The result of :func:`compare`.
+    out : Path
+        Report folder (created if needed).
+    video_args : argparse.Namespace, optional
+        Video flags; when given, ``compare.mp4`` is rendered too.
+    quiet : bool
+        No progress bar while rendering the video.
+
+    Returns
+    -------
+    dict of str to Path
     """
     out = Path(out)
     if out.exists() and not out.is_dir():

@@ -60,7 +60,22 @@ def _bounds(scenario) -> np.ndarray:
 
 
 def fuzzy_cost(scenario, gains: dict, base_options: dict | None = None) -> float:
-    """J of one fuzzy run of ``scenario`` with the given gains (``_FAILED`` if it diverges)."""
+    """J of one fuzzy run of ``scenario`` with the given gains (``_FAILED`` if it diverges).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The loaded scenario to run.
+    gains : dict of str to float
+        Fuzzy scaling gains: ``e_scale`` (m), ``de_scale`` (m/s), ``force_scale`` (N).
+    base_options : dict, optional
+        Other fuzzy controller options; ``gains`` override them.
+
+    Returns
+    -------
+    float
+        J = integral (x'Qx + u'Ru) dt of the run.
+    """
     from halfcar_mj.metrics import cost
     from halfcar_mj.simulate import simulate
 
@@ -169,7 +184,17 @@ def tune_fuzzy(scenario="seed", maxiter: int = 40, seed: int = 0,
 
 
 def describe(result: dict) -> str:
-    """A few lines for the terminal: default and tuned gains and J."""
+    """A few lines for the terminal: default and tuned gains and J.
+
+    Parameters
+    ----------
+    result : dict
+        The result of :func:`tune_fuzzy`.
+
+    Returns
+    -------
+    str
+    """
     lines = [f"tune fuzzy on {result['scenario']} ({result['method']}, "
              f"{result['n_runs']} runs, {result['seconds']:.1f} s)"]
     for key in ("default", "tuned"):
