@@ -1,0 +1,185 @@
+"""Input checks shared by the whole package: one message format.
+
+Every check raises :class:`~halfcar_mj.errors.ParameterError` (or the error
+class given) with one line, ``"NAME must be RULE, got VALUE"``. Numbers are
+accepted as Python or numpy scalars; booleans are refused wherever a number is
+expected (``True`` is not 1 m/s). Values are printed plainly (``0.0``, not
+``np.float64(0.0)``).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from halfcar_mj.errors import ParameterError
+
+__all__ = [
+    "show",
+    "is_number",
+    "number",
+    "integer",
+    "boolean",
+    "choice",
+    "vector",
+    "matrix",
+    "check_shape",
+]
+
+
+def show(value: Any) -> str:
+    """Short, plain text of a value for an error message."""
+    if isinstance(value, (bool, np.bool_)):
+        return repr(bool(value))
+    if isinstance(value, numbers.Integral):
+        return repr(int(value))
+    if isinstance(value, numbers.Real):
+        return repr(float(value))
+    if isinstance(value, np.ndarray):
+        if value.size <= 8:
+            return np.array2string(value, separator=", ")
+        return f"array of shape {value.shape}"
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def is_number(value: Any) -> bool:
+    """True for a real scalar (Python or numpy) that is not a bool."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def number(
+    name: str,
+    value: Any,
+    unit: str = "",
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    strict: bool = False,
+    allow_none: bool = False,
+    error: type[Exception] = ParameterError,
+) -> float | None:
+    """Return ``value`` as a finite float, or raise a one-line error.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the message (may include a source, ``"seed.toml: speed"``).
+    value : Any
+        The value given.
+    unit : str
+        Unit for the message (``"m/s"``).
+    low, high : float, optional
+        Bounds; ``strict`` makes ``low`` exclusive (``> low``). ``high`` is inclusive.
+    allow_none : bool
+        Return None for None instead of refusing it.
+    error : type
+        Exception class to raise.
+    """
+    if value is None and allow_none:
+        return None
+    u = f" {unit}" if unit else ""
+    if not is_number(value) or not math.isfinite(float(value)):
+        rule = "a finite number"
+        if low is not None:
+            rule += f" {'>' if strict else '>='} {low:g}"
+        raise error(f"{name} must be {rule}{u}, got {show(value)}")
+    v = float(value)
+    if low is not None and (v <= low if strict else v < low):
+        raise error(f"{name} must be {'>' if strict else '>='} {low:g}{u}, got {show(value)}")
+    if high is not None and v > high:
+        raise error(f"{name} must be <= {high:g}{u}, got {show(value)}")
+    return v
+
+
+def integer(
+    name: str,
+    value: Any,
+    *,
+    low: int | None = None,
+    high: int | None = None,
+    error: type[Exception] = ParameterError,
+) -> int:
+    """Return ``value`` as an int (Python or numpy integer, not bool), or raise."""
+    if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)):
+        raise error(f"{name} must be an integer, got {show(value)}")
+    v = int(value)
+    if low is not None and v < low:
+        raise error(f"{name} must be an integer >= {low}, got {v}")
+    if high is not None and v > high:
+        raise error(f"{name} must be an integer <= {high}, got {v}")
+    return v
+
+
+def boolean(name: str, value: Any, *, error: type[Exception] = ParameterError) -> bool:
+    """Return ``value`` if it is a real boolean; strings such as ``"no"`` are refused."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise error(f"{name} must be true or false (a boolean), got {show(value)}")
+    return bool(value)
+
+
+def choice(
+    name: str, value: Any, options: Sequence[str], *, error: type[Exception] = ParameterError
+) -> str:
+    """Return ``value`` if it is one of ``options``."""
+    if not isinstance(value, str) or value not in options:
+        raise error(f"{name} must be one of {', '.join(map(str, options))}, got {show(value)}")
+    return value
+
+
+def vector(
+    name: str,
+    value: Any,
+    n: int | None = None,
+    unit: str = "",
+    *,
+    low: float | None = None,
+    strict: bool = False,
+    broadcast: bool = False,
+    error: type[Exception] = ParameterError,
+) -> np.ndarray:
+    """Return a finite float vector of length ``n`` (a scalar is broadcast if asked).
+
+    Raises with ``"NAME must be N finite numbers (UNIT), got VALUE"`` when the
+    value is not a flat sequence of numbers of that length.
+    """
+    items = value
+    if broadcast and is_number(value):
+        items = [value] * (1 if n is None else n)
+    if isinstance(items, np.ndarray):
+        items = items.tolist() if items.ndim == 1 else None
+    if not isinstance(items, (list, tuple)) or not all(is_number(v) for v in items):
+        what = f"{n} finite numbers" if n is not None else "a list of finite numbers"
+        u = f" ({unit})" if unit else ""
+        raise error(f"{name} must be {what}{u}, got {show(value)}")
+    if n is not None and len(items) != n:
+        raise error(f"{name} must be {n} numbers, got {len(items)}: {show(value)}")
+    out = np.array([float(v) for v in items], dtype=float)
+    for i, v in enumerate(out):
+        number(f"{name}[{i}]", v, unit, low=low, strict=strict, error=error)
+    return out
+
+
+def check_shape(name: str, array: np.ndarray, shape: tuple[int, ...],
+                error: type[Exception] = ParameterError) -> None:
+    """Raise ``"NAME must have shape (8, 8), found (8, 7)"`` unless the shape matches."""
+    if tuple(array.shape) != tuple(shape):
+        raise error(f"{name} must have shape {tuple(shape)}, found {tuple(array.shape)}")
+
+
+def matrix(name: str, value: Any, shape: tuple[int, ...],
+           error: type[Exception] = ParameterError) -> np.ndarray:
+    """Return a finite float array of the given shape, or raise a one-line error."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise error(f"{name} must be a numeric array of shape {tuple(shape)}, "
+                    f"got {show(value)}") from None
+    check_shape(name, arr, shape, error)
+    if not np.all(np.isfinite(arr)):
+        raise error(f"{name} must be finite, found a nan or inf entry")
+    return arr

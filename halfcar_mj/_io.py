@@ -1,0 +1,114 @@
+"""Atomic outputs: a file or a folder of files appears complete or not at all.
+
+Every writer in the package goes through :func:`atomic_path` (one file) or
+:func:`staged_dir` (several files that belong together). A failure, Ctrl-C or
+SIGTERM leaves no partial file and an older output untouched.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import signal
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from halfcar_mj.errors import HalfcarError
+
+__all__ = ["atomic_path", "write_json", "write_text", "staged_dir", "temp_name",
+           "terminate_as_interrupt"]
+
+
+def temp_name(path: Path) -> Path:
+    """Hidden temporary name next to ``path`` (same folder, so rename is atomic)."""
+    return path.with_name(f".{path.name}.{os.getpid()}.part")
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path, error: type[Exception] = HalfcarError) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; rename it to ``path`` when the body succeeds.
+
+    Raises ``error("cannot write PATH: REASON")`` (one line) when the folder is
+    missing or not writable, or ``path``'s parent is a file.
+    """
+    path = Path(path)
+    tmp = temp_name(path)
+    try:
+        with terminate_as_interrupt():
+            yield tmp
+            os.replace(tmp, path)
+    except OSError as exc:
+        raise error(f"cannot write {path}: {exc.strerror or exc}") from None
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+
+
+def write_text(path: str | Path, text: str, error: type[Exception] = HalfcarError) -> Path:
+    """Write ``text`` to ``path`` atomically; return the path."""
+    path = Path(path)
+    with atomic_path(path, error) as tmp:
+        tmp.write_text(text)
+    return path
+
+
+def write_json(path: str | Path, data: Any, error: type[Exception] = HalfcarError) -> Path:
+    """Write ``data`` as indented JSON (no NaN allowed) atomically; return the path."""
+    return write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n", error)
+
+
+@contextlib.contextmanager
+def staged_dir(out: str | Path, error: type[Exception] = HalfcarError) -> Iterator[Path]:
+    """Yield a staging folder; on success move each file in it into ``out``.
+
+    Files are moved one by one with atomic renames, so each output file is
+    complete; a failure leaves ``out`` as it was and removes the staging folder.
+    """
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent))
+    except OSError as exc:
+        raise error(f"cannot write {out}: {exc.strerror or exc}") from None
+    try:
+        with terminate_as_interrupt():
+            yield stage
+            for item in sorted(stage.rglob("*")):
+                if item.is_file():
+                    dest = out / item.relative_to(stage)
+                    dest.parent.mkdir(parents=True, exist_ok=True)
+                    os.replace(item, dest)
+    except OSError as exc:
+        raise error(f"cannot write {out}: {exc.strerror or exc}") from None
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt() -> Iterator[None]:
+    """Turn SIGTERM into KeyboardInterrupt inside the block (main thread only).
+
+    So ``finally`` clauses run and temporary files are removed when a job is killed
+    politely. Outside the main thread (Dask workers) it does nothing.
+    """
+    try:
+        previous = signal.getsignal(signal.SIGTERM)
+        if previous not in (signal.SIG_DFL, None):
+            yield
+            return
+
+        def _raise(signum, frame):
+            raise KeyboardInterrupt
+
+        signal.signal(signal.SIGTERM, _raise)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)

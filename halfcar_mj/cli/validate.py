@@ -1,0 +1,28 @@
+"""``halfcar validate``: prove the MuJoCo model equals the analytic model."""
+
+from __future__ import annotations
+
+import argparse
+
+from halfcar_mj import _io
+
+
+def register(sub) -> None:
+    """Add the ``validate`` sub-command."""
+    p = sub.add_parser("validate", help="prove the MuJoCo model equals the analytic model")
+    p.add_argument("--params", help="TOML or JSON file of VehicleParams fields")
+    p.add_argument("--json", help="also write the checks to this JSON file")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run checks 1-7; exit 0 when all pass, 1 when one fails."""
+    from halfcar_mj.params import VehicleParams
+    from halfcar_mj.validate import validate
+
+    params = VehicleParams.from_file(args.params) if args.params else VehicleParams()
+    result = validate(params)
+    print(result.table())
+    if args.json:
+        _io.write_json(args.json, result.to_dict())
+    return 0 if result.ok else 1
