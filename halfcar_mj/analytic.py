@@ -69,6 +69,7 @@ import scipy.linalg
 
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import VehicleParams
+from halfcar_mj.vehicles import Layout, _suffix, layout
 
 #: Names of the Table 1 states, in order.
 STATE_NAMES: tuple[str, ...] = ("x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8")
@@ -100,176 +101,292 @@ OUTPUT_UNITS: dict[str, str] = {
 
 
 def _coefficients(p: VehicleParams) -> tuple[float, float, float]:
+    """The seed's a1, a2, a3 (eq. 3), used in the derivation above."""
     a1 = 1.0 / p.body_mass + p.cg_to_front**2 / p.pitch_inertia
     a2 = 1.0 / p.body_mass - p.cg_to_front * p.cg_to_rear / p.pitch_inertia
     a3 = 1.0 / p.body_mass + p.cg_to_rear**2 / p.pitch_inertia
     return a1, a2, a3
 
 
-def matrices(params: VehicleParams | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Continuous-time state-space matrices of the half-car.
+def _layout(params) -> Layout:
+    return layout(VehicleParams() if params is None else params)
+
+
+def joint_model(params=None) -> tuple[np.ndarray, ...]:
+    """The linear model in joint coordinates, X = [q, q'] (see :mod:`halfcar_mj.vehicles`).
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Vehicle parameters; the seed's Table 2 when omitted.
+    params : vehicle parameters, optional
+        Any of :mod:`halfcar_mj.params`' classes (the seed's pitch car when omitted).
 
     Returns
     -------
-    A : numpy.ndarray, shape (8, 8)
-        State matrix (1/s, 1/s^2 and N-free mixes as the states dictate).
-    B : numpy.ndarray, shape (8, 2)
-        Input matrix for u = [u_f, u_r] in N.
-    B1 : numpy.ndarray, shape (8, 2)
-        Disturbance matrix for w = [dz_rf/dt, dz_rr/dt] in m/s.
+    Aq (2nq x 2nq), Bq (2nq x n_c), Ez (2nq x n_c), Ev (2nq x n_c)
+        dX/dt = Aq X + Bq u + Ez z_r + Ev z_r' (road height and velocity under
+        each wheel).
+    """
+    L = _layout(params)
+    nq, n = L.nq, L.n_corners
+    M_inv = np.linalg.inv(L.mass_matrix())
+    K, C = L.stiffness_damping()
+    kt = np.diag([c.tire_stiffness for c in L.corners])
+    ct = np.diag([c.tire_damping for c in L.corners])
+    Aq = np.zeros((2 * nq, 2 * nq))
+    Aq[:nq, nq:] = np.eye(nq)
+    Aq[nq:, :nq] = -M_inv @ K
+    Aq[nq:, nq:] = -M_inv @ C
+    Bq = np.zeros((2 * nq, n))
+    Bq[nq:] = M_inv @ L.S.T
+    Ez = np.zeros((2 * nq, n))
+    Ez[nq:] = M_inv @ L.W.T @ kt
+    Ev = np.zeros((2 * nq, n))
+    Ev[nq:] = M_inv @ L.W.T @ ct
+    return Aq, Bq, Ez, Ev
+
+
+def state_transform(params=None) -> tuple[np.ndarray, np.ndarray]:
+    """T, Rz with the state x = T X - Rz z_r (X = [q, q'], z_r the road heights).
+
+    Parameters
+    ----------
+    params : vehicle parameters, optional
+    """
+    L = _layout(params)
+    P, V = L.state_maps()
+    T = scipy.linalg.block_diag(P, V)
+    Rz = np.vstack([L.road_map(), np.zeros((L.nq, L.n_corners))])
+    return T, Rz
+
+
+def matrices(params=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Continuous-time state-space matrices of any vehicle: dx/dt = A x + B u + B1 w.
+
+    Parameters
+    ----------
+    params : vehicle parameters, optional
+        :class:`~halfcar_mj.params.QuarterCarParams`, :class:`VehicleParams`
+        (the pitch car; the seed's Table 2 when omitted),
+        :class:`~halfcar_mj.params.RollCarParams` or
+        :class:`~halfcar_mj.params.FullCarParams`.
+
+    Returns
+    -------
+    A : numpy.ndarray, shape (n, n)
+        State matrix (n = 4, 8, 8, 14).
+    B : numpy.ndarray, shape (n, n_c)
+        Input matrix for the actuator forces in N (one per corner).
+    B1 : numpy.ndarray
+        Disturbance matrix: (n, n_c) for the road velocities under the wheels
+        (m/s) for the quarter, pitch and roll cars; (n, 2 n_c) for
+        w = [z_r, z_r'] (m, m/s) for the full car.
 
     Notes
     -----
-    dx/dt = A x + B u + B1 w, states in the order of the seed's Table 1 (see
-    the module docstring for the derivation and the entries where the seed's
-    eq. (5) is wrong).
+    States: quarter car [z_s - z_u, z_u - z_r, z_s', z_u']; pitch car the seed's
+    Table 1 (module docstring, where eq. (5)'s sign errors are listed); roll car
+    the same layout with left/right for front/rear; full car [q, q'] with
+    q = (z_c, pitch, roll, z_FL, z_FR, z_RL, z_RR). Every vehicle is one
+    mechanism (:mod:`halfcar_mj.vehicles`), mapped to its state by
+    :func:`state_transform`; the road-height term of the relative states
+    cancels exactly (a car on a raised road is in equilibrium), which is
+    checked here to rounding.
     """
-    p = VehicleParams() if params is None else params
-    a1, a2, a3 = _coefficients(p)
-    ksf, ksr = p.front_spring_stiffness, p.rear_spring_stiffness
-    csf, csr = p.front_damping, p.rear_damping
-    ktf, ktr = p.front_tire_stiffness, p.rear_tire_stiffness
-    ctf, ctr = p.front_tire_damping, p.rear_tire_damping
-    muf, mur = p.front_unsprung_mass, p.rear_unsprung_mass
-
-    A = np.zeros((8, 8))
-    # Kinematics: x1' = x5 - x7, x2' = x6 - x8, x3' = x7 - w1, x4' = x8 - w2.
-    A[0, 4], A[0, 6] = 1.0, -1.0
-    A[1, 5], A[1, 7] = 1.0, -1.0
-    A[2, 6] = 1.0
-    A[3, 7] = 1.0
-    # Body corners: z_sf'' = a1 F_f + a2 F_r, z_sr'' = a2 F_f + a3 F_r.
-    for row, (gf, gr) in ((4, (a1, a2)), (5, (a2, a3))):
-        A[row, 0] = -gf * ksf
-        A[row, 1] = -gr * ksr
-        A[row, 4] = -gf * csf
-        A[row, 5] = -gr * csr
-        A[row, 6] = gf * csf
-        A[row, 7] = gr * csr
-    # Wheels: m_u z_u'' = k_s x_s + c_s (z_s' - z_u') - k_t x_t - c_t (z_u' - w) - u.
-    A[6, 0] = ksf / muf
-    A[6, 2] = -ktf / muf
-    A[6, 4] = csf / muf
-    A[6, 6] = -(csf + ctf) / muf
-    A[7, 1] = ksr / mur
-    A[7, 3] = -ktr / mur
-    A[7, 5] = csr / mur
-    A[7, 7] = -(csr + ctr) / mur
-
-    B = np.zeros((8, 2))
-    B[4] = (a1, a2)
-    B[5] = (a2, a3)
-    B[6, 0] = -1.0 / muf
-    B[7, 1] = -1.0 / mur
-
-    B1 = np.zeros((8, 2))
-    B1[2, 0] = -1.0
-    B1[3, 1] = -1.0
-    B1[6, 0] = ctf / muf
-    B1[7, 1] = ctr / mur
-    return A, B, B1
+    L = _layout(params)
+    Aq, Bq, Ez, Ev = joint_model(L.params)
+    T, Rz = state_transform(L.params)
+    T_inv = np.linalg.inv(T)
+    A = T @ Aq @ T_inv
+    B = T @ Bq
+    if not L.relative_state:
+        return A, B, np.hstack([Ez, Ev])
+    height = A @ Rz + T @ Ez
+    scale = max(np.abs(T @ Ez).max(), 1.0)
+    if np.abs(height).max() > 1e-9 * scale:  # pragma: no cover (a derivation error)
+        raise AssertionError(f"road height does not cancel: {np.abs(height).max():.3g}")
+    return A, B, T @ Ev - Rz
 
 
-def joint_maps(params: VehicleParams | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Linear maps from joint coordinates to the Table 1 states.
+def joint_maps(params=None) -> tuple[np.ndarray, np.ndarray]:
+    """Linear maps from joint coordinates to the state.
 
-    With q = [z_c, phi, z_uf, z_ur] (the MuJoCo joints ``body_z``,
-    ``body_pitch``, ``front_wheel_z``, ``rear_wheel_z``) and road heights
-    r = [z_rf, z_rr]:
-
-    x[0:4] = P q - [0, 0, z_rf, z_rr],   x[4:8] = V dq/dt.
+    With q the MuJoCo joints in :attr:`Layout.joints` order (pitch car:
+    ``body_z``, ``body_pitch``, ``front_wheel_z``, ``rear_wheel_z``) and road
+    heights r under the wheels: x[:nq] = P q - R r, x[nq:] = V dq/dt
+    (R = :meth:`Layout.road_map`; zero for the full car, whose state is [q, q']).
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Vehicle parameters (only l1, l2 enter); the seed's Table 2 when omitted.
+    params : vehicle parameters, optional
+        The seed's Table 2 when omitted.
 
     Returns
     -------
-    P, V : numpy.ndarray, shape (4, 4)
-        Position and velocity maps (eq. 1).
+    P, V : numpy.ndarray, shape (nq, nq)
+        Position and velocity maps (for the pitch car, eq. 1).
     """
-    p = VehicleParams() if params is None else params
-    l1, l2 = p.cg_to_front, p.cg_to_rear
-    P = np.array(
-        [[1.0, -l1, -1.0, 0.0], [1.0, l2, 0.0, -1.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
-    )
-    V = np.array(
-        [[1.0, -l1, 0.0, 0.0], [1.0, l2, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
-    )
-    return P, V
+    return _layout(params).state_maps()
 
 
-def output_matrices(
-    params: VehicleParams | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Output equations y = C x + D [u; w] for :data:`OUTPUT_NAMES`.
+def output_names(params=None) -> tuple[str, ...]:
+    """Names of :func:`output_matrices`' outputs for a vehicle (units in :func:`output_unit`).
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Vehicle parameters; the seed's Table 2 when omitted.
+    params : vehicle parameters, optional
+    """
+    L = _layout(params)
+    names = ["body_acc"]
+    if L.has_pitch:
+        names.append("pitch_acc")
+    if L.has_roll:
+        names.append("roll_acc")
+    for block in ("travel", "tire_deflection", "tire_load", "body_vel", "wheel_vel"):
+        names += [_suffix(block, c.name) for c in L.corners]
+    return tuple(names)
+
+
+def output_unit(name: str) -> str:
+    """Unit of an output of :func:`output_names`.
+
+    Parameters
+    ----------
+    name : str
+        An output name.
+    """
+    if name == "body_acc":
+        return "m/s^2"
+    if name in ("pitch_acc", "roll_acc"):
+        return "rad/s^2"
+    if "tire_load" in name:
+        return "N"
+    return "m/s" if "vel" in name else "m"
+
+
+def output_matrices(params=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Named outputs y = C x + D u + D1 w of any vehicle.
+
+    Outputs (:func:`output_names`): body vertical acceleration at the CG
+    (m/s^2), pitch and roll acceleration where the vehicle has them (rad/s^2),
+    then per corner the suspension travel z_s - z_u (m), tire deflection
+    z_u - z_r (m), dynamic tire load (N, compression positive, static load
+    excluded: -k_t (z_u - z_r) - c_t (z_u' - z_r')), body-corner velocity and
+    wheel velocity (m/s).
+
+    Parameters
+    ----------
+    params : vehicle parameters, optional
+        The seed's Table 2 when omitted.
 
     Returns
     -------
-    C : numpy.ndarray, shape (8, 8)
-    D : numpy.ndarray, shape (8, 4)
-        Columns: u_f, u_r, w_f, w_r.
-
-    Notes
-    -----
-    Body and pitch accelerations follow eq. (3); travel is x1, x2; tire
-    deflection x3, x4; the dynamic tire load (compression positive) is
-    -k_t x3 - c_t (x7 - w).
+    C, D, D1 : numpy.ndarray
+        Shapes (ny, n), (ny, n_c) and (ny, n_w), n_w the columns of B1.
+    names : tuple of str
     """
-    p = VehicleParams() if params is None else params
-    ms, inertia = p.body_mass, p.pitch_inertia
-    l1, l2 = p.cg_to_front, p.cg_to_rear
-    # Suspension forces on the body as rows over [x | u].
-    ff = np.zeros(10)
-    fr = np.zeros(10)
-    ff[[0, 4, 6, 8]] = (-p.front_spring_stiffness, -p.front_damping, p.front_damping, 1.0)
-    fr[[1, 5, 7, 9]] = (-p.rear_spring_stiffness, -p.rear_damping, p.rear_damping, 1.0)
-    C = np.zeros((8, 8))
-    D = np.zeros((8, 4))
-    zacc = (ff + fr) / ms
-    pacc = (-l1 * ff + l2 * fr) / inertia
-    C[0], D[0, :2] = zacc[:8], zacc[8:]
-    C[1], D[1, :2] = pacc[:8], pacc[8:]
-    C[2, 0] = C[3, 1] = C[4, 2] = C[5, 3] = 1.0
-    C[6, 2], C[6, 6], D[6, 2] = -p.front_tire_stiffness, -p.front_tire_damping, p.front_tire_damping
-    C[7, 3], C[7, 7], D[7, 3] = -p.rear_tire_stiffness, -p.rear_tire_damping, p.rear_tire_damping
-    return C, D
+    L = _layout(params)
+    nq, n, nb = L.nq, L.n_corners, L.n_body
+    Aq, Bq, Ez, Ev = joint_model(L.params)
+    kt = np.diag([c.tire_stiffness for c in L.corners])
+    ct = np.diag([c.tire_damping for c in L.corners])
+    Z = np.zeros
+    # Every output as rows over X = [q, q'], u, z_r, z_r' (joint coordinates).
+    qp = np.hstack([np.eye(nq), Z((nq, nq))])   # q from X
+    qv = np.hstack([Z((nq, nq)), np.eye(nq)])   # q' from X
+    blocks = [
+        (Aq[nq:nq + nb], Bq[nq:nq + nb], Ez[nq:nq + nb], Ev[nq:nq + nb]),  # body accelerations
+        (L.S @ qp, Z((n, n)), Z((n, n)), Z((n, n))),                      # travel
+        (L.W @ qp, Z((n, n)), -np.eye(n), Z((n, n))),                      # tire deflection
+        (-kt @ L.W @ qp - ct @ L.W @ qv, Z((n, n)), kt, ct),              # dynamic tire load
+        (L.G @ qv[:nb], Z((n, n)), Z((n, n)), Z((n, n))),                  # body-corner velocity
+        (L.W @ qv, Z((n, n)), Z((n, n)), Z((n, n))),                       # wheel velocity
+    ]
+    Ox, Ou, Oz, Ov = (np.vstack(col) for col in zip(*blocks))
+    T, Rz = state_transform(L.params)
+    T_inv = np.linalg.inv(T)
+    C = Ox @ T_inv
+    height = C @ Rz + Oz
+    if not L.relative_state:
+        return C, Ou, np.hstack([height, Ov]), output_names(L.params)
+    if np.abs(height).max() > 1e-9 * max(np.abs(Oz).max(), 1.0):  # pragma: no cover
+        raise AssertionError("road height does not cancel in the outputs")
+    return C, Ou, Ov, output_names(L.params)
 
 
-def statespace(params: VehicleParams | None = None) -> control.StateSpace:
+def equilibrium_map(params=None) -> np.ndarray:
+    """E (n x n_c): the static equilibrium state on road heights z_r is x_eq = E z_r.
+
+    Zero for the quarter, pitch and roll cars (statically determinate: their
+    relative state is 0 on any road); for the full car (four supports, three
+    body dofs) the equilibrium pose follows the road, q_eq = K^-1 W' K_t z_r.
+    A regulator of the full car regulates x - E z_r.
+
+    Parameters
+    ----------
+    params : vehicle parameters, optional
+    """
+    L = _layout(params)
+    K, _ = L.stiffness_damping()
+    kt = np.diag([c.tire_stiffness for c in L.corners])
+    q_eq = np.linalg.solve(K, L.W.T @ kt)
+    T, Rz = state_transform(L.params)
+    E = T[:, :L.nq] @ q_eq - Rz
+    if L.relative_state:
+        if np.abs(E).max() > 1e-9:  # pragma: no cover (a derivation error)
+            raise AssertionError("a statically determinate vehicle must have E = 0")
+        return np.zeros_like(E)
+    return E
+
+
+#: Blocks of the cost vector e, each with one entry per corner.
+COST_BLOCKS: tuple[str, ...] = ("travel", "tire_deflection", "corner_velocity", "wheel_velocity")
+
+
+def cost_matrix(params=None) -> np.ndarray:
+    """C_e: the cost vector e = [travel, tire deflection, corner velocity, wheel velocity]
+    from the state, with the road at zero (the regulator's reference).
+
+    For the quarter, pitch and roll cars e is the state itself (C_e = I); the
+    full car's state is [q, q'] (14) and e has 16 entries.
+
+    Parameters
+    ----------
+    params : vehicle parameters, optional
+    """
+    L = _layout(params)
+    if L.relative_state:
+        return np.eye(L.n_states)
+    nq = L.nq
+    Z = np.zeros((L.n_corners, nq))
+    return np.vstack([
+        np.hstack([L.S, Z]), np.hstack([L.W, Z]),
+        np.hstack([Z, np.hstack([L.G, np.zeros((L.n_corners, L.n_corners))])]),
+        np.hstack([Z, L.W]),
+    ])
+
+
+def statespace(params=None) -> control.StateSpace:
     """The model as a :class:`control.StateSpace` with named signals.
 
-    Inputs are ``u_f, u_r`` (N) and ``w_f, w_r`` (road velocity, m/s); outputs
-    are :data:`OUTPUT_NAMES` (units in :data:`OUTPUT_UNITS`).
+    Inputs are the actuator forces (N, named after the MuJoCo actuators) and
+    the road inputs (``w_<corner>`` road velocity in m/s; for the full car
+    ``zr_<corner>`` height in m then ``w_<corner>``); outputs are
+    :func:`output_names` (units from :func:`output_unit`).
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Vehicle parameters; the seed's Table 2 when omitted.
+    params : vehicle parameters, optional
+        The seed's Table 2 when omitted.
     """
-    A, B, B1 = matrices(params)
-    C, D = output_matrices(params)
-    return control.ss(
-        A,
-        np.hstack([B, B1]),
-        C,
-        D,
-        inputs=list(INPUT_NAMES + DISTURBANCE_NAMES),
-        outputs=list(OUTPUT_NAMES),
-        states=list(STATE_NAMES),
-        name="halfcar",
-    )
+    L = _layout(params)
+    A, B, B1 = matrices(L.params)
+    C, D, D1, names = output_matrices(L.params)
+    road = [f"w_{c.name}" if c.name else "w" for c in L.corners]
+    if not L.relative_state:
+        road = [f"zr_{c.name}" for c in L.corners] + road
+    return control.ss(A, np.hstack([B, B1]), C, np.hstack([D, D1]),
+                      inputs=list(L.actuator_names) + road, outputs=list(names),
+                      states=list(L.state_names), name=L.vehicle)
 
 
 def frequency_response(

@@ -3,7 +3,7 @@ r"""Frequency responses of the half-car: analytic curves and MuJoCo sine sweeps.
 What is plotted
 ---------------
 The magnitude, per unit road **displacement**, of six outputs (the analytic
-model's :data:`~halfcar_mj.analytic.OUTPUT_NAMES` without the tire
+model's outputs (:func:`~halfcar_mj.analytic.output_matrices`) without the tire
 deflections): body vertical acceleration at the CG, pitch acceleration, front
 and rear suspension travel x1, x2 and front and rear dynamic tire load, for the
 passive car and the LQR closed loop.
@@ -60,7 +60,7 @@ from halfcar_mj import analytic
 from halfcar_mj.errors import HalfcarError, ParameterError
 from halfcar_mj.params import VehicleParams
 
-#: Outputs of the Bode plots, as names of :data:`halfcar_mj.analytic.OUTPUT_NAMES`.
+#: Outputs of the Bode plots (pitch car).
 BODE_OUTPUTS: tuple[str, ...] = (
     "z_c_acc", "phi_acc", "travel_f", "travel_r", "dyn_tire_load_f", "dyn_tire_load_r",
 )
@@ -87,7 +87,12 @@ DEFAULT_SWEEP_HZ: tuple[float, ...] = tuple(float(f) for f in np.geomspace(0.5, 
 #: Controllers of the Bode plots.
 BODE_CONTROLLERS: tuple[str, ...] = ("passive", "lqr")
 
-_OUT_IDX = [analytic.OUTPUT_NAMES.index(name) for name in BODE_OUTPUTS]
+#: The analytic output (:func:`halfcar_mj.analytic.output_names`) of each Bode output.
+_ANALYTIC_NAME: dict[str, str] = {
+    "z_c_acc": "body_acc", "phi_acc": "pitch_acc", "travel_f": "travel_front",
+    "travel_r": "travel_rear", "dyn_tire_load_f": "tire_load_front",
+    "dyn_tire_load_r": "tire_load_rear",
+}
 
 
 # --------------------------------------------------------------------------- analytic
@@ -109,10 +114,11 @@ def closed_loop(params: VehicleParams, K: np.ndarray | None = None):
         For the outputs :data:`BODE_OUTPUTS` and the road-velocity inputs.
     """
     A, B, B1 = analytic.matrices(params)
-    C, D = analytic.output_matrices(params)
+    C, D, D1, names = analytic.output_matrices(params)
+    idx = [names.index(_ANALYTIC_NAME[name]) for name in BODE_OUTPUTS]
     K = np.zeros((2, 8)) if K is None else np.asarray(K, dtype=float)
-    C_cl = C - D[:, :2] @ K
-    return A - B @ K, B1, C_cl[_OUT_IDX], D[_OUT_IDX, 2:]
+    C_cl = C - D @ K
+    return A - B @ K, B1, C_cl[idx], D1[idx]
 
 
 def analytic_response(params: VehicleParams, K, freqs_hz, speed: float) -> dict:

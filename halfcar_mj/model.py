@@ -1,9 +1,12 @@
-"""Build the MuJoCo half-car from a VehicleParams and a road, and reach it by name.
+"""Build the MuJoCo model of any vehicle from its parameters and a road, and reach it by name.
 
-``models/halfcar.xml`` holds the vehicle and ``models/scene.xml`` the road, light
-and sky; both ship inside the package. :func:`build_spec` edits the canonical
-scene through :class:`mujoco.MjSpec` so that every physical number comes from one
-:class:`~halfcar_mj.params.VehicleParams` (no copied XML).
+Each vehicle has its MJCF file in ``models/`` (``quarter_car.xml``,
+``halfcar.xml`` for the pitch car, ``roll_car.xml``, ``full_car.xml``) and a
+``<file>_scene.xml`` that includes it with the shared ``scene.xml`` (road,
+light, sky); all ship inside the package. :func:`build_spec` edits the
+vehicle's scene through :class:`mujoco.MjSpec` so that every physical number
+comes from one parameter object (no copied XML); the element names come from
+:class:`halfcar_mj.vehicles.Layout`.
 
 Geometry (fixed, visual only): CG 0.8 m above the road at equilibrium, wheel
 centres 0.3 m above it, suspension tendons vertical between the body at CG
@@ -20,18 +23,23 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import GRAVITY, VehicleParams
+from halfcar_mj.vehicles import Layout, layout
 
 #: Height of the CG above the road at static equilibrium (m, visual choice).
 CG_HEIGHT = 0.8
 #: Height of the wheel centres above the road at static equilibrium (m), = wheel radius.
 WHEEL_RADIUS = 0.3
-#: Half width of the road heightfield (m).
+#: Half width of the road heightfield (m); widened for wide tracks.
 ROAD_HALF_WIDTH = 1.5
+#: Rows of a two-track heightfield: rows with y > 0 hold the left track, y < 0 the right.
+TWO_TRACK_ROWS = 8
 #: Upper end of the tire spring's dead band when tires are unilateral (m).
 _LIFTOFF_LENGTH = 1.0e3
 
+#: The pitch car's element names (every vehicle's come from its Layout).
 JOINTS = ("body_z", "body_pitch", "front_wheel_z", "rear_wheel_z")
 TENDONS = ("front_suspension", "rear_suspension", "front_tire", "rear_tire")
 ACTUATORS = ("u_front", "u_rear")
@@ -50,22 +58,15 @@ def model_dir() -> Path:
     return Path(__file__).resolve().parent.parent / "models"
 
 
-def _check_positive(name: str, value: float, unit: str, allow_zero: bool = False) -> float:
-    ok = np.isfinite(value) and (value >= 0 if allow_zero else value > 0)
-    if isinstance(value, bool) or not ok:
-        rule = ">= 0" if allow_zero else "> 0"
-        raise ParameterError(f"{name} must be a finite number {rule} {unit}, got {value!r}")
-    return float(value)
-
-
 @dataclass(frozen=True)
 class ModelOptions:
     """Options of the MuJoCo model that are not vehicle parameters.
 
     Attributes
     ----------
-    u_max : tuple of float
-        Actuator force limits (front, rear) in N; they become ``ctrlrange``.
+    u_max : float or tuple of float
+        Actuator force limit in N (one number for every actuator, or one per
+        actuator in the vehicle's corner order); they become ``ctrlrange``.
     actuator_lag : float
         First-order actuator time constant in s (MuJoCo ``dyntype="filter"``);
         0 means the force follows the command at once.
@@ -81,23 +82,34 @@ class ModelOptions:
         ``"implicitfast"``, ``"implicit"`` or ``"RK4"``.
     """
 
-    u_max: tuple[float, float] = (3000.0, 3000.0)
+    u_max: float | tuple[float, ...] = 3000.0
     actuator_lag: float = 0.0
     unilateral_tires: bool = False
     timestep: float = 0.001
     integrator: str = "Euler"
 
     def __post_init__(self) -> None:
-        u = tuple(np.broadcast_to(np.asarray(self.u_max, dtype=float), (2,)))
-        for side, value in zip(("front", "rear"), u):
-            _check_positive(f"u_max ({side})", value, "N")
-        object.__setattr__(self, "u_max", (float(u[0]), float(u[1])))
-        _check_positive("actuator_lag", self.actuator_lag, "s", allow_zero=True)
-        _check_positive("timestep", self.timestep, "s")
-        if self.integrator not in _INTEGRATORS:
+        u = _checks.vector("u_max", self.u_max, None, "N", low=0.0, strict=True, broadcast=True)
+        if u.size == 0:
+            raise ParameterError("u_max must be one number or one per actuator (N), got []")
+        object.__setattr__(self, "u_max", tuple(float(v) for v in u))
+        _checks.number("actuator_lag", self.actuator_lag, "s", low=0.0)
+        object.__setattr__(self, "actuator_lag", float(self.actuator_lag))
+        _checks.boolean("unilateral_tires", self.unilateral_tires)
+        _checks.number("timestep", self.timestep, "s", low=0.0, strict=True)
+        object.__setattr__(self, "timestep", float(self.timestep))
+        _checks.choice("integrator", self.integrator, tuple(_INTEGRATORS))
+
+    def forces(self, n: int) -> tuple[float, ...]:
+        """u_max for ``n`` actuators (one number is used for all)."""
+        if len(self.u_max) == 1:
+            return self.u_max * n
+        if len(self.u_max) != n:
             raise ParameterError(
-                f"integrator must be one of {sorted(_INTEGRATORS)}, got {self.integrator!r}"
+                f"u_max must be one number or {n} (one per actuator), got {len(self.u_max)}: "
+                f"{list(self.u_max)}"
             )
+        return self.u_max
 
 
 _INTEGRATORS = {
@@ -108,70 +120,109 @@ _INTEGRATORS = {
 }
 
 
-def _road_grid(road) -> tuple[np.ndarray, float, float]:
-    """(z, s0, s_end) of a road profile, or a flat 400 m road when None."""
+def road_tracks(road) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """(z_left, z_right, s0, s_end) of a road profile; a flat 400 m road when None."""
     if road is None:
-        return np.zeros(401), -200.0, 200.0
-    z = np.asarray(road.z, dtype=float)
+        z = np.zeros(401)
+        return z, z, -200.0, 200.0
+    left = np.asarray(getattr(road, "z_left", road.z), dtype=float)
+    right = np.asarray(getattr(road, "z_right", road.z), dtype=float)
     s0 = float(road.s0)
-    return z, s0, s0 + float(road.ds) * (len(z) - 1)
+    if left.shape != right.shape:
+        raise ParameterError(f"road tracks must have the same length, got {left.shape} and "
+                             f"{right.shape}")
+    return left, right, s0, s0 + float(road.ds) * (len(left) - 1)
 
 
-def build_spec(
-    params: VehicleParams | None = None, road=None, options: ModelOptions | None = None
-) -> mujoco.MjSpec:
-    """Return the scene as an :class:`mujoco.MjSpec` with params, road and options applied.
+def _heightfield(spec: mujoco.MjSpec, lay: Layout, road) -> None:
+    """Write the road's tracks into the heightfield ``road`` (columns along x)."""
+    left, right, s0, s_end = road_tracks(road)
+    if len(left) < 2 or not (np.all(np.isfinite(left)) and np.all(np.isfinite(right))):
+        raise ParameterError(f"road.z must hold >= 2 finite heights, got {len(left)} values")
+    two_track = any(c.track == "right" for c in lay.corners) and not np.array_equal(left, right)
+    if two_track:
+        half = max(ROAD_HALF_WIDTH, float(np.abs(lay.corner_y).max()) + 0.5)
+        inner = half / (TWO_TRACK_ROWS - 1)  # |y| of the rows next to the centre line
+        narrow = float(np.abs(lay.corner_y).min())
+        if narrow <= inner:
+            raise ParameterError(
+                f"track width {2 * narrow:g} m is too narrow for the two-track road: each "
+                f"wheel must sit beyond |y| = {inner:g} m"
+            )
+        nrow = TWO_TRACK_ROWS
+        rows = [right] * (nrow // 2) + [left] * (nrow // 2)
+    else:
+        half, nrow, rows = ROAD_HALF_WIDTH, 3, [left] * 3
+    z = np.concatenate(rows)
+    zmin = float(z.min())
+    elev = max(float(z.max()) - zmin, 1e-6)
+    hfield = spec.hfield("road")
+    hfield.nrow, hfield.ncol = nrow, len(left)
+    hfield.size = [(s_end - s0) / 2.0, half, elev, 0.2]
+    hfield.userdata = ((z - zmin) / elev).tolist()
+    spec.geom("road").pos = [(s0 + s_end) / 2.0, 0.0, zmin]
+
+
+def _body_inertia(lay: Layout) -> list[float]:
+    """Diagonal inertia of the chassis (x, y, z), kg m^2; unused axes get valid values."""
+    inertia = dict(zip(lay.body_dofs[1:], lay.body_inertia))
+    if "pitch" in inertia and "roll" in inertia:
+        return [inertia["roll"], inertia["pitch"], inertia["roll"] + inertia["pitch"]]
+    if "pitch" in inertia:
+        return [0.25 * inertia["pitch"], inertia["pitch"], inertia["pitch"]]
+    if "roll" in inertia:
+        return [inertia["roll"]] * 3
+    return [1.0, 1.0, 1.0]
+
+
+def build_spec(params=None, road=None, options: ModelOptions | None = None) -> mujoco.MjSpec:
+    """Return a vehicle's scene as an :class:`mujoco.MjSpec` with params, road and options applied.
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Vehicle parameters (seed Table 2 when omitted).
+    params : vehicle parameters, optional
+        Any class of :mod:`halfcar_mj.params` (the seed's pitch car when omitted).
     road : RoadProfile, optional
-        Road profile (``z``, ``ds``, ``s0``); a flat road when omitted.
+        Road profile (``z`` or ``z_left``/``z_right``, ``ds``, ``s0``); flat when omitted.
     options : ModelOptions, optional
     """
-    p = VehicleParams() if params is None else params
+    lay = layout(VehicleParams() if params is None else params)
     o = ModelOptions() if options is None else options
-    spec = mujoco.MjSpec.from_file(str(model_dir() / "scene.xml"))
+    u_max = o.forces(lay.n_corners)
+    stem = lay.model_file.removesuffix(".xml")
+    spec = mujoco.MjSpec.from_file(str(model_dir() / f"{stem}_scene.xml"))
     spec.option.timestep = o.timestep
     spec.option.integrator = _INTEGRATORS[o.integrator]
     spec.option.gravity = [0.0, 0.0, -GRAVITY]
 
-    l1, l2 = p.cg_to_front, p.cg_to_rear
     chassis = spec.body("chassis")
-    chassis.mass = p.body_mass
-    chassis.inertia = [max(p.pitch_inertia, 1e-9) * 0.25, p.pitch_inertia, p.pitch_inertia]
+    chassis.mass = lay.body_mass
+    chassis.inertia = _body_inertia(lay)
     chassis.explicitinertial = True
-    spec.site("front_suspension_top").pos = [l1, 0.0, 0.0]
-    spec.site("rear_suspension_top").pos = [-l2, 0.0, 0.0]
-    wheels = (("front", l1, p.front_unsprung_mass), ("rear", -l2, p.rear_unsprung_mass))
-    for side, x, mass in wheels:
-        wheel = spec.body(f"{side}_wheel")
-        wheel.pos = [x, 0.0, WHEEL_RADIUS]
-        wheel.mass = mass
+    travel = CG_HEIGHT - WHEEL_RADIUS
+    for c in lay.corners:
+        spec.site(c.element("suspension_top")).pos = [c.x, c.y, 0.0]
+        wheel = spec.body(c.element("wheel"))
+        wheel.pos = [c.x, c.y, WHEEL_RADIUS]
+        wheel.mass = c.unsprung_mass
         wheel.inertia = [1.0, 1.0, 1.0]
         wheel.explicitinertial = True
-        spec.body(f"{side}_road").pos = [x, 0.0, 0.0]
+        spec.body(c.element("road")).pos = [c.x, c.y, 0.0]
+        tire_load = c.static_suspension_load + c.unsprung_mass * GRAVITY
+        springs = ((c.element("suspension"), c.spring_stiffness, c.damping,
+                    c.static_suspension_load, travel, False),
+                   (c.element("tire"), c.tire_stiffness, c.tire_damping, tire_load,
+                    WHEEL_RADIUS, o.unilateral_tires))
+        for name, k, damping, load, length, liftoff in springs:
+            tendon = spec.tendon(name)
+            tendon.stiffness = [k, 0.0, 0.0]
+            tendon.damping = [damping, 0.0, 0.0]
+            # Unloaded length: the spring carries the static load at the equilibrium length.
+            free = length + load / k
+            tendon.springlength = [free, _LIFTOFF_LENGTH if liftoff else free]
+    _antiroll_bars(spec, lay)
 
-    susp_load = p.static_suspension_load
-    tire_load = p.static_tire_load
-    travel = CG_HEIGHT - WHEEL_RADIUS
-    springs = {
-        "front_suspension": (p.front_spring_stiffness, p.front_damping, susp_load[0], travel),
-        "rear_suspension": (p.rear_spring_stiffness, p.rear_damping, susp_load[1], travel),
-        "front_tire": (p.front_tire_stiffness, p.front_tire_damping, tire_load[0], WHEEL_RADIUS),
-        "rear_tire": (p.rear_tire_stiffness, p.rear_tire_damping, tire_load[1], WHEEL_RADIUS),
-    }
-    for name, (k, c, load, length) in springs.items():
-        tendon = spec.tendon(name)
-        tendon.stiffness = [k, 0.0, 0.0]
-        tendon.damping = [c, 0.0, 0.0]
-        # Unloaded length: the spring carries the static load at the equilibrium length.
-        free = length + load / k
-        high = _LIFTOFF_LENGTH if (o.unilateral_tires and name.endswith("tire")) else free
-        tendon.springlength = [free, high]
-
-    for name, umax in zip(ACTUATORS, o.u_max):
+    for name, umax in zip(lay.actuator_names, u_max):
         act = spec.actuator(name)
         act.ctrlrange = [-umax, umax]
         act.ctrllimited = True
@@ -181,31 +232,42 @@ def build_spec(
             act.actlimited = False
 
     key = spec.key("equilibrium")
-    key.mpos = [0.0, 0.0, 0.0, l1, 0.0, 0.0, -l2, 0.0, 0.0]
-
-    # Road heightfield: three identical rows across the lane; columns along x.
-    z, s0, s_end = _road_grid(road)
-    if len(z) < 2 or not np.all(np.isfinite(z)):
-        raise ParameterError(f"road.z must hold >= 2 finite heights, got {len(z)} values")
-    zmin = float(z.min())
-    elev = max(float(z.max()) - zmin, 1e-6)
-    hfield = spec.hfield("road")
-    hfield.nrow, hfield.ncol = 3, len(z)
-    hfield.size = [(s_end - s0) / 2.0, ROAD_HALF_WIDTH, elev, 0.2]
-    hfield.userdata = np.tile((z - zmin) / elev, 3).tolist()
-    spec.geom("road").pos = [(s0 + s_end) / 2.0, 0.0, zmin]
+    key.mpos = [0.0, 0.0, 0.0] + [v for c in lay.corners for v in (c.x, c.y, 0.0)]
+    _heightfield(spec, lay, road)
     return spec
 
 
+def _antiroll_bars(spec: mujoco.MjSpec, lay: Layout) -> None:
+    """Rewrite each ``*antiroll`` fixed tendon: coefficients (track, -1, +1), rate.
+
+    The tendon's length is d_left - d_right = track * roll - z_ul + z_ur (the
+    pitch terms of one axle cancel), so a spring on it with the bar's rate is
+    exactly the linear anti-roll bar; its rest length is 0 at equilibrium.
+    """
+    wheels = [c.element("wheel_z") for c in lay.corners]
+    rates = {(left, right): rate for left, right, rate in lay.antiroll}
+    for name in [t.name for t in spec.tendons if t.name.endswith("antiroll")]:
+        spec.delete(spec.tendon(name))
+        left = wheels.index(name.replace("antiroll", "left_wheel_z"))
+        right = wheels.index(name.replace("antiroll", "right_wheel_z"))
+        tendon = spec.add_tendon(name=name)
+        tendon.wrap_joint("body_roll", lay.corners[left].y - lay.corners[right].y)
+        tendon.wrap_joint(wheels[left], -1.0)
+        tendon.wrap_joint(wheels[right], 1.0)
+        tendon.stiffness = [rates.get((left, right), 0.0), 0.0, 0.0]
+        tendon.springlength = [0.0, 0.0]
+        tendon.group = 3
+
+
 def build_model(
-    params: VehicleParams | None = None, road=None, options: ModelOptions | None = None, **kw
+    params=None, road=None, options: ModelOptions | None = None, **kw
 ) -> mujoco.MjModel:
-    """Compile the half-car scene for a VehicleParams and a road.
+    """Compile a vehicle's scene for its parameters and a road.
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Vehicle parameters; the seed's Table 2 when omitted.
+    params : vehicle parameters, optional
+        Any class of :mod:`halfcar_mj.params`; the seed's pitch car when omitted.
     road : RoadProfile, optional
         Road profile; flat when omitted.
     options : ModelOptions, optional
@@ -232,7 +294,9 @@ class RoadSampler:
 
     The heightfield (float32 data in ``model.hfield_data``) is the one source of
     truth: MuJoCo's triangles interpolate linearly between columns, and so does
-    this sampler, so it agrees with :func:`mujoco.mj_ray` onto the road.
+    this sampler, so it agrees with :func:`mujoco.mj_ray` onto the road. The
+    left track is the last row (y > 0), the right track the first; on a
+    one-track road every row is the same.
     """
 
     def __init__(self, model: mujoco.MjModel) -> None:
@@ -241,66 +305,103 @@ class RoadSampler:
         nrow, ncol = int(model.hfield_nrow[hid]), int(model.hfield_ncol[hid])
         adr = int(model.hfield_adr[hid])
         data = np.asarray(model.hfield_data[adr : adr + nrow * ncol], dtype=float)
-        rx, _, elev, _ = model.hfield_size[hid]
+        rx, ry, elev, _ = model.hfield_size[hid]
         cx, _, cz = model.geom_pos[gid]
-        row = data.reshape(nrow, ncol)[nrow // 2]
+        rows = data.reshape(nrow, ncol)
         self.s = cx - rx + 2.0 * rx * np.arange(ncol) / (ncol - 1)
-        self.z = cz + elev * row
-        self.slopes = np.diff(self.z) / np.diff(self.s)
+        self.tracks = {"left": cz + elev * rows[-1], "right": cz + elev * rows[0]}
+        #: |y| beyond which a track's height does not depend on y (m).
+        self.track_inner_y = float(ry) / (nrow - 1) if nrow % 2 == 0 else 0.0
+        self.half_width = float(ry)
+        self.slopes = {k: np.diff(z) / np.diff(self.s) for k, z in self.tracks.items()}
 
-    def height(self, s: np.ndarray) -> np.ndarray:
-        """Road height (m) at distance s (m); the edge value outside the field."""
-        return np.interp(s, self.s, self.z)
+    @property
+    def z(self) -> np.ndarray:
+        """Heights of the left track at :attr:`s` (m)."""
+        return self.tracks["left"]
 
-    def slope(self, s: np.ndarray) -> np.ndarray:
+    def height(self, s, track: str = "left") -> np.ndarray:
+        """Road height (m) at distance s (m) on a track; the edge value outside the field."""
+        return np.interp(s, self.s, self.tracks[track])
+
+    def slope(self, s, track: str = "left") -> np.ndarray:
         """dz/ds of the segment containing s (right-continuous), 0 outside."""
         s = np.asarray(s, dtype=float)
+        slopes = self.slopes[track]
         i = np.searchsorted(self.s, s, side="right") - 1
-        inside = (i >= 0) & (i < len(self.slopes))
-        return np.where(inside, self.slopes[np.clip(i, 0, len(self.slopes) - 1)], 0.0)
+        inside = (i >= 0) & (i < len(slopes))
+        return np.where(inside, slopes[np.clip(i, 0, len(slopes) - 1)], 0.0)
+
+    def under(self, s, tracks) -> tuple[np.ndarray, np.ndarray]:
+        """Heights (m) and slopes (1) at distances s (..., n_c) on each corner's track."""
+        s = np.asarray(s, dtype=float)
+        z = np.empty_like(s)
+        dz = np.empty_like(s)
+        for j, track in enumerate(tracks):
+            z[..., j] = self.height(s[..., j], track)
+            dz[..., j] = self.slope(s[..., j], track)
+        return z, dz
 
 
-class HalfCar:
-    """Named read-outs and writes on a compiled half-car (the dm_control "Physics").
+class Vehicle:
+    """Named read-outs and writes on a compiled vehicle (the dm_control "Physics").
 
     Parameters
     ----------
     model : mujoco.MjModel
         A model from :func:`build_model`.
-    params : VehicleParams
+    params : vehicle parameters
         The parameters it was built from (for the state maps).
+
+    Attributes
+    ----------
+    layout : Layout
+        Corners, names and maps of the vehicle.
+    qpos_adr, dof_adr : numpy.ndarray of int
+        Addresses of the joints of :attr:`Layout.joints` (body dofs, then wheels).
+    P, V, R : numpy.ndarray
+        State maps: x[:nq] = P q - R z_r, x[nq:] = V q'.
+    axle_x, corner_y : numpy.ndarray
+        Corner positions from the CG (m).
     """
 
-    def __init__(self, model: mujoco.MjModel, params: VehicleParams) -> None:
-        from halfcar_mj.analytic import joint_maps
-
+    def __init__(self, model: mujoco.MjModel, params) -> None:
+        lay = layout(params)
         self.model = model
         self.params = params
+        self.layout = lay
         self.data = mujoco.MjData(model)
-        self.qpos_adr = np.array([model.joint(j).qposadr[0] for j in JOINTS])
-        self.dof_adr = np.array([model.joint(j).dofadr[0] for j in JOINTS])
-        self.actuator_id = np.array([model.actuator(a).id for a in ACTUATORS])
+        self.qpos_adr = np.array([model.joint(j).qposadr[0] for j in lay.joints])
+        self.dof_adr = np.array([model.joint(j).dofadr[0] for j in lay.joints])
+        self.wheel_dof = self.dof_adr[lay.n_body:]
+        self.actuator_id = np.array([model.actuator(a).id for a in lay.actuator_names])
+        if not np.array_equal(self.actuator_id, np.arange(model.nu)):
+            raise ParameterError(  # the loop writes d.ctrl in corner order
+                f"the actuators must be declared in corner order {lay.actuator_names}, found "
+                f"ids {self.actuator_id.tolist()}")
         self.carrier_mocap = int(model.body_mocapid[model.body("carrier").id])
-        self.road_mocap = np.array([model.body_mocapid[model.body(b).id] for b in ROAD_BODIES])
-        self.tire_tendon = np.array([model.tendon(t).id for t in ("front_tire", "rear_tire")])
+        self.road_mocap = np.array(
+            [model.body_mocapid[model.body(c.element("road")).id] for c in lay.corners])
+        self.tire_tendon = np.array([model.tendon(c.element("tire")).id for c in lay.corners])
         self.susp_tendon = np.array(
-            [model.tendon(t).id for t in ("front_suspension", "rear_suspension")]
-        )
-        self.tire_damping = np.array(
-            [params.front_tire_damping, params.rear_tire_damping], dtype=float
-        )
-        self.P, self.V = joint_maps(params)
+            [model.tendon(c.element("suspension")).id for c in lay.corners])
+        self.tire_damping = np.array([c.tire_damping for c in lay.corners], dtype=float)
+        self.P, self.V = lay.state_maps()
+        self.R = lay.road_map()
         self.P_inv = np.linalg.inv(self.P)
         self.V_inv = np.linalg.inv(self.V)
         self.road = RoadSampler(model)
-        self.axle_x = np.array([params.cg_to_front, -params.cg_to_rear])
+        self.axle_x = lay.corner_x
+        self.corner_y = lay.corner_y
+        self.tracks = lay.corner_tracks
         self.reset()
 
     # --------------------------------------------------------------- writes
     def reset(self, s_cg: float = 0.0) -> None:
         """Static equilibrium on the road (keyframe ``equilibrium``), CG at distance s_cg (m)."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("equilibrium").id)
-        self.place(s_cg, self.road.height(s_cg + self.axle_x), np.zeros(2))
+        z, _ = self.road.under(s_cg + self.axle_x, self.tracks)
+        self.place(s_cg, z, np.zeros(self.layout.n_corners))
         mujoco.mj_forward(self.model, self.data)
 
     def place(self, s_cg: float, road_z: np.ndarray, road_zdot: np.ndarray) -> None:
@@ -314,24 +415,28 @@ class HalfCar:
         d.mocap_pos[self.carrier_mocap, 0] = s_cg
         d.mocap_pos[self.road_mocap, 0] = s_cg + self.axle_x
         d.mocap_pos[self.road_mocap, 2] = road_z
-        d.qfrc_applied[self.dof_adr[2:]] = self.tire_damping * road_zdot
+        d.qfrc_applied[self.wheel_dof] = self.tire_damping * road_zdot
 
     def set_state(self, x: np.ndarray, road_z: np.ndarray) -> None:
-        """Set joint positions and velocities from a Table 1 state x (8,) and road heights."""
-        xp = np.asarray(x[:4], dtype=float).copy()
-        xp[2:] += road_z
+        """Set joint positions and velocities from a state x and the road heights."""
+        nq = self.layout.nq
+        xp = np.asarray(x[:nq], dtype=float) + self.R @ np.asarray(road_z, dtype=float)
         self.data.qpos[self.qpos_adr] = self.P_inv @ xp
-        self.data.qvel[self.dof_adr] = self.V_inv @ np.asarray(x[4:], dtype=float)
+        self.data.qvel[self.dof_adr] = self.V_inv @ np.asarray(x[nq:], dtype=float)
 
     # ---------------------------------------------------------------- reads
     def road_heights(self) -> np.ndarray:
-        """Heights of the two road points (m)."""
+        """Heights of the road points (m), one per corner."""
         return self.data.mocap_pos[self.road_mocap, 2].copy()
 
     def state(self) -> np.ndarray:
-        """The Table 1 state x (8,) from the joints and the road points."""
-        x = np.empty(8)
-        x[:4] = self.P @ self.data.qpos[self.qpos_adr]
-        x[2:4] -= self.data.mocap_pos[self.road_mocap, 2]
-        x[4:] = self.V @ self.data.qvel[self.dof_adr]
+        """The state x from the joints and the road points."""
+        nq = self.layout.nq
+        x = np.empty(2 * nq)
+        x[:nq] = self.P @ self.data.qpos[self.qpos_adr] - self.R @ self.road_heights()
+        x[nq:] = self.V @ self.data.qvel[self.dof_adr]
         return x
+
+
+#: The pitch car's physics class under its first name.
+HalfCar = Vehicle

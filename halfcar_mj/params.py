@@ -1,60 +1,220 @@
-"""Vehicle parameters: the one source of truth for the model and the analytic matrices.
+"""Vehicle parameters: the one source of truth for every model and analytic matrix.
 
-Defaults are the seed paper's Table 2 (Sheykhi Kish Khale & Tourajzadeh, 2025).
-The paper lists one unsprung mass, one spring, one damper and one tire for both
-axles; here front and rear are separate fields so that asymmetric cars and
-Monte-Carlo draws are possible.
+One frozen dataclass per vehicle, all in SI units and validated alike:
+
+=================  ===========  =======================================================
+class              vehicle      defaults
+=================  ===========  =======================================================
+QuarterCarParams   ``quarter``  MathWorks, "Robust Control of an Active Suspension"
+VehicleParams      ``pitch``    the seed paper's Table 2 (Sheykhi Kish Khale &
+                                Tourajzadeh, 2025): the pitch-plane half car
+RollCarParams      ``roll``     the seed car seen in the roll plane (each side lumps
+                                its front and rear corners; roll data assumed)
+FullCarParams      ``full``     the seed car on four corners (each axle's seed values
+                                split over its two wheels; roll data assumed)
+=================  ===========  =======================================================
+
+The roll and full cars reuse the seed's numbers so that the family is one car:
+with the same road under both tracks the full car's bounce and pitch equal the
+seed half car's (a test checks it). The seed gives no roll data; the roll
+inertia (470 kg m^2, a radius of gyration of 0.6 m for 1300 kg) and the track
+(1.5 m) are assumed typical passenger-car values, stated as such.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
+from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
 
-#: Standard gravity used by the model and the static loads (m/s^2).
+#: Standard gravity used by the models and the static loads (m/s^2).
 GRAVITY = 9.81
 
-_POSITIVE = (
-    "body_mass",
-    "pitch_inertia",
-    "front_unsprung_mass",
-    "rear_unsprung_mass",
-    "front_spring_stiffness",
-    "rear_spring_stiffness",
-    "front_tire_stiffness",
-    "rear_tire_stiffness",
-    "cg_to_front",
-    "cg_to_rear",
-)
-_NON_NEGATIVE = ("front_damping", "rear_damping", "front_tire_damping", "rear_tire_damping")
 
-#: Unit of every field, for docs, reports and error messages.
-UNITS: dict[str, str] = {
-    "body_mass": "kg",
-    "pitch_inertia": "kg m^2",
-    "front_unsprung_mass": "kg",
-    "rear_unsprung_mass": "kg",
-    "front_spring_stiffness": "N/m",
-    "rear_spring_stiffness": "N/m",
-    "front_damping": "N s/m",
-    "rear_damping": "N s/m",
-    "front_tire_stiffness": "N/m",
-    "rear_tire_stiffness": "N/m",
-    "front_tire_damping": "N s/m",
-    "rear_tire_damping": "N s/m",
-    "cg_to_front": "m",
-    "cg_to_rear": "m",
+class _Params:
+    """Shared behaviour of the vehicle parameter classes (validation, I/O)."""
+
+    #: Vehicle name (``"quarter"``, ``"pitch"``, ``"roll"``, ``"full"``).
+    vehicle: ClassVar[str]
+    #: Unit of every field.
+    UNITS: ClassVar[dict[str, str]]
+    #: Fields that must be > 0 (the others must be >= 0).
+    POSITIVE: ClassVar[tuple[str, ...]]
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            unit = self.UNITS[f.name]
+            value = getattr(self, f.name)
+            strict = f.name in self.POSITIVE
+            v = _checks.number(f.name, value, unit, low=0.0, strict=strict)
+            object.__setattr__(self, f.name, v)
+
+    def to_dict(self) -> dict[str, float]:
+        """Return the fields as a plain dict (JSON-serialisable)."""
+        return dataclasses.asdict(self)
+
+    def replace(self, **changes: float):
+        """Return a copy with some fields changed (validated like the constructor)."""
+        _check_fields(type(self), changes, f"{type(self).__name__} field")
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "parameters"):
+        """Build from a mapping, refusing unknown keys.
+
+        Parameters
+        ----------
+        data : dict
+            Field names to values in SI units; missing fields keep their defaults.
+        source : str
+            Where the data came from, for error messages.
+        """
+        if not isinstance(data, dict):
+            raise ParameterError(f"{source}: expected a table of fields, got {type(data).__name__}")
+        _check_fields(cls, data, f"{source}: {cls.__name__} field")
+        try:
+            return cls(**data)
+        except ParameterError as exc:
+            raise ParameterError(f"{source}: {exc}") from None
+
+    @classmethod
+    def from_file(cls, path: str | Path):
+        """Read parameters from a TOML or JSON file (a flat table of fields).
+
+        A TOML file may also hold them under a ``[vehicle]`` table.
+        """
+        data = read_table(path)
+        return cls.from_dict(data, source=str(path))
+
+
+def _check_fields(cls, data: dict, what: str) -> None:
+    unknown = sorted(set(data) - set(cls.UNITS))
+    if unknown:
+        owners = [n for n, c in PARAMS.items() if unknown[0] in c.UNITS]
+        hint = f" (a field of the {owners[0]} vehicle)" if owners else ""
+        raise ParameterError(
+            f"unknown {what} {unknown[0]!r}{hint}; expected one of {sorted(cls.UNITS)}"
+        )
+
+
+def read_table(path: str | Path) -> dict:
+    """Read a flat TOML or JSON table of fields (or a TOML ``[vehicle]`` table).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.json`` file, otherwise TOML.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot read parameter file ({exc.strerror})") from None
+    try:
+        if path.suffix.lower() == ".json":
+            data = json.loads(text)
+        else:
+            import tomllib
+
+            data = tomllib.loads(text)
+    except ValueError as exc:
+        msg = str(exc).splitlines()[0]
+        kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
+        raise ParameterError(f"{path}: not valid {kind}: {msg}") from None
+    if isinstance(data, dict) and "vehicle" in data and isinstance(data["vehicle"], dict):
+        data = data["vehicle"]
+    return data
+
+
+# ------------------------------------------------------------------ quarter car
+#: Named quarter-car parameter sets (see :meth:`QuarterCarParams.preset`).
+QUARTER_PRESETS: dict[str, dict[str, float]] = {
+    # MathWorks, Robust Control Toolbox example "Robust Control of an Active
+    # Suspension": mb = 300 kg, mw = 60 kg, bs = 1000 N s/m, ks = 16000 N/m, kt = 190000 N/m.
+    "mathworks": dict(sprung_mass=300.0, unsprung_mass=60.0, spring_stiffness=16000.0,
+                      damping=1000.0, tire_stiffness=190000.0, tire_damping=0.0),
+    # CTMS (Control Tutorials for MATLAB and Simulink), "Suspension: System
+    # Modeling" (bus): M1 = 2500 kg, M2 = 320 kg, K1 = 80000 N/m, K2 = 500000 N/m,
+    # b1 = 350 N s/m, b2 = 15020 N s/m.
+    "ctms-bus": dict(sprung_mass=2500.0, unsprung_mass=320.0, spring_stiffness=80000.0,
+                     damping=350.0, tire_stiffness=500000.0, tire_damping=15020.0),
+    # One corner of the seed car (Table 2): the sprung mass is the front axle's
+    # static share m_s l2 / (l1 + l2) = 1300 * 1.5 / 2.5 = 780 kg; the front
+    # unsprung mass, spring, damper and tire are the seed's (150 kg, 20000 N/m,
+    # 1500 N s/m, 150000 N/m, tire damping 0 as in its equations).
+    "seed-front": dict(sprung_mass=780.0, unsprung_mass=150.0, spring_stiffness=20000.0,
+                       damping=1500.0, tire_stiffness=150000.0, tire_damping=0.0),
 }
 
 
 @dataclass(frozen=True)
-class VehicleParams:
-    """Half-car parameters in SI units (defaults: the seed's Table 2).
+class QuarterCarParams(_Params):
+    """Quarter-car parameters in SI units (defaults: the MathWorks H-infinity example).
+
+    ================  =======  ========  =====================================
+    field             default  unit      meaning
+    ================  =======  ========  =====================================
+    sprung_mass       300      kg        body mass carried by the corner
+    unsprung_mass     60       kg        wheel, hub and axle share
+    spring_stiffness  16000    N/m       suspension spring
+    damping           1000     N s/m     suspension damper
+    tire_stiffness    190000   N/m       tire vertical stiffness
+    tire_damping      0        N s/m     tire damping
+    ================  =======  ========  =====================================
+
+    Source of the defaults: MathWorks, "Robust Control of an Active Suspension"
+    (Robust Control Toolbox example). :meth:`preset` gives the other named sets
+    (:data:`QUARTER_PRESETS`): ``"mathworks"``, ``"ctms-bus"`` (CTMS bus
+    suspension), ``"seed-front"`` (the seed car's front corner).
+
+    Raises
+    ------
+    ParameterError
+        If a value is not a finite number, a mass or stiffness is not > 0, or a
+        damping is < 0.
+    """
+
+    vehicle: ClassVar[str] = "quarter"
+    UNITS: ClassVar[dict[str, str]] = {
+        "sprung_mass": "kg", "unsprung_mass": "kg", "spring_stiffness": "N/m",
+        "damping": "N s/m", "tire_stiffness": "N/m", "tire_damping": "N s/m",
+    }
+    POSITIVE: ClassVar[tuple[str, ...]] = (
+        "sprung_mass", "unsprung_mass", "spring_stiffness", "tire_stiffness")
+
+    sprung_mass: float = 300.0
+    unsprung_mass: float = 60.0
+    spring_stiffness: float = 16000.0
+    damping: float = 1000.0
+    tire_stiffness: float = 190000.0
+    tire_damping: float = 0.0
+
+    @classmethod
+    def preset(cls, name: str) -> QuarterCarParams:
+        """A named parameter set of :data:`QUARTER_PRESETS`."""
+        _checks.choice("quarter-car preset", name, tuple(QUARTER_PRESETS))
+        return cls(**QUARTER_PRESETS[name])
+
+    @property
+    def static_suspension_load(self) -> tuple[float]:
+        """Static spring force carrying the body (N)."""
+        return (self.sprung_mass * GRAVITY,)
+
+    @property
+    def static_tire_load(self) -> tuple[float]:
+        """Static tire normal load (N)."""
+        return ((self.sprung_mass + self.unsprung_mass) * GRAVITY,)
+
+
+# ------------------------------------------------------------------ pitch car
+@dataclass(frozen=True)
+class VehicleParams(_Params):
+    """Pitch-plane half-car parameters in SI units (defaults: the seed's Table 2).
 
     ======================  ===========  ========  ===========================================
     field                   seed symbol  default   unit / meaning
@@ -75,12 +235,31 @@ class VehicleParams:
     cg_to_rear              l2           1.5       m, CG to rear axle
     ======================  ===========  ========  ===========================================
 
+    The paper lists one unsprung mass, spring, damper and tire for both axles;
+    here front and rear are separate fields so that asymmetric cars and
+    Monte-Carlo draws are possible.
+
     Raises
     ------
     ParameterError
         If a value is not a finite number, a mass, inertia, stiffness or
         length is not > 0, or a damping is < 0.
     """
+
+    vehicle: ClassVar[str] = "pitch"
+    UNITS: ClassVar[dict[str, str]] = {
+        "body_mass": "kg", "pitch_inertia": "kg m^2",
+        "front_unsprung_mass": "kg", "rear_unsprung_mass": "kg",
+        "front_spring_stiffness": "N/m", "rear_spring_stiffness": "N/m",
+        "front_damping": "N s/m", "rear_damping": "N s/m",
+        "front_tire_stiffness": "N/m", "rear_tire_stiffness": "N/m",
+        "front_tire_damping": "N s/m", "rear_tire_damping": "N s/m",
+        "cg_to_front": "m", "cg_to_rear": "m",
+    }
+    POSITIVE: ClassVar[tuple[str, ...]] = (
+        "body_mass", "pitch_inertia", "front_unsprung_mass", "rear_unsprung_mass",
+        "front_spring_stiffness", "rear_spring_stiffness", "front_tire_stiffness",
+        "rear_tire_stiffness", "cg_to_front", "cg_to_rear")
 
     body_mass: float = 1300.0
     pitch_inertia: float = 2000.0
@@ -97,28 +276,6 @@ class VehicleParams:
     cg_to_front: float = 1.0
     cg_to_rear: float = 1.5
 
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(
-                    f"{f.name} must be a number in {UNITS[f.name]}, got {value!r}"
-                )
-            if not math.isfinite(value):
-                raise ParameterError(f"{f.name} must be finite, got {value!r}")
-            object.__setattr__(self, f.name, float(value))
-        for name in _POSITIVE:
-            if getattr(self, name) <= 0.0:
-                raise ParameterError(
-                    f"{name} must be > 0 {UNITS[name]}, got {getattr(self, name)!r}"
-                )
-        for name in _NON_NEGATIVE:
-            if getattr(self, name) < 0.0:
-                raise ParameterError(
-                    f"{name} must be >= 0 {UNITS[name]}, got {getattr(self, name)!r}"
-                )
-
-    # ------------------------------------------------------------------ derived
     @property
     def wheelbase(self) -> float:
         """Distance between the axles, l1 + l2 (m)."""
@@ -134,69 +291,204 @@ class VehicleParams:
     def static_tire_load(self) -> tuple[float, float]:
         """Static tire normal load at each axle, (front, rear) in N."""
         sf, sr = self.static_suspension_load
-        return (
-            sf + self.front_unsprung_mass * GRAVITY,
-            sr + self.rear_unsprung_mass * GRAVITY,
+        return (sf + self.front_unsprung_mass * GRAVITY, sr + self.rear_unsprung_mass * GRAVITY)
+
+
+#: Alias: the pitch-plane half car's parameters.
+PitchCarParams = VehicleParams
+
+
+# ------------------------------------------------------------------ roll car
+@dataclass(frozen=True)
+class RollCarParams(_Params):
+    """Roll-plane half-car parameters in SI units (left and right symmetric).
+
+    ==================  =======  ========  =================================================
+    field               default  unit      meaning
+    ==================  =======  ========  =================================================
+    body_mass           1300     kg        sprung mass (seed Table 2)
+    roll_inertia        470      kg m^2    roll inertia about the CG (assumed: 0.6 m gyration)
+    track_width         1.5      m         distance between the left and right wheels (assumed)
+    unsprung_mass       150      kg        per side (the seed's front + rear corner, 75 + 75)
+    spring_stiffness    20000    N/m       per side (2 x 10000)
+    damping             1500     N s/m     per side
+    tire_stiffness      150000   N/m       per side
+    tire_damping        0        N s/m     per side
+    antiroll_stiffness  0        N/m       anti-roll bar: a spring on x_left - x_right
+    ==================  =======  ========  =================================================
+
+    Source: the seed car (Table 2) seen in the roll plane; each side lumps the
+    front and rear corners of :class:`FullCarParams`'s defaults. The seed gives
+    no roll inertia or track: those two are assumed typical values.
+    """
+
+    vehicle: ClassVar[str] = "roll"
+    UNITS: ClassVar[dict[str, str]] = {
+        "body_mass": "kg", "roll_inertia": "kg m^2", "track_width": "m",
+        "unsprung_mass": "kg", "spring_stiffness": "N/m", "damping": "N s/m",
+        "tire_stiffness": "N/m", "tire_damping": "N s/m", "antiroll_stiffness": "N/m",
+    }
+    POSITIVE: ClassVar[tuple[str, ...]] = (
+        "body_mass", "roll_inertia", "track_width", "unsprung_mass", "spring_stiffness",
+        "tire_stiffness")
+
+    body_mass: float = 1300.0
+    roll_inertia: float = 470.0
+    track_width: float = 1.5
+    unsprung_mass: float = 150.0
+    spring_stiffness: float = 20000.0
+    damping: float = 1500.0
+    tire_stiffness: float = 150000.0
+    tire_damping: float = 0.0
+    antiroll_stiffness: float = 0.0
+
+    @property
+    def static_suspension_load(self) -> tuple[float, float]:
+        """Static spring force at each side, (left, right) in N."""
+        w = self.body_mass * GRAVITY / 2.0
+        return (w, w)
+
+    @property
+    def static_tire_load(self) -> tuple[float, float]:
+        """Static tire normal load at each side, (left, right) in N."""
+        w = (self.body_mass / 2.0 + self.unsprung_mass) * GRAVITY
+        return (w, w)
+
+
+# ------------------------------------------------------------------ full car
+@dataclass(frozen=True)
+class FullCarParams(_Params):
+    """Seven-DOF full-car parameters in SI units; per axle, left and right symmetric.
+
+    ========================  =======  ======  ==================================================
+    field                     default  unit    meaning
+    ========================  =======  ======  ==================================================
+    body_mass                 1300     kg      sprung mass (seed Table 2)
+    pitch_inertia             2000     kg m^2  seed Table 2
+    roll_inertia              470      kg m^2  assumed (0.6 m radius of gyration)
+    cg_to_front               1.0      m       seed Table 2, l1
+    cg_to_rear                1.5      m       seed Table 2, l2
+    front_track, rear_track   1.5      m       assumed
+    front_unsprung_mass       75       kg      per wheel: the seed's axle value / 2
+    rear_unsprung_mass        75       kg      per wheel
+    front_spring_stiffness    10000    N/m     per wheel: the seed's axle value / 2
+    rear_spring_stiffness     10000    N/m     per wheel
+    front_damping             750      N s/m   per wheel
+    rear_damping              750      N s/m   per wheel
+    front_tire_stiffness      75000    N/m     per wheel
+    rear_tire_stiffness       75000    N/m     per wheel
+    front_tire_damping        0        N s/m   per wheel
+    rear_tire_damping         0        N s/m   per wheel
+    front_antiroll_stiffness  0        N/m     anti-roll bar of the front axle: a spring on
+                                               the difference of the left and right
+                                               suspension deflections
+    rear_antiroll_stiffness   0        N/m     the rear axle's bar
+    ========================  =======  ======  ==================================================
+
+    Source: the seed car on four corners: each axle's Table 2 values are split
+    over its two wheels, so a road that is the same under both tracks moves
+    the full car exactly as the seed half car. Roll inertia and tracks are
+    assumed (the seed gives none).
+    """
+
+    vehicle: ClassVar[str] = "full"
+    UNITS: ClassVar[dict[str, str]] = {
+        "body_mass": "kg", "pitch_inertia": "kg m^2", "roll_inertia": "kg m^2",
+        "cg_to_front": "m", "cg_to_rear": "m", "front_track": "m", "rear_track": "m",
+        "front_unsprung_mass": "kg", "rear_unsprung_mass": "kg",
+        "front_spring_stiffness": "N/m", "rear_spring_stiffness": "N/m",
+        "front_damping": "N s/m", "rear_damping": "N s/m",
+        "front_tire_stiffness": "N/m", "rear_tire_stiffness": "N/m",
+        "front_tire_damping": "N s/m", "rear_tire_damping": "N s/m",
+        "front_antiroll_stiffness": "N/m", "rear_antiroll_stiffness": "N/m",
+    }
+    POSITIVE: ClassVar[tuple[str, ...]] = (
+        "body_mass", "pitch_inertia", "roll_inertia", "cg_to_front", "cg_to_rear",
+        "front_track", "rear_track", "front_unsprung_mass", "rear_unsprung_mass",
+        "front_spring_stiffness", "rear_spring_stiffness", "front_tire_stiffness",
+        "rear_tire_stiffness")
+
+    body_mass: float = 1300.0
+    pitch_inertia: float = 2000.0
+    roll_inertia: float = 470.0
+    cg_to_front: float = 1.0
+    cg_to_rear: float = 1.5
+    front_track: float = 1.5
+    rear_track: float = 1.5
+    front_unsprung_mass: float = 75.0
+    rear_unsprung_mass: float = 75.0
+    front_spring_stiffness: float = 10000.0
+    rear_spring_stiffness: float = 10000.0
+    front_damping: float = 750.0
+    rear_damping: float = 750.0
+    front_tire_stiffness: float = 75000.0
+    rear_tire_stiffness: float = 75000.0
+    front_tire_damping: float = 0.0
+    rear_tire_damping: float = 0.0
+    front_antiroll_stiffness: float = 0.0
+    rear_antiroll_stiffness: float = 0.0
+
+    @property
+    def wheelbase(self) -> float:
+        """Distance between the axles, l1 + l2 (m)."""
+        return self.cg_to_front + self.cg_to_rear
+
+    @property
+    def static_suspension_load(self) -> tuple[float, float, float, float]:
+        """Static spring force at each corner (FL, FR, RL, RR) in N."""
+        w = self.body_mass * GRAVITY / 2.0
+        f, r = w * self.cg_to_rear / self.wheelbase, w * self.cg_to_front / self.wheelbase
+        return (f, f, r, r)
+
+    @property
+    def static_tire_load(self) -> tuple[float, float, float, float]:
+        """Static tire normal load at each corner (FL, FR, RL, RR) in N."""
+        f, _, r, _ = self.static_suspension_load
+        f += self.front_unsprung_mass * GRAVITY
+        r += self.rear_unsprung_mass * GRAVITY
+        return (f, f, r, r)
+
+
+#: Parameter class of each vehicle, by name.
+PARAMS: dict[str, type] = {
+    "quarter": QuarterCarParams,
+    "pitch": VehicleParams,
+    "roll": RollCarParams,
+    "full": FullCarParams,
+}
+#: Vehicle names, in order of size.
+VEHICLES: tuple[str, ...] = tuple(PARAMS)
+#: Any vehicle's parameters.
+AnyParams = QuarterCarParams | VehicleParams | RollCarParams | FullCarParams
+
+
+def params_class(vehicle: str) -> type:
+    """The parameter class of a vehicle name (quarter, pitch, roll, full)."""
+    _checks.choice("vehicle", vehicle, VEHICLES)
+    return PARAMS[vehicle]
+
+
+def default_params(vehicle: str):
+    """The default parameters of a vehicle name."""
+    return params_class(vehicle)()
+
+
+def check_params(params, name: str = "params"):
+    """Return ``params`` if it is one of the vehicle parameter classes, else raise.
+
+    Parameters
+    ----------
+    params : object
+        The value to check.
+    name : str
+        Its name in the error message.
+    """
+    if not isinstance(params, tuple(PARAMS.values())):
+        raise ParameterError(
+            f"{name} must be one of {', '.join(c.__name__ for c in PARAMS.values())}, "
+            f"got {type(params).__name__}"
         )
+    return params
 
-    def to_dict(self) -> dict[str, float]:
-        """Return the fields as a plain dict (JSON-serialisable)."""
-        return dataclasses.asdict(self)
-
-    def replace(self, **changes: float) -> VehicleParams:
-        """Return a copy with some fields changed (validated like the constructor)."""
-        unknown = sorted(set(changes) - set(UNITS))
-        if unknown:
-            raise ParameterError(
-                f"unknown VehicleParams field {unknown[0]!r}; expected one of {sorted(UNITS)}"
-            )
-        return dataclasses.replace(self, **changes)
-
-    @classmethod
-    def from_dict(cls, data: dict, source: str = "parameters") -> VehicleParams:
-        """Build from a mapping, refusing unknown keys.
-
-        Parameters
-        ----------
-        data : dict
-            Field names to values in SI units; missing fields keep their defaults.
-        source : str
-            Where the data came from, for error messages.
-        """
-        if not isinstance(data, dict):
-            raise ParameterError(f"{source}: expected a table of fields, got {type(data).__name__}")
-        unknown = sorted(set(data) - set(UNITS))
-        if unknown:
-            raise ParameterError(
-                f"{source}: unknown field {unknown[0]!r}; expected one of {sorted(UNITS)}"
-            )
-        try:
-            return cls(**data)
-        except ParameterError as exc:
-            raise ParameterError(f"{source}: {exc}") from None
-
-    @classmethod
-    def from_file(cls, path: str | Path) -> VehicleParams:
-        """Read parameters from a TOML or JSON file (a flat table of fields).
-
-        A TOML file may also hold them under a ``[vehicle]`` table.
-        """
-        path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ParameterError(f"{path}: cannot read parameter file ({exc.strerror})") from None
-        try:
-            if path.suffix.lower() == ".json":
-                data = json.loads(text)
-            else:
-                import tomllib
-
-                data = tomllib.loads(text)
-        except (ValueError, json.JSONDecodeError) as exc:
-            msg = str(exc).splitlines()[0]
-            kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
-            raise ParameterError(f"{path}: not valid {kind}: {msg}") from None
-        if isinstance(data, dict) and set(data) == {"vehicle"}:
-            data = data["vehicle"]
-        return cls.from_dict(data, source=str(path))
+#: Units of the pitch car's fields (kept for code written before the vehicle family).
+UNITS: dict[str, str] = VehicleParams.UNITS

@@ -1,10 +1,11 @@
 """Proof that the MuJoCo model and the analytic model are the same system.
 
-:func:`validate` runs the checks below for one VehicleParams and returns a
+:func:`validate` runs the checks below for one vehicle's parameters (any class
+of :mod:`halfcar_mj.params`) and returns a
 :class:`Validation` (a table of checks; ``ok`` only when every one passes).
 
 1. Continuous A, B: central differences of ``qacc`` after ``mj_forward`` at the
-   ``equilibrium`` keyframe, mapped into Table 1 coordinates, against
+   ``equilibrium`` keyframe, mapped into the vehicle's state, against
    :func:`halfcar_mj.analytic.matrices` (max |error| / max |entry|).
 2. B1: finite differences of the road height (which must reproduce A's tire
    columns, A dx/dr) and of the road velocity (which must reproduce B1) under
@@ -13,15 +14,16 @@
    way MuJoCo's Euler integrator steps it; and the distance of the MuJoCo map to
    expm(A dt) at two timesteps, whose ratio gives the integrator's order.
 4. |qacc| at ``equilibrium``.
-5. Time domain: a 1 cm bump simulated in MuJoCo (passive, 0.1 ms step) against
+5. Time domain: a 1 cm bump (under the left track only, for the roll and full
+   cars, so that roll is excited) simulated in MuJoCo (passive, 0.1 ms step) against
    the analytic model integrated by ``scipy.integrate.solve_ivp``; max error of
    every state relative to that state's peak. (At the default 1 ms step the
    Euler integrator's own O(dt) error reaches about 4 % in the tire deflection
    when the tires are damped, 7020 N s/m; check 3 measures that error.)
-6. Read-back: masses, inertia, stiffness, damping and attachment positions in
-   the compiled MjModel against the VehicleParams.
+6. Read-back: masses, inertias, stiffness, damping, anti-roll bars and
+   attachment positions in the compiled MjModel against the parameters.
 7. Road: heights the loop reads from the heightfield against ``mj_ray`` cast
-   onto it.
+   onto it, on every track the vehicle uses.
 """
 
 from __future__ import annotations
@@ -35,8 +37,9 @@ import scipy.integrate
 import scipy.linalg
 
 from halfcar_mj.analytic import discretize, matrices
-from halfcar_mj.model import HalfCar, ModelOptions, build_model
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.model import ModelOptions, Vehicle, build_model
+from halfcar_mj.params import VehicleParams, check_params
+from halfcar_mj.vehicles import layout
 
 
 @dataclass(frozen=True)
@@ -74,7 +77,7 @@ class Validation:
 
     Parameters
     ----------
-    params : VehicleParams
+    params : vehicle parameters
         The parameters checked.
     checks : list of Check
         The checks, in order.
@@ -101,6 +104,7 @@ class Validation:
     def to_dict(self) -> dict:
         return {
             "ok": self.ok,
+            "vehicle": self.params.vehicle,
             "params": self.params.to_dict(),
             "checks": [
                 {"number": c.number, "name": c.name, "error": c.error, "bound": c.bound,
@@ -114,37 +118,37 @@ def _rel(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
 
 
-def _xdot(car: HalfCar) -> np.ndarray:
-    """Table 1 state rate from MuJoCo (road held still): [P qvel; V qacc]."""
+def _xdot(car: Vehicle) -> np.ndarray:
+    """State rate from MuJoCo (road held still): [P qvel; V qacc]."""
     m, d = car.model, car.data
     mujoco.mj_forward(m, d)
-    out = np.empty(8)
-    out[:4] = car.P @ d.qvel[car.dof_adr]
-    out[4:] = car.V @ d.qacc[car.dof_adr]
-    return out
+    return np.concatenate([car.P @ d.qvel[car.dof_adr], car.V @ d.qacc[car.dof_adr]])
 
 
-def continuous_fd(car: HalfCar, eps: float = 1e-6):
+def continuous_fd(car: Vehicle, eps: float = 1e-6):
     """Continuous A, B, and the road-height and road-velocity columns, by central differences.
 
     Parameters
     ----------
-    car : HalfCar
+    car : Vehicle
         The model; it is reset to ``equilibrium`` before and after.
     eps : float
         Perturbation of each state, input and road value (SI units).
 
     Returns
     -------
-    A (8, 8), B (8, 2), Ar (8, 2) = d xdot / d road height, Bw (8, 2) = d xdot / d road velocity
+    A (n, n), B (n, n_c), Ar (n, n_c) = d xdot / d road height, Bw (n, n_c) = d xdot / d road
+    velocity (n states, n_c corners)
     """
     m, d = car.model, car.data
+    lay = car.layout
+    n, nc = lay.n_states, lay.n_corners
     car.reset()
     r0 = car.road_heights()
     x_eq = car.state()
-    A = np.zeros((8, 8))
-    for i in range(8):
-        e = np.zeros(8)
+    A = np.zeros((n, n))
+    for i in range(n):
+        e = np.zeros(n)
         e[i] = eps
         car.set_state(x_eq + e, r0)
         fp = _xdot(car)
@@ -152,44 +156,44 @@ def continuous_fd(car: HalfCar, eps: float = 1e-6):
         fm = _xdot(car)
         A[:, i] = (fp - fm) / (2 * eps)
     car.set_state(x_eq, r0)
-    B = np.zeros((8, 2))
+    B = np.zeros((n, nc))
     scale = 1.0 * np.max(np.abs(m.actuator_ctrlrange))
-    for j in range(2):
+    for j in range(nc):
         for sign in (1, -1):
             d.ctrl[:] = 0
-            d.ctrl[j] = sign * eps * scale
+            d.ctrl[car.actuator_id[j]] = sign * eps * scale
             B[:, j] += sign * _xdot(car) / (2 * eps * scale)
     d.ctrl[:] = 0
     # Road height: move the road point with the joints fixed; x changes by dx/dr.
-    Ar = np.zeros((8, 2))
-    Bw = np.zeros((8, 2))
+    Ar = np.zeros((n, nc))
+    Bw = np.zeros((n, nc))
     q0 = d.qpos.copy()
-    for j in range(2):
+    R = np.vstack([car.R, np.zeros_like(car.R)])
+    for j in range(nc):
         for sign in (1, -1):
             r = r0.copy()
             r[j] += sign * eps
-            car.place(0.0, r, np.zeros(2))
+            car.place(0.0, r, np.zeros(nc))
             d.qpos[:] = q0
             Ar[:, j] += sign * _xdot(car) / (2 * eps)
         # Road velocity, through the same mechanism the loop uses (car.place).
         for sign in (1, -1):
-            w = np.zeros(2)
+            w = np.zeros(nc)
             w[j] = sign * eps
             car.place(0.0, r0, w)
-            rate = _xdot(car)
-            rate[2 + j] -= w[j]  # x3 = z_uf - z_rf: the road velocity enters its rate directly
+            rate = _xdot(car) - R @ w  # relative states: the road velocity enters directly
             Bw[:, j] += sign * rate / (2 * eps)
     car.reset()
     return A, B, Ar, Bw
 
 
-def validate(params: VehicleParams | None = None, time_domain: bool = True) -> Validation:
+def validate(params=None, time_domain: bool = True) -> Validation:
     """Run every check for one parameter set (see the module docstring).
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        The vehicle (seed Table 2 when omitted).
+    params : vehicle parameters, optional
+        Any class of :mod:`halfcar_mj.params` (the seed's pitch car when omitted).
     time_domain : bool
         Run check 5 (a 4 s simulation at 0.1 ms plus solve_ivp), about 1 s.
 
@@ -197,32 +201,42 @@ def validate(params: VehicleParams | None = None, time_domain: bool = True) -> V
     -------
     Validation
     """
-    p = VehicleParams() if params is None else params
+    p = VehicleParams() if params is None else check_params(params)
+    lay = layout(p)
+    nc = lay.n_corners
     checks: list[Check] = []
     A, B, B1 = matrices(p)
     model = build_model(p)
-    car = HalfCar(model, p)
+    car = Vehicle(model, p)
 
     # 1. continuous A, B
     A_fd, B_fd, Ar_fd, Bw_fd = continuous_fd(car)
     checks.append(Check(1, "continuous A (qacc central differences)", _rel(A_fd, A), 1e-6))
     checks.append(Check(1, "continuous B", _rel(B_fd, B), 1e-6))
-    # 2. road input: height columns must equal A dx/dr, velocity columns B1
-    dx_dr = np.zeros((8, 2))
-    dx_dr[2, 0] = dx_dr[3, 1] = -1.0
-    checks.append(Check(2, "road height: d xdot/d z_r = A dx/dz_r", _rel(Ar_fd, A @ dx_dr), 1e-6))
-    checks.append(Check(2, "road velocity: B1", _rel(Bw_fd, B1), 1e-6))
+    # 2. road input. Relative states (quarter, pitch, roll): the height columns must
+    # equal A dx/dr and the velocity columns B1. Full car: B1 = [height | velocity].
+    if lay.relative_state:
+        dx_dr = -np.vstack([car.R, np.zeros_like(car.R)])
+        height_ref, vel_ref = A @ dx_dr, B1
+        label = "road height: d xdot/d z_r = A dx/dz_r"
+    else:
+        height_ref, vel_ref = B1[:, :nc], B1[:, nc:]
+        label = "road height: d xdot/d z_r = B1[:, :4]"
+    checks.append(Check(2, label, _rel(Ar_fd, height_ref), 1e-6))
+    checks.append(Check(2, "road velocity: B1" if lay.relative_state else
+                        "road velocity: B1[:, 4:]", _rel(Bw_fd, vel_ref) if np.any(vel_ref)
+                        else float(np.abs(Bw_fd).max()), 1e-6))
 
     # 3. discrete transition against the Euler discretisation; order against expm
     errors = {}
     for dt in (1e-3, 5e-4):
         m = build_model(p, options=ModelOptions(timestep=dt))
-        c = HalfCar(m, p)
+        c = Vehicle(m, p)
         Am = np.zeros((2 * m.nv, 2 * m.nv))
         Bm = np.zeros((2 * m.nv, m.nu))
         mujoco.mjd_transitionFD(m, c.data, 1e-6, True, Am, Bm, None, None)
         T = scipy.linalg.block_diag(c.P, c.V)
-        Ax, Bx = T @ Am @ np.linalg.inv(T), T @ Bm
+        Ax, Bx = T @ Am @ np.linalg.inv(T), T @ Bm[:, c.actuator_id]
         Ad, Bd = discretize(A, B, dt, "euler")
         if dt == 1e-3:
             checks.append(Check(3, "discrete A (mjd_transitionFD vs Euler)", _rel(Ax, Ad), 1e-6,
@@ -263,70 +277,103 @@ ORDER_TOLERANCE = 0.25
 TIME_DOMAIN_DT = 1e-4
 
 
-def _time_domain(p: VehicleParams) -> tuple[float, str]:
+class _Road:
+    """A two-track road for checks 5 and 7: one track bumped, the other as given."""
+
+    def __init__(self, left, right) -> None:
+        self.z_left, self.z_right = left.z, right.z
+        self.z, self.ds, self.s0 = left.z, left.ds, left.s0
+
+
+def _bump_road(lay, amplitude: float, bump_length: float, start: float, length: float,
+               ds: float | None = None):
+    """A bump under the left track; under both for one-track vehicles (quarter, pitch)."""
     from halfcar_mj import road as roads
+
+    kw = {} if ds is None else {"ds": ds}
+    bump = roads.speed_bump(amplitude=amplitude, bump_length=bump_length, start=start,
+                            length=length, **kw)
+    if all(c.track == "left" for c in lay.corners):
+        return bump
+    flat = roads.flat(length=length, **kw)
+    return _Road(bump, flat)
+
+
+def _time_domain(p) -> tuple[float, str]:
     from halfcar_mj.controllers import make
     from halfcar_mj.simulate import run
 
+    lay = layout(p)
     speed, duration, s_start = 5.0, 4.0, 5.0
-    bump = roads.speed_bump(amplitude=0.01, bump_length=2.0, start=8.0, length=40.0, ds=0.01)
+    bump = _bump_road(lay, 0.01, 2.0, 8.0, 40.0, ds=0.01)
     # A 0.1 ms step: the check is of the model, not of Euler's O(dt) error (check 3).
     model = build_model(p, bump, ModelOptions(timestep=TIME_DOMAIN_DT))
-    car = HalfCar(model, p)
-    res = run(car, make("passive", p), speed, duration, np.zeros(8), s_start, 1)
+    car = Vehicle(model, p)
+    res = run(car, make("passive", p), speed, duration, np.zeros(lay.n_states), s_start, 1)
     A, _, B1 = matrices(p)
     t = res.t
+
     # The loop holds the road points where they are at t_k over each step; feed the
     # analytic model the same road as a continuous-time input.
     def rhs(tt, x):
         s = s_start + speed * tt + car.axle_x
-        w = speed * car.road.slope(s)
+        z, slope = car.road.under(s, car.tracks)
+        w = speed * slope if lay.relative_state else np.concatenate([z, speed * slope])
         return A @ x + B1 @ w
 
     # w is piecewise constant (one value per heightfield cell): cap the step at one cell.
     cell_time = float(car.road.s[1] - car.road.s[0]) / speed
-    sol = scipy.integrate.solve_ivp(rhs, (t[0], t[-1]), np.zeros(8), t_eval=t, method="RK45",
-                                    rtol=1e-8, atol=1e-12, max_step=cell_time)
+    sol = scipy.integrate.solve_ivp(rhs, (t[0], t[-1]), np.zeros(lay.n_states), t_eval=t,
+                                    method="RK45", rtol=1e-8, atol=1e-12, max_step=cell_time)
     x_ref = sol.y.T
     peak = np.abs(x_ref).max(axis=0)
-    rel = np.abs(res.x - x_ref).max(axis=0) / peak
-    worst = int(np.argmax(rel))
-    return float(rel.max()), f"worst x{worst + 1}; dt={res.dt:g} s"
+    moving = peak > 1e-9 * peak.max()  # states the bump does not excite have no scale
+    rel = np.abs(res.x - x_ref).max(axis=0)[moving] / peak[moving]
+    worst = int(np.flatnonzero(moving)[np.argmax(rel)])
+    return float(rel.max()), f"worst {lay.state_names[worst]}; dt={res.dt:g} s"
 
 
-def _readback(m: mujoco.MjModel, p: VehicleParams) -> float:
+def _readback(m: mujoco.MjModel, p) -> float:
+    """Largest relative difference between the compiled model and the parameters."""
+    lay = layout(p)
     chassis = m.body("chassis").id
-    got = {
-        "body_mass": m.body_mass[chassis],
-        "pitch_inertia": m.body_inertia[chassis][1],
-        "front_unsprung_mass": m.body_mass[m.body("front_wheel").id],
-        "rear_unsprung_mass": m.body_mass[m.body("rear_wheel").id],
-        "front_spring_stiffness": m.tendon_stiffness[m.tendon("front_suspension").id],
-        "rear_spring_stiffness": m.tendon_stiffness[m.tendon("rear_suspension").id],
-        "front_damping": m.tendon_damping[m.tendon("front_suspension").id],
-        "rear_damping": m.tendon_damping[m.tendon("rear_suspension").id],
-        "front_tire_stiffness": m.tendon_stiffness[m.tendon("front_tire").id],
-        "rear_tire_stiffness": m.tendon_stiffness[m.tendon("rear_tire").id],
-        "front_tire_damping": m.tendon_damping[m.tendon("front_tire").id],
-        "rear_tire_damping": m.tendon_damping[m.tendon("rear_tire").id],
-        "cg_to_front": m.site_pos[m.site("front_suspension_top").id][0],
-        "cg_to_rear": -m.site_pos[m.site("rear_suspension_top").id][0],
-    }
-    # Wheels sit under the suspension tops.
-    extra = [
-        abs(m.body_pos[m.body("front_wheel").id][0] - p.cg_to_front),
-        abs(m.body_pos[m.body("rear_wheel").id][0] + p.cg_to_rear),
-    ]
-    errs = [abs(float(v) - getattr(p, k)) / max(abs(getattr(p, k)), 1.0) for k, v in got.items()]
-    return float(max(errs + extra))
+    pairs = [(m.body_mass[chassis], lay.body_mass)]
+    axis = {"pitch": 1, "roll": 0}
+    for dof, inertia in zip(lay.body_dofs[1:], lay.body_inertia):
+        pairs.append((m.body_inertia[chassis][axis[dof]], inertia))
+    for c in lay.corners:
+        wheel = m.body(c.element("wheel")).id
+        susp = m.tendon(c.element("suspension")).id
+        tire = m.tendon(c.element("tire")).id
+        top = m.site(c.element("suspension_top")).id
+        pairs += [
+            (m.body_mass[wheel], c.unsprung_mass),
+            (m.tendon_stiffness[susp], c.spring_stiffness),
+            (m.tendon_damping[susp], c.damping),
+            (m.tendon_stiffness[tire], c.tire_stiffness),
+            (m.tendon_damping[tire], c.tire_damping),
+            (m.site_pos[top][0], c.x), (m.site_pos[top][1], c.y),
+            # Wheels sit under the suspension tops.
+            (m.body_pos[wheel][0], c.x), (m.body_pos[wheel][1], c.y),
+        ]
+    rates = {(a, b): k for a, b, k in lay.antiroll}
+    names = [c.element("wheel_z") for c in lay.corners]
+    for tid in range(m.ntendon):
+        name = m.tendon(tid).name
+        if name.endswith("antiroll"):
+            left = names.index(name.replace("antiroll", "left_wheel_z"))
+            right = names.index(name.replace("antiroll", "right_wheel_z"))
+            adr = m.tendon_adr[tid]
+            pairs += [(m.tendon_stiffness[tid], rates.get((left, right), 0.0)),
+                      (m.wrap_prm[adr], lay.corners[left].y - lay.corners[right].y)]
+    return float(max(abs(float(got) - want) / max(abs(want), 1.0) for got, want in pairs))
 
 
-def _ray_check(p: VehicleParams) -> float:
-    from halfcar_mj import road as roads
-
-    profile = roads.speed_bump(amplitude=0.1, bump_length=3.0, start=10.0, length=30.0)
+def _ray_check(p) -> float:
+    lay = layout(p)
+    profile = _bump_road(lay, 0.1, 3.0, 10.0, 30.0)
     model = build_model(p, profile)
-    car = HalfCar(model, p)
+    car = Vehicle(model, p)
     d = car.data
     mujoco.mj_forward(model, d)
     road_group = int(model.geom_group[model.geom("road").id])
@@ -335,11 +382,19 @@ def _ray_check(p: VehicleParams) -> float:
     gid = np.zeros(1, dtype=np.int32)
     xs = np.linspace(9.0, 14.0, 97)
     err = 0.0
-    # The rows are identical, so the height does not depend on y; cast off the
-    # centre grid line (y = 0), where a ray can slip between two triangles.
-    for x in xs:
-        dist = mujoco.mj_ray(model, d, np.array([x, 0.37, 5.0]), np.array([0.0, 0.0, -1.0]),
-                             groups, 1, -1, gid)
-        err = max(err, abs((5.0 - dist) - float(car.road.height(x))),
-                  abs(float(car.road.height(x)) - float(profile.height(x))))
+    # Cast under each corner's track, off the grid lines between rows (a ray can slip
+    # between two triangles there): one-track roads have identical rows.
+    tracks = {c.track: (0.37 if c.track == "left" else -0.37) if car.road.track_inner_y == 0
+              else float(np.sign(c.y) * max(abs(c.y), car.road.track_inner_y + 0.05))
+              for c in lay.corners}
+    truth = {"left": getattr(profile, "z_left", profile.z),
+             "right": getattr(profile, "z_right", profile.z)}
+    for track, y in tracks.items():
+        for x in xs:
+            dist = mujoco.mj_ray(model, d, np.array([x, y, 5.0]), np.array([0.0, 0.0, -1.0]),
+                                 groups, 1, -1, gid)
+            here = float(car.road.height(x, track))
+            ref = float(np.interp(x, profile.s0 + profile.ds * np.arange(len(truth[track])),
+                                  truth[track]))
+            err = max(err, abs((5.0 - dist) - here), abs(here - ref))
     return err

@@ -1,7 +1,7 @@
-<!-- halfcar-mj scene: the half-car on a heightfield road, with light and sky.
+<!-- halfcar-mj scene: heightfield road, light and sky, shared by every vehicle; each
+     <vehicle>_scene.xml includes its vehicle file and this one.
      build_model() replaces the heightfield's size and data with the road profile. -->
 <mujoco model="halfcar scene">
-  <include file="halfcar.xml"/>
 
   <statistic center="0 0 0.6" extent="4"/>
 

@@ -10,17 +10,20 @@ from halfcar_mj import _io
 def register(sub) -> None:
     """Add the ``validate`` sub-command."""
     p = sub.add_parser("validate", help="prove the MuJoCo model equals the analytic model")
-    p.add_argument("--params", help="TOML or JSON file of VehicleParams fields")
+    p.add_argument("--vehicle", choices=["quarter", "pitch", "roll", "full"], default="pitch",
+                   help="vehicle to check (default pitch, the seed's half car)")
+    p.add_argument("--params", help="TOML or JSON file of that vehicle's parameter fields")
     p.add_argument("--json", help="also write the checks to this JSON file")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run checks 1-7; exit 0 when all pass, 1 when one fails."""
-    from halfcar_mj.params import VehicleParams
+    from halfcar_mj.params import params_class
     from halfcar_mj.validate import validate
 
-    params = VehicleParams.from_file(args.params) if args.params else VehicleParams()
+    cls = params_class(args.vehicle)
+    params = cls.from_file(args.params) if args.params else cls()
     result = validate(params)
     print(result.table())
     if args.json:

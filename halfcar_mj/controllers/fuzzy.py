@@ -48,7 +48,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from halfcar_mj.controllers.base import OBS_INDEX, OBS_SIZE
+from halfcar_mj.controllers.base import obs_layout
 from halfcar_mj.errors import ParameterError
 
 __all__ = [
@@ -564,18 +564,15 @@ def _evaluate_array(e, de, out, fp, ip):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _controller_forces(obs, ctl, fp, ip):  # pragma: no cover - compiled
-    # ctl = [e_front, e_rear, de_front, de_rear, de_front_minus, de_rear_minus (-1: none),
-    #        1/e_scale, 1/de_scale, force_scale] (indices stored as floats).
+def _controller_forces(obs, e_idx, de_idx, scales, fp, ip):  # pragma: no cover - compiled
+    # One rule base per actuator a: e = obs[e_idx[a]] / e_scale, de = obs[de_idx[a]] /
+    # de_scale; scales = [1/e_scale, 1/de_scale, force_scale].
     work = np.empty(_work_size(ip))
-    forces = np.empty(2)
-    for a in range(2):
-        e = obs[int(ctl[a])] * ctl[6]
-        rate = obs[int(ctl[2 + a])]
-        if ctl[4 + a] >= 0.0:
-            rate = rate - obs[int(ctl[4 + a])]
-        u = _infer(e, rate * ctl[7], fp, ip, work)
-        forces[a] = ctl[8] * u
+    n = e_idx.shape[0]
+    forces = np.empty(n)
+    for a in range(n):
+        u = _infer(obs[e_idx[a]] * scales[0], obs[de_idx[a]] * scales[1], fp, ip, work)
+        forces[a] = scales[2] * u
     return forces
 
 
@@ -924,9 +921,9 @@ class FuzzyPD:
 
 
 class FuzzyPDController:
-    """The seed's fuzzy PD controller: one :class:`FuzzyPD` per axle.
+    """The seed's fuzzy PD controller: one :class:`FuzzyPD` rule base per actuator.
 
-    For axle ``i`` (front, rear) the force is
+    For actuator ``i`` (one per corner of any vehicle) the force is
     ``u_i = force_scale * fis.evaluate(e_i / e_scale, de_i / de_scale)``, with
     ``e_i`` and ``de_i`` picked from the observation by ``error``. A positive
     force pushes the body up; a body that is high and rising (positive
@@ -936,10 +933,10 @@ class FuzzyPDController:
     ----------
     error : {"corner", "suspension"}, optional
         What the error is. ``"corner"`` (default): ``e_i`` is the body-corner
-        displacement ``z_sf`` / ``z_sr`` (m) and ``de_i`` the corner velocity
-        ``x5`` / ``x6`` (m/s). ``"suspension"``: ``e_i`` is the suspension
-        deflection ``x1`` / ``x2`` (m) and ``de_i`` its rate ``x5 - x7`` /
-        ``x6 - x8`` (m/s).
+        displacement from equilibrium (m; pitch car ``z_sf`` / ``z_sr``) and
+        ``de_i`` the corner velocity (m/s; ``x5`` / ``x6``). ``"suspension"``:
+        ``e_i`` is the suspension deflection (m; ``x1`` / ``x2``) and ``de_i``
+        its rate (m/s; ``x5 - x7`` / ``x6 - x8``).
     e_scale : float, optional
         Error that maps to normalised input 1, in m (default 0.05).
     de_scale : float, optional
@@ -948,15 +945,15 @@ class FuzzyPDController:
         Force for normalised output 1, in N (default 3000.0).
     fis : FuzzyPD or None, optional
         The inference system; default ``FuzzyPD()`` (the seed's rule base).
-    params : object, optional
-        Ignored; accepted so every controller factory has the same signature.
+    params : vehicle parameters, optional
+        The vehicle (its corners); the seed's pitch car when omitted.
 
     Attributes
     ----------
     name : str
         ``"fuzzy"``.
     fis : FuzzyPD
-        The inference system used for both axles.
+        The inference system used for every actuator.
 
     Raises
     ------
@@ -987,45 +984,40 @@ class FuzzyPDController:
         elif not isinstance(fis, FuzzyPD):
             raise ParameterError(f"fis must be a FuzzyPD or None, got {_show(fis)}")
         self.fis = fis
-        if error == "corner":
-            idx = (OBS_INDEX["z_sf"], OBS_INDEX["z_sr"], OBS_INDEX["x5"], OBS_INDEX["x6"], -1, -1)
-        else:
-            idx = (
-                OBS_INDEX["x1"],
-                OBS_INDEX["x2"],
-                OBS_INDEX["x5"],
-                OBS_INDEX["x6"],
-                OBS_INDEX["x7"],
-                OBS_INDEX["x8"],
-            )
-        self._ctl = _frozen(
-            np.array([*idx, 1.0 / self.e_scale, 1.0 / self.de_scale, self.force_scale])
-        )
+        ol = obs_layout(params)
+        index = np.arange(ol.size)
+        e_sl, de_sl = (ol.corner_z, ol.corner_v) if error == "corner" else (
+            ol.travel, ol.travel_rate)
+        self._e_idx = _frozen(index[e_sl].astype(np.int64))
+        self._de_idx = _frozen(index[de_sl].astype(np.int64))
+        self._scales = _frozen(
+            np.array([1.0 / self.e_scale, 1.0 / self.de_scale, self.force_scale]))
         self._fpack, self._ipack = fis._fp, fis._ip
         # Compile (or load from cache) for writable and read-only observations.
-        obs = np.zeros(OBS_SIZE)
-        _controller_forces(obs, self._ctl, self._fpack, self._ipack)
+        obs = np.zeros(ol.size)
+        self(obs)
         obs.flags.writeable = False
-        _controller_forces(obs, self._ctl, self._fpack, self._ipack)
+        self(obs)
 
     def reset(self) -> None:
         """Forget internal state before a new run (this controller has none)."""
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """Return the commanded forces ``[u_f, u_r]`` in N.
+        """Return the commanded forces in N, one per actuator.
 
         Parameters
         ----------
-        obs : numpy.ndarray, shape (OBS_SIZE,)
+        obs : numpy.ndarray, shape (ObsLayout.size,)
             Observation as laid out in :mod:`halfcar_mj.controllers.base`
             (float64; not validated here).
 
         Returns
         -------
-        numpy.ndarray, shape (2,)
-            Front and rear force in N, a new array; positive pushes the body up.
+        numpy.ndarray, shape (n_c,)
+            Force per actuator in N, a new array; positive pushes the body up.
         """
-        return _controller_forces(obs, self._ctl, self._fpack, self._ipack)
+        return _controller_forces(obs, self._e_idx, self._de_idx, self._scales, self._fpack,
+                                  self._ipack)
 
     def settings(self) -> dict:
         """Return the options as a JSON-serialisable dict.

@@ -1,22 +1,27 @@
-r"""LQR full-state feedback designed on the analytic model (seed eqs. 16-19).
+r"""LQR full-state feedback designed on the analytic model (seed eqs. 16-19), any vehicle.
 
 The gain comes from :func:`control.lqr` on the analytic (A, B) with Bryson's
-weights (eq. 17): Q = diag(1/x_max^2), R = diag(1/u_max^2). The seed's eq. (16)
-has a terminal weight H; over an infinite horizon it drops out and the
-algebraic Riccati equation (19) gives the stationary gain, which is what the
-seed solves with MATLAB's ``care``.
+weights (eq. 17) on the cost vector e (:func:`halfcar_mj.analytic.cost_matrix`):
+Q = C_e' diag(1/e_max^2) C_e, R = diag(1/u_max^2). For the quarter, pitch and
+roll cars e is the state, so Q = diag(1/x_max^2). The seed's eq. (16) has a
+terminal weight H; over an infinite horizon it drops out and the algebraic
+Riccati equation (19) gives the stationary gain, which is what the seed solves
+with MATLAB's ``care``.
 
-Default bounds (Bryson's "largest acceptable value" of each state):
+Default bounds (Bryson's "largest acceptable value"), the same at every corner:
 
-=====  ========  =====  ==============================================
-state  x_max     unit   why
-=====  ========  =====  ==============================================
-x1,x2  0.05      m      suspension travel of a passenger car, +-5 cm
-x3,x4  0.01      m      tire deflection, 1 cm keeps the load variation
-x5,x6  0.1       m/s    body-corner velocity: the comfort target
-x7,x8  1.0       m/s    wheel velocity: only loosely penalised
-u      3000      N      actuator force limit (= the ctrlrange)
-=====  ========  =====  ==============================================
+=====================  ========  =====  ==============================================
+block of e             e_max     unit   why
+=====================  ========  =====  ==============================================
+suspension travel      0.05      m      suspension travel of a passenger car, +-5 cm
+tire deflection        0.01      m      tire deflection, 1 cm keeps the load variation
+body-corner velocity   0.1       m/s    the comfort target
+wheel velocity         1.0       m/s    only loosely penalised
+u                      3000      N      actuator force limit (= the ctrlrange)
+=====================  ========  =====  ==============================================
+
+For the pitch car these are the Table 1 bounds (0.05, 0.05, 0.01, 0.01, 0.1,
+0.1, 1, 1).
 """
 
 from __future__ import annotations
@@ -24,74 +29,101 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from halfcar_mj.analytic import matrices
-from halfcar_mj.controllers.base import OBS_SIZE, LinearFeedback
+from halfcar_mj import _checks
+from halfcar_mj.analytic import cost_matrix, equilibrium_map, matrices
+from halfcar_mj.controllers.base import LinearFeedback, obs_layout
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import VehicleParams
+from halfcar_mj.vehicles import layout
 
-#: Default Bryson bounds on the Table 1 states (m, m, m, m, m/s, m/s, m/s, m/s).
+#: Default Bryson bounds of the cost-vector blocks (m, m, m/s, m/s).
+DEFAULT_BLOCK_MAX: tuple[float, ...] = (0.05, 0.01, 0.1, 1.0)
+#: Default Bryson bounds on the pitch car's Table 1 states (m, m, m, m, m/s, m/s, m/s, m/s).
 DEFAULT_X_MAX: tuple[float, ...] = (0.05, 0.05, 0.01, 0.01, 0.1, 0.1, 1.0, 1.0)
-#: Default Bryson bounds on the forces (N).
+#: Default Bryson bounds on the pitch car's two forces (N).
 DEFAULT_U_MAX: tuple[float, float] = (3000.0, 3000.0)
+#: Default Bryson bound of every actuator force (N).
+DEFAULT_FORCE: float = 3000.0
 
 
-def _bounds(name: str, value, n: int) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ParameterError(f"{name} must have shape ({n},), found {arr.shape}")
-    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-        raise ParameterError(f"{name} must be finite and > 0 in every entry, got {arr.tolist()}")
-    return arr
-
-
-def bryson_weights(
-    x_max=DEFAULT_X_MAX, u_max=DEFAULT_U_MAX
-) -> tuple[np.ndarray, np.ndarray]:
-    """Q = diag(1/x_max^2) (8x8) and R = diag(1/u_max^2) (2x2), the seed's eq. (17).
+def cost_bounds(x_max, u_max, n_corners: int) -> tuple[np.ndarray, np.ndarray]:
+    """Expand Bryson bounds to one per cost-vector entry (4 n_c) and one per actuator.
 
     Parameters
     ----------
-    x_max : float or sequence of 8 floats
-        Largest acceptable value of each Table 1 state (m, m/s).
-    u_max : float or sequence of 2 floats
+    x_max : float or sequence
+        One number, 4 numbers (one per block of e, for every corner) or 4 n_c.
+    u_max : float or sequence
+        One number or n_c.
+    n_corners : int
+    """
+    xm = _checks.vector("x_max", x_max, None, "m, m/s", low=0.0, strict=True, broadcast=True)
+    if xm.size == 1:
+        xm = np.repeat(xm, 4 * n_corners)
+    elif xm.size == 4 and n_corners != 1:
+        xm = np.repeat(xm, n_corners)
+    if xm.size != 4 * n_corners:
+        raise ParameterError(
+            f"x_max must have 4 or {4 * n_corners} entries, found {xm.size}")
+    um = _checks.vector("u_max", u_max, None, "N", low=0.0, strict=True, broadcast=True)
+    if um.size == 1:
+        um = np.repeat(um, n_corners)
+    if um.size != n_corners:
+        raise ParameterError(f"u_max must have 1 or {n_corners} entries, found {um.size}")
+    return xm, um
+
+
+def bryson_weights(x_max=DEFAULT_X_MAX, u_max=DEFAULT_U_MAX, n_corners: int = 2
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """W = diag(1/e_max^2) (4 n_c square) and R = diag(1/u_max^2) (n_c square), eq. (17).
+
+    Parameters
+    ----------
+    x_max : float or sequence
+        Largest acceptable value of each cost-vector entry (see :func:`cost_bounds`).
+    u_max : float or sequence
         Largest acceptable force of each actuator (N).
+    n_corners : int
+        Number of corners (2 for the pitch car).
 
     Raises
     ------
     ParameterError
-        If a bound is not finite and > 0, or the shapes are wrong.
+        If a bound is not finite and > 0, or the lengths are wrong.
     """
-    xm = _bounds("x_max", x_max, 8)
-    um = _bounds("u_max", u_max, 2)
+    xm, um = cost_bounds(x_max, u_max, n_corners)
     return np.diag(1.0 / xm**2), np.diag(1.0 / um**2)
 
 
 class LQR(LinearFeedback):
-    """Infinite-horizon LQR on the analytic half-car, u = -K x.
+    """Infinite-horizon LQR on the analytic model of any vehicle, u = -K (x - E z_r).
+
+    E z_r is the static equilibrium state on the road heights under the wheels
+    (:func:`~halfcar_mj.analytic.equilibrium_map`): zero for the quarter, pitch
+    and roll cars, the road-following pose for the full car.
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Plant the gain is designed for (seed Table 2 when omitted).
-    x_max : sequence of 8 floats, optional
-        Bryson bounds of the Table 1 states (see the module table).
-    u_max : sequence of 2 floats, optional
+    params : vehicle parameters, optional
+        Plant the gain is designed for (the seed's pitch car when omitted).
+    x_max : float or sequence, optional
+        Bryson bounds of the cost vector (4 blocks, or one per entry; module table).
+    u_max : float or sequence, optional
         Bryson bounds of the forces in N.
     Q, R : numpy.ndarray, optional
-        Explicit weights; override ``x_max`` / ``u_max``. Q must be symmetric
-        positive semi-definite (8x8), R symmetric positive definite (2x2).
+        Explicit weights on the state (n x n) and the forces; override
+        ``x_max`` / ``u_max``. Q must be symmetric positive semi-definite, R
+        symmetric positive definite.
 
     Attributes
     ----------
-    K : numpy.ndarray, shape (2, 8)
+    K : numpy.ndarray, shape (n_c, n)
         State feedback gain (N/m, N s/m).
     Q, R : numpy.ndarray
         The weights used.
-    S : numpy.ndarray, shape (8, 8)
+    S : numpy.ndarray, shape (n, n)
         Riccati solution; the optimal cost from x0 is x0' S x0.
-    poles : numpy.ndarray, shape (8,)
+    poles : numpy.ndarray, shape (n,)
         Closed-loop eigenvalues of A - B K (1/s).
     """
 
@@ -99,21 +131,27 @@ class LQR(LinearFeedback):
 
     def __init__(
         self,
-        params: VehicleParams | None = None,
-        x_max=DEFAULT_X_MAX,
-        u_max=DEFAULT_U_MAX,
+        params=None,
+        x_max=DEFAULT_BLOCK_MAX,
+        u_max=DEFAULT_FORCE,
         Q: np.ndarray | None = None,
         R: np.ndarray | None = None,
     ) -> None:
         self.params = VehicleParams() if params is None else params
-        Qb, Rb = bryson_weights(x_max, u_max)
-        self.x_max = tuple(float(v) for v in _bounds("x_max", x_max, 8))
-        self.u_max = tuple(float(v) for v in _bounds("u_max", u_max, 2))
-        self.Q = _check_weight("Q", Qb if Q is None else Q, 8, definite=False)
-        self.R = _check_weight("R", Rb if R is None else R, 2, definite=True)
+        lay = layout(self.params)
+        n, nc = lay.n_states, lay.n_corners
+        xm, um = cost_bounds(x_max, u_max, nc)
+        self.x_max = tuple(float(v) for v in xm)
+        self.u_max = tuple(float(v) for v in um)
+        Ce = cost_matrix(self.params)
+        Qb = Ce.T @ np.diag(1.0 / xm**2) @ Ce
+        Qb = 0.5 * (Qb + Qb.T)  # exactly symmetric (rounding in the products)
+        Rb = np.diag(1.0 / um**2)
+        self.Q = _check_weight("Q", Qb if Q is None else Q, n, definite=False)
+        self.R = _check_weight("R", Rb if R is None else R, nc, definite=True)
         A, B, _ = matrices(self.params)
         self.A, self.B = A, B
-        if np.linalg.matrix_rank(control.ctrb(A, B)) < 8:
+        if np.linalg.matrix_rank(control.ctrb(A, B)) < n:
             # Uncontrollable modes must at least be stable (stabilisable pair).
             eig = np.linalg.eigvals(A)
             if np.any(eig.real >= 0):
@@ -125,9 +163,13 @@ class LQR(LinearFeedback):
         self.K = np.asarray(K, dtype=float)
         self.S = np.asarray(S, dtype=float)
         self.poles = np.asarray(poles)
-        gain = np.zeros((2, OBS_SIZE))
-        gain[:, :8] = self.K
-        self._set_gain(gain)
+        ol = obs_layout(self.params)
+        gain = np.zeros((nc, ol.size))
+        gain[:, ol.x] = self.K
+        # u = -K (x - E z_r): regulate about the static equilibrium on the current road
+        # (E = 0 except for the full car, whose state holds absolute positions).
+        gain[:, ol.road_z] = -self.K @ equilibrium_map(self.params)
+        self._set_gain(gain, self.params)
 
     def settings(self) -> dict:
         return {

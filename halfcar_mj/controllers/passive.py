@@ -4,21 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from halfcar_mj.controllers.base import OBS_SIZE, LinearFeedback
+from halfcar_mj.controllers.base import LinearFeedback, obs_layout
 
 
 class Passive(LinearFeedback):
-    """u = 0: the car on its springs and dampers alone.
+    """u = 0: the car on its springs and dampers alone (any vehicle).
 
     A linear state feedback with a zero gain, so the loop's fast path serves it.
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Unused; accepted for a uniform factory signature.
+    params : vehicle parameters, optional
+        The vehicle (its number of actuators); the seed's pitch car when omitted.
     """
 
     name = "passive"
 
     def __init__(self, params=None) -> None:
-        self._set_gain(np.zeros((2, OBS_SIZE)))
+        ol = obs_layout(params)
+        self._set_gain(np.zeros((ol.n_corners, ol.size)), params)

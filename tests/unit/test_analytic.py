@@ -65,15 +65,20 @@ def test_seed_sign_errors_are_corrected():
 def test_statespace_and_direct_frequency_response_agree_with_python_control():
     p = VehicleParams()
     sys = statespace(p)
-    assert sys.ninputs == 4 and sys.noutputs == 8 and sys.nstates == 8
-    C, D = output_matrices(p)
+    C, D, D1, names = output_matrices(p)
+    assert sys.ninputs == 4 and sys.noutputs == len(names) == 12 and sys.nstates == 8
     A, B, B1 = matrices(p)
     f = np.array([0.3, 1.0, 5.0, 12.0])
-    H = frequency_response(A, np.hstack([B, B1]), C, D, f)
+    H = frequency_response(A, np.hstack([B, B1]), C, np.hstack([D, D1]), f)
     ref = np.stack([sys(2j * np.pi * fi) for fi in f])
     np.testing.assert_allclose(H, ref, rtol=1e-9)
-    # Static tire load change per unit tire compression is -k_t.
-    assert C[6, 2] == -p.front_tire_stiffness
+    # Dynamic tire load change per unit tire compression is -k_t.
+    assert C[names.index("tire_load_front"), 2] == -p.front_tire_stiffness
+    # Body acceleration is eq. (3): (F_f + F_r) / m_s; travel is x1.
+    assert C[names.index("body_acc"), 0] == pytest.approx(-p.front_spring_stiffness / p.body_mass)
+    assert D[names.index("body_acc"), 0] == pytest.approx(1.0 / p.body_mass)
+    np.testing.assert_allclose(C[names.index("travel_rear")], [0, 1, 0, 0, 0, 0, 0, 0],
+                               atol=1e-15)
 
 
 def test_discretize_euler_and_zoh():

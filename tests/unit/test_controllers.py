@@ -73,9 +73,9 @@ def test_closed_loop_is_stable_in_mujoco_random_vehicles(p):
 @pytest.mark.parametrize(
     "kwargs, needle",
     [
-        ({"x_max": [0.1] * 7}, "x_max must have shape (8,), found (7,)"),
-        ({"x_max": [0.0] + [0.1] * 7}, "x_max must be finite and > 0"),
-        ({"u_max": [3000.0, -1.0]}, "u_max must be finite and > 0"),
+        ({"x_max": [0.1] * 7}, "x_max must have 4 or 8 entries, found 7"),
+        ({"x_max": [0.0] + [0.1] * 7}, "x_max[0] must be > 0"),
+        ({"u_max": [3000.0, -1.0]}, "u_max[1] must be > 0"),
         ({"R": np.zeros((2, 2))}, "R must be positive definite"),
         ({"Q": -np.eye(8)}, "Q must be positive semi-definite"),
         ({"Q": np.eye(7)}, "Q must have shape (8, 8), found (7, 7)"),
@@ -107,8 +107,11 @@ def test_factory_names_and_options():
 
 
 def test_skyhook_pushes_against_body_corner_velocity():
+    from halfcar_mj.controllers.base import obs_layout
+
     obs = np.zeros(OBS_SIZE)
-    obs[4], obs[5] = 0.2, -0.1
+    obs[obs_layout().corner_v] = 0.2, -0.1
+    obs[4], obs[5] = 7.0, 7.0  # x5, x6 hold the same corner velocities in a real run
     np.testing.assert_allclose(Skyhook(c_sky=2000.0)(obs), [-400.0, 200.0])
 
 

@@ -15,6 +15,7 @@ import pytest
 
 MODULES = [
     "halfcar_mj.params",
+    "halfcar_mj.vehicles",
     "halfcar_mj.analytic",
     "halfcar_mj.model",
     "halfcar_mj.simulate",

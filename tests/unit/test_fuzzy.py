@@ -305,14 +305,23 @@ def test_error_message_wording():
 
 
 def make_obs(**values: float) -> np.ndarray:
+    """A pitch-car observation from Table 1 names, with the derived blocks consistent."""
+    from halfcar_mj.controllers.base import obs_layout
+
     obs = np.zeros(OBS_SIZE)
     for name, value in values.items():
         obs[OBS_INDEX[name]] = value
+    ol = obs_layout()
+    x = obs[:8]
+    obs[ol.corner_v] = x[4:6]
+    obs[ol.travel] = x[0:2]
+    obs[ol.travel_rate] = x[4:6] - x[6:8]
+    obs[ol.wheel_v] = x[6:8]
     return obs
 
 
 def test_controller_corner_mode(fis):
-    ctrl = FuzzyPDController(fis=fis, params=object())
+    ctrl = FuzzyPDController(fis=fis)
     assert isinstance(ctrl, Controller)
     assert ctrl.name == "fuzzy"
     obs = make_obs(z_sf=0.02, z_sr=-0.07, x5=0.1, x6=-0.3, x1=0.5, x7=9.0)

@@ -21,10 +21,13 @@ from halfcar_mj.model import (
 )
 
 
-def test_model_files_load_on_their_own():
-    for name in ("halfcar.xml", "scene.xml"):
+@pytest.mark.parametrize("stem, nq, nu", [("quarter_car", 2, 1), ("halfcar", 4, 2),
+                                           ("roll_car", 4, 2), ("full_car", 7, 4)])
+def test_model_files_load_on_their_own(stem, nq, nu):
+    for name in (f"{stem}.xml", f"{stem}_scene.xml"):
         m = mujoco.MjModel.from_xml_path(str(model_dir() / name))
-        assert m.nq == 4 and m.nu == 2
+        assert m.nq == nq and m.nu == nu
+    assert mujoco.MjModel.from_xml_path(str(model_dir() / "scene.xml")).nhfield == 1
 
 
 def test_every_element_is_named():

@@ -55,7 +55,7 @@ def test_bad_values_name_the_field(field, value, rule):
 
 
 def test_from_dict_refuses_unknown_keys():
-    with pytest.raises(ParameterError, match="unknown field 'mass'"):
+    with pytest.raises(ParameterError, match="unknown .*field 'mass'"):
         VehicleParams.from_dict({"mass": 3.0})
     with pytest.raises(ParameterError, match="unknown VehicleParams field"):
         VehicleParams().replace(wheel_mass=3.0)

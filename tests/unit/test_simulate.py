@@ -49,10 +49,10 @@ def test_control_period_holds_the_command():
     [
         ({"control_dt": 0.0015}, "control_dt (0.0015) must be an integer multiple of the physics"
                                  " timestep (0.001)"),
-        ({"control_dt": -1.0}, "control_dt must be a finite number > 0"),
-        ({"duration": 0.0}, "duration must be a finite number > 0"),
+        ({"control_dt": -1.0}, "control_dt must be > 0 s"),
+        ({"duration": 0.0}, "duration must be > 0 s"),
         ({"controller": "pid"}, "unknown controller 'pid'"),
-        ({"x0": [0.0] * 7}, "x0 must be 8 finite numbers"),
+        ({"x0": [0.0] * 7}, "x0 must have 8 entries"),
         ({"speed": -2.0}, "speed must be"),
         ({"controller_options": {"c_sky": -3.0}, "controller": "skyhook"}, "c_sky"),
     ],
@@ -176,10 +176,79 @@ def test_divergence_is_an_error_not_a_result(tmp_path):
     """MuJoCo resets the data on a bad acceleration; the loop must not call that a run."""
     from halfcar_mj.errors import SimulationError
 
-    tiny = VehicleParams(front_unsprung_mass=0.001, rear_unsprung_mass=0.001)
+    class LateNaN:
+        name = "late-nan"
+        calls = 0
+
+        def reset(self):
+            self.calls = 0
+
+        def __call__(self, obs):
+            self.calls += 1
+            return np.zeros(2) if self.calls < 500 else np.full(2, np.nan)
+
     with pytest.raises(SimulationError, match="diverged"):
-        simulate("passive", "seed", params=tiny, duration=1.0)
+        simulate(LateNaN(), "seed", duration=1.0)
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_an_unstable_euler_step_is_refused_before_the_run():
+    """Issue 9: stiff tires (6e8 N/m) made LQR and fuzzy runs blow up to 54 m silently."""
+    stiff = VehicleParams(front_tire_stiffness=6e8, rear_tire_stiffness=6e8)
+    for name in ("lqr", "fuzzy", "passive"):
+        with pytest.raises(ParameterError, match=r"unstable .* use timestep <= 0.0004 s"):
+            simulate(name, "seed", params=stiff, duration=1.0)
+    tiny = VehicleParams(front_unsprung_mass=0.001, rear_unsprung_mass=0.001)
+    with pytest.raises(ParameterError, match="spectral radius"):
+        simulate("passive", "seed", params=tiny, duration=1.0)
+    # The smaller timestep the message names does run.
+    from halfcar_mj.model import ModelOptions
+
+    res = simulate("lqr", "seed", params=stiff, duration=0.2,
+                   model_options=ModelOptions(timestep=4e-4))
+    assert np.isfinite(res.x).all()
+
+
+def test_an_unstable_closed_loop_is_refused():
+    from halfcar_mj.controllers import LQR
+
+    lqr = LQR()
+    with pytest.raises(ParameterError, match="closed loop with 'lqr' is unstable"):
+        simulate(lqr, "seed", duration=1.0, control_dt=0.05)
+
+
+def test_leaving_the_physical_bounds_is_an_error_with_the_time():
+    """A positive-feedback controller pumps energy in: refused mid-run, never returned."""
+    from halfcar_mj.errors import SimulationError
+
+    class Pump:
+        name = "pump"
+
+        def reset(self):
+            pass
+
+        def __call__(self, obs):
+            return np.clip(4e4 * obs[4:6], -3000, 3000)
+
+    with pytest.raises(SimulationError, match=r"physical bounds at t = [0-9.]+ s: "):
+        simulate(Pump(), "seed", duration=10.0)
+
+
+@pytest.mark.parametrize("value, needle", [(3.0, r"must return 2 forces in N \(shape"),
+                                           (None, "must return 2 forces"),
+                                           ([1.0, np.inf], "returned a non-finite force")])
+def test_a_bad_first_command_names_the_controller(value, needle):
+    class Bad:
+        name = "bad"
+
+        def reset(self):
+            pass
+
+        def __call__(self, obs):
+            return value
+
+    with pytest.raises(ParameterError, match="controller 'bad' " + needle):
+        simulate(Bad(), "seed", duration=0.1)
 
 
 def test_road_must_cover_the_run():
