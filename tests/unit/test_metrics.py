@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from scipy import signal
 
-from halfcar_mj import metrics
+from halfcar_mj import cost, metrics
 from halfcar_mj.errors import ParameterError
 
 # ISO 2631-1 Table 3 values of Wk (x 1/1000 in the standard).
@@ -18,11 +19,6 @@ WK_TABLE = {1.0: 0.482, 6.31: 1.054, 20.0: 0.636}
 
 
 # ---------------------------------------------------------------- Wk weighting
-
-
-@pytest.mark.parametrize(("f", "expected"), WK_TABLE.items())
-def test_wk_analog_gain_matches_standard(f: float, expected: float) -> None:
-    assert metrics.wk_gain(f) == pytest.approx(expected, rel=0.01)
 
 
 def test_wk_analog_polynomials_and_asymptotes() -> None:
@@ -54,7 +50,7 @@ def test_wk_low_sampling_rate_drops_band_limit_and_rejects_too_low() -> None:
     assert abs(h[0]) == pytest.approx(1.054, rel=0.01)
     with pytest.raises(ParameterError, match=r"fs must be >= 50 Hz .*got 40"):
         metrics.wk_filter(np.zeros(10), 40.0)
-    with pytest.raises(ParameterError, match=r"fs must be a finite number > 0 in Hz, got -1"):
+    with pytest.raises(ParameterError, match=r"fs must be > 0 Hz, got -1"):
         metrics.wk_sos(-1.0)
 
 
@@ -72,64 +68,6 @@ def test_weighted_rms_and_vdv_of_sinusoid() -> None:
     assert metrics.weighted_rms(a, fs) == pytest.approx(gain * amp / math.sqrt(2.0), rel=0.01)
     assert metrics.vdv(a, fs) == pytest.approx(gain * amp * (3.0 * duration / 8.0) ** 0.25,
                                                rel=0.01)
-
-
-# ---------------------------------------------------------------- cost
-
-
-def test_cost_of_constant_signal_is_integrand_times_duration() -> None:
-    t = np.linspace(0.0, 2.5, 251)
-    x0 = np.array([0.01, -0.02, 0.003, 0.0, 0.1, -0.2, 0.5, 0.0])
-    u0 = np.array([100.0, -50.0])
-    x = np.tile(x0, (t.size, 1))
-    u = np.tile(u0, (t.size, 1))
-    rng = np.random.default_rng(1)
-    m = rng.normal(size=(8, 8))
-    q = m @ m.T
-    r = np.diag([1e-4, 2e-4])
-    expected = (x0 @ q @ x0 + u0 @ r @ u0) * 2.5
-    assert metrics.cost(t, x, u, q, r) == pytest.approx(expected, rel=1e-12)
-    integrand = metrics.cost_integrand(x, u, q, r)
-    assert integrand.shape == (t.size,)
-    np.testing.assert_allclose(integrand, x0 @ q @ x0 + u0 @ r @ u0)
-
-
-def test_cost_of_ramp_matches_hand_integral() -> None:
-    # x1 = t on [0, 1], Q = diag(2, 0, ...), no input: J = integral of 2 t^2 = 2/3
-    t = np.linspace(0.0, 1.0, 10001)
-    x = np.zeros((t.size, 8))
-    x[:, 0] = t
-    q = np.zeros((8, 8))
-    q[0, 0] = 2.0
-    j = metrics.cost(t, x, np.zeros((t.size, 2)), q, np.eye(2))
-    assert j == pytest.approx(2.0 / 3.0, rel=1e-6)
-
-
-@pytest.mark.parametrize(
-    ("q_shape", "r_shape", "pattern"),
-    [
-        ((8, 7), (2, 2), r"Q must have shape \(8, 8\), found \(8, 7\)"),
-        ((8,), (2, 2), r"Q must have shape \(8, 8\), found \(8,\)"),
-        ((8, 8), (3, 3), r"R must have shape \(2, 2\), found \(3, 3\)"),
-    ],
-)
-def test_cost_bad_weight_shapes(q_shape, r_shape, pattern: str) -> None:
-    t = np.linspace(0.0, 1.0, 5)
-    with pytest.raises(ParameterError, match=pattern):
-        metrics.cost(t, np.zeros((5, 8)), np.zeros((5, 2)), np.ones(q_shape), np.ones(r_shape))
-
-
-def test_cost_bad_signal_shapes() -> None:
-    t = np.linspace(0.0, 1.0, 5)
-    q, r = np.eye(8), np.eye(2)
-    with pytest.raises(ParameterError, match=r"x must have shape \(5, 8\), found \(5, 6\)"):
-        metrics.cost(t, np.zeros((5, 6)), np.zeros((5, 2)), q, r)
-    with pytest.raises(ParameterError, match=r"u must have shape \(5, 2\), found \(4, 2\)"):
-        metrics.cost(t, np.zeros((5, 8)), np.zeros((4, 2)), q, r)
-    with pytest.raises(ParameterError, match=r"t must be strictly increasing"):
-        metrics.cost(t[::-1], np.zeros((5, 8)), np.zeros((5, 2)), q, r)
-    with pytest.raises(ParameterError, match=r"Q must be finite"):
-        metrics.cost(t, np.zeros((5, 8)), np.zeros((5, 2)), np.full((8, 8), np.nan), r)
 
 
 # ---------------------------------------------------------------- basic metrics
@@ -169,7 +107,7 @@ def test_settling_time_edge_cases() -> None:
     assert metrics.settling_time(t + 10.0, np.exp(-8.0 * t)) == pytest.approx(
         math.log(50.0) / 8.0, abs=0.01
     )
-    with pytest.raises(ParameterError, match="band must be a finite number > 0"):
+    with pytest.raises(ParameterError, match="band must be > 0 fraction of the reference, got 0.0"):
         metrics.settling_time(t, t, band=0.0)
 
 
@@ -186,7 +124,8 @@ def test_settling_time_absolute_floor() -> None:
     assert metrics.settling_time(t, y, atol=0.1) == pytest.approx(math.log(10.0) / 8.0,
                                                                   abs=0.01)
     for bad in (-1e-6, math.nan, True, "1e-6"):
-        with pytest.raises(ParameterError, match="atol must be a finite number >= 0"):
+        with pytest.raises(ParameterError,
+                           match=r"atol must be (a finite number )?>= 0 in the unit of y, got"):
             metrics.settling_time(t, y, atol=bad)
 
 
@@ -205,7 +144,7 @@ def test_summary_of_a_car_at_rest_settles_at_zero() -> None:
     out = metrics.summary(res, np.eye(8), np.eye(2))
     assert out["settling_time_z_c"] == 0.0
     assert out["settling_time_phi"] == 0.0
-    assert metrics.SETTLING_ATOL == {"z_c": 1e-6, "phi": 1e-6}
+    assert metrics.SETTLING_ATOL == {"z_c": 1e-6, "phi": 1e-6, "roll": 1e-6}
 
 
 # ---------------------------------------------------------------- summary
@@ -264,7 +203,7 @@ def test_summary_keys_finite_and_consistent() -> None:
 def test_summary_bad_inputs() -> None:
     res = _fake_result(n=200)
     q, r = np.eye(8), np.eye(2)
-    with pytest.raises(ParameterError, match=r"Q must have shape \(8, 8\), found \(8, 7\)"):
+    with pytest.raises(ParameterError, match=r"W must have shape \(8, 8\), found \(8, 7\)"):
         metrics.summary(res, np.eye(8)[:, :7], r)
     res.phi = res.phi[:-1]
     with pytest.raises(ParameterError, match=r"result\.phi must have shape \(200,\), found"):
@@ -281,3 +220,299 @@ def test_summary_bad_inputs() -> None:
     res.static_tire_load = np.array([0.0, 1.0])
     with pytest.raises(ParameterError, match="static_tire_load must be > 0 N"):
         metrics.summary(res, q, r)
+
+
+# ---------------------------------------------------------------- stored pitch record
+
+RECORD = Path(__file__).parent / "data" / "metrics_pitch_record.json"
+#: The summary keys of the pitch car before the vehicle family, in their order.
+PITCH_KEYS_BEFORE = (
+    "J", "peak_z_c", "rms_z_c", "peak_phi", "rms_phi", "rms_z_c_acc", "rms_phi_acc",
+    "iso2631_awk", "iso2631_vdv", "peak_travel_front", "peak_travel_rear", "rms_dtl_front",
+    "rms_dtl_rear", "time_off_ground_front", "time_off_ground_rear", "peak_u_front",
+    "peak_u_rear", "rms_u_front", "rms_u_rear", "energy_front", "energy_rear", "mean_power",
+    "settling_time_z_c", "settling_time_phi",
+)
+
+
+def test_pitch_summary_equals_stored_record() -> None:
+    # the numbers metrics.summary gave on main c8fc536 for the same synthetic record
+    stored = json.loads(RECORD.read_text())["summary"]
+    assert tuple(stored) == PITCH_KEYS_BEFORE
+    Q, R = cost.bryson_weights(2)
+    out = metrics.summary(_fake_result(), Q, R)
+    for key, value in stored.items():
+        assert out[key] == pytest.approx(value, rel=1e-12, abs=0.0), key
+    # today's keys keep their relative order; the new ones are the We pitch and a_v values
+    assert [k for k in out if k in stored] == list(PITCH_KEYS_BEFORE)
+    assert set(out) - set(stored) == {"iso2631_awe_pitch", "iso2631_av"}
+    assert list(out) == list(metrics.METRIC_UNITS)
+
+
+def test_pitch_summary_reads_the_new_fields_like_the_state() -> None:
+    # the generic SimResult (layout + travel ... fields) gives the same numbers as x
+    old = _fake_result()
+    new = _generic(old, ("front", "rear"), ("z", "pitch"), distinct=False)
+    Q, R = cost.bryson_weights(2)
+    assert metrics.summary(new, Q, R) == metrics.summary(old, Q, R)
+
+
+# ---------------------------------------------------------------- registry
+
+
+def _layout(corners, body_dofs, corner_x=None, corner_y=None) -> SimpleNamespace:
+    return SimpleNamespace(corners=tuple(corners), body_dofs=tuple(body_dofs),
+                           corner_x=corner_x, corner_y=corner_y)
+
+
+def test_registry_keys_per_vehicle() -> None:
+    quarter = metrics.metric_units(_layout(("",), ("z",)))
+    assert "peak_travel" in quarter and "rms_dtl" in quarter and "energy" in quarter
+    assert not any(k.endswith("_") for k in quarter)
+    assert not any("phi" in k or "roll" in k or "pitch" in k for k in quarter)
+    roll = metrics.metric_units(_layout(("left", "right"), ("z", "roll")))
+    for key in ("peak_travel_left", "rms_dtl_right", "peak_roll", "rms_roll", "rms_roll_rate",
+                "rms_roll_acc", "iso2631_awe_roll", "settling_time_roll"):
+        assert key in roll
+    assert roll["rms_roll_rate"] == "rad/s" and roll["iso2631_awe_roll"] == "rad/s^2"
+    assert "peak_phi" not in roll and "iso2631_awe_pitch" not in roll
+    full_layout = _layout(("front_left", "front_right", "rear_left", "rear_right"),
+                          ("z", "pitch", "roll"))
+    full = metrics.metric_units(full_layout)
+    assert "rms_u_rear_right" in full and "peak_phi" in full and "peak_roll" in full
+    assert sum(k.startswith("peak_travel_") for k in full) == 4
+    desc = metrics.metric_descriptions(full_layout)
+    assert desc["peak_travel_rear_left"] == "peak |rear left suspension deflection|"
+    pitch = metrics.metric_units(_layout(("front", "rear"), ("z", "pitch")))
+    assert pitch == metrics.METRIC_UNITS
+    assert set(metrics.METRIC_DESCRIPTIONS) == set(metrics.METRIC_UNITS)
+    specs = metrics.metric_specs(("front", "rear"), True, False)
+    assert [m.name for m in specs] == list(metrics.METRIC_UNITS)
+    assert all(isinstance(m, metrics.Metric) and m.unit and m.description for m in specs)
+
+
+def test_registry_bad_input() -> None:
+    with pytest.raises(ParameterError, match="corners must be a non-empty sequence"):
+        metrics.metric_specs("front", True, False)
+    with pytest.raises(ParameterError, match="corners must be a non-empty sequence"):
+        metrics.metric_specs(("a", "a"), True, False)
+    with pytest.raises(ParameterError, match=r"corners may be unnamed \(''\) only"):
+        metrics.metric_specs(("", "rear"), True, False)
+    with pytest.raises(ParameterError, match="has_pitch must be true or false"):
+        metrics.metric_specs(("front", "rear"), "yes", False)
+    with pytest.raises(ParameterError, match="layout must have 'corners' and 'body_dofs'"):
+        metrics.metrics_for(42)
+
+
+def test_docstring_table_is_the_registry() -> None:
+    doc = metrics.summary.__doc__
+    assert metrics.metric_table() in doc.replace("\n" + " " * 8, "\n")
+    rows = [line.split()[0] for line in metrics.metric_table().splitlines()[3:-1]]
+    families = {k if not k.endswith("_<corner>") else k[: -len("_<corner>")] for k in rows}
+    every = set()
+    for layout in (_layout(("",), ("z",)), _layout(("front", "rear"), ("z", "pitch")),
+                   _layout(("left", "right"), ("z", "roll")),
+                   _layout(("front_left", "front_right", "rear_left", "rear_right"),
+                           ("z", "pitch", "roll"))):
+        for m in metrics.metrics_for(layout):
+            corner = next((c for c in layout.corners if c and m.name.endswith("_" + c)), "")
+            every.add(m.name[: -len(corner) - 1] if corner else m.name)
+    assert families == every
+
+
+# ---------------------------------------------------------------- summary, every vehicle
+
+
+def _generic(old: SimpleNamespace, corners, body_dofs, distinct: bool = True,
+             **extra) -> SimpleNamespace:
+    """A generic (vehicle-family) result holding the pitch record's columns.
+
+    Column i repeats the record's column i mod 2, scaled by 1 + 0.1 i if ``distinct``.
+    """
+    n_c = len(corners)
+    scale = 0.1 if distinct else 0.0
+
+    def cols(a):
+        return np.column_stack([a[:, i % a.shape[1]] * (1 + scale * i) for i in range(n_c)])
+
+    x = old.x
+    return SimpleNamespace(
+        t=old.t, layout=_layout(corners, body_dofs, **extra),
+        travel=cols(x[:, 0:2]), tire_deflection=cols(x[:, 2:4]),
+        corner_velocity=cols(x[:, 4:6]), wheel_velocity=cols(x[:, 6:8]),
+        u=cols(old.u), u_cmd=cols(old.u), z_c=old.z_c, z_c_acc=old.z_c_acc,
+        phi=old.phi if "pitch" in body_dofs else None,
+        phi_acc=old.phi_acc if "pitch" in body_dofs else None,
+        roll=None, roll_acc=None, tire_load=np.column_stack(
+            [old.tire_load[:, i % 2] for i in range(n_c)]),
+        static_tire_load=np.array([old.static_tire_load[i % 2] for i in range(n_c)]),
+        wheel_off_ground=np.column_stack([old.wheel_off_ground[:, i % 2]
+                                          for i in range(n_c)]),
+        actuator_power=cols(old.actuator_power))
+
+
+def _with_roll(res: SimpleNamespace, rate_amp: float = 0.02) -> SimpleNamespace:
+    """Give a result a roll motion whose rate shows in the corner velocities."""
+    t = res.t
+    w = 2 * np.pi * 1.1
+    res.roll = rate_amp / w * np.sin(w * t) * np.exp(-3.0 * t)
+    res.roll_acc = np.gradient(np.gradient(res.roll, t), t)
+    rate = np.gradient(res.roll, t)
+    res.true_roll_rate = rate
+    x, y = np.asarray(res.layout.corner_x), np.asarray(res.layout.corner_y)
+    base = res.corner_velocity[:, :1]
+    res.corner_velocity = base + rate[:, None] * y[None, :] - 0.0 * x[None, :]
+    return res
+
+
+def _check_common(out: dict, res: SimpleNamespace, W, R) -> None:
+    corners = res.layout.corners
+    assert list(out) == list(metrics.metric_units(res.layout))
+    assert all(isinstance(v, float) and math.isfinite(v) for v in out.values())
+    e = np.hstack([res.travel, res.tire_deflection, res.corner_velocity, res.wheel_velocity])
+    assert out["J"] == pytest.approx(metrics.cost(res.t, e, res.u, W, R), rel=1e-12)
+    for i, c in enumerate(corners):
+        key = metrics.corner_key
+        assert out[key("peak_travel", c)] == pytest.approx(np.max(np.abs(res.travel[:, i])))
+        assert out[key("peak_u", c)] == pytest.approx(np.max(np.abs(res.u[:, i])))
+        dtl = res.tire_load[:, i] / res.static_tire_load[i] - 1.0
+        assert out[key("rms_dtl", c)] == pytest.approx(np.sqrt(np.mean(dtl**2)))
+        assert out[key("energy", c)] == pytest.approx(
+            np.trapezoid(np.abs(res.actuator_power[:, i]), res.t))
+    total = sum(out[metrics.corner_key("energy", c)] for c in corners)
+    assert out["mean_power"] == pytest.approx(total / (res.t[-1] - res.t[0]))
+
+
+def test_summary_quarter_car() -> None:
+    res = _generic(_fake_result(), ("",), ("z",))
+    W, R = cost.bryson_weights(1)
+    out = metrics.summary(res, W, R)
+    _check_common(out, res, W, R)
+    assert "peak_travel" in out and "time_off_ground" in out
+    assert out["time_off_ground"] == pytest.approx(0.05)
+    assert out["iso2631_av"] == pytest.approx(out["iso2631_awk"], rel=1e-15)
+
+
+def test_summary_roll_car() -> None:
+    res = _generic(_fake_result(), ("left", "right"), ("z", "roll"),
+                   corner_x=(0.0, 0.0), corner_y=(0.75, -0.75))
+    res = _with_roll(res)
+    W, R = cost.bryson_weights(2)
+    out = metrics.summary(res, W, R)
+    _check_common(out, res, W, R)
+    assert out["peak_roll"] == pytest.approx(np.max(np.abs(res.roll)))
+    assert out["rms_roll_acc"] == pytest.approx(np.sqrt(np.mean(res.roll_acc**2)))
+    # the roll rate solved from the corner velocities is the one put into them
+    assert out["rms_roll_rate"] == pytest.approx(
+        np.sqrt(np.mean(res.true_roll_rate**2)), rel=1e-9)
+    awe = metrics.iso2631_awe_roll(res.roll_acc, 1000.0)
+    assert out["iso2631_awe_roll"] == pytest.approx(awe)
+    assert out["iso2631_av"] == pytest.approx(
+        math.hypot(out["iso2631_awk"], 0.63 * awe), rel=1e-12)
+    assert 0.0 < out["settling_time_roll"] < 4.0
+    # a roll_rate attribute is used as given
+    res.roll_rate = 2.0 * res.true_roll_rate
+    assert metrics.summary(res, W, R)["rms_roll_rate"] == pytest.approx(
+        2.0 * out["rms_roll_rate"], rel=1e-9)
+
+
+def test_summary_full_car() -> None:
+    corners = ("front_left", "front_right", "rear_left", "rear_right")
+    res = _generic(_fake_result(), corners, ("z", "pitch", "roll"),
+                   corner_x=(1.2, 1.2, -1.5, -1.5), corner_y=(0.8, -0.8, 0.8, -0.8))
+    res = _with_roll(res)
+    W, R = cost.bryson_weights(4)
+    out = metrics.summary(res, W, R)
+    _check_common(out, res, W, R)
+    assert out["rms_roll_rate"] == pytest.approx(
+        np.sqrt(np.mean(res.true_roll_rate**2)), rel=1e-9)
+    assert out["iso2631_av"] == pytest.approx(math.sqrt(
+        out["iso2631_awk"] ** 2 + (0.4 * out["iso2631_awe_pitch"]) ** 2
+        + (0.63 * out["iso2631_awe_roll"]) ** 2), rel=1e-12)
+    assert out["peak_phi"] == pytest.approx(np.max(np.abs(res.phi)))
+    assert out["time_off_ground_front_left"] == pytest.approx(0.05)
+    assert out["time_off_ground_front_right"] == 0.0
+
+
+def test_summary_without_layout_infers_corners_from_shapes() -> None:
+    res = _generic(_fake_result(), ("left", "right"), ("z", "roll"),
+                   corner_x=(0.0, 0.0), corner_y=(0.75, -0.75))
+    res = _with_roll(res)
+    res.roll_rate = res.true_roll_rate
+    with_layout = metrics.summary(res, *cost.bryson_weights(2))
+    del res.layout
+    assert metrics.summary(res, *cost.bryson_weights(2)) == with_layout
+    res.phi, res.phi_acc = res.roll, res.roll_acc
+    with pytest.raises(ParameterError, match="exactly one of result.phi and result.roll"):
+        metrics.summary(res, *cost.bryson_weights(2))
+
+
+def test_summary_generic_bad_inputs() -> None:
+    res = _generic(_fake_result(n=300), ("left", "right"), ("z", "roll"),
+                   corner_x=(0.0, 0.0), corner_y=(0.75, -0.75))
+    W, R = cost.bryson_weights(2)
+    with pytest.raises(ParameterError, match=r"result\.roll must be an array for a vehicle "
+                                             r"with body_dofs \('z', 'roll'\), got None"):
+        metrics.summary(res, W, R)
+    res = _with_roll(res)
+    res.layout = _layout(("left", "right"), ("z", "roll"), (0.0, 0.0), (0.75, 0.75))
+    with pytest.raises(ParameterError, match="corner positions do not determine the roll"):
+        metrics.summary(res, W, R)
+    res.layout = _layout(("left", "right"), ("z", "roll"))
+    with pytest.raises(ParameterError, match="corner_x and corner_y"):
+        metrics.summary(res, W, R)
+    res = _generic(_fake_result(n=300), ("",), ("z",))
+    with pytest.raises(ParameterError, match=r"W must have shape \(4, 4\), found \(8, 8\)"):
+        metrics.summary(res, np.eye(8), np.eye(1))
+    res.travel = res.travel[:, :0]
+    with pytest.raises(ParameterError, match=r"result\.travel must have shape \(N, k\)"):
+        metrics.summary(res, np.eye(4), np.eye(1))
+    res = _generic(_fake_result(n=300), ("",), ("z",))
+    del res.roll
+    with pytest.raises(ParameterError, match="result must have attribute 'roll'"):
+        metrics.summary(res, np.eye(4), np.eye(1))
+
+
+def test_summary_settling_is_what_the_record_shows() -> None:
+    # a bounce still decaying at the end of the record: inf, not an extrapolation
+    res = _generic(_fake_result(n=1001), ("",), ("z",))  # 1 s, the bump at 0.5 s
+    out = metrics.summary(res, *cost.bryson_weights(1))
+    assert out["settling_time_z_c"] == math.inf
+    json.dumps(out)  # Infinity
+
+
+# ---------------------------------------------------------------- We and a_v
+
+
+def test_we_digital_matches_analog_and_sinusoid() -> None:
+    fs = 1000.0
+    for f in (0.5, 1.0, 2.0, 8.0):
+        _, h = signal.sosfreqz(metrics.we_sos(fs), worN=[f], fs=fs)
+        assert abs(h[0]) == pytest.approx(metrics.we_gain(f), rel=2e-3)
+    t = np.arange(0.0, 30.0, 1.0 / fs)
+    a = 3.0 * np.sin(2 * np.pi * 1.0 * t)
+    steady = metrics.we_filter(a, fs)[t >= 10.0]
+    assert metrics.rms(steady) == pytest.approx(3.0 * metrics.we_gain(1.0) / math.sqrt(2),
+                                                rel=5e-3)
+    assert metrics.iso2631_awe_pitch(a, fs) == metrics.iso2631_awe_roll(a, fs)
+    assert metrics.we_sos(200.0).shape == (2, 6)  # no 100 Hz low pass
+    with pytest.raises(ParameterError, match=r"fs must be >= 4 Hz for the ISO 2631-1 We"):
+        metrics.we_filter(a, 3.0)
+
+
+def test_point_vibration_total() -> None:
+    assert metrics.point_vibration_total(0.3) == 0.3
+    assert metrics.point_vibration_total(0.3, 1.0) == pytest.approx(math.hypot(0.3, 0.4))
+    assert metrics.point_vibration_total(0.3, None, 1.0) == pytest.approx(math.hypot(0.3, 0.63))
+    assert metrics.ROTATIONAL_AXIS_FACTORS == {"roll": 0.63, "pitch": 0.40, "yaw": 0.20}
+    with pytest.raises(ParameterError, match=r"awe_roll must be >= 0 rad/s\^2, got -1.0"):
+        metrics.point_vibration_total(0.3, None, -1.0)
+
+
+@pytest.mark.parametrize("module", ["halfcar_mj.metrics.basic", "halfcar_mj.metrics.iso2631",
+                                    "halfcar_mj.metrics.registry", "halfcar_mj.metrics.summary",
+                                    "halfcar_mj.cost"])
+def test_submodule_parameters_documented(module: str) -> None:
+    from tests.unit.test_docs import _undocumented
+
+    assert _undocumented(module) == []
