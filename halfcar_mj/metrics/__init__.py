@@ -8,7 +8,7 @@ and :data:`METRIC_UNITS` / :data:`METRIC_DESCRIPTIONS` for the pitch car.
 
 Modules: :mod:`~halfcar_mj.metrics.basic` (RMS, peak, settling time),
 :mod:`~halfcar_mj.metrics.iso2631` (the Wk and We weightings, a_w, VDV, a_v),
-:mod:`~halfcar_mj.metrics.registry` and :mod:`~halfcar_mj.metrics.summary`.
+:mod:`~halfcar_mj.metrics.registry` and :mod:`~halfcar_mj.metrics.summarize`.
 The cost ``J = integral (e'We + u'Ru) dt`` and its weights live in
 :mod:`halfcar_mj.cost` (re-exported here as :func:`cost`, :func:`cost_integrand`).
 """
@@ -48,7 +48,7 @@ from halfcar_mj.metrics.registry import (
     metric_units,
     metrics_for,
 )
-from halfcar_mj.metrics.summary import summary
+from halfcar_mj.metrics.summarize import summary
 
 __all__ = [
     "METRIC_DESCRIPTIONS", "METRIC_UNITS", "ROTATIONAL_AXIS_FACTORS", "SETTLING_ATOL",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 from pathlib import Path
@@ -305,6 +306,7 @@ def test_registry_bad_input() -> None:
 
 
 def test_docstring_table_is_the_registry() -> None:
+    assert inspect.isfunction(metrics.summary)  # the function, not its module
     doc = metrics.summary.__doc__
     assert metrics.metric_table() in doc.replace("\n" + " " * 8, "\n")
     rows = [line.split()[0] for line in metrics.metric_table().splitlines()[3:-1]]
@@ -510,7 +512,7 @@ def test_point_vibration_total() -> None:
 
 
 @pytest.mark.parametrize("module", ["halfcar_mj.metrics.basic", "halfcar_mj.metrics.iso2631",
-                                    "halfcar_mj.metrics.registry", "halfcar_mj.metrics.summary",
+                                    "halfcar_mj.metrics.registry", "halfcar_mj.metrics.summarize",
                                     "halfcar_mj.cost"])
 def test_submodule_parameters_documented(module: str) -> None:
     from tests.unit.test_docs import _undocumented
