@@ -338,13 +338,11 @@ def equilibrium_map(params=None) -> np.ndarray:
     return E
 
 
-#: Blocks of the cost vector e, each with one entry per corner.
-COST_BLOCKS: tuple[str, ...] = ("travel", "tire_deflection", "corner_velocity", "wheel_velocity")
-
-
 def cost_matrix(params=None) -> np.ndarray:
-    """C_e: the cost vector e = [travel, tire deflection, corner velocity, wheel velocity]
-    from the state, with the road at zero (the regulator's reference).
+    """C_e: the cost vector e (:data:`halfcar_mj.cost.COST_BLOCKS`) from the state.
+
+    e = [travel, tire deflection, corner velocity, wheel velocity], each block
+    one entry per corner, with the road at zero (the regulator's reference).
 
     For the quarter, pitch and roll cars e is the state itself (C_e = I); the
     full car's state is [q, q'] (14) and e has 16 entries.

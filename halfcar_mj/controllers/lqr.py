@@ -29,70 +29,32 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from halfcar_mj import _checks
+from halfcar_mj import cost
 from halfcar_mj.analytic import cost_matrix, equilibrium_map, matrices
 from halfcar_mj.controllers.base import LinearFeedback, obs_layout
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import VehicleParams
 from halfcar_mj.vehicles import layout
 
-#: Default Bryson bounds of the cost-vector blocks (m, m, m/s, m/s).
-DEFAULT_BLOCK_MAX: tuple[float, ...] = (0.05, 0.01, 0.1, 1.0)
 #: Default Bryson bounds on the pitch car's Table 1 states (m, m, m, m, m/s, m/s, m/s, m/s).
-DEFAULT_X_MAX: tuple[float, ...] = (0.05, 0.05, 0.01, 0.01, 0.1, 0.1, 1.0, 1.0)
+DEFAULT_X_MAX: tuple[float, ...] = tuple(np.repeat(cost.DEFAULT_X_MAX, 2))
 #: Default Bryson bounds on the pitch car's two forces (N).
-DEFAULT_U_MAX: tuple[float, float] = (3000.0, 3000.0)
-#: Default Bryson bound of every actuator force (N).
-DEFAULT_FORCE: float = 3000.0
+DEFAULT_U_MAX: tuple[float, float] = (cost.DEFAULT_U_MAX, cost.DEFAULT_U_MAX)
 
 
-def cost_bounds(x_max, u_max, n_corners: int) -> tuple[np.ndarray, np.ndarray]:
-    """Expand Bryson bounds to one per cost-vector entry (4 n_c) and one per actuator.
+def bryson_weights(x_max=DEFAULT_X_MAX, u_max=DEFAULT_U_MAX) -> tuple[np.ndarray, np.ndarray]:
+    """The pitch car's Q = diag(1/x_max^2) (8x8) and R = diag(1/u_max^2) (2x2), eq. (17).
 
-    Parameters
-    ----------
-    x_max : float or sequence
-        One number, 4 numbers (one per block of e, for every corner) or 4 n_c.
-    u_max : float or sequence
-        One number or n_c.
-    n_corners : int
-    """
-    xm = _checks.vector("x_max", x_max, None, "m, m/s", low=0.0, strict=True, broadcast=True)
-    if xm.size == 1:
-        xm = np.repeat(xm, 4 * n_corners)
-    elif xm.size == 4 and n_corners != 1:
-        xm = np.repeat(xm, n_corners)
-    if xm.size != 4 * n_corners:
-        raise ParameterError(
-            f"x_max must have 4 or {4 * n_corners} entries, found {xm.size}")
-    um = _checks.vector("u_max", u_max, None, "N", low=0.0, strict=True, broadcast=True)
-    if um.size == 1:
-        um = np.repeat(um, n_corners)
-    if um.size != n_corners:
-        raise ParameterError(f"u_max must have 1 or {n_corners} entries, found {um.size}")
-    return xm, um
-
-
-def bryson_weights(x_max=DEFAULT_X_MAX, u_max=DEFAULT_U_MAX, n_corners: int = 2
-                   ) -> tuple[np.ndarray, np.ndarray]:
-    """W = diag(1/e_max^2) (4 n_c square) and R = diag(1/u_max^2) (n_c square), eq. (17).
+    A shortcut for :func:`halfcar_mj.cost.bryson_weights` with two corners.
 
     Parameters
     ----------
-    x_max : float or sequence
-        Largest acceptable value of each cost-vector entry (see :func:`cost_bounds`).
-    u_max : float or sequence
+    x_max : sequence of 4 or 8 floats
+        Largest acceptable value of each Table 1 state (m, m/s).
+    u_max : float or sequence of 2 floats
         Largest acceptable force of each actuator (N).
-    n_corners : int
-        Number of corners (2 for the pitch car).
-
-    Raises
-    ------
-    ParameterError
-        If a bound is not finite and > 0, or the lengths are wrong.
     """
-    xm, um = cost_bounds(x_max, u_max, n_corners)
-    return np.diag(1.0 / xm**2), np.diag(1.0 / um**2)
+    return cost.bryson_weights(2, x_max, u_max)
 
 
 class LQR(LinearFeedback):
@@ -106,10 +68,11 @@ class LQR(LinearFeedback):
     ----------
     params : vehicle parameters, optional
         Plant the gain is designed for (the seed's pitch car when omitted).
-    x_max : float or sequence, optional
-        Bryson bounds of the cost vector (4 blocks, or one per entry; module table).
+    x_max : sequence, optional
+        Bryson bounds of the cost vector: 4 numbers (one per block, every
+        corner; module table) or one per entry (:func:`halfcar_mj.cost.bryson_weights`).
     u_max : float or sequence, optional
-        Bryson bounds of the forces in N.
+        Bryson bounds of the forces in N (one, or one per actuator).
     Q, R : numpy.ndarray, optional
         Explicit weights on the state (n x n) and the forces; override
         ``x_max`` / ``u_max``. Q must be symmetric positive semi-definite, R
@@ -132,21 +95,19 @@ class LQR(LinearFeedback):
     def __init__(
         self,
         params=None,
-        x_max=DEFAULT_BLOCK_MAX,
-        u_max=DEFAULT_FORCE,
+        x_max=cost.DEFAULT_X_MAX,
+        u_max=cost.DEFAULT_U_MAX,
         Q: np.ndarray | None = None,
         R: np.ndarray | None = None,
     ) -> None:
         self.params = VehicleParams() if params is None else params
         lay = layout(self.params)
         n, nc = lay.n_states, lay.n_corners
-        xm, um = cost_bounds(x_max, u_max, nc)
-        self.x_max = tuple(float(v) for v in xm)
-        self.u_max = tuple(float(v) for v in um)
-        Ce = cost_matrix(self.params)
-        Qb = Ce.T @ np.diag(1.0 / xm**2) @ Ce
+        W, Rb = cost.bryson_weights(nc, x_max, u_max)
+        self.x_max = tuple(float(v) for v in 1.0 / np.sqrt(np.diag(W)))
+        self.u_max = tuple(float(v) for v in 1.0 / np.sqrt(np.diag(Rb)))
+        Qb = cost.state_weights(cost_matrix(self.params), W)
         Qb = 0.5 * (Qb + Qb.T)  # exactly symmetric (rounding in the products)
-        Rb = np.diag(1.0 / um**2)
         self.Q = _check_weight("Q", Qb if Q is None else Q, n, definite=False)
         self.R = _check_weight("R", Rb if R is None else R, nc, definite=True)
         A, B, _ = matrices(self.params)

@@ -73,7 +73,7 @@ def test_closed_loop_is_stable_in_mujoco_random_vehicles(p):
 @pytest.mark.parametrize(
     "kwargs, needle",
     [
-        ({"x_max": [0.1] * 7}, "x_max must have 4 or 8 entries, found 7"),
+        ({"x_max": [0.1] * 7}, "x_max must be 4 or 8 numbers"),
         ({"x_max": [0.0] + [0.1] * 7}, "x_max[0] must be > 0"),
         ({"u_max": [3000.0, -1.0]}, "u_max[1] must be > 0"),
         ({"R": np.zeros((2, 2))}, "R must be positive definite"),
