@@ -26,7 +26,7 @@ direct force terms become ``C_cl = C - D_u K``.
 
 MuJoCo sine sweep
 -----------------
-At each sweep frequency the MuJoCo model drives at ``speed`` over a sine road of
+At each sine frequency the MuJoCo model drives at ``speed`` over a sine road of
 small amplitude (default 1 mm; bilateral tires, no actuator saturation, so the
 model is linear) starting under the front wheel at t = 0. After the slowest
 closed-loop mode has decayed to ``transient_tol`` of its initial amplitude
@@ -37,7 +37,7 @@ amplitudes is the measured ``G_road``. Dividing by the *measured* road
 fundamental removes the small attenuation of the road's piecewise-linear
 heightfield (about 0.1 % at 50 samples per wavelength).
 
-The physics timestep of a sweep run is ``min(timestep, 1 / (steps_per_period
+The physics timestep of a sine run is ``min(timestep, 1 / (steps_per_period
 f))``: the semi-implicit Euler integrator's error grows with ``w dt``, and for
 the LQR closed loop (stiff gains on the tire deflection and corner velocity) the
 body acceleration is a near cancellation of the actuator and suspension forces,
@@ -49,15 +49,13 @@ point within 1 % (0.9 % worst, that same point).
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
-from halfcar_mj import analytic
-from halfcar_mj.errors import HalfcarError, ParameterError
+from halfcar_mj import _checks, _figure, _io, _table, analytic
+from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import VehicleParams
 
 #: Outputs of the Bode plots, as names of :data:`halfcar_mj.analytic.OUTPUT_NAMES`.
@@ -82,8 +80,8 @@ BODE_TITLES: dict[str, str] = {
     "dyn_tire_load_f": "front dynamic tire load",
     "dyn_tire_load_r": "rear dynamic tire load",
 }
-#: Default sweep frequencies, Hz.
-DEFAULT_SWEEP_HZ: tuple[float, ...] = tuple(float(f) for f in np.geomspace(0.5, 20.0, 10))
+#: Default frequencies of the MuJoCo sine runs, Hz.
+DEFAULT_SINE_HZ: tuple[float, ...] = tuple(float(f) for f in np.geomspace(0.5, 20.0, 10))
 #: Controllers of the Bode plots.
 BODE_CONTROLLERS: tuple[str, ...] = ("passive", "lqr")
 
@@ -154,7 +152,7 @@ def _fit(t: np.ndarray, y: np.ndarray, omega: float) -> np.ndarray:
     return coef[0] + 1j * coef[1]
 
 
-def sweep_point(params: VehicleParams, controller, freq_hz: float, *, amplitude: float = 1e-3,
+def sine_point(params: VehicleParams, controller, freq_hz: float, *, amplitude: float = 1e-3,
                 speed: float = 20.0, timestep: float = 1e-3, steps_per_period: int = 1000,
                 transient_tol: float = 1e-3, fit_seconds: float = 1.0) -> dict:
     """Measure G_road at one frequency in MuJoCo (see the module notes).
@@ -228,9 +226,9 @@ def sweep_point(params: VehicleParams, controller, freq_hz: float, *, amplitude:
 
 
 def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
-         sweep_hz=DEFAULT_SWEEP_HZ, *, amplitude: float = 1e-3, speed: float = 20.0,
+         sine_hz=DEFAULT_SINE_HZ, *, amplitude: float = 1e-3, speed: float = 20.0,
          curve_hz=None, mujoco: bool = True, steps_per_period: int = 1000) -> dict:
-    """Analytic frequency responses and (optionally) the MuJoCo sweep points.
+    """Analytic frequency responses and (optionally) the MuJoCo sine-run points.
 
     Parameters
     ----------
@@ -238,8 +236,8 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
         Vehicle (seed Table 2 when omitted).
     controllers : sequence of {"passive", "lqr"}
         Each is a linear state feedback; the LQR uses its default Bryson weights.
-    sweep_hz : sequence of float
-        MuJoCo sweep frequencies, Hz.
+    sine_hz : sequence of float
+        Frequencies of the MuJoCo sine runs, Hz.
     amplitude : float
         Road sine amplitude in m (small: the check is in the linear regime).
     speed : float
@@ -247,9 +245,9 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
     curve_hz : array_like, optional
         Frequencies of the analytic curves (default 300 log-spaced, 0.1-30 Hz).
     mujoco : bool
-        Run the MuJoCo sweep (False: analytic curves only).
+        Run the MuJoCo sine runs (False: analytic curves only).
     steps_per_period : int
-        Least number of MuJoCo time steps per sine period of a sweep point.
+        Least number of MuJoCo time steps per sine period of a sine point.
 
     Returns
     -------
@@ -261,26 +259,24 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
     from halfcar_mj.controllers import make
 
     p = VehicleParams() if params is None else params
-    if not (math.isfinite(speed) and speed > 0):
-        raise ParameterError(f"speed must be a finite number > 0 m/s, got {speed!r}")
-    if not (math.isfinite(amplitude) and amplitude > 0):
-        raise ParameterError(f"amplitude must be a finite number > 0 m, got {amplitude!r}")
+    speed = _checks.number("speed", speed, "m/s", low=0.0, strict=True)
+    amplitude = _checks.number("amplitude", amplitude, "m", low=0.0, strict=True)
     curve_hz = np.geomspace(0.1, 30.0, 300) if curve_hz is None else np.asarray(curve_hz, float)
-    sweep = np.asarray(sweep_hz, dtype=float)
+    sine = np.asarray(sine_hz, dtype=float)
     out: dict = {"params": p.to_dict(), "speed": speed, "amplitude": amplitude,
                  "outputs": list(BODE_OUTPUTS), "units": BODE_UNITS, "curve_hz": curve_hz,
-                 "sweep_hz": sweep, "controllers": {}}
+                 "sine_hz": sine, "controllers": {}}
     worst = 0.0
     for name in controllers:
         ctrl = make(name, p)
         K = getattr(ctrl, "K", None)
         entry: dict = {"curves": analytic_response(p, K, curve_hz, speed)}
-        entry["analytic_at_sweep"] = analytic_response(p, K, sweep, speed)["road"]
+        entry["analytic_at_sine"] = analytic_response(p, K, sine, speed)["road"]
         if mujoco:
-            pts = [sweep_point(p, ctrl, f, amplitude=amplitude, speed=speed,
-                               steps_per_period=steps_per_period) for f in sweep]
+            pts = [sine_point(p, ctrl, f, amplitude=amplitude, speed=speed,
+                               steps_per_period=steps_per_period) for f in sine]
             meas = np.array([pt["response"] for pt in pts])
-            rel = np.abs(meas) / np.abs(entry["analytic_at_sweep"]) - 1.0
+            rel = np.abs(meas) / np.abs(entry["analytic_at_sine"]) - 1.0
             entry.update(mujoco=meas, rel_error=rel, timestep=[pt["timestep"] for pt in pts],
                          peak_u=max(pt["peak_u"] for pt in pts))
             worst = max(worst, float(np.max(np.abs(rel))))
@@ -298,7 +294,7 @@ def to_json(result: dict) -> dict:
     out = {k: result[k] for k in ("params", "speed", "amplitude", "outputs", "units",
                                   "max_rel_error")}
     out["curve_hz"] = np.asarray(result["curve_hz"]).tolist()
-    out["sweep_hz"] = np.asarray(result["sweep_hz"]).tolist()
+    out["sine_hz"] = np.asarray(result["sine_hz"]).tolist()
     out["input"] = ("road displacement (m); 'front': front wheel only, 'road': road profile "
                     "at speed (rear delayed by wheelbase/speed)")
     ctrls = {}
@@ -307,13 +303,13 @@ def to_json(result: dict) -> dict:
         for i, o in enumerate(BODE_OUTPUTS):
             d = {"front": _mag_phase(e["curves"]["front"][:, i]),
                  "road": _mag_phase(e["curves"]["road"][:, i]),
-                 "analytic_at_sweep": _mag_phase(e["analytic_at_sweep"][:, i])}
+                 "analytic_at_sine": _mag_phase(e["analytic_at_sine"][:, i])}
             if "mujoco" in e:
                 d["mujoco"] = _mag_phase(e["mujoco"][:, i])
                 d["rel_error"] = e["rel_error"][:, i].tolist()
             c[o] = d
         if "timestep" in e:
-            c["sweep_timestep"] = e["timestep"]
+            c["sine_timestep"] = e["timestep"]
             c["peak_u"] = e["peak_u"]
         ctrls[name] = c
     out["controllers"] = ctrls
@@ -321,7 +317,7 @@ def to_json(result: dict) -> dict:
 
 
 def table_md(result: dict) -> str:
-    """Markdown tables of analytic vs MuJoCo magnitudes at the sweep frequencies.
+    """Markdown tables of analytic vs MuJoCo magnitudes at the sine frequencies.
 
     Parameters
     ----------
@@ -333,7 +329,7 @@ def table_md(result: dict) -> str:
     str
     """
     lines = [
-        "# Frequency response: analytic model vs MuJoCo sine sweep",
+        "# Frequency response: analytic model vs MuJoCo sine runs",
         "",
         f"Input: road displacement driven over at {result['speed']:g} m/s (rear wheel "
         f"delayed by wheelbase / speed), sine amplitude {result['amplitude'] * 1e3:g} mm, "
@@ -343,42 +339,36 @@ def table_md(result: dict) -> str:
     ]
     if result.get("max_rel_error") is not None:
         lines += [f"Largest deviation over all points: {100 * result['max_rel_error']:.3f} %.", ""]
+    header = ["f (Hz)", *(f"{o} [{BODE_UNITS[o]}]" for o in BODE_OUTPUTS)]
     for name, e in result["controllers"].items():
-        lines += [f"## {name}", ""]
-        head = "| f (Hz) | " + " | ".join(f"{o} [{BODE_UNITS[o]}]" for o in BODE_OUTPUTS) + " |"
-        lines += [head, "|" + "---|" * (len(BODE_OUTPUTS) + 1)]
-        for k, f in enumerate(result["sweep_hz"]):
-            cells = []
+        rows = []
+        for k, f in enumerate(result["sine_hz"]):
+            cells = [_table.num(f, 3)]
             for i in range(len(BODE_OUTPUTS)):
-                a = abs(e["analytic_at_sweep"][k, i])
+                a = _table.num(abs(e["analytic_at_sine"][k, i]))
                 if "mujoco" in e:
-                    m = abs(e["mujoco"][k, i])
-                    cells.append(f"{a:.4g} / {m:.4g} ({100 * e['rel_error'][k, i]:+.2f} %)")
+                    m = _table.num(abs(e["mujoco"][k, i]))
+                    cells.append(f"{a} / {m} ({100 * e['rel_error'][k, i]:+.2f} %)")
                 else:
-                    cells.append(f"{a:.4g}")
-            lines.append(f"| {f:.3g} | " + " | ".join(cells) + " |")
-        lines.append("")
+                    cells.append(a)
+            rows.append(cells)
+        lines += [f"## {name}", "", *_table.table(header, rows), ""]
     lines += ["Cells: analytic / MuJoCo (deviation).", ""]
     return "\n".join(lines)
 
 
-def plot(result: dict, path: Path) -> None:
-    """Six log-log magnitude panels (x in Hz) with the MuJoCo points.
+def plot_figure(result: dict):
+    """Six log-log magnitude panels (x in Hz) with the MuJoCo points; returns the Figure.
 
     Parameters
     ----------
     result : dict
         The result of :func:`bode`.
-    path : Path
-        PNG file to write.
     """
-    from matplotlib.figure import Figure  # object-oriented: no pyplot, no global backend
-
-    fig = Figure(figsize=(11, 10), constrained_layout=True)
-    axes = fig.subplots(3, 2)
+    fig, axes = _figure.figure(3, 2, height=10.0, width=11.0, sharex=False)
     colors = {"passive": "tab:blue", "lqr": "tab:orange"}
     fh = np.asarray(result["curve_hz"])
-    for i, (ax, o) in enumerate(zip(axes.ravel(), BODE_OUTPUTS)):
+    for i, (ax, o) in enumerate(zip(axes, BODE_OUTPUTS)):
         for name, e in result["controllers"].items():
             col = colors.get(name, None)
             ax.loglog(fh, np.abs(e["curves"]["road"][:, i]), color=col, lw=1.6,
@@ -386,18 +376,17 @@ def plot(result: dict, path: Path) -> None:
             ax.loglog(fh, np.abs(e["curves"]["front"][:, i]), color=col, lw=1.0, ls=":",
                       label=f"{name}: front wheel only")
             if "mujoco" in e:
-                ax.loglog(result["sweep_hz"], np.abs(e["mujoco"][:, i]), "o", color=col,
-                          mfc="none", ms=6, label=f"{name}: MuJoCo sweep")
+                ax.loglog(result["sine_hz"], np.abs(e["mujoco"][:, i]), "o", color=col,
+                          mfc="none", ms=6, label=f"{name}: MuJoCo sine runs")
         ax.set_title(BODE_TITLES[o])
         ax.set_xlabel("frequency (Hz)")
         ax.set_ylabel(f"|G| {BODE_UNITS[o]}")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0, 0].legend(fontsize=7)
-    fig.savefig(path, dpi=110, format="png")
+    axes[0].legend(fontsize=7)
+    return fig
 
 
 def write_bode(result: dict, out: Path) -> dict[str, Path]:
-    """Write ``bode.png``, ``bode.json`` and ``bode.md`` into ``out`` (each atomically).
+    """Write ``bode.png``, ``bode.json`` and ``bode.md`` into ``out`` (all or none).
 
     Parameters
     ----------
@@ -411,32 +400,14 @@ def write_bode(result: dict, out: Path) -> dict[str, Path]:
     dict of str to Path
         ``png``, ``json`` and ``md`` paths.
     """
+    import json
+
     out = Path(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise HalfcarError(f"cannot create {out}: {exc.strerror}") from None
-    paths = {"png": out / "bode.png", "json": out / "bode.json", "md": out / "bode.md"}
-    tmp = {k: p.with_name(p.name + ".part") for k, p in paths.items()}
-    try:
-        plot(result, tmp["png"])
-        tmp["json"].write_text(json.dumps(to_json(result), indent=2, allow_nan=False) + "\n")
-        tmp["md"].write_text(table_md(result))
-        for k in ("png", "json", "md"):
-            tmp[k].replace(paths[k])
-    except OSError as exc:
-        raise HalfcarError(f"cannot write into {out}: {exc.strerror}") from None
-    finally:
-        for p in tmp.values():
-            p.unlink(missing_ok=True)
-    return paths
-
-
-def cli_bode(args: argparse.Namespace) -> int:
-    """``halfcar bode --out DIR [--params FILE]``."""
-    params = VehicleParams.from_file(args.params) if getattr(args, "params", None) else None
-    result = bode(params)
-    paths = write_bode(result, Path(args.out))
-    print(table_md(result))
-    print(f"wrote {paths['png']}, {paths['json']}, {paths['md']}")
-    return 0
+    names = {"png": "bode.png", "json": "bode.json", "md": "bode.md"}
+    doc = json.dumps(to_json(result), indent=2, allow_nan=False) + "\n"
+    text = table_md(result)
+    with _io.staged_dir(out) as stage:
+        _figure.save(plot_figure(result), stage / names["png"], dpi=110)
+        (stage / names["json"]).write_text(doc)
+        (stage / names["md"]).write_text(text)
+    return {k: out / v for k, v in names.items()}

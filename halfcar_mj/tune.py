@@ -23,15 +23,13 @@ A fuzzy run of the 12 s seed scenario costs about 0.3 s here, so the default
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import time
-from pathlib import Path
 
 import numpy as np
 
-from halfcar_mj.errors import HalfcarError, ParameterError, SimulationError
+from halfcar_mj import _checks
+from halfcar_mj.errors import ParameterError, SimulationError
 
 #: Searched gains and their bounds (low, high); force_scale's high end is min(u_max).
 BOUNDS: dict[str, tuple[float, float]] = {
@@ -118,12 +116,9 @@ def tune_fuzzy(scenario="seed", maxiter: int = 40, seed: int = 0,
 
     from halfcar_mj.scenario import load_scenario
 
-    if isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 1:
-        raise ParameterError(f"maxiter must be an integer >= 1, got {maxiter!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ParameterError(f"seed must be an integer >= 0, got {seed!r}")
-    if method not in METHODS:
-        raise ParameterError(f"method must be one of {list(METHODS)}, got {method!r}")
+    maxiter = _checks.integer("maxiter", maxiter, low=1)
+    seed = _checks.integer("seed", seed, low=0)
+    method = _checks.choice("method", method, METHODS)
     sc = load_scenario(scenario)
     bounds = _bounds(sc)
     base = dict(sc.controller_options.get("fuzzy", {}))
@@ -205,24 +200,3 @@ def describe(result: dict) -> str:
         )
     lines.append(f"  tuned / default J = {result['ratio']:.4f}")
     return "\n".join(lines)
-
-
-def cli_tune(args: argparse.Namespace) -> int:
-    """``halfcar tune fuzzy --scenario S --maxiter N [--out FILE]``."""
-    if args.controller != "fuzzy":  # pragma: no cover - argparse restricts the choice
-        raise ParameterError(f"only the fuzzy controller can be tuned, got {args.controller!r}")
-    result = tune_fuzzy(args.scenario, maxiter=args.maxiter)
-    print(describe(result))
-    if args.out:
-        path = Path(args.out)
-        tmp = path.with_name(path.name + ".part")
-        try:
-            if path.parent != Path(""):
-                path.parent.mkdir(parents=True, exist_ok=True)
-            tmp.write_text(json.dumps(result, indent=2, allow_nan=False) + "\n")
-            tmp.replace(path)
-        except OSError as exc:
-            tmp.unlink(missing_ok=True)
-            raise HalfcarError(f"cannot write {path}: {exc.strerror}") from None
-        print(f"wrote {path}")
-    return 0

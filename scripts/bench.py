@@ -110,6 +110,37 @@ def bench_fuzzy(n_calls: int = 300, seed: int = 0) -> dict:
     }
 
 
+def bench_compare(repeats: int = 3) -> dict:
+    """Seconds of ``halfcar compare --scenario seed`` (no video), after the imports.
+
+    Returns ``compare_s`` (the first run in this process, with the fuzzy
+    controller's numba cache load) and ``compare_warm_s`` (the least of
+    ``repeats`` further runs), each including the report folder.
+    """
+    import tempfile
+
+    import matplotlib.figure  # noqa: F401
+    import scipy.integrate  # noqa: F401
+
+    import halfcar_mj.controllers.fuzzy  # noqa: F401
+    import halfcar_mj.simulate  # noqa: F401
+    from halfcar_mj.compare import compare
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        compare("seed", out=Path(tmp) / "first")
+        out["compare_s"] = time.perf_counter() - t0
+        warm = []
+        for i in range(repeats):
+            t0 = time.perf_counter()
+            compare("seed", out=Path(tmp) / f"warm{i}")
+            warm.append(time.perf_counter() - t0)
+        out["compare_warm_s"] = min(warm)
+    out["target_s"] = 3.0
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--only", default=",".join(SECTIONS), help="comma-separated sections")
@@ -131,8 +162,6 @@ def main() -> None:
 
             results[section] = bench(n_frames=240)  # 8 s at 30 fps: encoder start-up amortised
         elif section == "compare":
-            from halfcar_mj.report import bench_compare
-
             results[section] = bench_compare()
         elif section == "sweep":
             from halfcar_mj.sweep import bench

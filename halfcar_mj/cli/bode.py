@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
+
+from halfcar_mj.cli._output import check_folder
+
 
 def register(sub) -> None:
     """Add the ``bode`` sub-command."""
@@ -11,8 +15,15 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
-    """Write the bode plots."""
-    from halfcar_mj.frequency import cli_bode
+def run(args: argparse.Namespace) -> int:
+    """Compute the responses, print the table, write bode.png, bode.json and bode.md."""
+    out = check_folder("--out", args.out)
+    from halfcar_mj import frequency
+    from halfcar_mj.params import VehicleParams
 
-    return cli_bode(args)
+    params = VehicleParams.from_file(args.params) if args.params else None
+    result = frequency.bode(params)
+    paths = frequency.write_bode(result, out)
+    print(frequency.table_md(result))
+    print(f"wrote {paths['png']}, {paths['json']}, {paths['md']}")
+    return 0

@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
+import argparse
+from pathlib import Path
+from types import SimpleNamespace
+
+from halfcar_mj.cli._output import check_folder
 from halfcar_mj.cli._video import add_video_args
+
+#: Attributes of the video options handed to the renderer (its CLI flags).
+VIDEO_FIELDS = ("width", "height", "fps", "seconds", "camera", "quality", "quiet")
 
 
 def register(sub) -> None:
@@ -13,13 +21,31 @@ def register(sub) -> None:
                    help="comma-separated controller names")
     p.add_argument("--out", default="out/compare", help="output folder")
     p.add_argument("--tuned", action="store_true", help="also tune the fuzzy gains and show them")
-    p.add_argument("--video", action="store_true", help="also render a side-by-side video")
+    p.add_argument("--video", action="store_true",
+                   help="also render a side-by-side video (without it, an earlier compare.mp4 "
+                        "in the folder is kept)")
     add_video_args(p)
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
-    """Run the comparison."""
-    from halfcar_mj.report import cli_compare
+def video_options(args: argparse.Namespace) -> SimpleNamespace:
+    """The renderer's options from the flags (a plain object, no Namespace in the library)."""
+    return SimpleNamespace(**{k: getattr(args, k) for k in VIDEO_FIELDS})
 
-    return cli_compare(args)
+
+def run(args: argparse.Namespace) -> int:
+    """Run the comparison, print J per run and the claims, write the report."""
+    out = check_folder("--out", args.out)
+    from halfcar_mj.compare import compare
+
+    data = compare(args.scenario, args.controllers, out=out, tuned=args.tuned,
+                   video=video_options(args) if args.video else None)
+    print(f"{'run':<12} {'J':>12}")
+    for label, m in data.metrics.items():
+        print(f"{label:<12} {m['J']:>12.5g}")
+    if data.claims_note:
+        print(f"claims not judged: {data.claims_note}")
+    for c in data.claims:
+        print(f"{c.id:<4} {c.claim:<46} {c.verdict}")
+    print(f"wrote {Path(out) / 'report.md'}")
+    return 0

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
+
+from halfcar_mj import _io
+from halfcar_mj.cli._output import check_file, prepare_file
+
 
 def register(sub) -> None:
     """Add the ``tune`` sub-command."""
@@ -13,8 +18,15 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
-    """Tune and print the result."""
-    from halfcar_mj.tune import cli_tune
+def run(args: argparse.Namespace) -> int:
+    """Tune, print the result, write the JSON file (checked before the tuning starts)."""
+    if args.out:
+        check_file("--out", args.out)
+    from halfcar_mj.tune import describe, tune_fuzzy
 
-    return cli_tune(args)
+    result = tune_fuzzy(args.scenario, maxiter=args.maxiter)
+    print(describe(result))
+    if args.out:
+        path = _io.write_json(prepare_file("--out", args.out), result)
+        print(f"wrote {path}")
+    return 0

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from halfcar_mj import _io
+from halfcar_mj.cli._output import check_file, prepare_file
 
 
 def register(sub) -> None:
@@ -16,7 +17,9 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run checks 1-7; exit 0 when all pass, 1 when one fails."""
+    """Run checks 1-7; exit 0 when all pass, 1 when one fails, 2 on bad input or output."""
+    if args.json:
+        check_file("--json", args.json)
     from halfcar_mj.params import VehicleParams
     from halfcar_mj.validate import validate
 
@@ -24,5 +27,5 @@ def run(args: argparse.Namespace) -> int:
     result = validate(params)
     print(result.table())
     if args.json:
-        _io.write_json(args.json, result.to_dict())
+        _io.write_json(prepare_file("--json", args.json), result.to_dict())
     return 0 if result.ok else 1

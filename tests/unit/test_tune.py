@@ -1,10 +1,6 @@
-"""Fuzzy gain tuning: it lowers J, stays in its bounds, and the CLI writes JSON."""
+"""Fuzzy gain tuning: it lowers J and stays in its bounds (the CLI: tests/cli/test_tune.py)."""
 
 from __future__ import annotations
-
-import json
-import subprocess
-import sys
 
 import pytest
 
@@ -18,12 +14,14 @@ def tuned() -> dict:
     return tune_fuzzy("seed", maxiter=3)
 
 
+@pytest.mark.slow
 def test_tuning_improves_J_over_the_default(tuned):
     assert tuned["tuned"]["J"] < tuned["default"]["J"]
     assert tuned["ratio"] == pytest.approx(tuned["tuned"]["J"] / tuned["default"]["J"])
     assert tuned["n_runs"] == len(tuned["history"]) <= 2 * 3 + 4
 
 
+@pytest.mark.slow
 def test_default_J_is_the_default_fuzzy_run(tuned):
     sc = load_scenario("seed")
     assert tuned["default"]["options"]["e_scale"] == 0.05
@@ -31,6 +29,7 @@ def test_default_J_is_the_default_fuzzy_run(tuned):
         fuzzy_cost(sc, {"e_scale": 0.05, "de_scale": 0.5, "force_scale": 3000.0}), rel=1e-12)
 
 
+@pytest.mark.slow
 def test_tuned_gains_stay_in_bounds(tuned):
     u_max = min(load_scenario("seed").model.u_max)
     opts = tuned["tuned"]["options"]
@@ -43,23 +42,8 @@ def test_tuned_gains_stay_in_bounds(tuned):
                                                                    rel=1e-12)
 
 
-@pytest.mark.parametrize("kw", [{"maxiter": 0}, {"maxiter": 2.5}, {"seed": -1},
-                                {"method": "annealing"}])
+@pytest.mark.parametrize("kw", [{"maxiter": 0}, {"maxiter": 2.5}, {"maxiter": True},
+                                {"seed": -1}, {"method": "annealing"}])
 def test_bad_arguments_raise(kw):
-    with pytest.raises(ParameterError):
+    with pytest.raises(ParameterError, match=f"{next(iter(kw))} must be"):
         tune_fuzzy("seed", **kw)
-
-
-def test_cli_tune_writes_json(tmp_path):
-    out = tmp_path / "t" / "tuned.json"
-    proc = subprocess.run(
-        [sys.executable, "-m", "halfcar_mj", "tune", "fuzzy", "--scenario", "seed",
-         "--maxiter", "1", "--out", str(out)],
-        capture_output=True, text=True, timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stderr == ""
-    assert "default" in proc.stdout and "tuned" in proc.stdout
-    data = json.loads(out.read_text())
-    assert data["tuned"]["J"] <= data["default"]["J"]
-    assert set(data["tuned"]["options"]) >= {"e_scale", "de_scale", "force_scale"}

@@ -1,0 +1,185 @@
+"""The compare report's figures (one style: :mod:`halfcar_mj._figure`).
+
+Each ``*_figure`` function returns a matplotlib Figure (no pyplot, no global
+backend); :func:`write_plots` saves the four PNGs.
+
+=====================  ======================================================
+file                   content
+=====================  ======================================================
+``road.png``           road under both wheels vs time (the seed's Fig. 4)
+``bounce_pitch.png``   z_c and phi vs time, every run (Fig. 5)
+``forces.png``         u_f and u_r vs time (Fig. 6)
+``cost.png``           cost integrand x'Qx + u'Ru (dimensionless) and J vs time
+=====================  ======================================================
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from halfcar_mj import _figure
+
+__all__ = ["PLOT_FILES", "road_figure", "motion_figure", "forces_figure", "cost_figure",
+           "write_plots"]
+
+#: Plot name -> file name inside the report folder.
+PLOT_FILES: dict[str, str] = {"road": "road.png", "bounce_pitch": "bounce_pitch.png",
+                              "forces": "forces.png", "cost": "cost.png"}
+#: Most samples of a run drawn per curve.
+MAX_POINTS: int = 4000
+
+
+def _every(r, limit: int = MAX_POINTS) -> slice:
+    """A stride that keeps at most about ``limit`` samples of a run for plotting."""
+    return slice(None, None, max(1, len(r.t) // limit))
+
+
+def road_figure(results: dict, scenario_name: str):
+    """Road height under both wheels vs time (first run), mm.
+
+    Parameters
+    ----------
+    results : dict of str to SimResult
+        The runs (all on the same road).
+    scenario_name : str
+        Scenario name for the title.
+    """
+    first = next(iter(results.values()))
+    fig, (ax,) = _figure.figure(1, height=3.6)
+    k = _every(first)
+    ax.plot(first.t[k], first.road[k, 0] * 1e3, label="front wheel z_rf")
+    ax.plot(first.t[k], first.road[k, 1] * 1e3, "--", label="rear wheel z_rr")
+    ax.set_ylabel("road height (mm)")
+    ax.set_xlabel("time (s)")
+    ax.set_title(f"Road under the wheels ({scenario_name}, {first.speed:g} m/s)")
+    ax.legend()
+    return fig
+
+
+def motion_figure(results: dict, t_event: float = 0.0):
+    """Bounce z_c (mm) and pitch phi (mrad) of every run vs time.
+
+    Parameters
+    ----------
+    results : dict of str to SimResult
+        The runs, by label.
+    t_event : float
+        Time of the first road event in s (a dotted line; none at 0).
+    """
+    fig, (a1, a2) = _figure.figure(2, height=6.5)
+    for label, r in results.items():
+        k = _every(r)
+        a1.plot(r.t[k], r.z_c[k] * 1e3, label=label, lw=1.2)
+        a2.plot(r.t[k], r.phi[k] * 1e3, label=label, lw=1.2)
+    a1.set_ylabel("bounce z_c (mm)")
+    a2.set_ylabel("pitch phi (mrad, + nose down)")
+    a2.set_xlabel("time (s)")
+    a1.set_title("Body bounce and pitch")
+    if t_event > 0:
+        for a in (a1, a2):
+            a.axvline(t_event, color="0.5", lw=0.8, ls=":")
+    a1.legend()
+    return fig
+
+
+def forces_figure(results: dict):
+    """Applied actuator forces u_f, u_r (N) of every run vs time.
+
+    Parameters
+    ----------
+    results : dict of str to SimResult
+        The runs, by label.
+    """
+    fig, (a1, a2) = _figure.figure(2, height=6.5)
+    for label, r in results.items():
+        k = _every(r)
+        a1.plot(r.t[k], r.u[k, 0], label=label, lw=1.2)
+        a2.plot(r.t[k], r.u[k, 1], label=label, lw=1.2)
+    a1.set_ylabel("front force u_f (N)")
+    a2.set_ylabel("rear force u_r (N)")
+    a2.set_xlabel("time (s)")
+    a1.set_title("Actuator forces (applied)")
+    a1.legend()
+    return fig
+
+
+def cost_figure(results: dict, Q, R, j_unit: str = "cost units"):
+    """Cost integrand x'Qx + u'Ru (dimensionless, log axis) and accumulated J vs time.
+
+    The log axis's limits come from the data (:func:`halfcar_mj._figure.log_limits`):
+    every positive sample is shown, down to 24 decades below the peak. Exact
+    zeros (a car at rest) cannot be drawn on a log axis and are left out.
+
+    Parameters
+    ----------
+    results : dict of str to SimResult
+        The runs, by label.
+    Q : numpy.ndarray
+        (8, 8) state weight (1 / state unit squared).
+    R : numpy.ndarray
+        (2, 2) force weight (1/N^2).
+    j_unit : str
+        Unit of J for the axis label.
+    """
+    from scipy import integrate
+
+    from halfcar_mj import metrics
+
+    fig, (a1, a2) = _figure.figure(2, height=6.5)
+    drawn = []
+    for label, r in results.items():
+        g = metrics.cost_integrand(r.x, r.u, Q, R)
+        k = _every(r)
+        acc = integrate.cumulative_trapezoid(g, r.t, initial=0.0)
+        shown = np.where(g[k] > 0, g[k], np.nan)
+        drawn.append(shown)
+        a1.plot(r.t[k], shown, label=label, lw=1.0)
+        a2.plot(r.t[k], acc[k], label=label, lw=1.2)
+    a1.set_yscale("log")
+    limits = _figure.log_limits(drawn)
+    if limits is not None:
+        a1.set_ylim(*limits)
+    a1.set_ylabel("x'Qx + u'Ru (dimensionless)")
+    a2.set_ylabel(f"accumulated J ({j_unit})")
+    a2.set_xlabel("time (s)")
+    a1.set_title("Cost integrand and accumulated cost")
+    a2.legend()
+    return fig
+
+
+def write_plots(results: dict, scenario_name: str, Q, R, folder: Path,
+                t_event: float = 0.0) -> dict[str, str]:
+    """Write the four PNGs of :data:`PLOT_FILES` into ``folder``.
+
+    Parameters
+    ----------
+    results : dict of str to SimResult
+        The runs, by label.
+    scenario_name : str
+        Scenario name (road plot title).
+    Q, R : numpy.ndarray
+        Weights of the cost J.
+    folder : Path
+        Folder to write into.
+    t_event : float
+        Time of the first road event, s.
+
+    Returns
+    -------
+    dict of str to str
+        :data:`PLOT_FILES`.
+    """
+    from halfcar_mj.metrics import METRIC_UNITS
+
+    folder = Path(folder)
+    figs = {
+        "road": road_figure(results, scenario_name),
+        "bounce_pitch": motion_figure(results, t_event),
+        "forces": forces_figure(results),
+        "cost": cost_figure(results, Q, R, METRIC_UNITS.get("J", "cost units")),
+    }
+    for name, fig in figs.items():
+        _figure.save(fig, folder / PLOT_FILES[name])
+    return dict(PLOT_FILES)
