@@ -287,7 +287,8 @@ def metrics_for(layout: Any) -> tuple[Metric, ...]:
         One entry per summary key.
     """
     try:
-        corners, dofs = layout.corners, tuple(layout.body_dofs)
+        corners = getattr(layout, "corner_names", None) or layout.corners
+        dofs = tuple(layout.body_dofs)
     except (AttributeError, TypeError):
         raise ParameterError(f"layout must have 'corners' and 'body_dofs', got "
                              f"{_checks.show(layout)}") from None

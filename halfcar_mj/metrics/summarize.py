@@ -36,7 +36,7 @@ def _vehicle(result: Any) -> tuple[tuple[str, ...], bool, bool, bool]:
     phi, roll = _field(result, "phi"), _field(result, "roll")
     has_pitch, has_roll = phi is not None, roll is not None
     if layout is not None:
-        corners = tuple(_field(layout, "corners"))
+        corners = tuple(getattr(layout, "corner_names", None) or _field(layout, "corners"))
         dofs = getattr(layout, "body_dofs", None)
         if dofs is not None:
             for dof, present in (("pitch", has_pitch), ("roll", has_roll)):
