@@ -1,4 +1,4 @@
-"""Road height profiles along the travel distance.
+"""Road height profiles along the travel distance, with a left and a right track.
 
 A road is a height profile ``z(s)`` (m, positive up) sampled on a uniform grid of
 the travel distance ``s`` (m). The MuJoCo model turns the samples into a
@@ -6,13 +6,42 @@ heightfield whose triangles interpolate linearly between columns, so this module
 interpolates piecewise linearly too: :meth:`RoadProfile.height` is ``np.interp``
 on the grid and :meth:`RoadProfile.slope` is the slope of the linear segment.
 
+Tracks
+------
+A road has a **left** and a **right** track (the wheel paths; ISO 8855 axes,
+y to the left). A one-track profile (``z`` only) has both tracks equal; a
+two-track profile also holds ``z_right`` and :attr:`RoadProfile.is_two_track`
+is True. ``RoadProfile.z`` is always the left track, so one-track code keeps
+working. The quarter car and the pitch-plane half car drive on the left track;
+the roll car and the full car use both (:func:`corner_track` maps a corner name
+to its track; :func:`track_heights` and :func:`track_slopes` sample every
+corner at once). Every constructor builds a one-track road except
+:func:`speed_bump` / :func:`pothole` with ``side="left"`` or ``"right"`` (the
+event under one track, the other flat) and :func:`iso8608` with a
+``track_width`` (two correlated random tracks, :func:`iso8608_coherence`).
+
+Grid and features
+-----------------
 Every constructor takes the total grid ``length`` (m) and spacing ``ds`` (m); the
 number of cells is ``round(length / ds)``, so the last sample sits at
-``s0 + round(length / ds) * ds``. Feature positions (``start``, ``end``) are
-distances along the road in m, on the same axis as the grid (``s0`` is the
-distance of the first sample, 0 by default). A feature must lie inside the grid.
-The grid holds a feature's extreme exactly only where it falls on a sample; the
-defaults are chosen so that it does at the default ``ds``.
+``s0 + round(length / ds) * ds``. At most :data:`MAX_SAMPLES` samples per track
+are allocated; a larger request is refused before any array is made. Feature
+positions (``start``, ``end``) are distances along the road in m, on the same
+axis as the grid (``s0`` is the distance of the first sample, 0 by default). A
+feature must lie inside the grid.
+
+A grid coarser than a feature would silently change the road (a 3 m bump at
+``ds = 5`` m is flat), so ``ds`` is refused unless it gives at least
+:data:`MIN_SAMPLES_PER_FEATURE` (16) samples per bump length, pothole length,
+step rise, sine wavelength and shortest chirp wavelength. At 16 samples a raised
+cosine's peak is held within 1 % wherever it falls between samples (a sine's
+within 2 %), and a half-cosine ramp's steepest slope within 0.2 %. An ISO 8608
+road needs :data:`MIN_SAMPLES_PER_ISO_WAVELENGTH` (4) samples per shortest
+wavelength ``1 / n_max``; with the default ``n_max`` the road must reach the
+standard's upper band edge :data:`ISO8608_N_UPPER` (2.83 cycles/m), so
+``ds <= 1 / (4 * 2.83) = 0.088`` m. The grid holds a feature's extreme exactly
+only where it falls on a sample; the defaults are chosen so that it does at the
+default ``ds``.
 
 Each profile carries an ``info`` dict with its kind and every option, so
 ``make(**profile.info)`` rebuilds the same road (except for an ISO 8608 road
@@ -27,12 +56,13 @@ from __future__ import annotations
 import inspect
 import math
 import numbers
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
 
 #: Default grid spacing, m. 2 cm keeps a 0.6 m pothole at 30 cells and the
@@ -40,19 +70,36 @@ from halfcar_mj.errors import ParameterError
 DEFAULT_DS: float = 0.02
 #: Default grid length, m.
 DEFAULT_LENGTH: float = 100.0
-#: Largest number of grid samples a constructor will allocate.
-MAX_SAMPLES: int = 50_000_000
+#: Largest number of grid samples (per track) a constructor will allocate:
+#: 400 km at the default 2 cm; an ISO 8608 road of this size peaks near 1.3 GB.
+MAX_SAMPLES: int = 20_000_000
+#: Fewest grid samples per bump length, pothole length, step rise, sine
+#: wavelength or shortest chirp wavelength (see the module docstring).
+MIN_SAMPLES_PER_FEATURE: int = 16
+#: Fewest grid samples per shortest ISO 8608 wavelength ``1 / n_max``.
+MIN_SAMPLES_PER_ISO_WAVELENGTH: int = 4
 
 #: ISO 8608 reference spatial frequency n0, cycles/m.
 ISO8608_N0: float = 0.1
+#: Upper edge of ISO 8608's spatial-frequency band, cycles/m (a 35 cm wavelength).
+ISO8608_N_UPPER: float = 2.83
 #: ISO 8608 displacement PSD level Gd(n0) of each road class, m^3 (the geometric
 #: mean of the class bounds; one-sided PSD in m^2 per cycle/m).
 ISO8608_GD0: dict[str, float] = {
     cls: 16e-6 * 4**i for i, cls in enumerate("ABCDEFGH")
 }
 
+#: Track names accepted by :meth:`RoadProfile.height` and :func:`track_heights`:
+#: the two wheel paths and their mean (``"center"``).
+TRACKS: tuple[str, ...] = ("left", "right", "center")
+#: Sides a one-sided event can sit under (:func:`speed_bump`, :func:`pothole`).
+SIDES: tuple[str, ...] = ("both", "left", "right")
+
 # A grid position within this many cells of a sample counts as on the sample.
 _GRID_TOL: float = 1e-9
+_TRACK_WEIGHTS: dict[str, tuple[float, float]] = {
+    "left": (1.0, 0.0), "right": (0.0, 1.0), "center": (0.5, 0.5),
+}
 
 
 # --------------------------------------------------------------------------- checks
@@ -60,26 +107,68 @@ _GRID_TOL: float = 1e-9
 
 def _number(name: str, value: Any, unit: str, *, low: float | None = None,
             low_inclusive: bool = True, allow_none: bool = False) -> float | None:
-    """Return ``value`` as a finite float or raise a one-line ParameterError."""
+    """Return ``value`` as a finite float or raise a one-line ParameterError.
+
+    Python and numpy real scalars are accepted, booleans refused.
+    """
     if value is None and allow_none:
         return None
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name} must be a finite number in {unit}, got {value!r}")
+    if not _checks.is_number(value) or not math.isfinite(float(value)):
+        raise ParameterError(f"{name} must be a finite number in {unit}, got "
+                             f"{_checks.show(value)}")
     v = float(value)
-    if not math.isfinite(v):
-        raise ParameterError(f"{name} must be a finite number in {unit}, got {value!r}")
     if low is not None:
         if low_inclusive and v < low:
-            raise ParameterError(f"{name} must be >= {low:g} {unit}, got {value!r}")
+            raise ParameterError(f"{name} must be >= {low:g} {unit}, got {_checks.show(value)}")
         if not low_inclusive and v <= low:
-            raise ParameterError(f"{name} must be > {low:g} {unit}, got {value!r}")
+            raise ParameterError(f"{name} must be > {low:g} {unit}, got {_checks.show(value)}")
     return v
 
 
 def _choice(name: str, value: Any, options: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in options:
-        raise ParameterError(f"{name} must be one of {', '.join(options)}, got {value!r}")
+        raise ParameterError(f"{name} must be one of {', '.join(options)}, got "
+                             f"{_checks.show(value)}")
     return value
+
+
+def _floor_sig(x: float, digits: int = 4) -> float:
+    """``x`` > 0 rounded down to ``digits`` significant digits."""
+    scale = 10.0 ** (digits - 1 - math.floor(math.log10(x)))
+    return math.floor(x * scale * (1.0 + 1e-12)) / scale
+
+
+def _resolves(feature: str, size: float, ds: float,
+              minimum: int = MIN_SAMPLES_PER_FEATURE, hint: str = "") -> None:
+    """Refuse a grid spacing that gives fewer than ``minimum`` samples over ``size``."""
+    if size < minimum * ds * (1.0 - 1e-9):
+        raise ParameterError(
+            f"ds = {ds:g} m under-samples {feature} ({size:.4g} m is {size / ds:.3g} samples, "
+            f"at least {minimum} needed): use ds <= {_floor_sig(size / minimum):g} m{hint}"
+        )
+
+
+def _heights(name: str, value: Any) -> np.ndarray:
+    """A read-only float64 copy of a 1-D array of >= 2 finite heights, or raise."""
+    try:
+        z = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{name} must be a 1-D array of heights in m, got {type(value).__name__}"
+        ) from None
+    if z.ndim != 1 or z.size < 2:
+        raise ParameterError(
+            f"{name} must be a 1-D array of at least 2 heights in m, got shape {z.shape}"
+        )
+    if not np.all(np.isfinite(z)):
+        bad = int(np.flatnonzero(~np.isfinite(z))[0])
+        raise ParameterError(f"{name} must be finite, got {float(z[bad])!r} at index {bad}")
+    z.setflags(write=False)
+    return z
+
+
+def _track(track: Any) -> str:
+    return _choice("track", track, TRACKS)
 
 
 # --------------------------------------------------------------------------- profile
@@ -87,15 +176,16 @@ def _choice(name: str, value: Any, options: tuple[str, ...]) -> str:
 
 @dataclass(frozen=True, eq=False)
 class RoadProfile:
-    """A road height profile on a uniform grid of travel distance.
+    """A road height profile on a uniform grid of travel distance, one or two tracks.
 
     Parameters
     ----------
     name : str
         Short name used in results and reports (``"bump"``, ``"iso8608-C"``, ...).
     z : array_like, shape (M,)
-        Heights in m at ``s_i = s0 + i * ds``, ``M >= 2``, all finite. Stored as
-        a read-only float64 copy.
+        Heights in m of the left track (and of the right one unless ``z_right``
+        is given) at ``s_i = s0 + i * ds``, ``M >= 2``, all finite. Stored as a
+        read-only float64 copy.
     ds : float
         Grid spacing in m, > 0.
     s0 : float, optional
@@ -103,11 +193,16 @@ class RoadProfile:
     info : dict, optional
         JSON-serialisable description: ``"kind"`` plus every constructor option,
         so that ``make(**info)`` rebuilds the profile.
+    z_right : array_like, shape (M,), optional
+        Heights in m of the right track on the same grid. None (default) makes a
+        one-track road (right = left). After construction ``z_right`` is always
+        an array (the same object as ``z`` for a one-track road).
 
     Notes
     -----
-    Two profiles compare equal when name, grid, heights and info are equal.
-    Profiles are immutable and therefore not hashable (they hold an array).
+    Two profiles compare equal when name, grid, heights of both tracks and info
+    are equal. Profiles are immutable and therefore not hashable (they hold an
+    array). :meth:`two_track` builds a profile from ``z_left`` and ``z_right``.
     """
 
     name: str
@@ -115,34 +210,61 @@ class RoadProfile:
     ds: float
     s0: float = 0.0
     info: dict = field(default_factory=dict)
+    z_right: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
-            raise ParameterError(f"name must be a non-empty str, got {self.name!r}")
-        try:
-            z = np.array(self.z, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ParameterError(
-                f"z must be a 1-D array of heights in m, got {type(self.z).__name__}"
-            ) from None
-        if z.ndim != 1 or z.size < 2:
-            raise ParameterError(
-                f"z must be a 1-D array of at least 2 heights in m, got shape {z.shape}"
-            )
-        if not np.all(np.isfinite(z)):
-            bad = int(np.flatnonzero(~np.isfinite(z))[0])
-            raise ParameterError(f"z must be finite, got {float(z[bad])!r} at index {bad}")
-        z.setflags(write=False)
+            raise ParameterError(f"name must be a non-empty str, got {_checks.show(self.name)}")
+        z = _heights("z", self.z)
+        if self.z_right is None:
+            zr, two = z, False
+        else:
+            zr, two = _heights("z_right", self.z_right), True
+            if zr.shape != z.shape:
+                raise ParameterError(f"z_right must have the shape of z {z.shape}, got "
+                                     f"{zr.shape}")
         ds = _number("ds", self.ds, "m", low=0.0, low_inclusive=False)
         s0 = _number("s0", self.s0, "m")
         if not isinstance(self.info, dict):
             raise ParameterError(f"info must be a dict, got {type(self.info).__name__}")
         object.__setattr__(self, "z", z)
+        object.__setattr__(self, "z_right", zr)
         object.__setattr__(self, "ds", ds)
         object.__setattr__(self, "s0", s0)
-        slopes = np.append(np.diff(z) / ds, 0.0)
-        slopes.setflags(write=False)
-        object.__setattr__(self, "_slopes", slopes)
+        object.__setattr__(self, "_two", two)
+        slopes = []
+        for track in (z, zr) if two else (z,):
+            sl = np.append(np.diff(track) / ds, 0.0)
+            sl.setflags(write=False)
+            slopes.append(sl)
+        object.__setattr__(self, "_slopes", slopes[0])
+        object.__setattr__(self, "_slopes_right", slopes[-1])
+
+    @classmethod
+    def two_track(cls, name: str, z_left: Any, z_right: Any, ds: float, s0: float = 0.0,
+                  info: dict | None = None) -> RoadProfile:
+        """A two-track profile from the heights of each track.
+
+        Parameters
+        ----------
+        name : str
+            Short name used in results and reports.
+        z_left, z_right : array_like, shape (M,)
+            Heights of the left and right track in m on the same grid.
+        ds : float
+            Grid spacing in m, > 0.
+        s0 : float, optional
+            Travel distance of the first sample in m (default 0).
+        info : dict, optional
+            JSON-serialisable description (see the class).
+
+        Returns
+        -------
+        RoadProfile
+            With ``is_two_track`` True.
+        """
+        return cls(name=name, z=z_left, ds=ds, s0=s0, info={} if info is None else info,
+                   z_right=z_right)
 
     # ---------------------------------------------------------------- grid
 
@@ -161,15 +283,47 @@ class RoadProfile:
         """float: grid length ``s_end - s0``, m."""
         return self.ds * (self.z.size - 1)
 
+    @property
+    def z_left(self) -> np.ndarray:
+        """numpy.ndarray, shape (M,): heights of the left track, m (the same as ``z``)."""
+        return self.z
+
+    @property
+    def is_two_track(self) -> bool:
+        """bool: True if the right track was given apart from the left one."""
+        return self._two
+
+    def track_z(self, track: str = "left") -> np.ndarray:
+        """Heights of one track at the grid samples.
+
+        Parameters
+        ----------
+        track : str, optional
+            ``"left"`` (default), ``"right"`` or ``"center"`` (their mean).
+
+        Returns
+        -------
+        numpy.ndarray, shape (M,)
+            Heights in m (read-only for ``"left"`` and ``"right"``).
+        """
+        track = _track(track)
+        if track == "left" or not self._two:
+            return self.z
+        if track == "right":
+            return self.z_right
+        return 0.5 * (self.z + self.z_right)
+
     # ---------------------------------------------------------------- queries
 
-    def height(self, s: Any) -> np.ndarray:
+    def height(self, s: Any, track: str = "left") -> np.ndarray:
         """Road height at travel distance ``s``, piecewise linear between samples.
 
         Parameters
         ----------
         s : array_like
             Travel distance in m, any shape.
+        track : str, optional
+            ``"left"`` (default), ``"right"`` or ``"center"`` (mean of the two).
 
         Returns
         -------
@@ -177,15 +331,28 @@ class RoadProfile:
             Height in m, same shape as ``s``. Outside the grid the first or last
             sample's height is held.
         """
-        return np.interp(np.asarray(s, dtype=np.float64), self.s, self.z)
+        track = _track(track)
+        s = np.asarray(s, dtype=np.float64)
+        if track == "left" or not self._two:
+            return np.interp(s, self.s, self.z)
+        if track == "right":
+            return np.interp(s, self.s, self.z_right)
+        return 0.5 * (np.interp(s, self.s, self.z) + np.interp(s, self.s, self.z_right))
 
-    def slope(self, s: Any) -> np.ndarray:
+    def _cell(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        cell = np.floor((s - self.s0) / self.ds + _GRID_TOL)
+        inside = (cell >= 0) & (cell < self.z.size - 1)
+        return np.where(inside, cell, self.z.size - 1).astype(np.intp), inside
+
+    def slope(self, s: Any, track: str = "left") -> np.ndarray:
         """Road slope dz/ds at travel distance ``s``.
 
         Parameters
         ----------
         s : array_like
             Travel distance in m, any shape.
+        track : str, optional
+            ``"left"`` (default), ``"right"`` or ``"center"`` (mean of the two).
 
         Returns
         -------
@@ -195,15 +362,19 @@ class RoadProfile:
             slope of the segment ``[s_i, s_{i+1}]``. Zero for ``s < s0`` and
             ``s >= s_end``, where :meth:`height` holds the edge value.
         """
-        s = np.asarray(s, dtype=np.float64)
-        cell = np.floor((s - self.s0) / self.ds + _GRID_TOL)
-        inside = (cell >= 0) & (cell < self.z.size - 1)
-        idx = np.where(inside, cell, self.z.size - 1).astype(np.intp)
-        return np.where(inside, self._slopes[idx], 0.0)
+        track = _track(track)
+        idx, inside = self._cell(np.asarray(s, dtype=np.float64))
+        if track == "left" or not self._two:
+            table = self._slopes
+        elif track == "right":
+            table = self._slopes_right
+        else:
+            table = 0.5 * (self._slopes + self._slopes_right)
+        return np.where(inside, table[idx], 0.0)
 
     def under_wheels(self, t: Any, speed: float, s_cg0: float, l_front: float,
-                     l_rear: float) -> tuple[np.ndarray, np.ndarray]:
-        """Road height and road vertical velocity under both wheels.
+                     l_rear: float, track: str = "left") -> tuple[np.ndarray, np.ndarray]:
+        """Road height and road vertical velocity under both wheels of one track.
 
         The car drives at constant ``speed`` in +s. At time ``t`` its centre of
         gravity is at ``s_cg0 + speed * t``, the front wheel ``l_front`` ahead of
@@ -220,6 +391,8 @@ class RoadProfile:
             Travel distance of the centre of gravity at ``t = 0``, m.
         l_front, l_rear : float
             Distance from the centre of gravity to the front / rear axle, m, >= 0.
+        track : str, optional
+            Track both wheels run on (default ``"left"``, the pitch car's).
 
         Returns
         -------
@@ -239,9 +412,10 @@ class RoadProfile:
         s_cg0 = _number("s_cg0", s_cg0, "m")
         l_front = _number("l_front", l_front, "m", low=0.0)
         l_rear = _number("l_rear", l_rear, "m", low=0.0)
+        track = _track(track)
         s_cg = s_cg0 + speed * t
         s_w = np.column_stack((s_cg + l_front, s_cg - l_rear))
-        return self.height(s_w), speed * self.slope(s_w)
+        return self.height(s_w, track), speed * self.slope(s_w, track)
 
     # ---------------------------------------------------------------- dunder
 
@@ -249,29 +423,148 @@ class RoadProfile:
         if not isinstance(other, RoadProfile):
             return NotImplemented
         return (self.name == other.name and self.ds == other.ds and self.s0 == other.s0
-                and self.info == other.info and np.array_equal(self.z, other.z))
+                and self.info == other.info and self._two == other._two
+                and np.array_equal(self.z, other.z)
+                and np.array_equal(self.z_right, other.z_right))
 
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
+        tracks = ", tracks=2" if self._two else ""
         return (f"RoadProfile(name={self.name!r}, samples={self.z.size}, ds={self.ds:g}, "
-                f"s0={self.s0:g}, s_end={self.s_end:g})")
+                f"s0={self.s0:g}, s_end={self.s_end:g}{tracks})")
+
+
+# --------------------------------------------------------------------------- corners
+
+
+def corner_track(corner: str) -> str:
+    """The track a vehicle corner runs on.
+
+    Parameters
+    ----------
+    corner : str
+        A corner name of :attr:`halfcar_mj.vehicles.Layout.corners`: ``""``
+        (quarter car), ``"front"``/``"rear"`` (pitch car), ``"left"``/``"right"``
+        (roll car), ``"front_left"``, ... (full car).
+
+    Returns
+    -------
+    str
+        ``"right"`` for a corner whose name ends in ``right``, else ``"left"``:
+        the one-track vehicles (quarter, pitch) drive on the left track.
+    """
+    if not isinstance(corner, str):
+        raise ParameterError(f"corner must be a str, got {_checks.show(corner)}")
+    return "right" if corner.endswith("right") else "left"
+
+
+def corner_tracks(corners: Sequence[str]) -> tuple[str, ...]:
+    """:func:`corner_track` of every corner name, in order.
+
+    Parameters
+    ----------
+    corners : sequence of str
+        Corner names (see :func:`corner_track`).
+
+    Returns
+    -------
+    tuple of str
+        One track name per corner.
+    """
+    return tuple(corner_track(c) for c in corners)
+
+
+def _track_weights(tracks: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(tracks, str):
+        tracks = [tracks] * n
+    tracks = list(tracks)
+    if len(tracks) != n:
+        raise ParameterError(f"tracks must name one track per column of s ({n}), got "
+                             f"{len(tracks)}: {_checks.show(tracks)}")
+    w = np.array([_TRACK_WEIGHTS[_track(t)] for t in tracks], dtype=np.float64)
+    return w[:, 0], w[:, 1]
+
+
+def _track_sample(profile: RoadProfile, s: Any, tracks: Any, what: str) -> np.ndarray:
+    if not isinstance(profile, RoadProfile):
+        raise ParameterError(f"profile must be a RoadProfile, got {type(profile).__name__}")
+    s = np.asarray(s, dtype=np.float64)
+    if s.ndim == 0:
+        raise ParameterError("s must have one column per corner, got a scalar")
+    sample = profile.height if what == "height" else profile.slope
+    left = sample(s, "left")
+    if not profile.is_two_track:
+        _track_weights(tracks, s.shape[-1])  # still check the names
+        return left
+    wl, wr = _track_weights(tracks, s.shape[-1])
+    return wl * left + wr * sample(s, "right")
+
+
+def track_heights(profile: RoadProfile, s: Any, tracks: Any) -> np.ndarray:
+    """Road height under every corner at once.
+
+    Parameters
+    ----------
+    profile : RoadProfile
+        The road.
+    s : array_like, shape (..., n_c)
+        Travel distance of each corner in m (one column per corner, e.g. one row
+        per physics step).
+    tracks : str or sequence of str
+        The track of each column (``"left"``, ``"right"``, ``"center"``), or one
+        name for all; :func:`corner_tracks` gives them for a vehicle layout.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., n_c)
+        Height in m; column ``j`` equals ``profile.height(s[..., j], tracks[j])``.
+    """
+    return _track_sample(profile, s, tracks, "height")
+
+
+def track_slopes(profile: RoadProfile, s: Any, tracks: Any) -> np.ndarray:
+    """Road slope dz/ds under every corner at once (see :func:`track_heights`).
+
+    Parameters
+    ----------
+    profile : RoadProfile
+        The road.
+    s : array_like, shape (..., n_c)
+        Travel distance of each corner in m.
+    tracks : str or sequence of str
+        The track of each column, or one name for all.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., n_c)
+        Slope (m/m); the road velocity under a corner driven at ``speed`` is
+        ``speed * slope`` (m/s).
+    """
+    return _track_sample(profile, s, tracks, "slope")
 
 
 # --------------------------------------------------------------------------- helpers
 
 
 def _grid(length: Any, ds: Any, s0: Any) -> tuple[np.ndarray, float, float, float]:
-    """Validate the grid options and return (s, length, ds, s0)."""
+    """Validate the grid options and return (s, length, ds, s0).
+
+    The sample count is checked against :data:`MAX_SAMPLES` before anything is
+    allocated.
+    """
     length = _number("length", length, "m", low=0.0, low_inclusive=False)
     ds = _number("ds", ds, "m", low=0.0, low_inclusive=False)
     s0 = _number("s0", s0, "m")
-    cells = round(length / ds)
+    cells = length / ds
+    if cells + 1 > MAX_SAMPLES:
+        raise ParameterError(
+            f"length / ds must give at most {MAX_SAMPLES} samples per track, got "
+            f"{cells + 1:.4g} (length {length:g} m, ds {ds:g} m)"
+        )
+    cells = round(cells)
     if cells < 1:
         raise ParameterError(f"length must be at least ds = {ds:g} m, got {length:g}")
-    if cells + 1 > MAX_SAMPLES:
-        raise ParameterError(f"length / ds must give at most {MAX_SAMPLES} samples, got "
-                             f"{cells + 1} (length {length:g} m, ds {ds:g} m)")
     return s0 + ds * np.arange(cells + 1), length, ds, s0
 
 
@@ -296,8 +589,19 @@ def _smooth_ramp(x: np.ndarray) -> np.ndarray:
     return 0.5 * (1.0 - np.cos(np.pi * xc))
 
 
-def _profile(name: str, z: np.ndarray, ds: float, s0: float, info: dict) -> RoadProfile:
-    return RoadProfile(name=name, z=z, ds=ds, s0=s0, info=info)
+def _profile(name: str, z: np.ndarray, ds: float, s0: float, info: dict,
+             z_right: np.ndarray | None = None) -> RoadProfile:
+    return RoadProfile(name=name, z=z, ds=ds, s0=s0, info=info, z_right=z_right)
+
+
+def _sided(name: str, event: np.ndarray, side: str, ds: float, s0: float,
+           info: dict) -> RoadProfile:
+    """A profile with ``event`` under both tracks, or under one and the other flat."""
+    if side == "both":
+        return _profile(name, event, ds, s0, info)
+    flat_track = np.zeros_like(event)
+    left, right = (event, flat_track) if side == "left" else (flat_track, event)
+    return _profile(name, left, ds, s0, info, z_right=right)
 
 
 # --------------------------------------------------------------------------- kinds
@@ -331,7 +635,7 @@ BUMP_SHAPES: tuple[str, ...] = ("cosine", "sine", "trapezoid", "triangle")
 
 def speed_bump(amplitude: float = 0.1, bump_length: float = 3.0, start: float = 20.0,
                shape: str = "cosine", length: float = DEFAULT_LENGTH,
-               ds: float = DEFAULT_DS, *, s0: float = 0.0) -> RoadProfile:
+               ds: float = DEFAULT_DS, *, s0: float = 0.0, side: str = "both") -> RoadProfile:
     """A single speed bump on an otherwise flat road.
 
     With ``x = (s - start) / bump_length`` and ``a = amplitude``, zero outside
@@ -366,9 +670,14 @@ def speed_bump(amplitude: float = 0.1, bump_length: float = 3.0, start: float = 
     shape : str, optional
         One of :data:`BUMP_SHAPES` (default ``"cosine"``).
     length, ds : float, optional
-        Grid length (default 100) and spacing (default 0.02), m.
+        Grid length (default 100) and spacing (default 0.02), m; ``ds`` at most
+        ``bump_length / 16`` (:data:`MIN_SAMPLES_PER_FEATURE`).
     s0 : float, optional
         Travel distance of the first sample in m (default 0).
+    side : str, optional
+        ``"both"`` (default, a one-track road), ``"left"`` or ``"right"``: the
+        bump under that track only, the other track flat (the input that
+        excites roll).
 
     Returns
     -------
@@ -380,6 +689,8 @@ def speed_bump(amplitude: float = 0.1, bump_length: float = 3.0, start: float = 
     bl = _number("bump_length", bump_length, "m", low=0.0, low_inclusive=False)
     start = _number("start", start, "m")
     shape = _choice("shape", shape, BUMP_SHAPES)
+    side = _choice("side", side, SIDES)
+    _resolves("the bump length", bl, ds)
     _inside("the bump", start, start + bl, s)
     x = (s - start) / bl
     inside = (x > 0.0) & (x < 1.0)
@@ -392,8 +703,8 @@ def speed_bump(amplitude: float = 0.1, bump_length: float = 3.0, start: float = 
     else:  # triangle
         z = np.where(inside, a * np.clip(np.minimum(x, 1.0 - x) * 2.0, 0.0, 1.0), 0.0)
     info = {"kind": "bump", "amplitude": a, "bump_length": bl, "start": start,
-            "shape": shape, "length": length, "ds": ds, "s0": s0}
-    return _profile("bump", z, ds, s0, info)
+            "shape": shape, "length": length, "ds": ds, "s0": s0, "side": side}
+    return _sided("bump", z, side, ds, s0, info)
 
 
 def step(height: float = 0.05, start: float = 20.0, rise_length: float | None = None,
@@ -412,7 +723,8 @@ def step(height: float = 0.05, start: float = 20.0, rise_length: float | None = 
     start : float, optional
         Travel distance where the rise begins in m (default 20).
     rise_length : float or None, optional
-        Length of the rise in m, > 0. ``None`` (default) rises over one grid
+        Length of the rise in m, > 0 and at least 16 cells
+        (:data:`MIN_SAMPLES_PER_FEATURE`). ``None`` (default) rises over one grid
         cell ``ds``, the sharpest step the linearly interpolated grid can hold.
     length, ds : float, optional
         Grid length (default 100) and spacing (default 0.02), m.
@@ -429,6 +741,8 @@ def step(height: float = 0.05, start: float = 20.0, rise_length: float | None = 
     start = _number("start", start, "m")
     rise = _number("rise_length", rise_length, "m", low=0.0, low_inclusive=False,
                    allow_none=True)
+    if rise is not None:
+        _resolves("the step rise", rise, ds)
     rise_used = ds if rise is None else rise
     _inside("the step", start, start + rise_used, s)
     z = h * _smooth_ramp((s - start) / rise_used)
@@ -451,7 +765,7 @@ def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
     amplitude : float, optional
         Half peak-to-peak height in m, >= 0 (default 0.02).
     wavelength : float, optional
-        Wavelength in m, > 0 (default 5: 2 Hz at 10 m/s).
+        Wavelength in m, > 0 and at least 16 cells (default 5: 2 Hz at 10 m/s).
     start : float, optional
         Travel distance where the wave begins in m (default 10).
     cycles : float or None, optional
@@ -470,6 +784,7 @@ def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
     s, length, ds, s0 = _grid(length, ds, s0)
     a = _number("amplitude", amplitude, "m", low=0.0)
     lam = _number("wavelength", wavelength, "m", low=0.0, low_inclusive=False)
+    _resolves("the sine wavelength", lam, ds)
     start = _number("start", start, "m")
     n_cyc = _number("cycles", cycles, "cycles", low=0.0, low_inclusive=False,
                     allow_none=True)
@@ -511,7 +826,8 @@ def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
         Half peak-to-peak height in m, >= 0 (default 0.02).
     wavelength_start, wavelength_end : float, optional
         Wavelengths in m at ``start`` (default 10) and ``end`` (default 0.5),
-        > 0, at least 2 * ds each; at 10 m/s the default sweeps 1 to 20 Hz.
+        > 0, at least 16 cells each (:data:`MIN_SAMPLES_PER_FEATURE`); at 10 m/s
+        the default sweeps 1 to 20 Hz.
     start, end : float, optional
         Travel distances where the sweep begins (default 10) and ends
         (default 90), m, ``end > start``.
@@ -529,8 +845,9 @@ def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
     """
     s, length, ds, s0 = _grid(length, ds, s0)
     a = _number("amplitude", amplitude, "m", low=0.0)
-    lam_a = _number("wavelength_start", wavelength_start, "m", low=2.0 * ds)
-    lam_b = _number("wavelength_end", wavelength_end, "m", low=2.0 * ds)
+    lam_a = _number("wavelength_start", wavelength_start, "m", low=0.0, low_inclusive=False)
+    lam_b = _number("wavelength_end", wavelength_end, "m", low=0.0, low_inclusive=False)
+    _resolves("the shortest chirp wavelength", min(lam_a, lam_b), ds)
     start = _number("start", start, "m")
     end = _number("end", end, "m")
     sweep = _choice("sweep", sweep, CHIRP_SWEEPS)
@@ -554,7 +871,7 @@ def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
 
 def pothole(depth: float = 0.05, pothole_length: float = 0.6, start: float = 20.0,
             length: float = DEFAULT_LENGTH, ds: float = DEFAULT_DS, *,
-            s0: float = 0.0) -> RoadProfile:
+            s0: float = 0.0, side: str = "both") -> RoadProfile:
     """A single pothole: a negative raised cosine.
 
     ``z = -depth/2 * (1 - cos(2 pi (s - start) / pothole_length))`` on
@@ -571,9 +888,13 @@ def pothole(depth: float = 0.05, pothole_length: float = 0.6, start: float = 20.
     start : float, optional
         Travel distance where the pothole begins in m (default 20).
     length, ds : float, optional
-        Grid length (default 100) and spacing (default 0.02), m.
+        Grid length (default 100) and spacing (default 0.02), m; ``ds`` at most
+        ``pothole_length / 16`` (:data:`MIN_SAMPLES_PER_FEATURE`).
     s0 : float, optional
         Travel distance of the first sample in m (default 0).
+    side : str, optional
+        ``"both"`` (default, a one-track road), ``"left"`` or ``"right"``: the
+        pothole under that track only, the other track flat.
 
     Returns
     -------
@@ -584,11 +905,13 @@ def pothole(depth: float = 0.05, pothole_length: float = 0.6, start: float = 20.
     d = _number("depth", depth, "m", low=0.0)
     pl = _number("pothole_length", pothole_length, "m", low=0.0, low_inclusive=False)
     start = _number("start", start, "m")
+    side = _choice("side", side, SIDES)
+    _resolves("the pothole length", pl, ds)
     _inside("the pothole", start, start + pl, s)
     z = -d * _raised_cosine((s - start) / pl)
     info = {"kind": "pothole", "depth": d, "pothole_length": pl, "start": start,
-            "length": length, "ds": ds, "s0": s0}
-    return _profile("pothole", z, ds, s0, info)
+            "length": length, "ds": ds, "s0": s0, "side": side}
+    return _sided("pothole", z, side, ds, s0, info)
 
 
 def iso8608_psd(n: Any, road_class: str) -> np.ndarray:
@@ -611,6 +934,52 @@ def iso8608_psd(n: Any, road_class: str) -> np.ndarray:
     return ISO8608_GD0[cls] * (n / ISO8608_N0) ** -2.0
 
 
+def iso8608_coherence(n: Any, track_width: float) -> np.ndarray:
+    """Left/right coherence of an isotropic ISO 8608 road, waviness w = 2.
+
+    A road surface whose roughness is homogeneous and isotropic in the plane,
+    with the ISO 8608 single-track PSD ``Gd(n) ~ n ** -w``, has between two
+    parallel tracks a distance ``B`` apart the real cross-spectrum
+    ``Gd(n) rho(n)`` with (Kamash & Robson 1978; Bogsjö 2007, eq. 6; Ammon 1992)
+
+    ``rho(n) = 2 / Gamma(w/2) * (pi n B) ** (w/2) * K_{w/2}(2 pi n B)``,
+
+    ``K_nu`` the modified Bessel function of the second kind. For ISO 8608's
+    ``w = 2`` this is the closed form ``rho(n) = x K_1(x)``, ``x = 2 pi n B``:
+    1 at long wavelengths (both wheels ride the same swell), 0.63 at
+    ``n = 0.1`` cycles/m and 0.14 at 0.3 cycles/m for ``B = 1.5`` m. The
+    returned coherence is the magnitude-squared one, ``gamma2 = rho ** 2``,
+    which is what ``scipy.signal.coherence`` estimates.
+
+    References: K. M. A. Kamash, J. D. Robson, "The application of isotropy in
+    road surface modelling", J. Sound Vib. 57(1):89-100, 1978. D. Bogsjö,
+    "Coherence of road roughness in left and right wheel-path", Vehicle System
+    Dynamics 46(S1):599-609, 2008. D. Ammon, "Problems in road surface
+    modelling", Vehicle System Dynamics 20(sup1):28-41, 1992.
+
+    Parameters
+    ----------
+    n : array_like
+        Spatial frequency in cycles/m, >= 0.
+    track_width : float
+        Distance between the two tracks (wheel paths) in m, > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Magnitude-squared coherence ``gamma2(n)`` in [0, 1] (dimensionless),
+        same shape as ``n``.
+    """
+    from scipy.special import k1
+
+    b = _number("track_width", track_width, "m", low=0.0, low_inclusive=False)
+    n = np.asarray(n, dtype=np.float64)
+    x = 2.0 * np.pi * np.abs(n) * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rho = np.where(x > 0.0, x * k1(np.where(x > 0.0, x, 1.0)), 1.0)
+    return rho**2
+
+
 def _road_class(road_class: Any) -> str:
     if not isinstance(road_class, str) or road_class.upper() not in ISO8608_GD0:
         raise ParameterError(f"road_class must be one of A..H, got {road_class!r}")
@@ -620,7 +989,7 @@ def _road_class(road_class: Any) -> str:
 def iso8608(road_class: str, seed: int | np.random.Generator,
             length: float = DEFAULT_LENGTH, ds: float = DEFAULT_DS, n_min: float = 0.011,
             n_max: float | None = None, start: float = 0.0, fade_in: float = 5.0, *,
-            s0: float = 0.0) -> RoadProfile:
+            s0: float = 0.0, track_width: float | None = None) -> RoadProfile:
     """A random road of an ISO 8608 class, by a sum of cosines.
 
     The displacement PSD is ``Gd(n) = Gd(n0) (n / n0) ** -2`` with
@@ -642,6 +1011,15 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
     different road for the same seed; with the same seed and grid, the classes
     differ only by a height scale (x2 per class).
 
+    With ``track_width`` the road has two tracks: the left one is the road
+    above (the same heights as without ``track_width``, for the same seed and
+    grid) and the right one mixes it, per frequency line, with an independent
+    random-phase road of the same spectrum drawn next from the seed:
+    ``Z_R(n_k) = rho_k Z_L(n_k) + sqrt(1 - rho_k ** 2) Z_I(n_k)`` with
+    ``rho_k = sqrt(iso8608_coherence(n_k, track_width))``. The right track's
+    expected PSD is again ``Gd(n)`` and the left/right coherence is the
+    isotropic-surface model of :func:`iso8608_coherence`.
+
     The random part is multiplied by a half-cosine fade-in from 0 at ``start``
     to 1 at ``start + fade_in`` and is zero before ``start``, so a car starting
     at rest on a flat section is not kicked by a height or velocity jump.
@@ -654,23 +1032,30 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
         Seed (>= 0) or generator for the phases. The same integer seed and
         options give an identical road.
     length, ds : float, optional
-        Grid length (default 100) and spacing (default 0.02), m.
+        Grid length (default 100) and spacing (default 0.02), m. With the
+        default ``n_max``, ``ds <= 1 / (4 * 2.83)`` m = 0.088 m so that the road
+        reaches ISO 8608's upper band edge.
     n_min : float, optional
         Lowest spatial frequency in cycles/m, > 0 (default 0.011, the lower end
         of ISO 8608's band, a 91 m wavelength).
     n_max : float or None, optional
-        Highest spatial frequency in cycles/m, below the grid's Nyquist
-        frequency ``1 / (2 ds)``. ``None`` (default) uses half of it,
-        ``1 / (4 ds)`` (12.5 cycles/m at ds = 0.02 m), so the shortest wavelength
-        spans at least 4 cells of the linearly interpolated grid. This is above
-        ISO 8608's 2.83 cycles/m; pass ``n_max=2.83`` for the standard's band
-        (the road velocity ``speed * slope`` grows with n_max).
+        Highest spatial frequency in cycles/m, at most ``1 / (4 ds)`` (half the
+        grid's Nyquist frequency), so the shortest wavelength spans at least 4
+        cells (:data:`MIN_SAMPLES_PER_ISO_WAVELENGTH`) of the linearly
+        interpolated grid. ``None`` (default) uses ``1 / (4 ds)`` (12.5
+        cycles/m at ds = 0.02 m). This is above ISO 8608's 2.83 cycles/m; pass
+        ``n_max=2.83`` for the standard's band (the road velocity
+        ``speed * slope`` grows with n_max).
     start : float, optional
         Travel distance where the random road begins in m (default 0).
     fade_in : float, optional
         Fade-in length in m, >= 0 (default 5; 0 disables it).
     s0 : float, optional
         Travel distance of the first sample in m (default 0).
+    track_width : float or None, optional
+        Distance between the left and right tracks in m, > 0, for a two-track
+        road with the coherence of :func:`iso8608_coherence`. ``None`` (default)
+        gives a one-track road (both tracks equal).
 
     Returns
     -------
@@ -689,15 +1074,18 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
             f"seed must be an int >= 0 or a numpy.random.Generator, got {seed!r}"
         )
     s, length, ds, s0 = _grid(length, ds, s0)
-    nyquist = 0.5 / ds
     lo = _number("n_min", n_min, "cycles/m", low=0.0, low_inclusive=False)
     hi = _number("n_max", n_max, "cycles/m", low=0.0, low_inclusive=False, allow_none=True)
+    width = _number("track_width", track_width, "m", low=0.0, low_inclusive=False,
+                    allow_none=True)
     if hi is None:
-        hi_used = 0.5 * nyquist
+        hi_used = 1.0 / (MIN_SAMPLES_PER_ISO_WAVELENGTH * ds)
+        _resolves(f"the shortest ISO 8608 wavelength 1 / {ISO8608_N_UPPER:g} cycles/m",
+                  1.0 / ISO8608_N_UPPER, ds, MIN_SAMPLES_PER_ISO_WAVELENGTH,
+                  hint=", or set n_max below 2.83 cycles/m")
     else:
-        if hi > nyquist:
-            raise ParameterError(f"n_max must be <= the grid's Nyquist frequency 1/(2 ds) = "
-                                 f"{nyquist:g} cycles/m, got {hi:g}")
+        _resolves("the shortest wavelength 1 / n_max", 1.0 / hi, ds,
+                  MIN_SAMPLES_PER_ISO_WAVELENGTH)
         hi_used = hi
     if lo >= hi_used:
         raise ParameterError(f"n_min must be < n_max = {hi_used:g} cycles/m, got {lo:g}")
@@ -717,14 +1105,21 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
     phase = rng.uniform(0.0, 2.0 * np.pi, size=int(np.count_nonzero(use)))
     spec = np.zeros(k.size, dtype=np.complex128)
     spec[use] = 0.5 * m * amp * np.exp(1j * phase)
-    z = np.fft.irfft(spec, n=m)
-    if fade > 0.0:
-        z *= _smooth_ramp((s - start) / fade)
-    else:
-        z *= s >= start
+    tracks = [np.fft.irfft(spec, n=m)]
+    if width is not None:
+        rho = np.sqrt(iso8608_coherence(n_k[use], width))
+        own = rng.uniform(0.0, 2.0 * np.pi, size=phase.size)
+        spec[use] = rho * spec[use] + np.sqrt(1.0 - rho**2) * 0.5 * m * amp * np.exp(1j * own)
+        tracks.append(np.fft.irfft(spec, n=m))
+    del spec
+    weight = _smooth_ramp((s - start) / fade) if fade > 0.0 else (s >= start)
+    for z in tracks:
+        z *= weight
     info = {"kind": "iso8608", "road_class": cls, "seed": seed_info, "length": length,
-            "ds": ds, "n_min": lo, "n_max": hi, "start": start, "fade_in": fade, "s0": s0}
-    return _profile(f"iso8608-{cls}", z, ds, s0, info)
+            "ds": ds, "n_min": lo, "n_max": hi, "start": start, "fade_in": fade, "s0": s0,
+            "track_width": width}
+    return _profile(f"iso8608-{cls}", tracks[0], ds, s0, info,
+                    z_right=tracks[1] if width is not None else None)
 
 
 # --------------------------------------------------------------------------- by name

@@ -148,7 +148,7 @@ def test_flat_and_grid() -> None:
 
 
 def test_height_matches_np_interp_and_slope() -> None:
-    profile = road.iso8608("D", 5, length=20.0, ds=0.1)
+    profile = road.iso8608("D", 5, length=20.0, ds=0.05)
     rng = np.random.default_rng(0)
     s = rng.uniform(-2.0, 22.0, size=500)
     np.testing.assert_array_equal(profile.height(s), np.interp(s, profile.s, profile.z))
@@ -166,9 +166,9 @@ def test_height_matches_np_interp_and_slope() -> None:
     assert profile.slope(-0.5) == 0.0
     assert profile.slope(profile.s_end) == 0.0
     # slope integrates back to height along a segment
-    a, b = 3.03, 3.07
+    a, b = 3.01, 3.04
     assert profile.height(b) - profile.height(a) == pytest.approx(
-        profile.slope(3.05) * (b - a), rel=1e-9
+        profile.slope(3.02) * (b - a), rel=1e-9
     )
 
 
@@ -245,7 +245,8 @@ def test_make_options_and_unknown_names() -> None:
         (lambda: road.iso8608("Z", 0), r"road_class must be one of A\.\.H, got 'Z'"),
         (lambda: road.iso8608("C", -1), r"seed must be an int >= 0 .*got -1"),
         (lambda: road.iso8608("C", 1.5), r"seed must be .*got 1\.5"),
-        (lambda: road.iso8608("C", 0, n_max=30.0), r"n_max must be <= .*25 cycles/m, got 30"),
+        (lambda: road.iso8608("C", 0, n_max=30.0),
+         r"ds = 0\.02 m under-samples the shortest wavelength 1 / n_max .*use ds <= 0\.008333 m"),
         (lambda: road.iso8608("C", 0, n_min=20.0), r"n_min must be < n_max"),
         (lambda: road.flat(length=-1.0), r"length must be > 0 m, got -1"),
         (lambda: road.flat(ds=0.0), r"ds must be > 0 m, got 0"),
@@ -278,3 +279,142 @@ def test_bad_inputs_raise_parameter_error(call, pattern: str) -> None:
 def test_parameter_error_is_value_error() -> None:
     with pytest.raises(ValueError):
         road.flat(ds=-1.0)
+
+
+# ---------------------------------------------------------------- two tracks
+
+
+def test_one_track_road_has_equal_tracks() -> None:
+    bump = road.speed_bump()
+    assert not bump.is_two_track
+    assert bump.z_left is bump.z and bump.z_right is bump.z
+    s = np.linspace(15.0, 25.0, 101)
+    for track in road.TRACKS:
+        np.testing.assert_array_equal(bump.height(s, track), bump.height(s))
+        np.testing.assert_array_equal(bump.slope(s, track), bump.slope(s))
+
+
+@pytest.mark.parametrize("kind", ["bump", "pothole"])
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_one_sided_event_leaves_other_track_flat(kind: str, side: str) -> None:
+    both = road.make(kind)
+    one = road.make(kind, side=side)
+    other = "right" if side == "left" else "left"
+    assert one.is_two_track and one.info["side"] == side
+    np.testing.assert_array_equal(one.track_z(side), both.z)
+    assert np.all(one.track_z(other) == 0.0)
+    s = one.s
+    np.testing.assert_array_equal(one.height(s, side), both.z)
+    np.testing.assert_allclose(one.height(s, "center"), 0.5 * both.z)
+    assert np.all(one.slope(s, other) == 0.0)
+    assert road.make(**one.info) == one
+    assert one != both
+    # the one-track code path reads the left track
+    np.testing.assert_array_equal(one.z, one.track_z("left"))
+
+
+def test_track_heights_match_per_track_queries() -> None:
+    profile = road.iso8608("C", 3, length=60.0, track_width=1.5)
+    rng = np.random.default_rng(1)
+    s = rng.uniform(-1.0, 61.0, size=(200, 4))
+    tracks = road.corner_tracks(("front_left", "front_right", "rear_left", "rear_right"))
+    assert tracks == ("left", "right", "left", "right")
+    z = road.track_heights(profile, s, tracks)
+    dz = road.track_slopes(profile, s, tracks)
+    assert z.shape == dz.shape == (200, 4)
+    for j, track in enumerate(tracks):
+        np.testing.assert_array_equal(z[:, j], profile.height(s[:, j], track))
+        np.testing.assert_array_equal(dz[:, j], profile.slope(s[:, j], track))
+    assert not np.allclose(z[:, 0], profile.height(s[:, 0], "right"))
+    # one name for all columns, and the centre line
+    np.testing.assert_allclose(road.track_heights(profile, s, "center"),
+                               0.5 * (profile.height(s, "left") + profile.height(s, "right")))
+    assert road.corner_tracks(("", )) == ("left",)
+    assert road.corner_tracks(("front", "rear")) == ("left", "left")
+    assert road.corner_tracks(("left", "right")) == ("left", "right")
+
+
+def test_two_track_constructor_and_iso_left_track_unchanged() -> None:
+    one = road.iso8608("C", 5, length=200.0)
+    two = road.iso8608("C", 5, length=200.0, track_width=1.6)
+    np.testing.assert_array_equal(one.z, two.z_left)
+    assert two.info["track_width"] == 1.6 and one.info["track_width"] is None
+    assert road.make(**two.info) == two
+    assert not np.allclose(two.z_left, two.z_right)
+    made = road.RoadProfile.two_track("custom", [0.0, 1.0, 2.0], [0.0, 0.0, 0.0], 0.5)
+    assert made.is_two_track and made.height(0.75, "right") == 0.0
+    assert made.height(0.75) == pytest.approx(1.5)
+    with pytest.raises(ParameterError, match=r"z_right must have the shape of z \(3,\)"):
+        road.RoadProfile("x", np.zeros(3), 0.1, z_right=np.zeros(4))
+    with pytest.raises(ParameterError, match=r"track must be one of left, right, center, got 'up'"):
+        made.height(0.0, "up")
+    with pytest.raises(ParameterError, match=r"tracks must name one track per column of s \(4\)"):
+        road.track_heights(two, np.zeros((3, 4)), ["left", "right"])
+    with pytest.raises(ParameterError, match=r"side must be one of both, left, right, got 'top'"):
+        road.speed_bump(side="top")
+    with pytest.raises(ParameterError, match=r"track_width must be > 0 m, got 0\.0"):
+        road.iso8608("C", 0, track_width=0.0)
+
+
+# ---------------------------------------------------------------- grid resolution
+
+
+@pytest.mark.parametrize(
+    ("call", "feature", "largest"),
+    [
+        (lambda ds: road.speed_bump(ds=ds), "the bump length", 3.0 / 16),
+        (lambda ds: road.pothole(ds=ds), "the pothole length", 0.6 / 16),
+        (lambda ds: road.step(rise_length=1.0, ds=ds), "the step rise", 1.0 / 16),
+        (lambda ds: road.sine(wavelength=4.0, ds=ds), "the sine wavelength", 4.0 / 16),
+        (lambda ds: road.chirp(ds=ds), "the shortest chirp wavelength", 0.5 / 16),
+        (lambda ds: road.iso8608("C", 0, ds=ds), "the shortest ISO 8608 wavelength",
+         1.0 / (4 * road.ISO8608_N_UPPER)),
+        (lambda ds: road.iso8608("C", 0, n_max=1.0, ds=ds), "the shortest wavelength 1 / n_max",
+         0.25),
+    ],
+)
+def test_coarse_grid_is_refused_naming_the_largest_ds(call, feature: str, largest: float) -> None:
+    with pytest.raises(ParameterError) as exc:
+        call(largest * 1.01)
+    msg = str(exc.value)
+    assert "\n" not in msg and msg.startswith(f"ds = {largest * 1.01:g} m under-samples {feature}")
+    suggested = float(msg.split("use ds <= ")[1].split(" m")[0])
+    assert largest * 0.999 <= suggested <= largest
+    call(suggested)  # the suggested spacing is accepted
+
+
+def test_seed_issue_ds_cases_refused() -> None:
+    # issue 9: ds = 5 gave a flat road, ds = 1 cut the 0.1 m bump's peak by 25 %
+    for ds in (5.0, 1.0):
+        with pytest.raises(ParameterError, match=r"under-samples the bump length"):
+            road.make("bump", amplitude=0.1, bump_length=3.0, start=30.0, ds=ds)
+    # at the largest accepted ds the peak is within 1 % wherever it falls
+    for start in np.linspace(30.0, 30.2, 7):
+        bump = road.speed_bump(start=float(start), ds=3.0 / 16)
+        assert np.max(bump.z) >= 0.99 * 0.1
+
+
+def test_oversized_grid_is_refused_before_allocation() -> None:
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        for call in (lambda: road.flat(length=1e8, ds=0.02),
+                     lambda: road.iso8608("C", 0, length=1e9),
+                     lambda: road.speed_bump(length=1e12, ds=0.1),
+                     lambda: road.make("sine", length=float(road.MAX_SAMPLES), ds=0.5)):
+            with pytest.raises(ParameterError, match=rf"at most {road.MAX_SAMPLES} samples"):
+                call()
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 1e6  # bytes: nothing of the requested size was allocated
+
+
+def test_numpy_scalars_accepted_bools_refused() -> None:
+    bump = road.speed_bump(amplitude=np.float32(0.05), bump_length=np.int64(2), ds=np.float64(0.02))
+    assert np.max(bump.z) == pytest.approx(0.05, rel=1e-6)
+    with pytest.raises(ParameterError, match=r"amplitude must be a finite number in m, got True"):
+        road.speed_bump(amplitude=True)
+    with pytest.raises(ParameterError, match=r"length must be a finite number in m, got '100'"):
+        road.flat(length="100")
