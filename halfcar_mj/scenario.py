@@ -1,10 +1,10 @@
-"""Scenarios: road, speed, duration, initial state, controller options and cost weights.
+"""Scenarios: vehicle, road, speed, duration, initial state, controller options and cost.
 
 A scenario is a TOML file. The shipped ones live in ``halfcar_mj/scenarios``
 (``halfcar scenarios`` lists them); a user passes a path for their own.
 Every key is checked: an unknown key or a bad value gives a
-:class:`~halfcar_mj.errors.ScenarioError` naming the file, the key and what was
-expected.
+:class:`~halfcar_mj.errors.ScenarioError` on one line naming the file, the key,
+the value and what was expected.
 
 Keys
 ----
@@ -12,31 +12,57 @@ Keys
 key                    meaning
 =====================  ===========================================================
 name, description      strings
+vehicle                ``"quarter"``, ``"pitch"`` (default), ``"roll"`` or ``"full"``;
+                       or a ``[vehicle]`` table (below)
 speed                  m/s, >= 0, constant forward speed
-duration               s, > 0
+duration               s, > 0 (refused if the run would store more than
+                       :data:`MAX_RUN_VALUES` numbers, or drive off the road)
 s_start                m, distance of the CG along the road at t = 0
 control_dt             s, control period (integer multiple of the timestep), optional
-x0                     8 numbers, initial Table 1 state (error from equilibrium)
+x0                     the vehicle's initial state (error from equilibrium): 4
+                       numbers (quarter), 8 (pitch: seed Table 1; roll), 14 (full)
 [road]                 ``kind`` plus the options of :func:`halfcar_mj.road.make`
-[vehicle]              VehicleParams fields overriding Table 2
-[model]                u_max (N, one or two numbers), actuator_lag (s),
-                       unilateral_tires (bool), timestep (s)
-[cost]                 x_max (8 numbers), u_max (2 numbers): Q, R of the cost J
+[vehicle]              ``type = "quarter" | "pitch" | "roll" | "full"`` (default
+                       ``"pitch"``) plus fields of that vehicle's parameter class
+                       overriding its defaults
+[model]                u_max (N, one number or one per actuator), actuator_lag (s),
+                       unilateral_tires (a TOML boolean), timestep (s), integrator
+[cost]                 x_max (m, m, m/s, m/s: 4 numbers, one per cost block,
+                       applied to every corner, or one per cost-vector entry),
+                       u_max (N, one number or one per actuator): W, R of the cost J
 [controllers.NAME]     options of controller NAME (see halfcar_mj.controllers)
 =====================  ===========================================================
+
+TOML cannot hold both ``vehicle = "full"`` and a ``[vehicle]`` table, so the
+vehicle is named either by the string (defaults) or by the table's ``type``
+key (with field overrides).
+
+Tracks: the quarter and pitch cars drive on the road's left track, so a
+one-sided event under the right track (``side = "right"``) is refused for them.
+For the roll and full cars an ISO 8608 road without ``track_width`` gets the
+vehicle's track width (``track_width`` of the roll car, ``front_track`` of the
+full car), so both tracks carry the left/right coherence of
+:func:`halfcar_mj.road.iso8608_coherence`.
+
+The cost vector (the block order of the vehicle-family interface) is
+``e = [travel, tire deflection, corner velocity, wheel velocity]``, each block
+one entry per corner; for the quarter, pitch and roll cars it equals the state.
+Bryson bounds default to 0.05 m, 0.01 m, 0.1 m/s and 1.0 m/s per block and
+3000 N per actuator.
 """
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from halfcar_mj.controllers import CONTROLLERS
-from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, bryson_weights
+from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError, ScenarioError
 from halfcar_mj.model import ModelOptions
 from halfcar_mj.params import VehicleParams
@@ -45,6 +71,31 @@ _TOP_KEYS = {
     "name", "description", "speed", "duration", "s_start", "control_dt", "x0",
     "road", "vehicle", "model", "cost", "controllers",
 }
+
+#: Vehicle names a scenario accepts (``vehicle = NAME`` or ``[vehicle] type``).
+VEHICLES: tuple[str, ...] = ("quarter", "pitch", "roll", "full")
+#: Default vehicle.
+DEFAULT_VEHICLE: str = "pitch"
+# State size and corner count of each vehicle (the vehicle-family interface);
+# halfcar_mj.vehicles.layout(params) is used instead where it exists.
+_N_STATES: dict[str, int] = {"quarter": 4, "pitch": 8, "roll": 8, "full": 14}
+_N_CORNERS: dict[str, int] = {"quarter": 1, "pitch": 2, "roll": 2, "full": 4}
+_ONE_TRACK: frozenset[str] = frozenset({"quarter", "pitch"})
+
+#: Default Bryson bounds per cost block (travel m, tire deflection m,
+#: corner velocity m/s, wheel velocity m/s).
+BRYSON_X_MAX: tuple[float, float, float, float] = (0.05, 0.01, 0.1, 1.0)
+#: Default Bryson bound per actuator force, N.
+BRYSON_U_MAX: float = 3000.0
+#: Largest number of values a run of the scenario may store, estimated as
+#: ``ceil(duration / timestep) * (2 n_states + 11 n_corners + 8)`` (the columns
+#: of :class:`halfcar_mj.simulate.SimResult`): 2.5e8 float64 values, 2 GB.
+MAX_RUN_VALUES: int = 250_000_000
+
+
+def _blocks(x_max: tuple[float, ...], n_corners: int) -> tuple[float, ...]:
+    """Per-block bounds (4) expanded to the cost vector (4 n_c), block by block."""
+    return tuple(float(v) for v in x_max for _ in range(n_corners))
 
 
 @dataclass(frozen=True)
@@ -67,22 +118,27 @@ class Scenario:
         Control period in s (an integer multiple of the physics timestep);
         None means the controller runs every physics step.
     x0 : tuple of float
-        Initial Table 1 state (8 numbers, error from equilibrium; m and m/s).
+        Initial state of the vehicle (error from equilibrium; m, rad, m/s,
+        rad/s): 4 entries (quarter), 8 (pitch: seed Table 1; roll), 14 (full).
     road_spec : dict
         Road ``kind`` plus the options of :func:`halfcar_mj.road.make`.
-    vehicle : VehicleParams
-        Vehicle parameters (Table 2, with the file's overrides).
+    vehicle : VehicleParams or another vehicle parameter class
+        Vehicle parameters (the vehicle's defaults with the file's overrides).
     model : ModelOptions
         MuJoCo model options (force limits in N, actuator lag in s, tires, timestep in s).
     x_max : tuple of float
-        Bryson bounds on the 8 Table 1 states (m, m, m, m, m/s, m/s, m/s, m/s): Q of J.
+        Bryson bounds on the cost vector ``e`` (4 entries per corner: travel m,
+        tire deflection m, corner velocity m/s, wheel velocity m/s, each block
+        in corner order): W of J. For the pitch car these are the 8 Table 1 states.
     u_max : tuple of float
-        Bryson bounds on the (front, rear) actuator forces in N: R of J.
+        Bryson bounds on each actuator force in N (actuator order): R of J.
     controller_options : dict
         Controller name to its keyword options (``[controllers.NAME]``).
     source : str
         Where the scenario came from (file path, ``"<dict>"`` or ``"<builtin>"``);
         used in error messages.
+    vehicle_name : str
+        ``"quarter"``, ``"pitch"``, ``"roll"`` or ``"full"``.
     """
 
     name: str
@@ -93,12 +149,13 @@ class Scenario:
     control_dt: float | None = None
     x0: tuple[float, ...] = (0.0,) * 8
     road_spec: dict = field(default_factory=lambda: {"kind": "flat"})
-    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    vehicle: Any = field(default_factory=VehicleParams)
     model: ModelOptions = field(default_factory=ModelOptions)
-    x_max: tuple[float, ...] = DEFAULT_X_MAX
-    u_max: tuple[float, float] = DEFAULT_U_MAX
+    x_max: tuple[float, ...] = _blocks(BRYSON_X_MAX, 2)
+    u_max: tuple[float, ...] = (BRYSON_U_MAX, BRYSON_U_MAX)
     controller_options: dict = field(default_factory=dict)
     source: str = "<builtin>"
+    vehicle_name: str = DEFAULT_VEHICLE
 
     def road(self):
         """Build the road profile (:class:`halfcar_mj.road.RoadProfile`)."""
@@ -112,15 +169,32 @@ class Scenario:
             raise ScenarioError(f"{self.source}: [road] {exc}") from None
 
     def weights(self) -> tuple[np.ndarray, np.ndarray]:
-        """Q (8x8), R (2x2) of the cost J, from [cost] x_max and u_max."""
-        return bryson_weights(self.x_max, self.u_max)
+        """W (on the cost vector; Q on the state for quarter/pitch/roll) and R of J.
+
+        Bryson's rule, ``W = diag(1 / x_max**2)``, ``R = diag(1 / u_max**2)``,
+        from [cost]. Uses :func:`halfcar_mj.cost.bryson_weights` where that
+        module exists; for the pitch car the result is the seed's eq. (17)
+        (8x8, 2x2).
+        """
+        try:
+            from halfcar_mj import cost
+        except ImportError:
+            cost = None
+        if cost is not None and hasattr(cost, "bryson_weights"):
+            from halfcar_mj.vehicles import layout
+
+            return cost.bryson_weights(layout(self.vehicle), self.x_max, self.u_max)
+        xm = np.asarray(self.x_max, dtype=float)
+        um = np.asarray(self.u_max, dtype=float)
+        return np.diag(1.0 / xm**2), np.diag(1.0 / um**2)
 
     def to_dict(self) -> dict:
         """A JSON-serialisable description."""
         return {
             "name": self.name, "description": self.description, "speed": self.speed,
             "duration": self.duration, "s_start": self.s_start, "control_dt": self.control_dt,
-            "x0": list(self.x0), "road": dict(self.road_spec), "vehicle": self.vehicle.to_dict(),
+            "x0": list(self.x0), "road": dict(self.road_spec),
+            "vehicle_name": self.vehicle_name, "vehicle": self.vehicle.to_dict(),
             "model": {k: getattr(self.model, k) for k in ModelOptions.__dataclass_fields__},
             "cost": {"x_max": list(self.x_max), "u_max": list(self.u_max)},
             "controllers": self.controller_options, "source": self.source,
@@ -137,26 +211,156 @@ def shipped_scenarios() -> dict[str, Path]:
     return {p.stem: p for p in sorted(scenario_dir().glob("*.toml"))}
 
 
-def _number(src: str, key: str, value, low: float | None = None, strict: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise ScenarioError(f"{src}: {key} must be a finite number, got {value!r}")
-    if low is not None and (value <= low if strict else value < low):
-        rule = ">" if strict else ">="
-        raise ScenarioError(f"{src}: {key} must be {rule} {low}, got {value!r}")
-    return float(value)
+def _number(src: str, key: str, value, low: float | None = None, strict: bool = False,
+            unit: str = "") -> float:
+    return _checks.number(f"{src}: {key}", value, unit, low=low, strict=strict,
+                          error=ScenarioError)
 
 
-def _numbers(src: str, key: str, value, n: int, low: float | None = None) -> tuple[float, ...]:
-    if not isinstance(value, list) or len(value) != n:
-        raise ScenarioError(f"{src}: {key} must be a list of {n} numbers, got {value!r}")
-    return tuple(_number(src, f"{key}[{i}]", v, low, strict=low is not None)
-                 for i, v in enumerate(value))
+def _string(src: str, key: str, value) -> str:
+    if not isinstance(value, str):
+        raise ScenarioError(f"{src}: {key} must be a string, got {_checks.show(value)}")
+    return value
 
 
 def _table(src: str, key: str, value) -> dict:
     if not isinstance(value, dict):
         raise ScenarioError(f"{src}: [{key}] must be a table, got {type(value).__name__}")
     return value
+
+
+def _list_of(src: str, key: str, value, lengths: tuple[int, ...], what: str,
+             unit: str, scalar: bool = False) -> tuple[float, ...]:
+    """A list of positive numbers of one of ``lengths`` (or a number if ``scalar``)."""
+    if scalar and _checks.is_number(value):
+        return (_number(src, key, value, 0.0, strict=True, unit=unit),)
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        value = value.tolist()
+    lens = " or ".join(str(n) for n in sorted(set(lengths)))
+    one = "one number or " if scalar else ""
+    if not isinstance(value, (list, tuple)) or len(value) not in lengths:
+        got = f"{len(value)} entries" if isinstance(value, (list, tuple)) else _checks.show(value)
+        raise ScenarioError(f"{src}: {key} must be {one}a list of {lens} numbers ({what}), "
+                            f"got {got}")
+    return tuple(_number(src, f"{key}[{i}]", v, 0.0, strict=True, unit=unit)
+                 for i, v in enumerate(value))
+
+
+def _layout(name: str, params) -> tuple[int, int, tuple[float, ...]]:
+    """(n_states, n_corners, corner x positions in m) of a vehicle."""
+    try:
+        from halfcar_mj.vehicles import layout
+    except ImportError:
+        layout = None
+    if layout is not None:
+        lay = layout(params)
+        return int(lay.n_states), int(lay.n_corners), tuple(float(x) for x in lay.corner_x)
+    front, rear = float(getattr(params, "cg_to_front", 0.0)), float(getattr(params, "cg_to_rear",
+                                                                            0.0))
+    xs = {"quarter": (0.0,), "pitch": (front, -rear), "roll": (0.0, 0.0),
+          "full": (front, front, -rear, -rear)}[name]
+    return _N_STATES[name], _N_CORNERS[name], xs
+
+
+def _vehicle(src: str, value) -> tuple[str, Any]:
+    """(vehicle name, parameters) from ``vehicle = NAME`` or a ``[vehicle]`` table."""
+    if isinstance(value, str):
+        name, fields = value, {}
+    elif isinstance(value, dict):
+        fields = dict(value)
+        name = fields.pop("type", DEFAULT_VEHICLE)
+        if not isinstance(name, str):
+            raise ScenarioError(f"{src}: [vehicle] type must be one of {', '.join(VEHICLES)}, "
+                                f"got {_checks.show(name)}")
+    else:
+        raise ScenarioError(f"{src}: vehicle must be one of {', '.join(VEHICLES)} or a "
+                            f"[vehicle] table, got {_checks.show(value)}")
+    _checks.choice(f"{src}: vehicle", name, VEHICLES, error=ScenarioError)
+    where = f"{src}: [vehicle]"
+    try:
+        if name == DEFAULT_VEHICLE:
+            try:
+                from halfcar_mj.params import params_class
+            except ImportError:
+                return name, VehicleParams.from_dict(fields, source=where)
+        else:
+            try:
+                from halfcar_mj.params import params_class
+            except ImportError:
+                raise ScenarioError(f"{src}: vehicle {name!r} needs "
+                                    "halfcar_mj.params.params_class, which this build "
+                                    "lacks") from None
+        return name, params_class(name).from_dict(fields, where)
+    except ParameterError as exc:
+        raise ScenarioError(str(exc)) from None
+
+
+def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
+    valid = sorted(ModelOptions.__dataclass_fields__)
+    bad = sorted(set(table) - set(valid))
+    if bad:
+        raise ScenarioError(f"{src}: [model] unknown key {bad[0]!r}; expected one of {valid}")
+    kw = dict(table)
+    if "u_max" in kw:
+        u = _list_of(src, "[model] u_max", kw["u_max"], (n_corners,),
+                     "force limit per actuator", "N", scalar=True)
+        kw["u_max"] = u[0] if len(u) == 1 else u
+    if "unilateral_tires" in kw:
+        kw["unilateral_tires"] = _checks.boolean(f"{src}: [model] unilateral_tires",
+                                                 kw["unilateral_tires"], error=ScenarioError)
+    if "actuator_lag" in kw:
+        kw["actuator_lag"] = _number(src, "[model] actuator_lag", kw["actuator_lag"], 0.0,
+                                     unit="s")
+    if "timestep" in kw:
+        kw["timestep"] = _number(src, "[model] timestep", kw["timestep"], 0.0, strict=True,
+                                 unit="s")
+    if "integrator" in kw:
+        _string(src, "[model] integrator", kw["integrator"])
+    try:
+        return ModelOptions(**kw)
+    except (ParameterError, TypeError, ValueError) as exc:
+        raise ScenarioError(f"{src}: [model] {str(exc).splitlines()[0]}") from None
+
+
+def _check_size(src: str, duration: float, timestep: float, n_states: int,
+                n_corners: int) -> None:
+    """Refuse a run whose stored result would exceed :data:`MAX_RUN_VALUES`."""
+    steps = math.ceil(duration / timestep)
+    row = 2 * n_states + 11 * n_corners + 8
+    if steps * row > MAX_RUN_VALUES:
+        raise ScenarioError(
+            f"{src}: duration = {duration:g} s at timestep {timestep:g} s is {steps:.3g} steps "
+            f"x {row} stored values = {steps * row:.3g}, above the limit {MAX_RUN_VALUES:.3g}; "
+            f"use duration <= {MAX_RUN_VALUES // row * timestep:g} s"
+        )
+
+
+def _road_spec(src: str, road: dict, name: str, params) -> dict:
+    """The [road] table with the vehicle's track width filled in where needed."""
+    road = dict(road)
+    side = road.get("side", "both")
+    if name in _ONE_TRACK and side == "right":
+        raise ScenarioError(f"{src}: [road] side = 'right' leaves the {name} car's road flat "
+                            "(one-track vehicles drive on the left track); use 'left' or "
+                            "'both'")
+    if road.get("kind") == "iso8608" and name not in _ONE_TRACK and "track_width" not in road:
+        width = getattr(params, "track_width", None) or getattr(params, "front_track", None)
+        if width is None:
+            raise ScenarioError(f"{src}: [road] the {name} car needs track_width (m) for its "
+                                "two-track ISO 8608 road")
+        road["track_width"] = float(width)
+    return road
+
+
+def _check_road_covers(src: str, sc: Scenario, profile, corner_x: tuple[float, ...]) -> None:
+    lo = sc.s_start + min(corner_x)
+    hi = sc.s_start + max(corner_x) + sc.speed * sc.duration
+    if lo < profile.s0 - 1e-9 or hi > profile.s_end + 1e-9:
+        raise ScenarioError(
+            f"{src}: the road covers s = {profile.s0:g}..{profile.s_end:g} m but the wheels "
+            f"travel s = {lo:g}..{hi:g} m in duration {sc.duration:g} s at speed "
+            f"{sc.speed:g} m/s; lengthen [road] length or shorten duration"
+        )
 
 
 def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
@@ -177,76 +381,88 @@ def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
     Raises
     ------
     ScenarioError
-        On an unknown key or a bad value.
+        On an unknown key or a bad value, an x0 or list of the wrong length for
+        the vehicle, a run too large to store, or a road shorter than the run.
     """
     src = source
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{src}: a scenario must be a table, got {type(data).__name__}")
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
         raise ScenarioError(
             f"{src}: unknown key {unknown[0]!r}; expected one of {sorted(_TOP_KEYS)}"
         )
-    kw: dict = {"source": src, "name": str(data.get("name", Path(src).stem))}
+    name = _string(src, "name", data["name"]) if "name" in data else Path(src).stem
+    kw: dict = {"source": src, "name": name or "scenario"}
     if "description" in data:
-        kw["description"] = str(data["description"])
+        kw["description"] = _string(src, "description", data["description"])
     if "speed" in data:
-        kw["speed"] = _number(src, "speed", data["speed"], 0.0)
+        kw["speed"] = _number(src, "speed", data["speed"], 0.0, unit="m/s")
     if "duration" in data:
-        kw["duration"] = _number(src, "duration", data["duration"], 0.0, strict=True)
+        kw["duration"] = _number(src, "duration", data["duration"], 0.0, strict=True, unit="s")
     if "s_start" in data:
-        kw["s_start"] = _number(src, "s_start", data["s_start"])
+        kw["s_start"] = _number(src, "s_start", data["s_start"], unit="m")
     if "control_dt" in data:
-        kw["control_dt"] = _number(src, "control_dt", data["control_dt"], 0.0, strict=True)
+        kw["control_dt"] = _number(src, "control_dt", data["control_dt"], 0.0, strict=True,
+                                   unit="s")
+    vname, params = _vehicle(src, data.get("vehicle", DEFAULT_VEHICLE))
+    kw["vehicle_name"], kw["vehicle"] = vname, params
+    n_states, n_corners, corner_x = _layout(vname, params)
+    model = _model(src, _table(src, "model", data["model"]), n_corners) \
+        if "model" in data else ModelOptions()
+    kw["model"] = model
+    _check_size(src, kw.get("duration", Scenario.duration), float(model.timestep), n_states,
+                n_corners)
     if "x0" in data:
-        kw["x0"] = _numbers(src, "x0", data["x0"], 8)
-    if "road" in data:
-        road = dict(_table(src, "road", data["road"]))
-        if "kind" not in road:
-            raise ScenarioError(f"{src}: [road] needs a 'kind' key")
-        kw["road_spec"] = road
-    if "vehicle" in data:
-        try:
-            kw["vehicle"] = VehicleParams.from_dict(_table(src, "vehicle", data["vehicle"]),
-                                                    source=f"{src}: [vehicle]")
-        except ParameterError as exc:
-            raise ScenarioError(str(exc)) from None
-    if "model" in data:
-        model = _table(src, "model", data["model"])
-        valid = sorted(ModelOptions.__dataclass_fields__)
-        bad = sorted(set(model) - set(valid))
-        if bad:
-            raise ScenarioError(f"{src}: [model] unknown key {bad[0]!r}; expected one of {valid}")
-        try:
-            kw["model"] = ModelOptions(**model)
-        except (ParameterError, TypeError) as exc:
-            raise ScenarioError(f"{src}: [model] {exc}") from None
-    if "cost" in data:
-        cost = _table(src, "cost", data["cost"])
-        bad = sorted(set(cost) - {"x_max", "u_max"})
-        if bad:
-            raise ScenarioError(f"{src}: [cost] unknown key {bad[0]!r}; expected x_max, u_max")
-        if "x_max" in cost:
-            kw["x_max"] = _numbers(src, "[cost] x_max", cost["x_max"], 8, 0.0)
-        if "u_max" in cost:
-            kw["u_max"] = _numbers(src, "[cost] u_max", cost["u_max"], 2, 0.0)
+        x0 = data["x0"]
+        if isinstance(x0, np.ndarray) and x0.ndim == 1:
+            x0 = x0.tolist()
+        if not isinstance(x0, (list, tuple)) or len(x0) != n_states:
+            got = f"{len(x0)} entries" if isinstance(x0, (list, tuple)) else _checks.show(x0)
+            raise ScenarioError(f"{src}: x0 must be {n_states} numbers for the {vname} car "
+                                f"(its state size), got {got}")
+        kw["x0"] = tuple(_number(src, f"x0[{i}]", v) for i, v in enumerate(x0))
+    else:
+        kw["x0"] = (0.0,) * n_states
+    road = dict(_table(src, "road", data["road"])) if "road" in data else {"kind": "flat"}
+    if "kind" not in road:
+        raise ScenarioError(f"{src}: [road] needs a 'kind' key")
+    kw["road_spec"] = _road_spec(src, road, vname, params)
+    cost = _table(src, "cost", data["cost"]) if "cost" in data else {}
+    bad = sorted(set(cost) - {"x_max", "u_max"})
+    if bad:
+        raise ScenarioError(f"{src}: [cost] unknown key {bad[0]!r}; expected x_max, u_max")
+    x_max = BRYSON_X_MAX
+    if "x_max" in cost:
+        x_max = _list_of(src, "[cost] x_max", cost["x_max"], (4, 4 * n_corners),
+                         "per cost block, or per cost-vector entry", "")
+    kw["x_max"] = _blocks(x_max, n_corners) if len(x_max) == 4 else x_max
+    u_max = _list_of(src, "[cost] u_max", cost["u_max"], (n_corners,), "per actuator", "N",
+                     scalar=True) if "u_max" in cost else (BRYSON_U_MAX,)
+    kw["u_max"] = u_max * n_corners if len(u_max) == 1 else u_max
     if "controllers" in data:
+        from halfcar_mj.controllers import CONTROLLERS
+
         ctrls = _table(src, "controllers", data["controllers"])
-        for name, opts in ctrls.items():
-            if name not in CONTROLLERS:
+        for cname, opts in ctrls.items():
+            if cname not in CONTROLLERS:
                 raise ScenarioError(
-                    f"{src}: [controllers.{name}] unknown controller; expected one of "
+                    f"{src}: [controllers.{cname}] unknown controller; expected one of "
                     f"{list(CONTROLLERS)}"
                 )
-            _table(src, f"controllers.{name}", opts)
+            _table(src, f"controllers.{cname}", opts)
         kw["controller_options"] = {k: dict(v) for k, v in ctrls.items()}
     sc = Scenario(**kw)
-    sc.road()  # validate the road options now, with the file's name in the message
-    for name, opts in sc.controller_options.items():
+    profile = sc.road()  # validate the road options now, with the file's name in the message
+    _check_road_covers(src, sc, profile, corner_x)
+    for cname, opts in sc.controller_options.items():
         from halfcar_mj.controllers import make
 
         try:
-            make(name, sc.vehicle, **opts)
-        except (ParameterError, TypeError) as exc:
-            raise ScenarioError(f"{src}: [controllers.{name}] {exc}") from None
+            make(cname, sc.vehicle, **opts)
+        except (ParameterError, TypeError, ValueError) as exc:
+            raise ScenarioError(f"{src}: [controllers.{cname}] "
+                                f"{str(exc).splitlines()[0]}") from None
     return sc
 
 
@@ -274,7 +490,11 @@ def load_scenario(scenario) -> Scenario:
     if isinstance(scenario, str) and scenario in shipped:
         path = shipped[scenario]
     else:
-        path = Path(scenario)
+        try:
+            path = Path(scenario)
+        except TypeError:
+            raise ScenarioError(f"scenario must be a shipped name, a path or a Scenario, got "
+                                f"{_checks.show(scenario)}") from None
         if not path.is_file():
             raise ScenarioError(
                 f"scenario {str(scenario)!r} is neither a shipped scenario "
@@ -283,7 +503,7 @@ def load_scenario(scenario) -> Scenario:
     try:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+        raise ScenarioError(f"{path}: not valid TOML: {str(exc).splitlines()[0]}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: cannot read ({exc})") from None
     return parse_scenario(data, source=str(path))

@@ -3,21 +3,53 @@
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from halfcar_mj import ScenarioError
-from halfcar_mj.scenario import load_scenario, shipped_scenarios
+from halfcar_mj.scenario import (
+    MAX_RUN_VALUES,
+    Scenario,
+    load_scenario,
+    parse_scenario,
+    shipped_scenarios,
+)
+
+try:
+    from halfcar_mj.params import params_class  # noqa: F401
+
+    HAS_FAMILY = True
+except ImportError:
+    HAS_FAMILY = False
+
+#: Skip marker for the quarter, roll and full cars until the vehicle family lands.
+needs_family = pytest.mark.skipif(
+    not HAS_FAMILY,
+    reason="halfcar_mj.params.params_class (issue 11 vehicle family) has not landed yet",
+)
+N_STATES = {"quarter": 4, "pitch": 8, "roll": 8, "full": 14}
+N_CORNERS = {"quarter": 1, "pitch": 2, "roll": 2, "full": 4}
+SHIPPED_VEHICLE = {"seed-roll": "roll", "quarter-bump": "quarter", "full-bump": "full",
+                   "iso-c-full": "full"}
 
 
-def test_every_shipped_scenario_loads_and_builds_its_road():
-    names = shipped_scenarios()
-    assert "seed" in names
-    for name in names:
-        sc = load_scenario(name)
-        road = sc.road()
-        assert road.s0 <= sc.s_start - sc.vehicle.cg_to_rear
-        Q, R = sc.weights()
-        assert Q.shape == (8, 8) and R.shape == (2, 2)
+@pytest.mark.parametrize("name", sorted(shipped_scenarios()))
+def test_every_shipped_scenario_loads_and_builds_its_road(name):
+    vehicle = SHIPPED_VEHICLE.get(name, "pitch")
+    if vehicle != "pitch" and not HAS_FAMILY:
+        pytest.skip("halfcar_mj.params.params_class (issue 11 vehicle family) has not landed")
+    sc = load_scenario(name)
+    assert sc.vehicle_name == vehicle and sc.vehicle.vehicle == vehicle if HAS_FAMILY else True
+    assert len(sc.x0) == N_STATES[vehicle]
+    road = sc.road()
+    rear = getattr(sc.vehicle, "cg_to_rear", 0.0)
+    assert road.s0 <= sc.s_start - rear
+    assert road.s_end >= sc.s_start + sc.speed * sc.duration
+    W, R = sc.weights()
+    n_c = N_CORNERS[vehicle]
+    assert W.shape == (4 * n_c, 4 * n_c) and R.shape == (n_c, n_c)
+    if vehicle in ("roll", "full"):
+        assert road.is_two_track
 
 
 def test_seed_scenario_values():
@@ -33,14 +65,42 @@ def test_seed_scenario_values():
         ("speed = 5.0\nsped = 3\n", ["'sped'", "expected one of"]),
         ("speed = 'fast'\n", ["speed must be a finite number", "'fast'"]),
         ("duration = -1.0\n", ["duration must be >"]),
-        ("x0 = [0.0, 0.0]\n", ["x0 must be a list of 8 numbers"]),
+        ("x0 = [0.0, 0.0]\n", ["x0 must be 8 numbers for the pitch car", "got 2 entries"]),
+        ("x0 = 0.0\n", ["x0 must be 8 numbers for the pitch car", "got 0.0"]),
+        ("x0 = [0, 0, 0, 0, 0, 0, 0, true]\n", ["x0[7] must be a finite number", "True"]),
+        ("name = 5\n", ["name must be a string", "got 5"]),
+        ("speed = true\n", ["speed must be a finite number", "got True"]),
+        ("duration = 1e6\n", ["duration = 1e+06 s", "above the limit", "use duration <="]),
+        ("duration = 5000.0\n", ["the road covers s = 0..100 m", "lengthen [road] length"]),
+        ("vehicle = 'truck'\n", ["vehicle must be one of quarter, pitch, roll, full",
+                                 "'truck'"]),
+        ("vehicle = 3\n", ["vehicle must be one of", "got 3"]),
+        ("[vehicle]\ntype = 1\n", ["[vehicle] type must be one of", "got 1"]),
+        ("[road]\nkind = 'bump'\nside = 'right'\n", ["side = 'right' leaves the pitch car",
+                                                     "left track"]),
+        ("[road]\nkind = 'bump'\nds = 1.0\n", ["[road] ds = 1 m under-samples the bump",
+                                               "use ds <= 0.1875 m"]),
+        ("[model]\nunilateral_tires = 'no'\n", ["unilateral_tires must be true or false",
+                                               "'no'"]),
+        ("[model]\nunilateral_tires = 'false'\n", ["unilateral_tires", "'false'"]),
+        ("[model]\nunilateral_tires = 0\n", ["unilateral_tires", "got 0"]),
+        ("[model]\nu_max = [1.0, 2.0, 3.0]\n", ["[model] u_max must be one number or a list "
+                                               "of 2 numbers", "got 3 entries"]),
+        ("[model]\nu_max = true\n", ["[model] u_max", "True"]),
+        ("[model]\ntimestep = 0\n", ["[model] timestep must be > 0 s", "got 0"]),
+        ("[model]\nintegrator = 4\n", ["[model] integrator must be a string"]),
+        ("[model]\nintegrator = 'leapfrog'\n", ["[model] integrator must be one of"]),
+        ("[cost]\nx_max = [1.0, 1.0, 1.0]\n", ["[cost] x_max must be a list of 4 or 8 numbers",
+                                              "got 3 entries"]),
+        ("[cost]\nu_max = [1.0, 2.0, 3.0]\n", ["[cost] u_max", "got 3 entries"]),
+        ("[cost]\nu_max = -1.0\n", ["[cost] u_max must be > 0 N", "-1.0"]),
         ("[road]\namplitude = 0.1\n", ["[road] needs a 'kind'"]),
         ("[road]\nkind = 'bump'\nheight = 0.1\n", ["[road]", "'height'"]),
         ("[vehicle]\nbody_mass = -1.0\n", ["[vehicle]", "body_mass"]),
         ("[vehicle]\nmass = 1.0\n", ["[vehicle]", "'mass'"]),
         ("[model]\nu_max = 0.0\n", ["[model]", "u_max"]),
         ("[model]\nlag = 0.1\n", ["[model]", "'lag'"]),
-        ("[cost]\nx_max = [1.0]\n", ["[cost] x_max"]),
+        ("[cost]\nx_max = [1.0]\n", ["[cost] x_max", "got 1 entries"]),
         ("[controllers.pid]\nkp = 1\n", ["[controllers.pid]", "unknown controller"]),
         ("[controllers.lqr]\nx_maxx = 1\n", ["[controllers.lqr]", "'x_maxx'"]),
         ("speed = [", ["not valid TOML"]),
@@ -62,8 +122,101 @@ def test_unknown_scenario_name_lists_the_shipped_ones():
         load_scenario("no-such-scenario")
 
 
+@needs_family  # the listing loads every shipped scenario, the roll and full ones included
 def test_cli_lists_scenarios():
     proc = subprocess.run([sys.executable, "-m", "halfcar_mj", "scenarios"], capture_output=True,
                           text=True, timeout=120)
     assert proc.returncode == 0 and proc.stderr == ""
-    assert proc.stdout.startswith("seed") or "\nseed " in proc.stdout or "seed " in proc.stdout
+    names = [line.split()[0] for line in proc.stdout.splitlines()]
+    assert names == list(shipped_scenarios())
+
+
+def test_cost_bounds_expand_per_block_and_match_the_seed():
+    seed = load_scenario("seed")
+    assert seed.x_max == (0.05, 0.05, 0.01, 0.01, 0.1, 0.1, 1.0, 1.0)
+    assert seed.u_max == (3000.0, 3000.0)
+    blocks = parse_scenario({"cost": {"x_max": [0.05, 0.01, 0.1, 1.0], "u_max": 3000.0}})
+    assert blocks.x_max == seed.x_max and blocks.u_max == seed.u_max
+    Q, R = blocks.weights()
+    Qs, Rs = seed.weights()
+    np.testing.assert_array_equal(Q, Qs)
+    np.testing.assert_array_equal(R, Rs)
+    np.testing.assert_allclose(np.diag(Q), 1.0 / np.array(seed.x_max) ** 2)
+    # the defaults are the same bounds
+    plain = parse_scenario({})
+    assert plain.x_max == seed.x_max and plain.vehicle_name == "pitch"
+    assert plain.x0 == (0.0,) * 8
+
+
+def test_numpy_scalars_accepted_in_a_mapping():
+    sc = parse_scenario({"speed": np.float32(4.0), "duration": np.int64(3),
+                         "x0": np.zeros(8), "model": {"u_max": np.float64(2000.0)},
+                         "cost": {"u_max": [np.float32(1000.0), 2000]}})
+    assert sc.speed == 4.0 and isinstance(sc.speed, float) and sc.duration == 3.0
+    assert sc.model.u_max == (2000.0, 2000.0) and sc.u_max == (1000.0, 2000.0)
+
+
+def test_huge_duration_is_refused_before_allocation():
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        with pytest.raises(ScenarioError, match=r"above the limit 2\.5e\+08"):
+            parse_scenario({"duration": 1e6}, source="big.toml")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 5e6  # bytes
+    # the limit is what it says: just below it passes the size check (then the road one)
+    with pytest.raises(ScenarioError, match=r"the road covers"):
+        parse_scenario({"duration": MAX_RUN_VALUES / 46 * 1e-3 * 0.999})
+
+
+def test_scenario_keeps_public_attributes():
+    sc = load_scenario("seed")
+    for attr in ("vehicle", "model", "x0", "speed", "duration", "s_start", "control_dt",
+                 "controller_options", "description", "name", "vehicle_name"):
+        assert hasattr(sc, attr)
+    d = sc.to_dict()
+    assert d["vehicle_name"] == "pitch" and d["vehicle"]["body_mass"] == 1300.0
+    assert isinstance(Scenario(name="x").vehicle_name, str)
+
+
+@needs_family
+@pytest.mark.parametrize("vehicle", ["quarter", "pitch", "roll", "full"])
+def test_vehicle_by_name_or_table(vehicle):
+    from halfcar_mj.params import params_class
+
+    by_name = parse_scenario({"vehicle": vehicle})
+    by_table = parse_scenario({"vehicle": {"type": vehicle}})
+    assert by_name.vehicle == by_table.vehicle == params_class(vehicle)()
+    assert by_name.vehicle_name == vehicle and len(by_name.x0) == N_STATES[vehicle]
+    n = N_STATES[vehicle]
+    with pytest.raises(ScenarioError, match=rf"x0 must be {n} numbers for the {vehicle} car"):
+        parse_scenario({"vehicle": vehicle, "x0": [0.0] * (n + 1)})
+    n_c = N_CORNERS[vehicle]
+    sc = parse_scenario({"vehicle": vehicle, "cost": {"x_max": [0.05, 0.01, 0.1, 1.0]}})
+    assert len(sc.x_max) == 4 * n_c and len(sc.u_max) == n_c
+    assert sc.x_max[:n_c] == (0.05,) * n_c and sc.x_max[-n_c:] == (1.0,) * n_c
+
+
+@needs_family
+def test_field_of_another_vehicle_is_refused():
+    with pytest.raises(ScenarioError, match=r"\[vehicle\].*'pitch_inertia'"):
+        parse_scenario({"vehicle": {"type": "roll", "pitch_inertia": 2000.0}}, source="r.toml")
+    sc = parse_scenario({"vehicle": {"type": "roll", "body_mass": 900.0}})
+    assert sc.vehicle.body_mass == 900.0
+
+
+@needs_family
+def test_two_track_vehicle_gets_its_track_width_on_iso_roads():
+    sc = parse_scenario({"vehicle": {"type": "roll", "track_width": 1.7},
+                         "road": {"kind": "iso8608", "road_class": "C", "seed": 1,
+                                  "length": 100.0}, "duration": 2.0})
+    assert sc.road_spec["track_width"] == 1.7 and sc.road().is_two_track
+    # a right-side bump reaches the roll car's right wheel
+    right = parse_scenario({"vehicle": "roll", "road": {"kind": "bump", "side": "right"}})
+    assert right.road().height(21.5, "right") == pytest.approx(0.1)
+    # the quarter car drives on the left track
+    with pytest.raises(ScenarioError, match="side = 'right' leaves the quarter car"):
+        parse_scenario({"vehicle": "quarter", "road": {"kind": "bump", "side": "right"}})
