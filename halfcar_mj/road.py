@@ -1140,8 +1140,9 @@ ROAD_KINDS: tuple[str, ...] = tuple(_BUILDERS)
 
 def road_options(kind: str) -> tuple[str, ...]:
     """Names of the options :func:`make` accepts for ``kind``, in signature order."""
-    if kind not in _BUILDERS:
-        raise ParameterError(f"kind must be one of {', '.join(ROAD_KINDS)}, got {kind!r}")
+    if not isinstance(kind, str) or kind not in _BUILDERS:
+        raise ParameterError(f"kind must be one of {', '.join(ROAD_KINDS)}, got "
+                             f"{_checks.show(kind)}")
     return tuple(inspect.signature(_BUILDERS[kind]).parameters)
 
 

@@ -325,9 +325,9 @@ def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
 def _check_size(src: str, duration: float, timestep: float, n_states: int,
                 n_corners: int) -> None:
     """Refuse a run whose stored result would exceed :data:`MAX_RUN_VALUES`."""
-    steps = math.ceil(duration / timestep)
+    steps = duration / timestep  # float: no overflow for any finite inputs
     row = 2 * n_states + 11 * n_corners + 8
-    if steps * row > MAX_RUN_VALUES:
+    if not math.isfinite(steps) or math.ceil(steps) * row > MAX_RUN_VALUES:
         raise ScenarioError(
             f"{src}: duration = {duration:g} s at timestep {timestep:g} s is {steps:.3g} steps "
             f"x {row} stored values = {steps * row:.3g}, above the limit {MAX_RUN_VALUES:.3g}; "
