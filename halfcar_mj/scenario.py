@@ -175,15 +175,27 @@ class Scenario:
         from [cost]. Uses :func:`halfcar_mj.cost.bryson_weights` where that
         module exists; for the pitch car the result is the seed's eq. (17)
         (8x8, 2x2).
+
+        Returns
+        -------
+        W : numpy.ndarray, shape (4 n_c, 4 n_c)
+            Weight of the cost vector (1 / its unit squared), diagonal.
+        R : numpy.ndarray, shape (n_c, n_c)
+            Weight of the actuator forces, 1/N^2, diagonal.
         """
         try:
             from halfcar_mj import cost
         except ImportError:
             cost = None
         if cost is not None and hasattr(cost, "bryson_weights"):
-            from halfcar_mj.vehicles import layout
+            import inspect
 
-            return cost.bryson_weights(layout(self.vehicle), self.x_max, self.u_max)
+            first = next(iter(inspect.signature(cost.bryson_weights).parameters))
+            if first == "layout":
+                from halfcar_mj.vehicles import layout
+
+                return cost.bryson_weights(layout(self.vehicle), self.x_max, self.u_max)
+            return cost.bryson_weights(len(self.u_max), self.x_max, self.u_max)
         xm = np.asarray(self.x_max, dtype=float)
         um = np.asarray(self.u_max, dtype=float)
         return np.diag(1.0 / xm**2), np.diag(1.0 / um**2)
