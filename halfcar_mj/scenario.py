@@ -201,12 +201,17 @@ class Scenario:
         return np.diag(1.0 / xm**2), np.diag(1.0 / um**2)
 
     def to_dict(self) -> dict:
-        """A JSON-serialisable description."""
+        """A JSON-serialisable description that :func:`parse_scenario` reads back.
+
+        ``"vehicle"`` is the ``[vehicle]`` table: ``{"type": vehicle_name,
+        **fields}``; ``"source"`` is informative (drop it, and a None
+        ``control_dt``, before parsing).
+        """
         return {
             "name": self.name, "description": self.description, "speed": self.speed,
             "duration": self.duration, "s_start": self.s_start, "control_dt": self.control_dt,
             "x0": list(self.x0), "road": dict(self.road_spec),
-            "vehicle_name": self.vehicle_name, "vehicle": self.vehicle.to_dict(),
+            "vehicle": {"type": self.vehicle_name, **self.vehicle.to_dict()},
             "model": {k: getattr(self.model, k) for k in ModelOptions.__dataclass_fields__},
             "cost": {"x_max": list(self.x_max), "u_max": list(self.u_max)},
             "controllers": self.controller_options, "source": self.source,

@@ -178,7 +178,7 @@ def test_scenario_keeps_public_attributes():
                  "controller_options", "description", "name", "vehicle_name"):
         assert hasattr(sc, attr)
     d = sc.to_dict()
-    assert d["vehicle_name"] == "pitch" and d["vehicle"]["body_mass"] == 1300.0
+    assert d["vehicle"]["type"] == "pitch" and d["vehicle"]["body_mass"] == 1300.0
     assert isinstance(Scenario(name="x").vehicle_name, str)
 
 
@@ -220,3 +220,16 @@ def test_two_track_vehicle_gets_its_track_width_on_iso_roads():
     # the quarter car drives on the left track
     with pytest.raises(ScenarioError, match="side = 'right' leaves the quarter car"):
         parse_scenario({"vehicle": "quarter", "road": {"kind": "bump", "side": "right"}})
+
+
+@pytest.mark.parametrize("name", sorted(shipped_scenarios()))
+def test_to_dict_parses_back_to_the_same_scenario(name):
+    if SHIPPED_VEHICLE.get(name, "pitch") != "pitch" and not HAS_FAMILY:
+        pytest.skip("halfcar_mj.params.params_class (issue 11 vehicle family) has not landed")
+    import json
+
+    sc = load_scenario(name)
+    data = json.loads(json.dumps(sc.to_dict()))  # as a sweep worker receives it
+    data = {k: v for k, v in data.items() if v is not None and k != "source"}
+    again = parse_scenario(data, source=sc.source)
+    assert again == sc
