@@ -110,6 +110,97 @@ def bench_fuzzy(n_calls: int = 300, seed: int = 0) -> dict:
     }
 
 
+def bench_sweep(n_runs: int = 200, duration: float = 10.0, workers=(1, 2),
+          controllers=("passive", "lqr"), out=None) -> dict:
+    """Throughput of :func:`halfcar_mj.sweep.run_sweep` on local clusters of 1 and 2 workers.
+
+    Runs ``n_runs`` Monte-Carlo runs (ISO 8608 class C roads at 20 m/s, body
+    mass +-20 %, spring and tire stiffness +-15 %, over ``controllers``) of
+    ``duration`` s on each cluster size, timed from the first submission to the
+    last stored row (the cluster's start-up is timed apart).
+
+    Worker processes are spawned, so a script calling this must do so under
+    ``if __name__ == "__main__":``.
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs per cluster size (split evenly over ``controllers``).
+    duration : float
+        Simulated time of each run in s.
+    workers : tuple of int
+        The cluster sizes (worker counts) to time.
+    controllers : tuple of str
+        Names of the controllers to run.
+    out : str, os.PathLike or None
+        Folder for the temporary results files; None means the system's temp folder.
+
+    Returns
+    -------
+    dict
+        ``n_runs``, ``duration``, ``runs_per_s`` and ``startup_s`` per worker
+        count, ``speedup`` (runs/s at the largest over the smallest worker
+        count), ``projected_1e4_runs_s`` (10^4 runs of 10 s simulated time at the
+        largest worker count, start-up included), ``busy`` (fraction of the
+        workers' time spent in runs), ``cpu_per_run_s`` and
+        ``projected_1e4_runs_cpu_s`` (the projection from CPU time: what an
+        otherwise idle machine gives), ``load_average`` (of the machine after
+        the bench; other processes competing for the cores lower the rates).
+    """
+    import math
+    import os
+    import tempfile
+
+    from halfcar_mj.errors import HalfcarError
+    from halfcar_mj.sweep import parse_sweep, read_runs, run_sweep
+    from halfcar_mj.sweep.cluster import check_workers, local_cluster
+
+    per_ctrl = max(1, math.ceil(n_runs / len(controllers)))
+    data = {
+        "name": "bench", "scenario": "seed", "controllers": list(controllers),
+        "duration": float(duration),
+        "grid": {"speed": [20.0], "road_class": ["C"]},
+        "monte_carlo": {"samples": per_ctrl, "seed": 1,
+                        "body_mass": {"relative": 0.2},
+                        "spring_stiffness": {"relative": 0.15},
+                        "tire_stiffness": {"relative": 0.15}},
+    }
+    sw = parse_sweep(data, source="<bench>")
+    result: dict = {"n_runs": sw.n_runs, "duration": float(duration),
+                              "runs_per_s": {}, "startup_s": {}, "seconds": {},
+                              "busy": {}, "cpu_per_run_s": {}}
+    with tempfile.TemporaryDirectory(dir=out) as tmp:
+        for w in workers:
+            t0 = time.perf_counter()
+            cluster, client = local_cluster(w)
+            try:
+                check_workers(client)
+                result["startup_s"][w] = time.perf_counter() - t0
+                stats = run_sweep(sw, Path(tmp) / f"bench-{w}.sqlite", client=client)
+            finally:
+                client.close()
+                cluster.close()
+            if stats["failed"] or stats["lost"]:
+                raise HalfcarError(f"bench: {stats['failed']} runs failed, {stats['lost']} "
+                                   f"batches lost on {w} workers")
+            rows = read_runs(Path(tmp) / f"bench-{w}.sqlite")
+            result["seconds"][w] = stats["seconds"]
+            result["runs_per_s"][w] = len(rows) / stats["seconds"]
+            # Fraction of the workers' time spent inside runs (the rest: scheduling,
+            # transfers, storing) and the CPU time of one run (independent of load).
+            result["busy"][w] = sum(r["seconds"] for r in rows) / (w * stats["seconds"])
+            result["cpu_per_run_s"][w] = sum(r["cpu_seconds"] for r in rows) / len(rows)
+    lo, hi = min(workers), max(workers)
+    result["speedup"] = result["runs_per_s"][hi] / result["runs_per_s"][lo]
+    scale = 1e4 * (10.0 / duration)
+    result["projected_1e4_runs_s"] = scale / result["runs_per_s"][hi] + result["startup_s"][hi]
+    # The same on an otherwise idle machine: CPU time per run spread over the workers.
+    result["projected_1e4_runs_cpu_s"] = (scale * result["cpu_per_run_s"][hi] / hi
+                                          + result["startup_s"][hi])
+    result["load_average"] = os.getloadavg()
+    return result
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--only", default=",".join(SECTIONS), help="comma-separated sections")
@@ -135,9 +226,7 @@ def main() -> None:
 
             results[section] = bench_compare()
         elif section == "sweep":
-            from halfcar_mj.sweep import bench
-
-            results[section] = bench()
+            results[section] = bench_sweep()
         print(f"== {section} ({time.perf_counter() - t0:.1f} s)")
         for key, value in results[section].items():
             if isinstance(value, float):

@@ -31,8 +31,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``halfcar``; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:2] == ["sweep", "report"]:
-        argv = ["sweep-report", *argv[2:]]
+    from halfcar_mj.cli.sweep import default_action  # `halfcar sweep FILE` = `sweep run FILE`
+    argv = default_action(argv)
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)

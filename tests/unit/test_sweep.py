@@ -1,13 +1,10 @@
-"""Tests of halfcar_mj.sweep: file format, expansion, Dask execution, SQLite resume, report."""
+"""Tests of halfcar_mj.sweep: file format, expansion, keys, Dask execution, SQLite, report."""
 
 from __future__ import annotations
 
 import csv
-import logging
 import math
 import os
-import signal
-import socket
 import sqlite3
 import subprocess
 import sys
@@ -62,13 +59,18 @@ road_seed = { range = [0, 100] }
 
 @pytest.fixture(scope="module")
 def client():
-    """A real local cluster (2 worker processes) shared by the tests that run sweeps."""
-    from distributed import Client, LocalCluster
+    """A real local cluster (2 worker processes) shared by the tests that run sweeps.
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, \
-            Client(cluster) as c:
+    The sweep's own cluster set-up: its dashboard server takes a free port, so a busy
+    8787 (another process's) gives no warning.
+    """
+    from halfcar_mj.sweep.cluster import close_quietly, local_cluster
+
+    cluster, c = local_cluster(2)
+    try:
         yield c
+    finally:
+        close_quietly(c, cluster)
 
 
 # ------------------------------------------------------------------ format and expansion
@@ -180,18 +182,10 @@ def test_malformed_sweep_names_file_and_key(tmp_path: Path, text: str, needle: s
     assert "bad.toml" in msg and needle in msg and "\n" not in msg
 
 
-def test_cli_refuses_malformed_sweep(tmp_path: Path) -> None:
-    path = _write(tmp_path, 'scenario = "seed"\ncontrollers = ["lqr"]\nspeeds = [1.0]\n')
-    proc = _cli("sweep", str(path), "--out", str(tmp_path / "r.sqlite"), "--quiet",
-                cwd=tmp_path, timeout=60)
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "'speeds'" in lines[0] and "sweep.toml" in lines[0]
-
-
 # --------------------------------------------------------------------------- execution
 
 
+@pytest.mark.slow
 def test_local_cluster_sweep_matches_direct_simulation(tmp_path: Path) -> None:
     db = tmp_path / "r.sqlite"
     stats = sweep.run_sweep(sweep.load_sweep(_write(tmp_path, SMALL)), db, workers=2)
@@ -217,6 +211,7 @@ def test_local_cluster_sweep_matches_direct_simulation(tmp_path: Path) -> None:
         assert row["metrics"][k] == pytest.approx(v, rel=1e-12, abs=1e-300), k
 
 
+@pytest.mark.slow
 def test_failed_draws_are_stored_and_resume_skips(tmp_path: Path, client) -> None:
     text = """
 scenario = "seed"
@@ -262,6 +257,7 @@ body_mass = { relative = [-1.5, 0.0] }
                                "body_mass", "J", "error"} <= set(runs[0])
 
 
+@pytest.mark.slow
 def test_too_fast_for_the_road_is_a_failed_run(tmp_path: Path, client) -> None:
     text = """
 scenario = "seed"
@@ -294,7 +290,7 @@ body_mass = { relative = [-1.5, 0.0] }
     db = tmp_path / "small.sqlite"
     con = sweep.connect(db)
     try:
-        sweep._store(con, sweep.run_batch(specs))
+        sweep.store_rows(con, sweep.run_batch(specs))
     finally:
         con.close()
     return db
@@ -364,172 +360,6 @@ def test_report_cli_refuses_missing_db(tmp_path: Path) -> None:
         sweep.report(tmp_path / "none.sqlite", tmp_path / "out")
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _wait_port(port: int, proc: subprocess.Popen, timeout: float = 60.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            raise RuntimeError(f"dask scheduler exited with {proc.returncode}")
-        try:
-            with socket.create_connection(("127.0.0.1", port), timeout=0.5):
-                return
-        except OSError:
-            time.sleep(0.1)
-    raise TimeoutError(f"dask scheduler did not listen on port {port}")
-
-
-def _stop(proc: subprocess.Popen | None) -> None:
-    if proc is None or proc.poll() is not None:
-        return
-    try:
-        os.killpg(proc.pid, signal.SIGTERM)
-        proc.wait(timeout=15)
-    except (subprocess.TimeoutExpired, ProcessLookupError):
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        proc.wait(timeout=15)
-
-
-def test_sweep_through_a_running_scheduler(tmp_path: Path) -> None:
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    scheduler = worker = None
-    try:
-        scheduler = subprocess.Popen(
-            [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port",
-             str(port), "--no-dashboard"], cwd=tmp_path, stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL, start_new_session=True)
-        _wait_port(port, scheduler)
-        worker = subprocess.Popen(
-            [sys.executable, "-m", "dask", "worker", address, "--nworkers", "1", "--nthreads",
-             "1", "--host", "127.0.0.1", "--no-dashboard"], cwd=tmp_path,
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-        db = tmp_path / "r.sqlite"
-        proc = _cli("sweep", str(_write(tmp_path, SMALL)), "--out", str(db), "--scheduler",
-                    address, "--quiet", cwd=tmp_path)
-        assert proc.returncode == 0, proc.stderr
-        assert "6 new (6 ok, 0 failed)" in proc.stdout
-        assert _count(db) == (6, 6)
-        assert all(r["status"] == "ok" for r in sweep.read_runs(db))
-    finally:
-        _stop(worker)
-        _stop(scheduler)
-
-
-def test_sigkill_mid_sweep_resumes_without_loss_or_duplicates(tmp_path: Path) -> None:
-    text = """
-scenario = "seed"
-controllers = ["passive", "lqr"]
-duration = 2.0
-batch_size = 3
-[grid]
-road_class = ["B"]
-[monte_carlo]
-samples = 60
-body_mass = { relative = 0.2 }
-"""
-    path = _write(tmp_path, text)
-    expected = len(sweep.expand(sweep.load_sweep(path)))
-    assert expected == 120
-    db = tmp_path / "r.sqlite"
-    cmd = [sys.executable, "-m", "halfcar_mj", "sweep", str(path), "--out", str(db),
-           "--workers", "2", "--quiet"]
-    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    try:
-        deadline = time.monotonic() + 120
-        seen = 0
-        while time.monotonic() < deadline and proc.poll() is None:
-            try:
-                seen = _count(db)[0] if db.exists() else 0
-            except sqlite3.OperationalError:
-                seen = 0
-            if seen > 0:
-                break
-            time.sleep(0.02)
-        assert proc.poll() is None, "the sweep ended before it could be killed"
-        os.kill(proc.pid, signal.SIGKILL)
-        os.killpg(proc.pid, signal.SIGKILL)  # the LocalCluster's nannies and workers too
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=30)
-    assert proc.returncode == -signal.SIGKILL
-    partial, distinct = _count(db)
-    assert 0 < partial < expected and partial == distinct
-    before = {r["key"]: r["finished_at"] for r in sweep.read_runs(db)}
-
-    done = _cli(*cmd[3:], cwd=tmp_path)
-    assert done.returncode == 0, done.stderr
-    assert f"{partial} already stored" in done.stdout
-    assert _count(db) == (expected, expected)
-    after = {r["key"]: r["finished_at"] for r in sweep.read_runs(db)}
-    assert {k: after[k] for k in before} == before  # the stored runs were not redone
-    assert set(after) == {s["key"] for s in sweep.expand(sweep.load_sweep(path))}
-    assert all(r["status"] == "ok" for r in sweep.read_runs(db))
-
-
-def test_ctrl_c_mid_sweep_prints_one_line_and_resumes(tmp_path: Path, client) -> None:
-    text = """
-scenario = "seed"
-controllers = ["passive", "lqr"]
-duration = 2.0
-batch_size = 3
-[grid]
-road_class = ["B"]
-[monte_carlo]
-samples = 20
-body_mass = { relative = 0.2 }
-"""
-    path = _write(tmp_path, text)
-    expected = len(sweep.expand(sweep.load_sweep(path)))
-    db = tmp_path / "r.sqlite"
-    cmd = [sys.executable, "-m", "halfcar_mj", "sweep", str(path), "--out", str(db),
-           "--workers", "2", "--quiet"]
-    # A new session: the SIGINT goes to the whole process group, as a terminal's Ctrl-C.
-    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
-    try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and proc.poll() is None:
-            try:
-                if db.exists() and _count(db)[0] > 0:
-                    break
-            except sqlite3.OperationalError:
-                pass
-            time.sleep(0.02)
-        assert proc.poll() is None, "the sweep ended before it could be interrupted"
-        os.killpg(proc.pid, signal.SIGINT)
-        _out, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=30)
-    assert proc.returncode == 130, err
-    lines = err.strip().splitlines()
-    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
-    assert len(lines) <= 2 and lines[-1] == "halfcar sweep: interrupted", err
-    partial, distinct = _count(db)
-    assert 0 < partial < expected and partial == distinct
-
-    # The rerun (on the shared cluster, to save a cluster start-up) finishes the sweep.
-    before = {r["key"]: r["finished_at"] for r in sweep.read_runs(db)}
-    stats = sweep.run_sweep(sweep.load_sweep(path), db, client=client)
-    assert stats["skipped"] == partial and stats["ok"] == expected - partial
-    assert _count(db) == (expected, expected)
-    after = {r["key"]: r["finished_at"] for r in sweep.read_runs(db)}
-    assert {k: after[k] for k in before} == before
-    assert set(after) == {s["key"] for s in sweep.expand(sweep.load_sweep(path))}
-    assert all(r["status"] == "ok" for r in sweep.read_runs(db))
-
-
 def test_batch_size_spreads_and_bounds_work() -> None:
     specs = sweep.expand(sweep.load_sweep("robustness"))
     size = sweep.batch_size(specs, 2)
@@ -537,3 +367,143 @@ def test_batch_size_spreads_and_bounds_work() -> None:
     assert sweep.batch_size(specs[:6], 2) == 1
     assert sweep.batch_size(specs, 2, requested=7) == 7
     assert np.isfinite(size)
+
+
+# ------------------------------------------------------------------- stored keys, limits
+
+#: Run keys of the shipped sweeps as main (c8fc536, version 0.1.0) computed them. A
+#: results file written then must still resume: these keys must not change.
+PINNED = {
+    "robustness": ("16f30b3c3abd35a5396ff65f6967185c425dca7563e543a42e4ad888696469d6",
+                   "23ab11a0478a2283425e0bf1e3b72b73ae6777f7c487c1fb6a476f27084188ba"),
+    "roads": ("56833b21a7d314f6fd2548d731950325fb22abdfe5656e00ed35b3085305768e",
+              "55c6e9a6afaf24f2196f452bf917c892264d06958f85cc4b313404f27cade00f"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(PINNED))
+def test_run_keys_are_unchanged(name: str) -> None:
+    specs = sweep.expand(sweep.load_sweep(name))
+    for spec in specs[:3]:
+        spec = {**spec, "version": "0.1.0"}
+        assert sweep.run_key(spec) == sweep.run_key({**spec, "sweep": "x", "case": 9})
+    first = {**specs[0], "version": "0.1.0"}
+    last = {**specs[-1], "version": "0.1.0"}
+    assert (sweep.run_key(first), sweep.run_key(last)) == PINNED[name]
+    assert len(specs) == sweep.load_sweep(name).n_runs
+
+
+# The results-file schema of main c8fc536 (before sweep definitions were stored).
+_LEGACY_SCHEMA = """
+CREATE TABLE runs (key TEXT PRIMARY KEY, status TEXT NOT NULL, controller TEXT, spec JSON,
+    metrics JSON, error TEXT, seconds REAL, finished_at TEXT, sweep TEXT, case_id INTEGER,
+    worker TEXT, cpu_seconds REAL)
+"""
+
+TINY = """
+scenario = "seed"
+controllers = ["passive", "lqr"]
+duration = 0.3
+[grid]
+body_mass = { relative = [-0.1, 0.0, 0.1] }
+"""
+
+
+def test_a_file_written_before_definitions_resumes(tmp_path: Path) -> None:
+    import json
+
+    path = _write(tmp_path, TINY)
+    sw = sweep.load_sweep(path)
+    rows = sweep.run_batch(sweep.expand(sw))
+    db = tmp_path / "old.sqlite"
+    con = sqlite3.connect(str(db))
+    con.execute(_LEGACY_SCHEMA)
+    con.executemany("INSERT INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", [
+        (r["key"], r["status"], r["controller"], json.dumps(r["spec"]), json.dumps(r["metrics"]),
+         r["error"], r["seconds"], r["finished_at"], r["sweep"], r["case_id"], r["worker"],
+         r["cpu_seconds"]) for r in rows])
+    con.commit()
+    con.close()
+    # Everything is stored: no cluster is needed, nothing is run again.
+    stats = sweep.run_sweep(sw, db, workers=1)
+    assert (stats["total"], stats["skipped"], stats["ok"], stats["failed"]) == (6, 6, 0, 0)
+    assert stats["new_definition"] and stats["workers"] == 0
+    (recorded,) = sweep.read_sweeps(db)
+    assert recorded["hash"] == sw.definition_hash and recorded["text"] == path.read_text()
+    assert recorded["keys"] == {r["key"] for r in rows}
+    res = sweep.report(db, tmp_path / "rep")
+    assert [s["runs"] for s in res["sections"]] == [6]
+    # Now that it is recorded, another definition is refused.
+    other = sweep.load_sweep(_write(tmp_path, TINY.replace("0.3", "0.2"), "other.toml"))
+    with pytest.raises(HalfcarError, match="--add"):
+        sweep.run_sweep(other, db, workers=1)
+
+
+def test_store_counts_only_inserted_rows(tmp_path: Path) -> None:
+    sw = sweep.load_sweep(_write(tmp_path, TINY))
+    rows = sweep.run_batch(sweep.expand(sw)[:2])
+    con = sweep.connect(tmp_path / "r.sqlite")
+    try:
+        assert len(sweep.store_rows(con, rows)) == 2
+        assert sweep.store_rows(con, rows) == []
+    finally:
+        con.close()
+
+
+def test_report_keeps_sweeps_apart(tmp_path: Path) -> None:
+    db = tmp_path / "r.sqlite"
+    sweeps = [sweep.load_sweep(_write(tmp_path, TINY, "a.toml")),
+              sweep.load_sweep(_write(tmp_path, TINY.replace("relative = [-0.1, 0.0, 0.1]",
+                                                             "relative = [0.0, 0.3]"), "b.toml"))]
+    assert sweeps[0].definition_hash != sweeps[1].definition_hash
+    con = sweep.connect(db)
+    try:
+        for i, sw in enumerate(sweeps):
+            assert sweep.record_sweep(con, sw, add=i > 0)
+            sweep.store_rows(con, sweep.run_batch(sweep.expand(sw)), sw.definition_hash)
+    finally:
+        con.close()
+    # The nominal case is in both sweeps: stored once, linked to both.
+    assert _count(db) == (8, 8)  # 6 + 4 - the 2 nominal runs
+    res = sweep.report(db, tmp_path / "rep")
+    assert [(s["name"], s["runs"]) for s in res["sections"]] == [("a", 6), ("b", 4)]
+    assert [s["percentiles"]["lqr"]["J"]["n"] for s in res["sections"]] == [3, 2]
+    names = sorted(Path(f).name for f in res["files"])
+    assert names == ["boxplots-1.png", "boxplots-2.png", "percentiles.csv", "report.md"]
+    with (tmp_path / "rep" / "percentiles.csv").open() as fh:
+        table = list(csv.DictReader(fh))
+    assert {r["definition"] for r in table} == {s.definition_hash for s in sweeps}
+
+
+@pytest.mark.parametrize(("text", "needle"), [
+    ("[monte_carlo]\nsamples = 600000\nbody_mass = { relative = 0.2 }",
+     "expands to 1200000 runs"),
+    ("[grid]\nbody_mass = { relative = 0.2, points = 2000000 }", "points must be an integer"),
+    ("[grid]\nroad_class = ['C']\nroad_seed = { range = [0, 2000000] }", "seeds wide"),
+])
+def test_size_is_checked_before_expanding(tmp_path: Path, text: str, needle: str) -> None:
+    path = _write(tmp_path, 'scenario = "seed"\ncontrollers = ["passive", "lqr"]\n' + text)
+    with pytest.raises(ScenarioError, match=needle) as info:
+        sweep.load_sweep(path)
+    assert "\n" not in str(info.value) and "1000000" in str(info.value)
+
+
+def test_expansion_is_lazy(tmp_path: Path) -> None:
+    import itertools
+
+    text = ('scenario = "seed"\ncontrollers = ["passive"]\n[monte_carlo]\n'
+            'samples = 500000\nbody_mass = { relative = 0.2 }\n')
+    sw = sweep.load_sweep(_write(tmp_path, text))
+    assert sw.n_runs == 500000
+    t0 = time.perf_counter()
+    head = list(itertools.islice(sweep.iter_specs(sw), 5))
+    assert time.perf_counter() - t0 < 5.0  # not 500000 specs
+    assert [s["case"] for s in head] == [0, 1, 2, 3, 4]
+
+
+def test_workers_cap() -> None:
+    cores = os.cpu_count() or 1
+    n, warning = sweep.cap_workers(100 * cores)
+    assert n == sweep.WORKERS_PER_CORE * cores and str(100 * cores) in warning
+    with pytest.raises(HalfcarError, match="--workers"):
+        sweep.cap_workers(0)

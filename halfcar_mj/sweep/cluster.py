@@ -1,0 +1,346 @@
+"""Running a sweep on Dask: the local cluster, Ctrl-C handling, batching, streaming to SQLite."""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import itertools
+import logging
+import math
+import os
+import signal
+import threading
+import time
+import warnings
+from collections.abc import Iterator
+from pathlib import Path
+from types import SimpleNamespace
+
+from halfcar_mj._progress import progress
+from halfcar_mj.errors import HalfcarError
+from halfcar_mj.sweep import store
+from halfcar_mj.sweep.spec import COST, STEP_SECONDS, Sweep, canonical, iter_specs, load_sweep
+from halfcar_mj.sweep.worker import one_line, run_batch, warm
+
+_TASK_SECONDS = 1.5  # target work per Dask task
+#: Local workers allowed per CPU core (more only compete for the cores).
+WORKERS_PER_CORE = 2
+_LINK_CHUNK = 5000  # skipped runs linked to their sweep per transaction
+
+
+def cap_workers(workers: int) -> tuple[int, str | None]:
+    """Local worker count capped at :data:`WORKERS_PER_CORE` x the CPU cores.
+
+    Parameters
+    ----------
+    workers : int
+        The requested number of local worker processes (>= 1).
+
+    Returns
+    -------
+    tuple
+        The count to use and a one-line warning (None when not capped).
+    """
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise HalfcarError(f"--workers must be an integer >= 1, got {workers!r}")
+    cores = os.cpu_count() or 1
+    cap = WORKERS_PER_CORE * cores
+    if workers <= cap:
+        return workers, None
+    return cap, (f"--workers {workers} is more than {WORKERS_PER_CORE} x {cores} cores; "
+                 f"using {cap}")
+
+
+def batch_size(specs: list[dict], workers: int, requested: int | None = None,
+               total: int | None = None) -> int:
+    """Runs per Dask task: about 1.5 s of work, but at least 4 tasks per worker.
+
+    Parameters
+    ----------
+    specs : list of dict
+        Run specs (from :func:`halfcar_mj.sweep.expand`), or a sample of them, to size
+        the batches from.
+    workers : int
+        Number of Dask workers.
+    requested : int or None
+        An explicit batch size (e.g. the sweep's ``batch_size``); returned as is
+        when given.
+    total : int or None
+        Number of runs to be batched (default: ``len(specs)``).
+    """
+    if requested:
+        return int(requested)
+    if not specs:
+        return 1
+    per_run = sum(
+        s["duration"] / s["scenario"]["model"]["timestep"] * STEP_SECONDS
+        * COST.get(s["controller"], 1.0) for s in specs) / len(specs)
+    by_time = max(1, int(_TASK_SECONDS / max(per_run, 1e-6)))
+    n = len(specs) if total is None else max(total, len(specs))
+    by_spread = max(1, math.ceil(n / (4 * max(1, workers))))
+    return max(1, min(by_time, by_spread))
+
+
+@contextlib.contextmanager
+def sigint_ignored():
+    """Ignore SIGINT in this process meanwhile (in the main thread; else a no-op).
+
+    Processes started meanwhile inherit the ignored disposition across exec, and
+    Python then leaves it ignored, so they are not interrupted by a Ctrl-C sent
+    to the terminal's whole process group.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old if old is not None else signal.default_int_handler)
+
+
+def dask_setup(worker=None) -> None:
+    """Dask preload hook of the local workers: ignore SIGINT (Ctrl-C).
+
+    The client process handles Ctrl-C and closes the cluster; a worker (also a
+    worker the nanny restarts) must not die of it with a traceback on stderr.
+
+    Parameters
+    ----------
+    worker : distributed.Worker or None
+        The worker being set up (unused).
+    """
+    with contextlib.suppress(ValueError):  # not the main thread: nothing to do
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def local_cluster(workers: int):
+    """A LocalCluster of ``workers`` single-threaded processes that ignore Ctrl-C.
+
+    Parameters
+    ----------
+    workers : int
+        Number of worker processes.
+
+    Returns
+    -------
+    tuple
+        ``(cluster, client)``; the caller closes both.
+    """
+    from distributed import Client, LocalCluster
+
+    with sigint_ignored():  # the worker processes are spawned now and inherit it
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None,
+                               silence_logs=logging.CRITICAL, preload=[__name__],
+                               # no dashboard; its HTTP server on a free port, not 8787
+                               # (no "Port 8787 is already in use" warning on stderr)
+                               scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
+    try:
+        return cluster, Client(cluster)
+    except BaseException:
+        cluster.close()
+        raise
+
+
+def _remote_client(address: str, timeout: float = 30.0):
+    from distributed import Client
+
+    try:
+        client = Client(address, timeout=f"{timeout}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise HalfcarError(f"cannot connect to the Dask scheduler at {address}: "
+                           f"{one_line(exc)}") from None
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except (TimeoutError, OSError):
+        client.close()
+        raise HalfcarError(f"no Dask worker joined the scheduler at {address} within "
+                           f"{timeout:g} s; start some with: dask worker {address}") from None
+    return client
+
+
+def check_workers(client) -> None:
+    """Refuse a cluster whose workers run another halfcar_mj version.
+
+    Parameters
+    ----------
+    client : distributed.Client
+        The client of the cluster.
+    """
+    from halfcar_mj import __version__
+
+    versions = client.run(warm)
+    bad = {w: v for w, v in versions.items() if v != __version__}
+    if bad:
+        w, v = next(iter(bad.items()))
+        raise HalfcarError(f"Dask worker {w} runs halfcar_mj {v}, this client {__version__}; "
+                           f"install the same version on every worker")
+
+
+def close_quietly(client, cluster) -> None:
+    """Close a client and a local cluster quietly (also after a Ctrl-C).
+
+    Logs of ``distributed`` (closed comms, cancelled futures) are silenced
+    meanwhile and a second Ctrl-C does not break off the shutdown.
+
+    Parameters
+    ----------
+    client : distributed.Client or None
+        The client to close.
+    cluster : distributed.LocalCluster or None
+        The cluster to close.
+    """
+    if client is None and cluster is None:
+        return
+    log = logging.getLogger("distributed")
+    level = log.level
+    log.setLevel(logging.CRITICAL + 1)
+    try:
+        with sigint_ignored():
+            if client is not None:
+                with contextlib.suppress(Exception):
+                    client.close()
+            if cluster is not None:
+                with contextlib.suppress(Exception):
+                    cluster.close()
+    finally:
+        log.setLevel(level)
+
+
+def _specs_definition(specs: list[dict]) -> SimpleNamespace:
+    """A definition for a plain list of specs: the sorted run keys."""
+    text = canonical(sorted(s["key"] for s in specs))
+    return SimpleNamespace(definition=text, text=text, name="sweep", source="<run specs>",
+                           definition_hash=hashlib.sha256(text.encode()).hexdigest())
+
+
+def _batches(specs: Iterator[dict], size: int) -> Iterator[list[dict]]:
+    while batch := list(itertools.islice(specs, size)):
+        yield batch
+
+
+def run_sweep(sweep, db, *, workers: int | None = None, scheduler: str | None = None,
+              client=None, quiet: bool = True, batch: int | None = None,
+              add: bool = False) -> dict:
+    """Run the runs of a sweep that ``db`` does not hold yet and store them.
+
+    The specs are expanded lazily and submitted a few batches per worker at a
+    time, so memory does not grow with the sweep. One process writes a results
+    file at a time (see :func:`halfcar_mj.sweep.store.writer_lock`); the counts
+    returned are of the rows this call inserted.
+
+    Parameters
+    ----------
+    sweep : Sweep, str, os.PathLike or list of dict
+        The sweep, a sweep file, or run specs (from :func:`halfcar_mj.sweep.expand`).
+    db : str or os.PathLike
+        The SQLite results file (created if missing).
+    workers : int or None
+        Local worker processes (default: the CPU count; capped at
+        :data:`WORKERS_PER_CORE` x the cores, with a warning), when neither
+        ``scheduler`` nor ``client`` is given.
+    scheduler : str or None
+        Address ``tcp://HOST:PORT`` of a running Dask scheduler.
+    client : distributed.Client or None
+        An existing client (left open).
+    quiet : bool
+        No progress bar.
+    batch : int or None
+        Runs per task (default: the sweep's ``batch_size``, else :func:`batch_size`).
+    add : bool
+        Store a sweep whose definition differs from those already in ``db`` as a
+        separate sweep (otherwise it is refused).
+
+    Returns
+    -------
+    dict
+        ``total`` (runs in the sweep), ``skipped`` (already stored), ``ok``,
+        ``failed`` (inserted by this call), ``lost`` (batches that did not come
+        back, e.g. a worker died; rerun the sweep), ``seconds`` (wall time from
+        the first submission), ``workers``, ``new_definition`` (the sweep's
+        definition was stored by this call).
+    """
+    from distributed import as_completed
+
+    if isinstance(sweep, (str, Path)):
+        sweep = load_sweep(sweep)
+    if isinstance(sweep, Sweep):
+        batch = batch or sweep.batch_size
+        desc, definition, hint = sweep.name, sweep, sweep.n_runs
+        specs: Iterator[dict] = iter_specs(sweep)
+    else:
+        listed = list(sweep)
+        desc, definition, hint = "sweep", _specs_definition(listed), len(listed)
+        specs = iter(listed)
+    stats = {"total": 0, "skipped": 0, "ok": 0, "failed": 0, "lost": 0, "seconds": 0.0,
+             "workers": 0, "new_definition": False}
+    cluster = owned = None
+    with store.writer_lock(db):
+        con = store.connect(db)
+        try:
+            stats["new_definition"] = store.record_sweep(con, definition, add)
+            h = definition.definition_hash
+            done = store.stored_keys(con)
+            skipped: list[str] = []
+
+            def todo_specs() -> Iterator[dict]:
+                for s in specs:
+                    stats["total"] += 1
+                    if s["key"] not in done:
+                        yield s
+                        continue
+                    stats["skipped"] += 1
+                    skipped.append(s["key"])
+                    if len(skipped) >= _LINK_CHUNK:
+                        store.link(con, h, skipped)
+                        skipped.clear()
+
+            todo = todo_specs()
+            head = list(itertools.islice(todo, 4096))
+            if not head:
+                store.link(con, h, skipped)
+                return stats
+            if client is None:
+                if scheduler:
+                    client = owned = _remote_client(scheduler)
+                else:
+                    n = workers if workers is not None else (os.cpu_count() or 2)
+                    n, warning = cap_workers(n)
+                    if warning:
+                        warnings.warn(warning, stacklevel=2)
+                    cluster, client = local_cluster(n)
+                    owned = client
+            check_workers(client)
+            n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+            stats["workers"] = n_workers
+            size = batch_size(head, n_workers, batch, total=hint - len(done))
+            batches = _batches(itertools.chain(head, todo), size)
+            t0 = time.perf_counter()
+            pending = as_completed()
+            for b in itertools.islice(batches, 3 * n_workers):
+                pending.add(client.submit(run_batch, b, pure=False))
+            with progress(max(hint - stats["skipped"], len(head)), desc, "run", quiet) as bar:
+                for fut in pending:
+                    try:
+                        rows = fut.result()
+                    except Exception as exc:  # noqa: BLE001 - a worker died: report, go on
+                        stats["lost"] += 1
+                        bar.write(f"a batch was lost ({one_line(exc)}); rerun the sweep to "
+                                  f"retry its runs")
+                        rows = []
+                    finally:
+                        fut.release()
+                    nxt = next(batches, None)
+                    if nxt is not None:
+                        pending.add(client.submit(run_batch, nxt, pure=False))
+                    for r in store.store_rows(con, rows, h):
+                        stats[r["status"]] += 1
+                    bar.update(len(rows))
+                    bar.set_postfix(failed=stats["failed"], refresh=False)
+            store.link(con, h, skipped)
+            stats["seconds"] = time.perf_counter() - t0
+            return stats
+        finally:
+            con.close()
+            close_quietly(owned, cluster)

@@ -1,0 +1,707 @@
+"""Sweep files: parse and check, count, expand lazily to run specs, run keys.
+
+The file format is documented in :mod:`halfcar_mj.sweep`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+import zlib
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from halfcar_mj import _checks
+from halfcar_mj.errors import ParameterError, ScenarioError
+from halfcar_mj.params import UNITS
+
+#: Axle-pair aliases: one sweep entry sets both fields.
+ALIASES: dict[str, tuple[str, str]] = {
+    "unsprung_mass": ("front_unsprung_mass", "rear_unsprung_mass"),
+    "spring_stiffness": ("front_spring_stiffness", "rear_spring_stiffness"),
+    "damping": ("front_damping", "rear_damping"),
+    "tire_stiffness": ("front_tire_stiffness", "rear_tire_stiffness"),
+    "tire_damping": ("front_tire_damping", "rear_tire_damping"),
+}
+#: Most runs one sweep file may expand to (checked before anything is expanded).
+MAX_RUNS = 1_000_000
+#: Most physics steps of one run (duration / timestep): a run stores its trajectory.
+MAX_STEPS_PER_RUN = 1_000_000
+_ROAD_NAMES = ("road_class", "road_seed")
+_SWEEPABLE = (*UNITS, *ALIASES, "speed", *_ROAD_NAMES)
+_TOP_KEYS = (
+    "name", "description", "scenario", "controllers", "duration", "x0", "design",
+    "batch_size", "grid", "monte_carlo", "road", "controller_options",
+)
+_EXECUTION_KEYS = ("batch_size",)  # not part of the definition
+_ROAD_KEYS = ("length", "ds", "n_min", "n_max", "start", "fade_in")
+_ROAD_LENGTHS = ("length", "ds", "start", "fade_in")
+_ROAD_LIMITS = {"length": {"low": 0.0, "strict": True}, "ds": {"low": 0.0, "strict": True},
+                "n_min": {"low": 0.0, "strict": True}, "n_max": {"low": 0.0, "strict": True},
+                "fade_in": {"low": 0.0}}
+_ROAD_MARGIN = 10.0  # m beyond the front axle's last position
+_ROAD_ROUND = 10.0  # m, the default road length is a multiple of this
+_CLASSES = "ABCDEFGH"
+#: Relative cost of one simulated second per controller (for batch sizing, estimates).
+COST = {"fuzzy": 3.0}
+STEP_SECONDS = 8.5e-6  # measured wall time of one 1 ms physics step, passive/LQR
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A parsed sweep file (see :mod:`halfcar_mj.sweep` for the keys).
+
+    Attributes
+    ----------
+    name : str
+        Sweep name (defaults to the file's stem); stored with every run.
+    scenario : halfcar_mj.scenario.Scenario
+        The base scenario (with the sweep's ``x0`` applied, if given).
+    controllers : tuple of str
+        Names of the controllers to run on every case.
+    description : str
+        Free-text description.
+    duration : float or None
+        Simulated time of every run in s; None means the scenario's.
+    design : str
+        ``"nominal"`` (controllers designed on the scenario's car) or ``"perturbed"``
+        (designed on the car they drive).
+    batch_size : int or None
+        Runs per Dask task; None means automatic (see :func:`batch_size`).
+    grid : dict
+        Swept name to its list of ``("abs" | "rel", value)`` entries (cartesian product).
+    monte_carlo : dict
+        Swept name to its distribution dict (one draw per sample).
+    samples : int
+        Monte-Carlo draws per grid point (0: no Monte-Carlo part).
+    seed : int
+        Seed of the Monte-Carlo draws (>= 0).
+    road : dict
+        ISO 8608 road options (``length``, ``ds`` in m; ``n_min``, ``n_max`` in
+        cycles/m; ``start``, ``fade_in`` in m).
+    controller_options : dict
+        Controller name to the options overriding the scenario's.
+    source : str
+        Where the sweep came from (file path or ``"<dict>"``), used in error messages.
+    definition : str
+        Canonical JSON of what defines the sweep's runs (the file's keys except
+        ``batch_size``, the resolved base scenario and the package version); its
+        SHA-256 is :attr:`definition_hash`.
+    text : str
+        The sweep file's text as read (the canonical JSON for a mapping), stored
+        with the results.
+    """
+
+    name: str
+    scenario: Any  # halfcar_mj.scenario.Scenario
+    controllers: tuple[str, ...]
+    description: str = ""
+    duration: float | None = None
+    design: str = "nominal"
+    batch_size: int | None = None
+    grid: dict = field(default_factory=dict)  # name -> list of ("abs"|"rel", value)
+    monte_carlo: dict = field(default_factory=dict)  # name -> distribution dict
+    samples: int = 0
+    seed: int = 0
+    road: dict = field(default_factory=dict)
+    controller_options: dict = field(default_factory=dict)
+    source: str = "<dict>"
+    definition: str = ""
+    text: str = ""
+
+    @property
+    def definition_hash(self) -> str:
+        """SHA-256 (hex) of :attr:`definition`."""
+        return hashlib.sha256(self.definition.encode()).hexdigest()
+
+    @property
+    def n_runs(self) -> int:
+        """Runs the sweep expands to (before repeated grid values are merged)."""
+        points = math.prod(len(v) for v in self.grid.values())
+        return points * max(self.samples, 1) * len(self.controllers)
+
+    @property
+    def run_duration(self) -> float:
+        """Simulated time of every run in s (the sweep's, else the scenario's)."""
+        return float(self.duration if self.duration is not None else self.scenario.duration)
+
+    def cpu_seconds(self) -> float:
+        """Estimated CPU time of all the runs in s (from the measured cost of a step)."""
+        steps = self.run_duration / float(self.scenario.model.timestep)
+        per_case = sum(COST.get(c, 1.0) for c in self.controllers) / len(self.controllers)
+        return self.n_runs * steps * STEP_SECONDS * per_case
+
+
+def sweep_dir() -> Path:
+    """Folder of the shipped sweep files."""
+    return Path(str(resources.files("halfcar_mj"))) / "sweeps"
+
+
+def shipped_sweeps() -> dict[str, Path]:
+    """Shipped sweep names to their files."""
+    return {p.stem: p for p in sorted(sweep_dir().glob("*.toml"))}
+
+
+def load_sweep(path) -> Sweep:
+    """Read and check a sweep file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A sweep TOML file, or the name of a shipped sweep (see :func:`shipped_sweeps`).
+
+    Returns
+    -------
+    Sweep
+        The validated sweep, with the file's text in ``text``.
+    """
+    shipped = shipped_sweeps()
+    if isinstance(path, str) and path in shipped and not Path(path).is_file():
+        path = shipped[path]
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise ScenarioError(f"{path}: cannot read sweep file ({reason}); shipped sweeps: "
+                            f"{', '.join(shipped) or 'none'}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    sw = parse_sweep(data, source=str(path), base_dir=path.parent)
+    return dataclasses.replace(sw, text=text)
+
+
+# ------------------------------------------------------------------------------ checks
+
+
+def _number(src: str, key: str, value, unit: str = "", **kw) -> float:
+    return _checks.number(f"{src}: {key}", value, unit, error=ScenarioError, **kw)
+
+
+def _integer(src: str, key: str, value, low: int = 0) -> int:
+    return _checks.integer(f"{src}: {key}", value, low=low, error=ScenarioError)
+
+
+def _numbers(src: str, key: str, value) -> list[float]:
+    """A non-empty list of finite numbers."""
+    if isinstance(value, list) and not value:
+        raise ScenarioError(f"{src}: {key} must be a non-empty list of numbers, got []")
+    return [float(v) for v in _checks.vector(f"{src}: {key}", value, error=ScenarioError)]
+
+
+def _count(src: str, key: str, value) -> int:
+    """``points`` of a grid entry: an integer in 1 .. MAX_RUNS."""
+    return _checks.integer(f"{src}: {key}", value, low=1, high=MAX_RUNS, error=ScenarioError)
+
+
+def _seed_range(src: str, key: str, r) -> tuple[int, int]:
+    """``[lo, hi]`` of road seeds: integers with 0 <= lo < hi."""
+    if not (isinstance(r, list) and len(r) == 2):
+        raise ScenarioError(f"{src}: {key} must be two integers [lo, hi] with 0 <= lo < hi, "
+                            f"got {_checks.show(r)}")
+    lo = _integer(src, f"{key}[0]", r[0])
+    hi = _integer(src, f"{key}[1]", r[1], low=lo + 1)
+    return lo, hi
+
+
+def _classes(src: str, key: str, value) -> list[str]:
+    ok = isinstance(value, list) and value and all(
+        isinstance(v, str) and len(v) == 1 and v.upper() in _CLASSES for v in value)
+    if not ok:
+        raise ScenarioError(f'{src}: {key} must be a non-empty list of ISO 8608 classes '
+                            f'"A".."H", got {_checks.show(value)}')
+    return [v.upper() for v in value]
+
+
+def _seeds(src: str, key: str, value) -> list[int]:
+    if not (isinstance(value, list) and value):
+        raise ScenarioError(f"{src}: {key} must be a non-empty list of integers >= 0, got "
+                            f"{_checks.show(value)}")
+    return [_integer(src, f"{key}[{i}]", v) for i, v in enumerate(value)]
+
+
+def _fail(src: str, key: str, what: str, value) -> ScenarioError:
+    return ScenarioError(f"{src}: {key} must be {what}, got {_checks.show(value)}")
+
+
+def _check_keys(src: str, where: str, table: dict, valid) -> None:
+    bad = [k for k in table if k not in valid]
+    if bad:
+        raise ScenarioError(f"{src}: {where}unknown key {bad[0]!r}; expected one of "
+                            f"{sorted(valid)}")
+
+
+def _table(src: str, key: str, value) -> dict:
+    if not isinstance(value, dict):
+        raise _fail(src, key, "a table", value)
+    return value
+
+
+def _load_base(src: str, value, base_dir: Path | None):
+    from halfcar_mj.scenario import load_scenario, shipped_scenarios
+
+    if not isinstance(value, str) or not value:
+        raise _fail(src, "scenario", "a shipped scenario name or a TOML path", value)
+    if value not in shipped_scenarios() and base_dir is not None:
+        candidate = base_dir / value
+        if candidate.is_file():
+            value = str(candidate)
+    try:
+        return load_scenario(value)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{src}: scenario: {exc}") from None
+
+
+def _grid_values(src: str, name: str, value) -> list[tuple[str, Any]]:
+    key = f"[grid] {name}"
+    if name == "road_class":
+        return [("abs", v) for v in _classes(src, key, value)]
+    if name == "road_seed":
+        if isinstance(value, dict):
+            _check_keys(src, f"{key}: ", value, ("range",))
+            lo, hi = _seed_range(src, f"{key} range", value.get("range"))
+            if hi - lo > MAX_RUNS:
+                raise _fail(src, f"{key} range", f"at most {MAX_RUNS} seeds wide", [lo, hi])
+            return [("abs", v) for v in range(lo, hi)]
+        if not isinstance(value, list):
+            raise _fail(src, key, "a non-empty list of integers >= 0 or {range = [lo, hi]}",
+                        value)
+        return [("abs", v) for v in _seeds(src, key, value)]
+    if isinstance(value, list):
+        return [("abs", v) for v in _numbers(src, key, value)]
+    if not isinstance(value, dict):
+        raise _fail(src, key, "a list of values or a table {relative = ...} / {range = ...}",
+                    value)
+    _check_keys(src, f"{key}: ", value, ("relative", "range", "points"))
+    if ("relative" in value) == ("range" in value):
+        raise ScenarioError(f"{src}: {key} needs exactly one of 'relative' or 'range'")
+    points = value.get("points")
+    if "range" in value:
+        r = value["range"]
+        if not (isinstance(r, list) and len(r) == 2):
+            raise _fail(src, f"{key} range", "two numbers [lo, hi]", r)
+        lo, hi = _numbers(src, f"{key} range", r)
+        n = _count(src, f"{key} points", points)
+        return [("abs", float(v)) for v in np.linspace(lo, hi, n)]
+    rel = value["relative"]
+    if isinstance(rel, list):
+        if points is not None:
+            raise ScenarioError(f"{src}: {key}: 'points' goes with a single relative number")
+        return [("rel", v) for v in _numbers(src, f"{key} relative", rel)]
+    r = _number(src, f"{key} relative", rel, low=0.0)
+    n = _count(src, f"{key} points", points)
+    return [("rel", float(v)) for v in np.linspace(-r, r, n)]
+
+
+def _mc_distribution(src: str, name: str, value) -> dict:
+    key = f"[monte_carlo] {name}"
+    if not isinstance(value, dict):
+        raise _fail(src, key, "a table {relative = r} / {range = [lo, hi]} / {choice = [...]}",
+                    value)
+    _check_keys(src, f"{key}: ", value, ("relative", "range", "choice", "distribution"))
+    kinds = [k for k in ("relative", "range", "choice") if k in value]
+    if len(kinds) != 1:
+        raise ScenarioError(f"{src}: {key} needs exactly one of 'relative', 'range', 'choice'")
+    kind = kinds[0]
+    dist = value.get("distribution", "uniform")
+    if dist not in ("uniform", "normal"):
+        raise _fail(src, f"{key} distribution", '"uniform" or "normal"', dist)
+    if dist == "normal" and kind != "relative":
+        raise ScenarioError(f"{src}: {key}: distribution = \"normal\" goes with 'relative'")
+    v = value[kind]
+    if name == "road_class":
+        if kind != "choice":
+            raise _fail(src, key, '{choice = [...]} of ISO 8608 classes "A".."H"', value)
+        return {"kind": "choice", "values": _classes(src, f"{key} choice", v)}
+    if name == "road_seed":
+        if kind == "relative":
+            raise ScenarioError(f"{src}: {key}: road_seed takes 'range' or 'choice'")
+        if kind == "range":
+            return {"kind": "integers", "range": list(_seed_range(src, f"{key} range", v))}
+        return {"kind": "choice", "values": _seeds(src, f"{key} choice", v)}
+    if kind == "relative":
+        return {"kind": "relative", "relative": _number(src, f"{key} relative", v, low=0.0),
+                "distribution": dist}
+    if kind == "range":
+        if not (isinstance(v, list) and len(v) == 2):
+            raise _fail(src, f"{key} range", "two numbers [lo, hi] with lo <= hi", v)
+        lo, hi = _numbers(src, f"{key} range", v)
+        if lo > hi:
+            raise _fail(src, f"{key} range", "two numbers [lo, hi] with lo <= hi", v)
+        return {"kind": "range", "range": [lo, hi]}
+    return {"kind": "choice", "values": _numbers(src, f"{key} choice", v)}
+
+
+def _check_name(src: str, table: str, name: str) -> None:
+    if name not in _SWEEPABLE:
+        raise ScenarioError(
+            f"{src}: [{table}] unknown key {name!r}; expected a VehicleParams field "
+            f"({', '.join(UNITS)}), an alias ({', '.join(ALIASES)}), speed, road_class "
+            f"or road_seed"
+        )
+
+
+def _string(src: str, key: str, value, empty: bool = True) -> str:
+    if not isinstance(value, str) or (not empty and not value):
+        raise _fail(src, key, "a string" if empty else "a non-empty string", value)
+    return value
+
+
+def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None) -> Sweep:
+    """Check a sweep mapping (a parsed TOML document) and build the :class:`Sweep`.
+
+    The number of runs is checked before anything is expanded: a sweep of more
+    than :data:`MAX_RUNS` runs is refused with its count and estimated CPU time.
+
+    Parameters
+    ----------
+    data : dict
+        The sweep mapping (keys as in :mod:`halfcar_mj.sweep`).
+    source : str
+        Name of where ``data`` came from (e.g. the file path), used in error messages.
+    base_dir : Path or None
+        Folder a relative ``scenario`` path is looked up in first (the sweep file's
+        folder); otherwise, or with None, the path is taken as given.
+
+    Returns
+    -------
+    Sweep
+        The validated sweep.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``source`` and the offending key, for any unknown key or bad value.
+    """
+    from halfcar_mj import __version__
+    from halfcar_mj.controllers import CONTROLLERS, make
+
+    src = source
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{src}: a sweep must be a table, got {type(data).__name__}")
+    _check_keys(src, "", data, _TOP_KEYS)
+    for req in ("scenario", "controllers"):
+        if req not in data:
+            raise ScenarioError(f"{src}: missing required key {req!r}")
+    kw: dict[str, Any] = {"source": src}
+    kw["name"] = _string(src, "name", data.get("name", Path(src).stem), empty=False)
+    kw["description"] = _string(src, "description", data.get("description", ""))
+    sc = _load_base(src, data["scenario"], base_dir)
+    if "x0" in data:
+        x0 = _checks.vector(f"{src}: x0", data["x0"], 8, "Table 1 state", error=ScenarioError)
+        sc = dataclasses.replace(sc, x0=tuple(float(v) for v in x0))
+    kw["scenario"] = sc
+    ctrls = data["controllers"]
+    if not (isinstance(ctrls, list) and ctrls and all(isinstance(c, str) for c in ctrls)):
+        raise _fail(src, "controllers", "a non-empty list of controller names", ctrls)
+    for c in ctrls:
+        if c not in CONTROLLERS:
+            raise _fail(src, "controllers", f"names from {list(CONTROLLERS)}", c)
+    if len(set(ctrls)) != len(ctrls):
+        raise _fail(src, "controllers", "a list without repeated names", ctrls)
+    kw["controllers"] = tuple(ctrls)
+    if "duration" in data:
+        kw["duration"] = _number(src, "duration", data["duration"], "s", low=0.0, strict=True)
+    kw["design"] = _checks.choice(f"{src}: design", data.get("design", "nominal"),
+                                  ("nominal", "perturbed"), error=ScenarioError)
+    if "batch_size" in data:
+        kw["batch_size"] = _count(src, "batch_size", data["batch_size"])
+
+    grid: dict[str, list] = {}
+    if "grid" in data:
+        for gname, value in _table(src, "[grid]", data["grid"]).items():
+            _check_name(src, "grid", gname)
+            grid[gname] = _grid_values(src, gname, value)
+    mc: dict[str, dict] = {}
+    if "monte_carlo" in data:
+        table = _table(src, "[monte_carlo]", data["monte_carlo"])
+        kw["samples"] = _integer(src, "[monte_carlo] samples", table.get("samples"), low=1)
+        kw["seed"] = _integer(src, "[monte_carlo] seed", table.get("seed", 0))
+        for mname, value in table.items():
+            if mname in ("samples", "seed"):
+                continue
+            _check_name(src, "monte_carlo", mname)
+            if mname in grid:
+                raise ScenarioError(f"{src}: [monte_carlo] {mname} is also in [grid]; "
+                                    f"sweep a name in one table only")
+            mc[mname] = _mc_distribution(src, mname, value)
+    names = list(grid) + list(mc)
+    for alias, members in ALIASES.items():
+        clash = [m for m in members if m in names]
+        if alias in names and clash:
+            raise ScenarioError(f"{src}: {clash[0]} and its alias {alias} are both swept; "
+                                f"use one of them")
+    if "road_seed" in names and "road_class" not in names:
+        raise ScenarioError(f"{src}: road_seed is swept but road_class is not; add road_class "
+                            f"to [grid] or [monte_carlo]")
+    kw["grid"], kw["monte_carlo"] = grid, mc
+
+    if "road" in data:
+        table = _table(src, "[road]", data["road"])
+        _check_keys(src, "[road] ", table, _ROAD_KEYS)
+        road = {k: _number(src, f"[road] {k}", v, "m" if k in _ROAD_LENGTHS else "cycles/m",
+                           **_ROAD_LIMITS.get(k, {}))
+                for k, v in table.items()}
+        if "road_class" not in names:
+            raise ScenarioError(f"{src}: [road] applies to ISO 8608 roads; sweep road_class "
+                                f"too (e.g. [grid] road_class = [\"C\"])")
+        kw["road"] = road
+
+    opts: dict[str, dict] = {}
+    if "controller_options" in data:
+        for cname, o in _table(src, "[controller_options]", data["controller_options"]).items():
+            if cname not in kw["controllers"]:
+                raise ScenarioError(f"{src}: [controller_options] unknown key {cname!r}; "
+                                    f"expected one of the controllers {list(kw['controllers'])}")
+            _table(src, f"[controller_options.{cname}]", o)
+            merged = {**sc.controller_options.get(cname, {}), **o}
+            try:
+                make(cname, sc.vehicle, **merged)
+            except (ParameterError, TypeError, ValueError) as exc:
+                first = str(exc).strip().splitlines()[0] if str(exc).strip() else repr(exc)
+                raise ScenarioError(f"{src}: [controller_options.{cname}] {first}") from None
+            opts[cname] = dict(o)
+    kw["controller_options"] = opts
+    defining = {k: v for k, v in data.items() if k not in _EXECUTION_KEYS}
+    kw["definition"] = canonical({"sweep": defining, "scenario": scenario_dict(sc),
+                                  "version": __version__})
+    kw["text"] = kw["definition"]
+    sw = Sweep(**kw)
+    steps = sw.run_duration / float(sc.model.timestep)
+    if steps > MAX_STEPS_PER_RUN:
+        raise ScenarioError(f"{src}: duration {sw.run_duration:g} s is {steps:.3g} steps of "
+                            f"{sc.model.timestep:g} s per run; the limit is "
+                            f"{MAX_STEPS_PER_RUN} steps")
+    if sw.n_runs > MAX_RUNS:
+        hours = sw.cpu_seconds() / 3600.0
+        raise ScenarioError(f"{src}: the sweep expands to {sw.n_runs} runs (about {hours:.3g} "
+                            f"CPU hours); the limit is {MAX_RUNS} runs per sweep file")
+    return sw
+
+
+# -------------------------------------------------------------------------- expansion
+
+
+def canonical(obj) -> str:
+    """Canonical JSON text of ``obj`` (sorted keys, no spaces, no NaN).
+
+    Parameters
+    ----------
+    obj : Any
+        A JSON-able value (TOML dates and times are written as their ISO text).
+    """
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False,
+                      default=str)
+
+
+def run_key(spec: dict) -> str:
+    """SHA-256 (hex) of the canonical JSON of what defines a run.
+
+    The scenario (without its file path), plant and design parameters,
+    controller and options, speed, road spec, duration and package version; the
+    labels (sweep name, case index, swept values) are not part of it. Stored
+    results files are keyed by it: changing it orphans every stored run.
+
+    Parameters
+    ----------
+    spec : dict
+        A run spec (see :func:`expand`).
+    """
+    from halfcar_mj import __version__
+
+    defining = {k: spec[k] for k in ("scenario", "params", "design_params", "controller",
+                                     "controller_options", "speed", "road", "duration")}
+    defining["version"] = spec.get("version", __version__)
+    return hashlib.sha256(canonical(defining).encode()).hexdigest()
+
+
+def _members(name: str) -> tuple[str, ...]:
+    return ALIASES.get(name, (name,))
+
+
+def _mc_draw(dist: dict, seed: int, i: int, name: str):
+    rng = np.random.default_rng([seed, i, zlib.crc32(name.encode())])
+    kind = dist["kind"]
+    if kind == "choice":
+        v = dist["values"][int(rng.integers(len(dist["values"])))]
+        return ("abs", v)
+    if kind == "integers":
+        return ("abs", int(rng.integers(dist["range"][0], dist["range"][1])))
+    if kind == "range":
+        lo, hi = dist["range"]
+        return ("abs", float(rng.uniform(lo, hi)))
+    r = dist["relative"]
+    z = float(rng.standard_normal()) if dist["distribution"] == "normal" \
+        else float(rng.uniform(-1.0, 1.0))
+    return ("rel", r * z)
+
+
+def _cases(sw: Sweep) -> Iterator[dict[str, tuple[str, Any]]]:
+    grid_names = list(sw.grid)
+    points = itertools.product(*(sw.grid[n] for n in grid_names)) if grid_names else [()]
+    draws = range(sw.samples) if sw.samples else [None]
+    for point in points:
+        for i in draws:
+            case = dict(zip(grid_names, point))
+            if i is not None:
+                for name in sorted(sw.monte_carlo):
+                    case[name] = _mc_draw(sw.monte_carlo[name], sw.seed, i, name)
+            yield case
+
+
+def _apply(mode: str, value, nominal):
+    if mode == "rel":
+        return float(nominal) * (1.0 + value)
+    return value
+
+
+def scenario_dict(sc) -> dict:
+    """The scenario as the plain dict stored in every run spec (no file path).
+
+    Parameters
+    ----------
+    sc : halfcar_mj.scenario.Scenario
+        The base scenario.
+    """
+    d = sc.to_dict()
+    d.pop("source", None)
+    return d
+
+
+def _resolved(sw: Sweep) -> Iterator[tuple]:
+    """Per case: (params, swept, speed, road_class, road_seed), lazily."""
+    sc = sw.scenario
+    nominal = sc.vehicle.to_dict()
+    for case in _cases(sw):
+        params = dict(nominal)
+        swept: dict[str, Any] = {}
+        speed = float(sc.speed)
+        road_class, road_seed = None, 0
+        for name, (mode, value) in case.items():
+            if name == "speed":
+                speed = float(_apply(mode, value, sc.speed))
+                swept["speed"] = speed
+            elif name == "road_class":
+                road_class = value
+                swept["road_class"] = value
+            elif name == "road_seed":
+                road_seed = int(value)
+                swept["road_seed"] = road_seed
+            else:
+                for f in _members(name):
+                    params[f] = float(_apply(mode, value, nominal[f]))
+                    swept[f] = params[f]
+        yield params, swept, speed, road_class, road_seed
+
+
+def _road_extent(sw: Sweep) -> tuple[float | None, float | None]:
+    """Shared ISO road ``length`` and ``start`` (m), from a first pass over the cases.
+
+    Refuses (before any road is built) roads of more than ``road.MAX_SAMPLES`` samples.
+    """
+    from halfcar_mj.road import DEFAULT_DS, DEFAULT_LENGTH, MAX_SAMPLES
+
+    length, start = sw.road.get("length"), sw.road.get("start")
+    if "road_class" not in sw.grid and "road_class" not in sw.monte_carlo:
+        return length, start
+    sc = sw.scenario
+    duration = sw.run_duration
+    if length is None or start is None:
+        far, front = -math.inf, -math.inf
+        for params, _swept, speed, _cls, _seed in _resolved(sw):
+            l1 = max(params["cg_to_front"], 0.0)
+            far = max(far, sc.s_start + l1 + abs(speed) * duration)
+            front = max(front, l1)
+        if length is None:
+            length = _ROAD_ROUND * math.ceil((far + _ROAD_MARGIN) / _ROAD_ROUND) \
+                if math.isfinite(far) else math.inf
+        if start is None:  # where the front wheel starts (the farthest one)
+            start = float(sc.s_start + front)
+    ds = sw.road.get("ds", DEFAULT_DS)
+    samples = (length if length is not None else DEFAULT_LENGTH) / ds
+    if not samples <= MAX_SAMPLES:
+        raise ScenarioError(f"{sw.source}: the ISO 8608 roads of the sweep would be "
+                            f"{length:.4g} m long ({samples:.3g} samples of {ds:g} m, for "
+                            f"the fastest run over {duration:g} s); the limit is "
+                            f"{MAX_SAMPLES} samples")
+    return length, start
+
+
+def iter_specs(sw: Sweep) -> Iterator[dict]:
+    """The run specs of a sweep, one at a time, in order (see :func:`expand`).
+
+    Memory stays bounded by the keys seen so far (to drop repeated specs).
+
+    Parameters
+    ----------
+    sw : Sweep
+        The parsed sweep to expand.
+    """
+    from halfcar_mj import __version__
+
+    sc = sw.scenario
+    nominal = sc.vehicle.to_dict()
+    scenario = scenario_dict(sc)
+    scenario_hash = hashlib.sha256(canonical(scenario).encode()).hexdigest()[:16]
+    road_length, road_start = _road_extent(sw)
+    seen: set[str] = set()
+    for i, (params, swept, speed, road_class, road_seed) in enumerate(_resolved(sw)):
+        if road_class is None:
+            road = dict(sc.road_spec)
+        else:
+            road = {"kind": "iso8608", "road_class": road_class, "seed": road_seed,
+                    "length": float(road_length), "start": road_start}
+            road.update({k: v for k, v in sw.road.items() if k not in ("length", "start")})
+        design = params if sw.design == "perturbed" else nominal
+        for ctrl in sw.controllers:
+            spec = {
+                "scenario": scenario,
+                "scenario_hash": scenario_hash,
+                "params": params,
+                "design_params": design,
+                "controller": ctrl,
+                "controller_options": {**sc.controller_options.get(ctrl, {}),
+                                       **sw.controller_options.get(ctrl, {})},
+                "speed": speed,
+                "road": road,
+                "duration": sw.run_duration,
+                "version": __version__,
+                "sweep": sw.name,
+                "case": i,
+                "swept": swept,
+            }
+            spec["key"] = run_key(spec)
+            if spec["key"] not in seen:
+                seen.add(spec["key"])
+                yield spec
+
+
+def expand(sw: Sweep) -> list[dict]:
+    """The run specs of a sweep: one plain dict per case and controller, in order.
+
+    Each spec has ``key`` (:func:`run_key`), the defining fields ``scenario``
+    (dict), ``params``, ``design_params`` (VehicleParams fields; not validated
+    here, a draw the model refuses fails at run time), ``controller``,
+    ``controller_options``, ``speed``, ``road`` (``kind`` + options for
+    :func:`halfcar_mj.road.make`), ``duration``, ``version``, and the labels
+    ``sweep``, ``case`` and ``swept`` (the absolute value of every swept field).
+    Specs with equal keys (repeated grid values) appear once. For a large sweep
+    use :func:`iter_specs`, which yields the same specs one at a time.
+
+    Parameters
+    ----------
+    sw : Sweep
+        The parsed sweep to expand.
+    """
+    return list(iter_specs(sw))
