@@ -81,7 +81,8 @@ for ``road_seed`` an integer in ``lo .. hi - 1``); ``{choice = [v1, v2, ...]}``
 (one of the values, equally likely). Draw ``i`` of entry ``NAME`` comes from
 ``numpy.random.default_rng([seed, i, crc32(NAME)])``, the same for every grid
 point, so raising ``samples`` (or adding a grid value) keeps the existing cases
-and their stored runs, and only adds new ones. Adding, removing or changing an
+and their stored runs, and only adds new ones (the file is a new definition: run
+it into the same results file with ``--add``). Adding, removing or changing an
 entry (in [grid] or [monte_carlo]) changes the parameters of every case, and so
 every run key: the other entries' draws stay the same, but all the runs are
 new. So do changes that move a derived value shared by the runs: with

@@ -273,6 +273,7 @@ def test_huge_sweeps_are_refused_before_expanding(tmp_path: Path, body: str,
     assert not (tmp_path / "r.sqlite").exists()
 
 
+@pytest.mark.slow
 def test_workers_are_capped_with_one_warning_line(tmp_path: Path) -> None:
     path = _write(tmp_path, TINY)
     db = tmp_path / "r.sqlite"
@@ -294,6 +295,7 @@ def test_workers_are_capped_with_one_warning_line(tmp_path: Path) -> None:
     assert sweep.cap_workers(100)[0] == cap and sweep.cap_workers(1) == (1, None)
 
 
+@pytest.mark.slow
 def test_a_different_definition_is_refused_unless_added(tmp_path: Path) -> None:
     path = _write(tmp_path, TINY)
     db = tmp_path / "r.sqlite"
