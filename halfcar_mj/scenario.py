@@ -53,6 +53,7 @@ Bryson bounds default to 0.05 m, 0.01 m, 0.1 m/s and 1.0 m/s per block and
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -62,31 +63,24 @@ from typing import Any
 
 import numpy as np
 
-from halfcar_mj import _checks
+from halfcar_mj import _checks, cost
 from halfcar_mj.errors import ParameterError, ScenarioError
 from halfcar_mj.model import ModelOptions
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import VEHICLES, VehicleParams, params_class
+from halfcar_mj.vehicles import layout
 
 _TOP_KEYS = {
     "name", "description", "speed", "duration", "s_start", "control_dt", "x0",
     "road", "vehicle", "model", "cost", "controllers",
 }
 
-#: Vehicle names a scenario accepts (``vehicle = NAME`` or ``[vehicle] type``).
-VEHICLES: tuple[str, ...] = ("quarter", "pitch", "roll", "full")
 #: Default vehicle.
 DEFAULT_VEHICLE: str = "pitch"
-# State size and corner count of each vehicle (the vehicle-family interface);
-# halfcar_mj.vehicles.layout(params) is used instead where it exists.
-_N_STATES: dict[str, int] = {"quarter": 4, "pitch": 8, "roll": 8, "full": 14}
-_N_CORNERS: dict[str, int] = {"quarter": 1, "pitch": 2, "roll": 2, "full": 4}
 _ONE_TRACK: frozenset[str] = frozenset({"quarter", "pitch"})
 
-#: Default Bryson bounds per cost block (travel m, tire deflection m,
-#: corner velocity m/s, wheel velocity m/s).
-BRYSON_X_MAX: tuple[float, float, float, float] = (0.05, 0.01, 0.1, 1.0)
-#: Default Bryson bound per actuator force, N.
-BRYSON_U_MAX: float = 3000.0
+#: Default Bryson bounds per cost block and per actuator force (the cost module's).
+BRYSON_X_MAX: tuple[float, ...] = cost.DEFAULT_X_MAX
+BRYSON_U_MAX: float = cost.DEFAULT_U_MAX
 #: Largest number of values a run of the scenario may store, estimated as
 #: ``ceil(duration / timestep) * (2 n_states + 11 n_corners + 8)`` (the columns
 #: of :class:`halfcar_mj.simulate.SimResult`): 2.5e8 float64 values, 2 GB.
@@ -172,9 +166,8 @@ class Scenario:
         """W (on the cost vector; Q on the state for quarter/pitch/roll) and R of J.
 
         Bryson's rule, ``W = diag(1 / x_max**2)``, ``R = diag(1 / u_max**2)``,
-        from [cost]. Uses :func:`halfcar_mj.cost.bryson_weights` where that
-        module exists; for the pitch car the result is the seed's eq. (17)
-        (8x8, 2x2).
+        from [cost], by :func:`halfcar_mj.cost.bryson_weights`; for the pitch
+        car the result is the seed's eq. (17) (8x8, 2x2).
 
         Returns
         -------
@@ -183,22 +176,7 @@ class Scenario:
         R : numpy.ndarray, shape (n_c, n_c)
             Weight of the actuator forces, 1/N^2, diagonal.
         """
-        try:
-            from halfcar_mj import cost
-        except ImportError:
-            cost = None
-        if cost is not None and hasattr(cost, "bryson_weights"):
-            import inspect
-
-            first = next(iter(inspect.signature(cost.bryson_weights).parameters))
-            if first == "layout":
-                from halfcar_mj.vehicles import layout
-
-                return cost.bryson_weights(layout(self.vehicle), self.x_max, self.u_max)
-            return cost.bryson_weights(len(self.u_max), self.x_max, self.u_max)
-        xm = np.asarray(self.x_max, dtype=float)
-        um = np.asarray(self.u_max, dtype=float)
-        return np.diag(1.0 / xm**2), np.diag(1.0 / um**2)
+        return cost.bryson_weights(layout(self.vehicle).n_corners, self.x_max, self.u_max)
 
     def to_dict(self) -> dict:
         """A JSON-serialisable description that :func:`parse_scenario` reads back.
@@ -207,12 +185,18 @@ class Scenario:
         **fields}``; ``"source"`` is informative (drop it, and a None
         ``control_dt``, before parsing).
         """
+        # The pitch car's form is the one from before the vehicle family (no "type", u_max
+        # per actuator): stored sweep runs are keyed by a hash of this dict.
+        vehicle = self.vehicle.to_dict()
+        if self.vehicle_name != "pitch":
+            vehicle = {"type": self.vehicle_name, **vehicle}
+        model = {k: getattr(self.model, k) for k in ModelOptions.__dataclass_fields__}
         return {
             "name": self.name, "description": self.description, "speed": self.speed,
             "duration": self.duration, "s_start": self.s_start, "control_dt": self.control_dt,
             "x0": list(self.x0), "road": dict(self.road_spec),
-            "vehicle": {"type": self.vehicle_name, **self.vehicle.to_dict()},
-            "model": {k: getattr(self.model, k) for k in ModelOptions.__dataclass_fields__},
+            "vehicle": vehicle,
+            "model": model,
             "cost": {"x_max": list(self.x_max), "u_max": list(self.u_max)},
             "controllers": self.controller_options, "source": self.source,
         }
@@ -265,18 +249,8 @@ def _list_of(src: str, key: str, value, lengths: tuple[int, ...], what: str,
 
 def _layout(name: str, params) -> tuple[int, int, tuple[float, ...]]:
     """(n_states, n_corners, corner x positions in m) of a vehicle."""
-    try:
-        from halfcar_mj.vehicles import layout
-    except ImportError:
-        layout = None
-    if layout is not None:
-        lay = layout(params)
-        return int(lay.n_states), int(lay.n_corners), tuple(float(x) for x in lay.corner_x)
-    front, rear = float(getattr(params, "cg_to_front", 0.0)), float(getattr(params, "cg_to_rear",
-                                                                            0.0))
-    xs = {"quarter": (0.0,), "pitch": (front, -rear), "roll": (0.0, 0.0),
-          "full": (front, front, -rear, -rear)}[name]
-    return _N_STATES[name], _N_CORNERS[name], xs
+    lay = layout(params)
+    return int(lay.n_states), int(lay.n_corners), tuple(float(x) for x in lay.corner_x)
 
 
 def _vehicle(src: str, value) -> tuple[str, Any]:
@@ -295,18 +269,6 @@ def _vehicle(src: str, value) -> tuple[str, Any]:
     _checks.choice(f"{src}: vehicle", name, VEHICLES, error=ScenarioError)
     where = f"{src}: [vehicle]"
     try:
-        if name == DEFAULT_VEHICLE:
-            try:
-                from halfcar_mj.params import params_class
-            except ImportError:
-                return name, VehicleParams.from_dict(fields, source=where)
-        else:
-            try:
-                from halfcar_mj.params import params_class
-            except ImportError:
-                raise ScenarioError(f"{src}: vehicle {name!r} needs "
-                                    "halfcar_mj.params.params_class, which this build "
-                                    "lacks") from None
         return name, params_class(name).from_dict(fields, where)
     except ParameterError as exc:
         raise ScenarioError(str(exc)) from None
@@ -334,7 +296,9 @@ def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
     if "integrator" in kw:
         _string(src, "[model] integrator", kw["integrator"])
     try:
-        return ModelOptions(**kw)
+        opts = ModelOptions(**kw)
+        # One limit per actuator, so that equal scenarios compare (and hash) equal.
+        return dataclasses.replace(opts, u_max=opts.forces(n_corners))
     except (ParameterError, TypeError, ValueError) as exc:
         raise ScenarioError(f"{src}: [model] {str(exc).splitlines()[0]}") from None
 
@@ -425,8 +389,7 @@ def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
     vname, params = _vehicle(src, data.get("vehicle", DEFAULT_VEHICLE))
     kw["vehicle_name"], kw["vehicle"] = vname, params
     n_states, n_corners, corner_x = _layout(vname, params)
-    model = _model(src, _table(src, "model", data["model"]), n_corners) \
-        if "model" in data else ModelOptions()
+    model = _model(src, _table(src, "model", data.get("model", {})), n_corners)
     kw["model"] = model
     _check_size(src, kw.get("duration", Scenario.duration), float(model.timestep), n_states,
                 n_corners)

@@ -15,18 +15,6 @@ from halfcar_mj.scenario import (
     shipped_scenarios,
 )
 
-try:
-    from halfcar_mj.params import params_class  # noqa: F401
-
-    HAS_FAMILY = True
-except ImportError:
-    HAS_FAMILY = False
-
-#: Skip marker for the quarter, roll and full cars until the vehicle family lands.
-needs_family = pytest.mark.skipif(
-    not HAS_FAMILY,
-    reason="halfcar_mj.params.params_class (issue 11 vehicle family) has not landed yet",
-)
 N_STATES = {"quarter": 4, "pitch": 8, "roll": 8, "full": 14}
 N_CORNERS = {"quarter": 1, "pitch": 2, "roll": 2, "full": 4}
 SHIPPED_VEHICLE = {"seed-roll": "roll", "quarter-bump": "quarter", "full-bump": "full",
@@ -36,10 +24,8 @@ SHIPPED_VEHICLE = {"seed-roll": "roll", "quarter-bump": "quarter", "full-bump": 
 @pytest.mark.parametrize("name", sorted(shipped_scenarios()))
 def test_every_shipped_scenario_loads_and_builds_its_road(name):
     vehicle = SHIPPED_VEHICLE.get(name, "pitch")
-    if vehicle != "pitch" and not HAS_FAMILY:
-        pytest.skip("halfcar_mj.params.params_class (issue 11 vehicle family) has not landed")
     sc = load_scenario(name)
-    assert sc.vehicle_name == vehicle and sc.vehicle.vehicle == vehicle if HAS_FAMILY else True
+    assert sc.vehicle_name == vehicle and sc.vehicle.vehicle == vehicle
     assert len(sc.x0) == N_STATES[vehicle]
     road = sc.road()
     rear = getattr(sc.vehicle, "cg_to_rear", 0.0)
@@ -122,7 +108,6 @@ def test_unknown_scenario_name_lists_the_shipped_ones():
         load_scenario("no-such-scenario")
 
 
-@needs_family  # the listing loads every shipped scenario, the roll and full ones included
 def test_cli_lists_scenarios():
     proc = subprocess.run([sys.executable, "-m", "halfcar_mj", "scenarios"], capture_output=True,
                           text=True, timeout=120)
@@ -153,7 +138,7 @@ def test_numpy_scalars_accepted_in_a_mapping():
                          "x0": np.zeros(8), "model": {"u_max": np.float64(2000.0)},
                          "cost": {"u_max": [np.float32(1000.0), 2000]}})
     assert sc.speed == 4.0 and isinstance(sc.speed, float) and sc.duration == 3.0
-    assert sc.model.u_max == (2000.0, 2000.0) and sc.u_max == (1000.0, 2000.0)
+    assert sc.model.forces(2) == (2000.0, 2000.0) and sc.u_max == (1000.0, 2000.0)
 
 
 def test_huge_duration_is_refused_before_allocation():
@@ -178,11 +163,13 @@ def test_scenario_keeps_public_attributes():
                  "controller_options", "description", "name", "vehicle_name"):
         assert hasattr(sc, attr)
     d = sc.to_dict()
-    assert d["vehicle"]["type"] == "pitch" and d["vehicle"]["body_mass"] == 1300.0
+    # The pitch car's table has no "type" (its form from before the vehicle family:
+    # stored sweep runs are keyed by a hash of this dict); the others name theirs.
+    assert "type" not in d["vehicle"] and d["vehicle"]["body_mass"] == 1300.0
+    assert load_scenario("seed-roll").to_dict()["vehicle"]["type"] == "roll"
     assert isinstance(Scenario(name="x").vehicle_name, str)
 
 
-@needs_family
 @pytest.mark.parametrize("vehicle", ["quarter", "pitch", "roll", "full"])
 def test_vehicle_by_name_or_table(vehicle):
     from halfcar_mj.params import params_class
@@ -200,7 +187,6 @@ def test_vehicle_by_name_or_table(vehicle):
     assert sc.x_max[:n_c] == (0.05,) * n_c and sc.x_max[-n_c:] == (1.0,) * n_c
 
 
-@needs_family
 def test_field_of_another_vehicle_is_refused():
     with pytest.raises(ScenarioError, match=r"\[vehicle\].*'pitch_inertia'"):
         parse_scenario({"vehicle": {"type": "roll", "pitch_inertia": 2000.0}}, source="r.toml")
@@ -208,7 +194,6 @@ def test_field_of_another_vehicle_is_refused():
     assert sc.vehicle.body_mass == 900.0
 
 
-@needs_family
 def test_two_track_vehicle_gets_its_track_width_on_iso_roads():
     sc = parse_scenario({"vehicle": {"type": "roll", "track_width": 1.7},
                          "road": {"kind": "iso8608", "road_class": "C", "seed": 1,
@@ -224,8 +209,6 @@ def test_two_track_vehicle_gets_its_track_width_on_iso_roads():
 
 @pytest.mark.parametrize("name", sorted(shipped_scenarios()))
 def test_to_dict_parses_back_to_the_same_scenario(name):
-    if SHIPPED_VEHICLE.get(name, "pitch") != "pitch" and not HAS_FAMILY:
-        pytest.skip("halfcar_mj.params.params_class (issue 11 vehicle family) has not landed")
     import json
 
     sc = load_scenario(name)
