@@ -1,20 +1,36 @@
-"""Choose an offscreen OpenGL backend for MuJoCo before ``mujoco`` is imported.
+"""Offscreen OpenGL for MuJoCo: chosen before ``mujoco`` is imported, checked only to render.
 
-MuJoCo reads ``MUJOCO_GL`` when it is first imported. Unless the user set it,
-:func:`select_backend` picks the first backend whose library loads: EGL (works
-on CPU through Mesa llvmpipe), then OSMesa. Nothing is chosen when neither
-loads; rendering then raises a one-line :class:`~halfcar_mj.errors.RenderError`
-saying what to install.
+MuJoCo reads ``MUJOCO_GL`` once, when it is first imported, and raises at import
+on a value it does not know. So :func:`select_backend` (called by
+``halfcar_mj/__init__``) only looks, and never fails:
+
+- ``MUJOCO_GL`` unset: pick the first backend whose library loads (EGL, which
+  works on CPU through Mesa llvmpipe, then OSMesa); none when neither loads.
+- ``MUJOCO_GL`` set to a value MuJoCo refuses: ``mujoco`` is imported with GL
+  disabled (so ``halfcar --help`` and every non-rendering command work) and the
+  user's value is put back for child processes.
+
+Problems surface when something is rendered: :func:`gl_context` and
+:func:`mjr_context` raise one-line :class:`~halfcar_mj.errors.RenderError`\\ s
+that say what to install or set, with no "Exception ignored" noise from a
+half-made backend context.
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
 import os
 
 #: Backend chosen at import (None when the user set MUJOCO_GL or none loads).
 CHOSEN: str | None = None
+#: The user's MUJOCO_GL when MuJoCo would refuse it (rendering then says so).
+INVALID: str | None = None
+#: Values of MUJOCO_GL that MuJoCo accepts on Linux.
+VALID = ("egl", "osmesa", "glfw", "glx", "enable", "enabled", "on", "true", "1",
+         "disable", "disabled", "off", "false", "0")
+_DISABLED = ("disable", "disabled", "off", "false", "0")
 #: Hint printed when no backend is available.
 INSTALL_HINT = (
     "no offscreen OpenGL found: install EGL (Debian/Ubuntu: apt-get install libegl1 "
@@ -34,10 +50,20 @@ def _loads(names: tuple[str, ...]) -> bool:
 
 
 def select_backend() -> str | None:
-    """Set ``MUJOCO_GL`` to a working backend unless the user already chose one."""
-    global CHOSEN
-    if os.environ.get("MUJOCO_GL"):
-        return os.environ["MUJOCO_GL"]
+    """Set ``MUJOCO_GL`` to a working backend unless the user already chose one.
+
+    Returns
+    -------
+    str or None
+        The backend in effect (the user's value, possibly invalid), or None.
+    """
+    global CHOSEN, INVALID
+    value = os.environ.get("MUJOCO_GL")
+    if value:
+        if value.lower().strip() not in VALID:
+            INVALID = value
+            _import_mujoco_without_gl(value)
+        return value
     for backend, libs in (("egl", ("EGL",)), ("osmesa", ("OSMesa",))):
         if _loads(libs):
             os.environ["MUJOCO_GL"] = backend
@@ -45,3 +71,83 @@ def select_backend() -> str | None:
             CHOSEN = backend
             return backend
     return None
+
+
+def _import_mujoco_without_gl(value: str) -> None:
+    os.environ["MUJOCO_GL"] = "disable"
+    try:
+        import mujoco  # noqa: F401
+    finally:
+        os.environ["MUJOCO_GL"] = value
+
+
+def _problem() -> str | None:
+    """Why rendering cannot start, from the environment alone (None if it may)."""
+    if INVALID is not None:
+        return (f"MUJOCO_GL={INVALID!r} is not a backend MuJoCo knows: set it to egl, "
+                f"osmesa or glfw, or unset it")
+    value = os.environ.get("MUJOCO_GL", "").lower().strip()
+    if value in _DISABLED:
+        return f"rendering is disabled by MUJOCO_GL={value!r}: set it to egl or osmesa"
+    return None
+
+
+def gl_context(width: int, height: int):
+    """Make and activate an offscreen GL context of the chosen backend.
+
+    Parameters
+    ----------
+    width, height : int
+        Largest framebuffer size (pixels).
+
+    Returns
+    -------
+    GLContext
+        MuJoCo's context object (``make_current()``, ``free()``).
+    """
+    from halfcar_mj.errors import RenderError
+
+    problem = _problem()
+    if problem:
+        raise RenderError(problem)
+    try:
+        from mujoco.rendering.classic import gl_context as glc
+    except Exception:
+        raise RenderError(INSTALL_HINT) from None
+    base = getattr(glc, "GLContext", None)
+    if base is None:
+        raise RenderError(INSTALL_HINT)
+
+    class _Context(base):
+        # A backend whose __init__ failed half-way (OSMesa without libOSMesa) is
+        # still collected: its __del__ must not print "Exception ignored".
+        def __del__(self):
+            with contextlib.suppress(Exception):
+                super().__del__()
+
+    try:
+        ctx = _Context(width, height)
+        ctx.make_current()
+    except Exception:  # the backend's own errors vary (EGL, OSMesa, GLFW)
+        raise RenderError(INSTALL_HINT) from None
+    return ctx
+
+
+def mjr_context(model, font_scale: int):
+    """``mujoco.MjrContext(model, font_scale)`` with a one-line error if GL is unusable.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        Model whose assets are uploaded.
+    font_scale : int
+        MuJoCo font scale (%).
+    """
+    import mujoco
+
+    from halfcar_mj.errors import RenderError
+
+    try:
+        return mujoco.MjrContext(model, font_scale)
+    except Exception:  # e.g. "gladLoadGL error" when no usable GL was chosen
+        raise RenderError(INSTALL_HINT) from None

@@ -110,6 +110,58 @@ def bench_fuzzy(n_calls: int = 300, seed: int = 0) -> dict:
     }
 
 
+def bench_render(width: int = 640, height: int = 480, n_frames: int = 240,
+                 repeats: int = 3) -> dict:
+    """ms per frame of the video pipeline, min over repeats, for both qualities.
+
+    ``q_render_ms``: draw + strip chart + read back; ``q_encode_ms``: that plus
+    H.264 encoding to an MP4 (ffmpeg start-up included); ``q_setup_s``: display
+    model, chart, GL and MuJoCo contexts. The seed scenario with LQR at 30 fps.
+    """
+    import tempfile
+
+    from halfcar_mj import render
+    from halfcar_mj.render import video
+    from halfcar_mj.render.compositor import Compositor
+    from halfcar_mj.simulate import simulate
+
+    fps = 30.0
+    result = simulate("lqr", "seed", duration=n_frames / fps + 0.01)
+    out: dict = {"width": width, "height": height, "n_frames": n_frames}
+    with tempfile.TemporaryDirectory() as tmp:
+        for quality in ("fast", "high"):
+            opts = render.VideoOptions(width=width, height=height, fps=fps, quality=quality,
+                                       quiet=True)
+            plan = video.plan([result], opts, ["lqr"])
+            setup, draw, encode = [], [], []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                comp = Compositor(plan.results, plan.labels, opts)
+                setup.append(time.perf_counter() - t0)
+                try:
+                    comp.frame(0.0)
+                    t0 = time.perf_counter()
+                    for t in plan.times:
+                        comp.frame(float(t))
+                    draw.append((time.perf_counter() - t0) / plan.n_frames * 1e3)
+
+                    def gen(comp=comp, plan=plan):
+                        for t in plan.times:
+                            yield comp.frame(float(t))
+
+                    t0 = time.perf_counter()
+                    render.write_video(gen(), Path(tmp) / f"{quality}.mp4", fps,
+                                       quality=quality)
+                    encode.append((time.perf_counter() - t0) / plan.n_frames * 1e3)
+                finally:
+                    comp.close()
+            out[f"{quality}_setup_s"] = min(setup)
+            out[f"{quality}_render_ms"] = min(draw)
+            out[f"{quality}_encode_ms"] = min(encode)
+    out["targets"] = {"fast_encode_ms": 10.0}
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--only", default=",".join(SECTIONS), help="comma-separated sections")
@@ -127,9 +179,7 @@ def main() -> None:
         elif section == "fuzzy":
             results[section] = bench_fuzzy()
         elif section == "render":
-            from halfcar_mj.render import bench
-
-            results[section] = bench(n_frames=240)  # 8 s at 30 fps: encoder start-up amortised
+            results[section] = bench_render()  # 8 s at 30 fps: encoder start-up amortised
         elif section == "compare":
             from halfcar_mj.report import bench_compare
 

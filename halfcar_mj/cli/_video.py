@@ -1,16 +1,57 @@
-"""Video options shared by ``compare --video`` and ``render``."""
+"""Video flags shared by ``compare --video`` and ``render``, and the options they make."""
 
 from __future__ import annotations
 
 import argparse
 
+from halfcar_mj.render.options import CAMERAS, LAYOUTS, QUALITIES, VideoOptions
 
-def add_video_args(p: argparse.ArgumentParser) -> None:
-    """Add the video size, rate, length, camera and quality options to ``p``."""
+
+def add_video_args(p: argparse.ArgumentParser, formats: bool = False) -> None:
+    """Add the video size, rate, length, camera, quality and look flags to ``p``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    formats : bool
+        Also add ``--format`` and ``--poster`` (``render`` only).
+    """
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
-    p.add_argument("--fps", type=int, default=30)
+    p.add_argument("--fps", type=float, default=30.0)
     p.add_argument("--seconds", type=float, help="length of video (default: whole run)")
-    p.add_argument("--camera", choices=["side", "chase"], default="side")
-    p.add_argument("--quality", choices=["fast", "high"], default="fast")
+    p.add_argument("--camera", choices=CAMERAS, default="side")
+    p.add_argument("--quality", choices=QUALITIES, default="fast")
+    p.add_argument("--layout", choices=LAYOUTS, default="below",
+                   help="strip charts below or beside the 3D view, or none")
+    p.add_argument("--exaggerate", type=float, default=1.0, metavar="K",
+                   help="scale the displayed vertical motion by K (default 1)")
+    p.add_argument("--slowmo", action="store_true",
+                   help="0.25x playback from 0.5 s before to 2 s after each road event")
+    if formats:
+        p.add_argument("--format", choices=("mp4", "gif", "webp"),
+                       help="file format (default: from the --out suffix, else mp4)")
+        p.add_argument("--poster", metavar="PNG",
+                       help="also write a PNG of the first road event")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def video_options(args: argparse.Namespace) -> VideoOptions:
+    """The :class:`VideoOptions` of parsed flags (checked: bad values raise ParameterError).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Flags added by :func:`add_video_args`.
+    """
+    fields = dict(width=args.width, height=args.height, fps=args.fps, seconds=args.seconds,
+                  camera=args.camera, quality=args.quality, layout=args.layout,
+                  exaggerate=args.exaggerate, slowmo=args.slowmo, quiet=args.quiet)
+    fmt = getattr(args, "format", None)
+    if fmt is None and getattr(args, "out", None):
+        suffix = str(args.out).rsplit(".", 1)[-1].lower()
+        fmt = suffix if suffix in ("mp4", "gif", "webp") else "mp4"
+    if fmt is not None:
+        fields["format"] = fmt
+    return VideoOptions(**fields)

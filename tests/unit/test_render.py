@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import gc
 import os
-import subprocess
-import sys
 import warnings
 from pathlib import Path
 
@@ -17,8 +15,6 @@ import halfcar_mj  # noqa: F401  (chooses the GL backend before mujoco is import
 from halfcar_mj import render
 from halfcar_mj.errors import ParameterError, RenderError
 from halfcar_mj.simulate import simulate
-
-HALFCAR = Path(sys.executable).with_name("halfcar")
 
 
 @pytest.fixture(scope="module")
@@ -70,10 +66,11 @@ def test_frames_array_and_overlay(lqr):
     assert plain.shape == (5, 120, 160, 3) and plain.dtype == np.uint8
     shown = render.frames(lqr, width=160, height=120, fps=10, seconds=0.5)
     diff = np.abs(shown.astype(int) - plain.astype(int)).sum(axis=(0, 3))
-    assert diff[-30:, :60].sum() > 0  # telemetry, bottom left
+    assert diff[-45:, :60].sum() > 0  # telemetry, bottom left
     assert diff[:25, -60:].sum() > 0  # controller label, top right
     # The iterator yields the same frames.
-    again = np.stack(list(render.iter_frames(lqr, width=160, height=120, fps=10, seconds=0.5)))
+    again = np.stack(list(render.iter_frames(lqr, width=160, height=120, fps=10, seconds=0.5,
+                                             layout="none")))
     np.testing.assert_array_equal(again, shown)
 
 
@@ -95,9 +92,9 @@ def test_compare_has_one_labelled_pane_per_controller(tmp_path, lqr, passive):
 
     # Two stacked panes of 320 x 119 with a 2 pixel gap.
     labelled = render.compare_frames(runs, width=320, height=240, fps=10, seconds=0.6,
-                                     overlay=False)
+                                     overlay=False, layout="none")
     bare = render.compare_frames(runs, width=320, height=240, fps=10, seconds=0.6,
-                                 overlay=False, labels=["", ""])
+                                 overlay=False, labels=["", ""], layout="none")
     diff = np.abs(labelled.astype(int) - bare.astype(int)).sum(axis=(0, 3))
     for y0 in (0, 121):
         pane = diff[y0 : y0 + 119]
@@ -111,7 +108,7 @@ def test_compare_has_one_labelled_pane_per_controller(tmp_path, lqr, passive):
 
 def test_compare_grid_of_four(lqr, passive):
     video = render.compare_frames([lqr, passive, lqr, passive], width=320, height=240,
-                                  fps=4, seconds=0.25)
+                                  fps=4, seconds=0.25, layout="none")
     assert video.shape == (1, 240, 320, 3)
     assert (video[0, :, 159:161] == 0).all() and (video[0, 119:121] == 0).all()
     for y0 in (0, 121):
@@ -134,9 +131,14 @@ def test_unwritable_path_is_a_clear_error(tmp_path, lqr):
 @pytest.mark.parametrize(
     ("options", "match"),
     [
-        ({"width": 7}, "width must be even"),
-        ({"height": 0}, "height must be an integer >= 1"),
+        ({"width": 71}, "width must be even"),
+        ({"height": 0}, "height must be an integer >= 16"),
         ({"width": 4000}, "offwidth=1920"),
+        ({"width": 160.0}, "width must be an integer, got 160.0"),
+        ({"fps": 1e5}, "fps must be <= 240"),
+        ({"exaggerate": 0.5}, "exaggerate must be >= 1"),
+        ({"layout": "left"}, "layout must be one of"),
+        ({"quiet": "no"}, "quiet must be true or false"),
         ({"fps": -1}, "fps must be"),
         ({"seconds": 0}, "seconds must be"),
         ({"camera": "top"}, "camera must be one of"),
@@ -144,9 +146,9 @@ def test_unwritable_path_is_a_clear_error(tmp_path, lqr):
     ],
 )
 def test_bad_options_are_clear_errors(tmp_path, lqr, options, match):
-    opts = {"width": 160, "height": 120, "fps": 10, "seconds": 0.2, **options}
+    opts = {"width": 160, "height": 120, "fps": 10, "seconds": 0.2, "quiet": True, **options}
     with pytest.raises(ParameterError, match=match) as info:
-        render.render_video(lqr, tmp_path / "x.mp4", quiet=True, **opts)
+        render.render_video(lqr, tmp_path / "x.mp4", **opts)
     assert "\n" not in str(info.value)
     assert os.listdir(tmp_path) == []
 
@@ -166,7 +168,11 @@ def test_missing_gl_backend_is_one_line(monkeypatch, lqr):
 
     class NoGL:
         def __init__(self, *args):
+            self.half_made = True
             raise RuntimeError("cannot initialise EGL")
+
+        def __del__(self):  # as mujoco.osmesa's context does when __init__ failed
+            raise AttributeError("'GLContext' object has no attribute '_context'")
 
     monkeypatch.setattr(gl_context, "GLContext", NoGL)
     with pytest.raises(RenderError, match="no offscreen OpenGL found") as info:
@@ -174,28 +180,92 @@ def test_missing_gl_backend_is_one_line(monkeypatch, lqr):
     assert "\n" not in str(info.value)
 
 
-def test_bench_reports_ms_per_frame():
-    numbers = render.bench(width=64, height=48, n_frames=3)
-    for key in ("fast_render_ms", "fast_encode_ms", "high_render_ms", "high_encode_ms"):
-        assert numbers[key] > 0
 
 
-def test_cli_render(tmp_path):
-    out = tmp_path / "x.mp4"
-    cmd = [str(HALFCAR), "render", "--seconds", "0.5", "--width", "160", "--height", "120",
-           "--fps", "10", "--out", str(out), "--quiet"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stderr == ""
-    assert proc.stdout.strip() == str(out)
+# ------------------------------------------------------------ issue 9 / 10 items
+def test_import_points_mediapy_at_ffmpeg():
+    import mediapy
+
+    assert str(mediapy._config.ffmpeg_name_or_path) == imageio_ffmpeg.get_ffmpeg_exe()
+
+
+def test_overlay_pitch_in_mrad_and_no_negative_zero(lqr):
+    from halfcar_mj.render.compositor import overlay_text, signed
+
+    assert signed(-0.4, 0, 6).strip() == "0"
+    assert signed(-0.04, 1, 6).strip() == "0.0"
+    assert signed(-3.6, 0, 6).strip() == "-4"
+    assert signed(2.0, 1, 6).strip() == "+2.0"
+    k = int(np.argmax(np.abs(lqr.phi)))
+    assert abs(lqr.phi[k]) > 1e-4
+    (names, values), (_, forces) = overlay_text(lqr, k, lqr.t[k])
+    assert "mrad" in values and "deg" not in values
+    assert f"{lqr.phi[k] * 1e3:+.1f} mrad" in values
+    zero = overlay_text(lqr, 0, 0.0)[1][1]  # seed starts at rest: zero force
+    assert "-0 " not in zero
+
+
+def test_frame_count_and_budget_are_checked_before_rendering():
+    from halfcar_mj.render import video
+
+    with pytest.raises(ParameterError, match=r"would have 50000 frames .* limit of 36000") as e:
+        video.frame_times(250.0, 200.0)
+    assert "\n" not in str(e.value)
+    big = render.VideoOptions(width=1920, height=1080, quality="high")
+    with pytest.raises(ParameterError, match=r"about \d+ min to render \(20000 frames.*limit"):
+        video.check_budget(20000, big)
+    with pytest.raises(ParameterError, match=r"GiB \(2000 frames.*limit of 2 GiB"):
+        video.check_budget(2000, render.VideoOptions(width=1280, height=720), in_memory=True)
+    video.check_budget(2000, render.VideoOptions(width=1280, height=720))  # streamed: fine
+
+
+def test_compare_video_takes_options_or_old_flag_objects(tmp_path, lqr, passive):
+    from types import SimpleNamespace
+
+    flags = SimpleNamespace(width=160, height=120, fps=10, seconds=0.3, camera="side",
+                            quality="fast", quiet=True)
+    opts = render.VideoOptions.from_attrs(flags)
+    assert (opts.width, opts.height, opts.fps, opts.seconds) == (160, 120, 10.0, 0.3)
+    out = render.compare_video([lqr, passive], tmp_path / "a.mp4", flags)
     _, video = _read(out)
-    assert video.shape == (5, 120, 160, 3)
+    assert video.shape == (3, 120, 160, 3)
+    out = render.compare_video([lqr, passive], tmp_path / "b.mp4", opts)
+    assert _read(out)[1].shape == video.shape
 
-    bad = tmp_path / "bad.mp4"
-    cmd[cmd.index("160")] = "7"
-    cmd[cmd.index(str(out))] = str(bad)
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "width" in lines[0] and "7" in lines[0]
-    assert not bad.exists()
+
+def test_chase_view_sky_has_no_seam(lqr):
+    for quality in ("fast", "high"):
+        image = render.frames(lqr, width=320, height=240, fps=4, seconds=0.25, camera="chase",
+                              quality=quality, overlay=False, label="", layout="none")[0]
+        sky = image[:40].astype(float)  # top of the chase view: only sky
+        assert sky.std(axis=(0, 1)).max() < 2.0, quality
+
+
+def test_rendering_leaves_the_physics_model_unchanged(lqr, tmp_path):
+    import mujoco
+
+    from halfcar_mj.model import build_model
+    from halfcar_mj.validate import validate
+
+    def fingerprint():
+        m = build_model(lqr.params, lqr.road_profile, lqr.model_options)
+        names = [m.body(i).name for i in range(m.nbody)] + [m.geom(i).name
+                                                            for i in range(m.ngeom)]
+        return (m.nq, m.nv, m.nbody, m.ngeom, m.njnt, m.nsite, m.ntendon, tuple(names),
+                bytes(m.body_mass.tobytes()), m.nbuffer)
+
+    before = fingerprint()
+    table = validate(lqr.params).table()
+    render.frames(lqr, width=64, height=48, fps=4, seconds=0.25, exaggerate=3.0)
+    render.poster(lqr, tmp_path / "p.png", width=64, height=48)
+    assert fingerprint() == before
+    assert validate(lqr.params).table() == table
+    assert isinstance(mujoco.MjModel, type)
+
+
+@pytest.mark.parametrize("module", ["halfcar_mj.render.options", "halfcar_mj._gl",
+                                    "halfcar_mj._progress", "halfcar_mj.cli._video"])
+def test_render_modules_document_every_parameter(module):
+    from tests.unit.test_docs import _undocumented
+
+    assert _undocumented(module) == []

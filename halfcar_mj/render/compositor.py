@@ -1,0 +1,212 @@
+"""The compositor: panes of 3D views, the telemetry overlay, the strip charts.
+
+Comparison frames are ``width`` x ``height`` overall: the panes share the 3D
+area (``tiling="tiles"``: stacked rows for up to 3 runs, a 2-column grid for 4
+or more; ``"stack"``: one column; ``"row"``: one row), separated by 2 pixel
+gaps, and all show the same instants.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from halfcar_mj import _gl
+from halfcar_mj.errors import ParameterError
+from halfcar_mj.render.display import DisplayScene, same_display
+
+GAP = 2  # pixels between comparison panes
+#: Panes lower than this (pixels) get the compact overlay (two short tables).
+_COMPACT_BELOW = 330
+#: Smallest pane (width, height) that shows the telemetry overlay.
+_MIN_OVERLAY_PANE = (150, 100)
+
+
+def font_scale(pane_height: int) -> int:
+    """MuJoCo font scale (%) for a pane height; 100 is the smallest MuJoCo offers."""
+    for limit, scale in ((600, 100), (900, 150)):
+        if pane_height <= limit:
+            return scale
+    return 200
+
+
+def grid(n: int, tiling: str) -> tuple[int, int]:
+    """(rows, columns) of the comparison grid for n panes."""
+    if tiling == "stack" or (tiling == "tiles" and n <= 3):
+        return n, 1
+    if tiling == "row":
+        return 1, n
+    cols = 2
+    return (n + cols - 1) // cols, cols
+
+
+def signed(value: float, decimals: int, width: int) -> str:
+    """``value`` with an explicit sign, except that zero prints as ``0`` (never ``-0``)."""
+    r = round(float(value), decimals)
+    text = f"{0.0:.{decimals}f}" if r == 0 else f"{r:+.{decimals}f}"
+    return text.rjust(width)
+
+
+def overlay_text(result, k: int, t: float) -> list[tuple[str, str]]:
+    """(names, values) columns of the telemetry overlay at sample k.
+
+    Bounce in mm and pitch in mrad, as in the report's plots; forces in N.
+    """
+    u = result.u[k]
+    z = f"{signed(result.z_c[k] * 1e3, 1, 6)} mm"
+    phi = f"{signed(result.phi[k] * 1e3, 1, 6)} mrad"
+    return [("t\nz_c\nphi", f"{t:5.2f} s\n{z}\n{phi}"),
+            ("u_f\nu_r", f"{signed(u[0], 0, 6)} N\n{signed(u[1], 0, 6)} N")]
+
+
+def frame_note(exaggerate: float, rate: float) -> str:
+    """Top-left text: the motion scale and the playback rate when they are not 1."""
+    parts = []
+    if exaggerate != 1.0:
+        parts.append(f"motion x{exaggerate:g}")
+    if rate != 1.0:
+        parts.append(f"playback {rate:g}x")
+    return "\n".join(parts)
+
+
+@dataclass
+class Pane:
+    """One run's 3D view inside the frame."""
+
+    result: object
+    label: str
+    rect: mujoco.MjrRect  # OpenGL viewport (origin bottom-left)
+    box: tuple[int, int, int, int]  # y0, y1, x0, x1 in image rows/columns
+    scene: DisplayScene | None = None
+
+
+class Compositor:
+    """Draws the panes of one video frame with one GL context.
+
+    Parameters
+    ----------
+    results : list of SimResult
+        One pane each.
+    labels : list of str
+        Label drawn top right of each pane ("" for none).
+    options : VideoOptions
+        Frame size, camera, quality, overlay, tiling, exaggeration.
+    """
+
+    def __init__(self, results, labels, options) -> None:
+        self.options = options
+        width, height = options.width, options.height
+        self.width, self.height = width, height
+        rows, cols = grid(len(results), options.tiling)
+        pw = (width - GAP * (cols - 1)) // cols
+        ph = (height - GAP * (rows - 1)) // rows
+        if pw < 16 or ph < 16:
+            raise ParameterError(
+                f"width x height ({width} x {height}) is too small for {len(results)} panes "
+                f"of at least 16 x 16 pixels"
+            )
+        # Telemetry needs room: none on panes smaller than _MIN_OVERLAY_PANE.
+        self.overlay = (options.overlay and pw >= _MIN_OVERLAY_PANE[0]
+                        and ph >= _MIN_OVERLAY_PANE[1])
+        self.panes: list[Pane] = []
+        for i, (r, lab) in enumerate(zip(results, labels)):
+            row, col = divmod(i, cols)
+            x0, y0 = col * (pw + GAP), row * (ph + GAP)
+            rect = mujoco.MjrRect(x0, height - y0 - ph, pw, ph)
+            self.panes.append(Pane(r, lab, rect, (y0, y0 + ph, x0, x0 + pw)))
+        self.full = mujoco.MjrRect(0, 0, width, height)
+        self._compact = ph < _COMPACT_BELOW
+        gridpos, font = mujoco.mjtGridPos, mujoco.mjtFont
+        self._compact_pos = (gridpos.mjGRID_BOTTOMLEFT, gridpos.mjGRID_BOTTOMRIGHT)
+        self._label_font = font.mjFONT_NORMAL if self._compact else font.mjFONT_BIG
+        self._gl = _gl.gl_context(width, height)
+        self.scenes: list[DisplayScene] = []
+        scale = font_scale(ph)
+        try:
+            for pane in self.panes:
+                for other in self.panes:
+                    if other.scene is not None and same_display(other.result, pane.result):
+                        pane.scene = other.scene
+                        break
+                else:
+                    pane.scene = DisplayScene(pane.result, options.quality, (width, height),
+                                              (pw, ph), options.camera, scale,
+                                              options.exaggerate)
+                    self.scenes.append(pane.scene)
+        except BaseException:
+            self.close()
+            raise
+        self._buf = np.empty((height, width, 3), dtype=np.uint8)
+        self._tmp = np.empty((ph, pw, 3), dtype=np.uint8)
+
+    def frame(self, t: float, rate: float = 1.0) -> np.ndarray:
+        """The frame at time t (s) as a new (H, W, 3) uint8 array, top row first.
+
+        Parameters
+        ----------
+        t : float
+            Simulated time shown, s.
+        rate : float
+            Playback rate of this frame (slow motion below 1), shown on the frame.
+        """
+        note = frame_note(self.options.exaggerate, rate)
+        self._gl.make_current()
+        buf = self._buf
+        single = len(self.scenes) == 1
+        if not single:
+            buf[:] = 0
+        for scene in self.scenes:
+            mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, scene.context)
+            if single and len(self.panes) > 1:
+                mujoco.mjr_rectangle(self.full, 0.0, 0.0, 0.0, 1.0)
+            for pane in self.panes:
+                if pane.scene is not scene:
+                    continue
+                r = pane.result
+                k = min(int(round(t / r.dt)), len(r.t) - 1)
+                scene.set(r, k)
+                scene.draw(pane.rect)
+                if self.overlay:
+                    self._draw_overlay(overlay_text(r, k, t), pane.rect, scene.context)
+                if pane.label:
+                    mujoco.mjr_overlay(
+                        self._label_font, mujoco.mjtGridPos.mjGRID_TOPRIGHT,
+                        pane.rect, pane.label, None, scene.context,
+                    )
+                if note:
+                    mujoco.mjr_overlay(
+                        mujoco.mjtFont.mjFONT_NORMAL, mujoco.mjtGridPos.mjGRID_TOPLEFT,
+                        pane.rect, note, None, scene.context,
+                    )
+                if not single:
+                    mujoco.mjr_readPixels(self._tmp, None, pane.rect, scene.context)
+                    y0, y1, x0, x1 = pane.box
+                    buf[y0:y1, x0:x1] = self._tmp[::-1]
+            if single:
+                mujoco.mjr_readPixels(buf, None, self.full, scene.context)
+                return buf[::-1].copy()
+        return buf.copy()
+
+    def _draw_overlay(self, columns, rect, context) -> None:
+        font = mujoco.mjtFont.mjFONT_NORMAL
+        if self._compact:  # small pane: forces bottom right, the rest bottom left
+            for (names, values), pos in zip(columns, self._compact_pos):
+                mujoco.mjr_overlay(font, pos, rect, names, values, context)
+        else:
+            names = "\n".join(c[0] for c in columns)
+            values = "\n".join(c[1] for c in columns)
+            mujoco.mjr_overlay(font, mujoco.mjtGridPos.mjGRID_BOTTOMLEFT, rect, names, values,
+                               context)
+
+    def close(self) -> None:
+        """Free the MuJoCo and GL contexts (idempotent)."""
+        if self._gl is None:
+            return
+        self._gl.make_current()
+        for scene in self.scenes:
+            scene.free()
+        self.scenes = []
+        self._gl.free()
+        self._gl = None

@@ -1,0 +1,128 @@
+"""``halfcar render`` (and GL set-up) as a new user runs it: exit codes, one-line errors."""
+
+from __future__ import annotations
+
+import ctypes.util
+import gc
+import os
+import signal
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import imageio_ffmpeg
+import numpy as np
+import pytest
+
+HALFCAR = Path(sys.executable).with_name("halfcar")
+
+
+def _run(args, env=None, timeout=180):
+    full = {**os.environ, **(env or {})}
+    return subprocess.run([str(HALFCAR), *args], capture_output=True, text=True,
+                          timeout=timeout, env=full)
+
+
+def _one_line_error(proc, *words):
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr
+    for w in words:
+        assert w in lines[0], lines[0]
+    return lines[0]
+
+
+def _frames(path: Path) -> np.ndarray:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        gen = imageio_ffmpeg.read_frames(str(path))
+        try:
+            meta = next(gen)
+            w, h = meta["size"]
+            video = np.stack([np.frombuffer(f, np.uint8).reshape(h, w, 3) for f in gen])
+        finally:
+            gen.close()
+            del gen
+            gc.collect()
+    return video
+
+
+def test_render_writes_the_video(tmp_path):
+    out = tmp_path / "x.mp4"
+    proc = _run(["render", "--seconds", "0.5", "--width", "160", "--height", "120",
+                 "--fps", "10", "--out", str(out), "--quiet"])
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    assert proc.stdout.strip() == str(out)
+    assert _frames(out).shape == (5, 120, 160, 3)
+    assert sorted(os.listdir(tmp_path)) == ["x.mp4"]
+
+
+@pytest.mark.parametrize(
+    ("flags", "words"),
+    [
+        (["--width", "7"], ["width", "7"]),
+        (["--fps", "100000", "--seconds", "1"], ["fps", "100000", "240"]),
+        (["--width", "100000"], ["width", "100000", "1920"]),
+        (["--height", "100000"], ["height", "100000", "1080"]),
+        (["--exaggerate", "0"], ["exaggerate", "0"]),
+        (["--format", "gif"], [".gif", "x.mp4"]),
+    ],
+)
+def test_bad_flags_are_one_line_and_write_nothing(tmp_path, flags, words):
+    t0 = time.perf_counter()
+    proc = _run(["render", *flags, "--out", str(tmp_path / "x.mp4")])
+    _one_line_error(proc, *words)
+    assert os.listdir(tmp_path) == []
+    assert time.perf_counter() - t0 < 60  # refused before simulating or rendering
+
+
+def test_help_needs_no_gl():
+    proc = _run(["--help"], env={"MUJOCO_GL": "nonsense"})
+    assert proc.returncode == 0, proc.stderr
+    assert "usage: halfcar" in proc.stdout and proc.stderr == ""
+    proc = _run(["scenarios"], env={"MUJOCO_GL": "nonsense"})
+    assert proc.returncode == 0 and "seed" in proc.stdout
+
+
+def test_invalid_mujoco_gl_is_one_line_when_rendering(tmp_path):
+    proc = _run(["render", "--seconds", "0.2", "--out", str(tmp_path / "x.mp4")],
+                env={"MUJOCO_GL": "nonsense"})
+    _one_line_error(proc, "MUJOCO_GL", "nonsense")
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.skipif(bool(ctypes.util.find_library("OSMesa")), reason="OSMesa is installed")
+def test_osmesa_without_the_library_is_one_line(tmp_path):
+    proc = _run(["render", "--seconds", "0.2", "--out", str(tmp_path / "x.mp4")],
+                env={"MUJOCO_GL": "osmesa"})
+    _one_line_error(proc, "OSMesa")
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.slow
+def test_sigterm_during_render_leaves_no_file(tmp_path):
+    out = tmp_path / "x.mp4"
+    proc = subprocess.Popen(
+        [str(HALFCAR), "render", "--seconds", "6", "--width", "320", "--height", "240",
+         "--out", str(out), "--quiet"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not any(p.name.endswith(".part") for p in tmp_path.iterdir()):
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        time.sleep(0.3)  # frames are being encoded
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines() == ["halfcar render: interrupted"]
+    assert os.listdir(tmp_path) == []
