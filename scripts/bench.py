@@ -136,7 +136,7 @@ def bench_render(width: int = 640, height: int = 480, n_frames: int = 240,
             setup, draw, encode = [], [], []
             for _ in range(repeats):
                 t0 = time.perf_counter()
-                comp = Compositor(plan.results, plan.labels, opts)
+                comp = Compositor(plan.results, plan.labels, opts, plan.span)
                 setup.append(time.perf_counter() - t0)
                 try:
                     comp.frame(0.0)

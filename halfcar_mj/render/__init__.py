@@ -116,7 +116,7 @@ def _plan(results, options, labels, in_memory=False):
 
 
 def _compositor(plan):
-    return Compositor(plan.results, plan.labels, plan.options)
+    return Compositor(plan.results, plan.labels, plan.options, plan.span)
 
 
 def _single_label(result, label):

@@ -15,6 +15,7 @@ import numpy as np
 
 from halfcar_mj import _gl
 from halfcar_mj.errors import ParameterError
+from halfcar_mj.render.charts import COLOURS, StripChart
 from halfcar_mj.render.display import DisplayScene, same_display
 
 GAP = 2  # pixels between comparison panes
@@ -22,6 +23,11 @@ GAP = 2  # pixels between comparison panes
 _COMPACT_BELOW = 330
 #: Smallest pane (width, height) that shows the telemetry overlay.
 _MIN_OVERLAY_PANE = (150, 100)
+#: Share of the frame given to the strip charts (height below, width beside).
+CHART_SHARE = {"below": 0.30, "beside": 0.38}
+#: Smallest chart (pixels, height below / width beside); smaller frames get none.
+_MIN_CHART = 64
+_STRIPE = 3  # pixels of the pane-colour stripe on comparison panes
 
 
 def font_scale(pane_height: int) -> int:
@@ -95,13 +101,26 @@ class Compositor:
         Frame size, camera, quality, overlay, tiling, exaggeration.
     """
 
-    def __init__(self, results, labels, options) -> None:
+    def __init__(self, results, labels, options, span: float | None = None) -> None:
         self.options = options
         width, height = options.width, options.height
         self.width, self.height = width, height
+        # The 3D area (top left) and the chart area (below or to the right).
+        share = CHART_SHARE.get(options.layout)
+        self.chart_box = None
+        view_w, view_h = width, height
+        if share is not None:
+            if options.layout == "below" and int(height * share) >= _MIN_CHART:
+                ch = int(height * share) // 2 * 2
+                view_h = height - ch
+                self.chart_box = (view_h, height, 0, width)
+            elif options.layout == "beside" and int(width * share) >= _MIN_CHART:
+                cw = int(width * share) // 2 * 2
+                view_w = width - cw
+                self.chart_box = (0, height, view_w, width)
         rows, cols = grid(len(results), options.tiling)
-        pw = (width - GAP * (cols - 1)) // cols
-        ph = (height - GAP * (rows - 1)) // rows
+        pw = (view_w - GAP * (cols - 1)) // cols
+        ph = (view_h - GAP * (rows - 1)) // rows
         if pw < 16 or ph < 16:
             raise ParameterError(
                 f"width x height ({width} x {height}) is too small for {len(results)} panes "
@@ -140,6 +159,25 @@ class Compositor:
             raise
         self._buf = np.empty((height, width, 3), dtype=np.uint8)
         self._tmp = np.empty((ph, pw, 3), dtype=np.uint8)
+        self.chart = None
+        if self.chart_box is not None:
+            y0, y1, x0, x1 = self.chart_box
+            if span is None:
+                span = min(r.duration for r in results)
+            self.chart = StripChart(results, (x1 - x0, y1 - y0), span,
+                                    vertical=options.layout == "beside")
+        self._stripes = len(self.panes) > 1
+
+    def _finish(self, buf: np.ndarray, t: float) -> np.ndarray:
+        """Charts and pane stripes on the assembled frame (top row first)."""
+        if self.chart is not None:
+            y0, y1, x0, x1 = self.chart_box
+            self.chart.paste(buf[y0:y1, x0:x1], t)
+        if self._stripes:
+            for i, pane in enumerate(self.panes):
+                y0, _, x0, x1 = pane.box
+                buf[y0 : y0 + _STRIPE, x0:x1] = COLOURS[i % len(COLOURS)]
+        return buf
 
     def frame(self, t: float, rate: float = 1.0) -> np.ndarray:
         """The frame at time t (s) as a new (H, W, 3) uint8 array, top row first.
@@ -159,7 +197,7 @@ class Compositor:
             buf[:] = 0
         for scene in self.scenes:
             mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, scene.context)
-            if single and len(self.panes) > 1:
+            if single and (len(self.panes) > 1 or self.chart_box is not None):
                 mujoco.mjr_rectangle(self.full, 0.0, 0.0, 0.0, 1.0)
             for pane in self.panes:
                 if pane.scene is not scene:
@@ -186,8 +224,8 @@ class Compositor:
                     buf[y0:y1, x0:x1] = self._tmp[::-1]
             if single:
                 mujoco.mjr_readPixels(buf, None, self.full, scene.context)
-                return buf[::-1].copy()
-        return buf.copy()
+                return self._finish(buf[::-1].copy(), t)
+        return self._finish(buf.copy(), t)
 
     def _draw_overlay(self, columns, rect, context) -> None:
         font = mujoco.mjtFont.mjFONT_NORMAL

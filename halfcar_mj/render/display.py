@@ -14,19 +14,31 @@ Display edits:
 - the infinite ground plane becomes a finite one;
 - one flat sky wall faces the chosen camera (no skybox, so no cube seam);
 - ``exaggerate`` scales every vertical display coordinate (road, wheels,
-  body) about the flat-road equilibrium.
+  body) about the flat-road equilibrium;
+- the vehicle is dressed by body name, for any vehicle whose sprung body is
+  ``chassis`` and whose wheel bodies are ``wheel`` or ``*_wheel``: a painted
+  body shell, glasshouse, bumpers and lights on the chassis; on each wheel a
+  display-only hinge ``<wheel>_spin`` carrying tyre, rim and spokes (a wheel
+  on the car's centre line is drawn as a pair, one each side); a coil spring
+  and damper from each hub to the body, drawn per frame so they stretch with
+  the suspension travel. The physics geoms, tendons and markers are hidden
+  (geom/tendon group 4), not removed;
+- the road is asphalt with a dashed near edge line and a solid far one, road
+  events are painted (yellow/black stripes on a bump, a dark pothole, a yellow
+  line at a step) and distance posts stand every 10 m (labelled every 10 m).
 """
 
 from __future__ import annotations
 
 import math
+import re
 from types import SimpleNamespace
 
 import mujoco
 import numpy as np
 
 from halfcar_mj.errors import RenderError
-from halfcar_mj.model import JOINTS, HalfCar, build_spec
+from halfcar_mj.model import JOINTS, WHEEL_RADIUS, HalfCar, build_spec
 
 #: Largest number of road heightfield columns drawn at ``quality="fast"``.
 FAST_ROAD_COLUMNS = 1200
@@ -95,8 +107,269 @@ def _add_sky(spec: mujoco.MjSpec, camera: str) -> None:
     wall.group = 2
 
 
-def display_spec(result, quality: str, camera: str, exaggerate: float = 1.0) -> mujoco.MjSpec:
-    """The run's scene spec edited for drawing (see the module docstring)."""
+#: Display geometry (m): half track of a centre-line wheel pair, tyre half width,
+#: body half width, and the lateral position of the drawn struts.
+_TRACK_HALF, _TYRE_HALF, _BODY_HALF = 0.80, 0.11, 0.70
+_STRUT_Y = _TRACK_HALF + _TYRE_HALF + 0.06
+_HIDDEN = 4  # a geom / tendon group MuJoCo does not draw by default
+_SPOKES = 5
+_WHEEL_NAME = re.compile(r"^(wheel|.+_wheel)$")
+#: Coil spring drawn per strut: turns, segments per turn, coil radius and wire (m).
+_COIL = (6, 6, 0.055, 0.011)
+
+_MATERIALS = {
+    "_paint": dict(rgba=[0.72, 0.08, 0.06, 1], specular=0.6, shininess=0.6, reflectance=0.05),
+    "_glass": dict(rgba=[0.15, 0.22, 0.30, 0.85], specular=0.9, shininess=0.9),
+    "_trim": dict(rgba=[0.10, 0.10, 0.11, 1], specular=0.2),
+    "_tyre": dict(rgba=[0.06, 0.06, 0.06, 1], specular=0.05),
+    "_rim": dict(rgba=[0.78, 0.79, 0.82, 1], specular=0.8, shininess=0.8),
+    "_lamp": dict(rgba=[1.0, 0.95, 0.7, 1], emission=0.6),
+    "_tail": dict(rgba=[0.8, 0.05, 0.05, 1], emission=0.4),
+    "_asphalt": dict(rgba=[0.20, 0.20, 0.22, 1], specular=0.05, shininess=0.1),
+    "_paint_white": dict(rgba=[0.92, 0.92, 0.90, 1], emission=0.15),
+    "_paint_yellow": dict(rgba=[0.98, 0.78, 0.05, 1], emission=0.15),
+    "_paint_black": dict(rgba=[0.04, 0.04, 0.04, 1]),
+    "_pothole": dict(rgba=[0.05, 0.045, 0.04, 1]),
+    "_post": dict(rgba=[0.95, 0.95, 0.95, 1]),
+    "_post_red": dict(rgba=[0.85, 0.1, 0.1, 1]),
+}
+SPRING_RGBA = np.array([0.95, 0.75, 0.10, 1.0], dtype=np.float32)
+DAMPER_RGBA = np.array([0.30, 0.30, 0.33, 1.0], dtype=np.float32)
+
+
+def _materials(spec: mujoco.MjSpec) -> None:
+    for name, props in _MATERIALS.items():
+        mat = spec.add_material()
+        mat.name = name
+        for key, value in props.items():
+            setattr(mat, key, value)
+
+
+def _geom(body, name, gtype, size, pos, material, **extra):
+    g = body.add_geom()
+    g.name = name
+    g.type = gtype
+    g.size = list(size) + [0.0] * (3 - len(size))
+    g.pos = list(pos)
+    g.material = material
+    g.contype = g.conaffinity = 0
+    g.density = 0.0
+    g.group = 1
+    for key, value in extra.items():
+        setattr(g, key, value)
+    return g
+
+
+def wheel_bodies(spec: mujoco.MjSpec) -> list[str]:
+    """Names of the wheel bodies: ``wheel`` or ``*_wheel``."""
+    return [b.name for b in spec.bodies if _WHEEL_NAME.match(b.name or "")]
+
+
+def _hide_physics_geoms(spec: mujoco.MjSpec, bodies: list[str]) -> None:
+    for name in bodies:
+        for g in spec.body(name).geoms:
+            g.group = _HIDDEN
+    for body in spec.bodies:  # road-point markers (mocap bodies outside the carrier)
+        if body.name and body.name.endswith("_road"):
+            for g in body.geoms:
+                g.group = _HIDDEN
+    for tendon in spec.tendons:
+        tendon.group = _HIDDEN
+
+
+def _dress_chassis(spec: mujoco.MjSpec, wheel_x: list[float]) -> None:
+    """Body shell, glasshouse, bumpers and lights on ``chassis`` (its frame at the CG)."""
+    box, B = mujoco.mjtGeom.mjGEOM_BOX, _BODY_HALF
+    chassis = spec.body("chassis")
+    z_cg = float(chassis.pos[2])
+    front, rear = max(wheel_x) + 0.85, min(wheel_x) - 0.85
+    xc, half = (front + rear) / 2, (front - rear) / 2
+    bottom, belt, roof = 0.42 - z_cg, 0.92 - z_cg, 1.36 - z_cg  # heights above the road
+    _geom(chassis, "_body", box, [half, B, (belt - bottom) / 2], [xc, 0, (belt + bottom) / 2],
+          "_paint")
+    g_front, g_rear = max(wheel_x) - 0.35, min(wheel_x) + 0.15
+    gx, gh = (g_front + g_rear) / 2, (g_front - g_rear) / 2
+    if gh < 0.35 * half:  # short cars (one axle): a glasshouse over the middle
+        gx, gh = xc - 0.1 * half, 0.5 * half
+    _geom(chassis, "_glass", box, [gh, B - 0.06, (roof - belt) / 2 - 0.02],
+          [gx, 0, (roof + belt) / 2 - 0.02], "_glass")
+    _geom(chassis, "_roof", box, [gh + 0.02, B - 0.05, 0.03], [gx, 0, roof - 0.02], "_paint")
+    for name, x in (("_bumper_front", front + 0.06), ("_bumper_rear", rear - 0.06)):
+        _geom(chassis, name, box, [0.08, B + 0.02, 0.07], [x, 0, bottom + 0.10], "_trim")
+    for sy in (-1, 1):
+        _geom(chassis, f"_lamp_{'lr'[sy > 0]}", box, [0.02, 0.14, 0.05],
+              [front + 0.005, sy * (B - 0.18), belt - 0.10], "_lamp")
+        _geom(chassis, f"_tail_{'lr'[sy > 0]}", box, [0.02, 0.12, 0.05],
+              [rear - 0.005, sy * (B - 0.16), belt - 0.10], "_tail")
+    _geom(chassis, "_sill", box, [half - 0.05, B + 0.01, 0.04], [xc, 0, bottom + 0.04], "_trim")
+
+
+def _dress_wheel(spec: mujoco.MjSpec, name: str, z_cg: float) -> list[tuple[str, str]]:
+    """Spinning tyre, rim and spokes on wheel body ``name``; returns strut site pairs."""
+    wheel = spec.body(name)
+    chassis = spec.body("chassis")
+    wpos = np.asarray(wheel.pos, dtype=float)
+    cpos = np.asarray(chassis.pos, dtype=float)
+    if abs(wpos[1]) < 1e-9:
+        sides = [-1.0, 1.0]  # a centre-line wheel: draw the pair
+        offsets = [(s * _TRACK_HALF, s) for s in sides]
+    else:
+        offsets = [(0.0, math.copysign(1.0, wpos[1]))]
+    hub = wheel.add_body()
+    hub.name = f"{name}_spin"
+    joint = hub.add_joint()
+    joint.name = f"{name}_spin"
+    joint.type = mujoco.mjtJoint.mjJNT_HINGE
+    joint.axis = [0.0, 1.0, 0.0]
+    hub.mass = 1e-6
+    hub.inertia = [1e-6, 1e-6, 1e-6]
+    hub.explicitinertial = True
+    cyl, box = mujoco.mjtGeom.mjGEOM_CYLINDER, mujoco.mjtGeom.mjGEOM_BOX
+    axis_y = [math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0]  # cylinder along y
+    R = WHEEL_RADIUS
+    pairs = []
+    for i, (dy, side) in enumerate(offsets):
+        _geom(hub, f"{name}_tyre{i}", cyl, [R, _TYRE_HALF], [0, dy, 0], "_tyre", quat=axis_y)
+        _geom(hub, f"{name}_rim{i}", cyl, [0.62 * R, _TYRE_HALF + 0.004], [0, dy, 0], "_trim",
+              quat=axis_y)
+        _geom(hub, f"{name}_hubcap{i}", cyl, [0.16 * R, _TYRE_HALF + 0.012], [0, dy, 0],
+              "_rim", quat=axis_y)
+        for k in range(_SPOKES):
+            a = 2 * math.pi * k / _SPOKES
+            r = 0.34 * R
+            quat = [math.cos(-a / 2), 0.0, math.sin(-a / 2), 0.0]  # about y
+            _geom(hub, f"{name}_spoke{i}_{k}", box, [0.03, 0.006, 0.28 * R],
+                  [r * math.sin(a), dy + side * (_TYRE_HALF + 0.008), r * math.cos(a)],
+                  "_rim", quat=quat)
+        y = side * _STRUT_Y + (wpos[1] if len(offsets) == 1 else 0.0)
+        bottom = wheel.add_site()
+        bottom.name = f"{name}_strut_bottom{i}"
+        bottom.pos = [0.0, y - wpos[1], 0.0]
+        bottom.group = _HIDDEN
+        top = chassis.add_site()
+        top.name = f"{name}_strut_top{i}"
+        top.pos = [wpos[0] - cpos[0], y - cpos[1], 0.72 - z_cg]
+        top.group = _HIDDEN
+        _geom(chassis, f"{name}_mount{i}", box, [0.06, abs(y - side * _BODY_HALF) / 2 + 0.02,
+                                                 0.03],
+              [wpos[0] - cpos[0], (y + side * _BODY_HALF) / 2 - cpos[1], 0.72 - z_cg + 0.03],
+              "_trim")
+        pairs.append((bottom.name, top.name))
+    return pairs
+
+
+def dress_vehicle(spec: mujoco.MjSpec) -> tuple[list[str], list[tuple[str, str]]]:
+    """Dress the vehicle in ``spec`` by body names; return spin joints and strut site pairs."""
+    if "chassis" not in [b.name for b in spec.bodies]:
+        raise RenderError("the display needs a body named 'chassis', found none")
+    _materials(spec)
+    wheels = wheel_bodies(spec)
+    _hide_physics_geoms(spec, ["chassis", *wheels])
+    z_cg = float(spec.body("chassis").pos[2])
+    chassis_x = float(spec.body("chassis").pos[0])
+    _dress_chassis(spec, [float(spec.body(w).pos[0]) - chassis_x for w in wheels] or [0.0])
+    struts = []
+    for w in wheels:
+        struts += _dress_wheel(spec, w, z_cg)
+    return [f"{w}_spin" for w in wheels], struts
+
+
+def _events_on_road(road) -> list[tuple[str, float, float]]:
+    """(kind, start, end) in m of the painted road features."""
+    info = getattr(road, "info", None) or {}
+    kind, start = info.get("kind"), info.get("start")
+    if start is None:
+        return []
+    if kind == "bump":
+        return [("bump", start, start + info["bump_length"])]
+    if kind == "pothole":
+        return [("pothole", start, start + info["pothole_length"])]
+    if kind == "step":
+        return [("step", start, start + max(info.get("rise_length") or 0.0, 0.12))]
+    return []
+
+
+def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -> None:
+    """Asphalt, edge lines, painted events and distance posts along [s_lo, s_hi] m."""
+    spec.geom("road").material = "_asphalt"
+    if road is None:
+        height = lambda s: np.zeros_like(np.asarray(s, dtype=float))  # noqa: E731
+        slo, shi = s_lo, s_hi
+    else:
+        height = lambda s: k * road.height(s)  # noqa: E731
+        slo, shi = max(s_lo, road.s0), min(s_hi, road.s_end)
+    world = spec.worldbody
+    box = mujoco.mjtGeom.mjGEOM_BOX
+    half_w = 1.5
+
+    def strip(name, s0, s1, y, half_y, material, lift=0.004, pieces=None):
+        n = pieces or max(1, int(math.ceil((s1 - s0) / 0.25)))
+        edges = np.linspace(s0, s1, n + 1)
+        z = height(edges)
+        for i in range(n):
+            dx, dz = edges[i + 1] - edges[i], z[i + 1] - z[i]
+            a = math.atan2(dz, dx)
+            _geom(world, f"{name}_{i}", box, [math.hypot(dx, dz) / 2, half_y, 0.002],
+                  [(edges[i] + edges[i + 1]) / 2, y, (z[i] + z[i + 1]) / 2 + lift], material,
+                  quat=[math.cos(-a / 2), 0.0, math.sin(-a / 2), 0.0])
+
+    def flat_runs(s0, s1, step):
+        """Split [s0, s1] into stretches that are flat (one piece) or not (fine pieces)."""
+        grid = np.arange(s0, s1 + step / 2, step)
+        bumpy = np.abs(np.diff(height(grid))) > 1e-4
+        out, i = [], 0
+        while i < len(bumpy):
+            j = i
+            while j < len(bumpy) and bumpy[j] == bumpy[i]:
+                j += 1
+            out.append((grid[i], grid[j], bool(bumpy[i])))
+            i = j
+        return out
+
+    # Far edge: a solid line, one piece per flat stretch.
+    for n, (a, b, bumpy) in enumerate(flat_runs(slo, shi, 0.25)):
+        strip(f"_line_far{n}", a, b, half_w - 0.12, 0.06, "_paint_white",
+              pieces=None if bumpy else 1)
+    # Near edge: 2 m dashes every 5 m.
+    for n, a in enumerate(np.arange(math.ceil(slo / 5.0) * 5.0, shi - 2.0, 5.0)):
+        flat = np.ptp(height(np.linspace(a, a + 2.0, 9))) < 1e-4
+        strip(f"_dash{n}", a, a + 2.0, -(half_w - 0.12), 0.06, "_paint_white",
+              pieces=1 if flat else 8)
+    # Painted events.
+    for n, (kind, a, b) in enumerate(_events_on_road(road)):
+        if kind == "bump":
+            stripes = max(2, int(round((b - a) / 0.3)))
+            edges = np.linspace(a, b, stripes + 1)
+            for i in range(stripes):
+                strip(f"_bump{n}_{i}", edges[i], edges[i + 1], 0.0, half_w - 0.2,
+                      "_paint_yellow" if i % 2 == 0 else "_paint_black", lift=0.006, pieces=3)
+        elif kind == "pothole":
+            strip(f"_pothole{n}", a - 0.05, b + 0.05, 0.0, 0.55, "_pothole", lift=0.003,
+                  pieces=12)
+        else:
+            strip(f"_step{n}", a, b, 0.0, half_w - 0.2, "_paint_yellow", lift=0.006)
+    # Distance posts every 10 m on the far side, labelled with the distance.
+    for s in np.arange(math.ceil(slo / 10.0) * 10.0, shi + 1e-9, 10.0):
+        z = float(height(s))
+        major = int(round(s)) % 50 == 0
+        _geom(world, f"_post{int(round(s))}", box, [0.05, 0.05, 0.45],
+              [s, half_w + 0.45, z + 0.45], "_post")
+        _geom(world, f"_post_top{int(round(s))}", box, [0.06, 0.06, 0.08],
+              [s, half_w + 0.45, z + 0.98], "_post_red" if major else "_paint_black")
+        site = world.add_site()
+        site.name = f"{int(round(s))} m"
+        site.pos = [s, half_w + 0.45, z + 1.25]
+        site.size = [0.001, 0.001, 0.001]
+        site.rgba = [0, 0, 0, 0]
+        site.group = 2
+
+
+def display_spec(result, quality: str, camera: str, exaggerate: float = 1.0):
+    """The run's scene spec edited for drawing (see the module docstring).
+
+    Returns the spec, the names of the wheel spin joints and the strut site pairs
+    (bottom on the wheel, top on the chassis).
+    """
     s_lo = float(np.min(result.s_cg)) - _ROAD_BEHIND
     s_hi = float(np.max(result.s_cg)) + _ROAD_AHEAD
     fast = quality == "fast"
@@ -123,7 +396,9 @@ def display_spec(result, quality: str, camera: str, exaggerate: float = 1.0) -> 
     ground.size = [half, 200.0, 10.0]
     ground.pos = [float(road_geom.pos[0]), 0.0, float(ground.pos[2])]
     _add_sky(spec, camera)
-    return spec
+    spins, struts = dress_vehicle(spec)
+    _paint_road(spec, result.road_profile, s_lo, s_hi, exaggerate)
+    return spec, spins, struts
 
 
 def display_model(spec: mujoco.MjSpec, quality: str, size: tuple[int, int]) -> mujoco.MjModel:
@@ -152,6 +427,16 @@ def same_display(a, b) -> bool:
     )
 
 
+def _coil_shape() -> np.ndarray:
+    """Points of a unit-length helix along z (x, y in m, z in 0..1), ends on the axis."""
+    turns, per_turn, radius, _ = _COIL
+    n = turns * per_turn
+    a = 2 * math.pi * np.arange(n + 1) / per_turn
+    z = np.linspace(0.06, 0.94, n + 1)
+    pts = np.column_stack([radius * np.cos(a), radius * np.sin(a), z])
+    return np.vstack([[0.0, 0.0, 0.0], pts, [0.0, 0.0, 1.0]])
+
+
 class DisplayScene:
     """One display model with its data, scene and MuJoCo render context.
 
@@ -176,8 +461,13 @@ class DisplayScene:
     def __init__(self, result, quality, size, pane_size, camera, font_scale,
                  exaggerate=1.0) -> None:
         self.exaggerate = float(exaggerate)
-        spec = display_spec(result, quality, camera, self.exaggerate)
+        spec, spins, struts = display_spec(result, quality, camera, self.exaggerate)
         self.model = m = display_model(spec, quality, size)
+        self.spin_adr = np.array([m.joint(j).qposadr[0] for j in spins], dtype=int)
+        self.struts = np.array([[m.site(a).id, m.site(b).id] for a, b in struts], dtype=int)
+        self.wheel_radius = WHEEL_RADIUS
+        self.option = mujoco.MjvOption()
+        self.option.label = mujoco.mjtLabel.mjLABEL_SITE  # the distance posts' labels
         self.car = HalfCar(m, result.params)
         self.data = self.car.data
         self.qpos_adr = np.array([m.joint(j).qposadr[0] for j in JOINTS])
@@ -189,8 +479,8 @@ class DisplayScene:
         self.camera = mujoco.MjvCamera()
         self.camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self.camera.fixedcamid = cam_id
-        self.option = mujoco.MjvOption()
-        self.scene = mujoco.MjvScene(m, maxgeom=400)
+        self.scene = mujoco.MjvScene(m, maxgeom=m.ngeom + len(self.struts) * (
+            _COIL[0] * _COIL[1] + 1) + 50)
         flags = self.scene.flags
         high = quality == "high"
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = high
@@ -199,6 +489,7 @@ class DisplayScene:
         from halfcar_mj import _gl
 
         self.context = _gl.mjr_context(m, font_scale)
+        self._coil = _coil_shape()
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
         self.zero = np.zeros(2)
         # Vertical scaling: joint z offsets (body_z, wheel z) and pitch scale with K;
@@ -206,11 +497,17 @@ class DisplayScene:
         self._scale = np.full(len(JOINTS), self.exaggerate)
 
     def set(self, result, k: int) -> None:
-        """Pose the display model at sample ``k`` of ``result``."""
+        """Pose the display model at sample ``k`` of ``result``.
+
+        The wheels turn by distance / radius: the spin angle is ``s_cg[k] / R``
+        (a hinge about +y with a positive angle moves the tyre's top forward).
+        """
         d = self.data
         self.car.place(result.s_cg[k], result.road[k] * self.exaggerate, self.zero)
         d.qpos[self.qpos_adr] = result.qpos[k] * self._scale
-        mujoco.mj_fwdPosition(self.model, d)  # kinematics, cameras, tendon paths
+        d.qpos[self.spin_adr] = result.s_cg[k] / self.wheel_radius
+        mujoco.mj_kinematics(self.model, d)  # bodies and sites
+        mujoco.mj_camlight(self.model, d)  # cameras and lights
 
     def draw(self, rect: mujoco.MjrRect) -> None:
         """Draw the posed scene into ``rect`` of the offscreen buffer."""
@@ -218,7 +515,35 @@ class DisplayScene:
             self.model, self.data, self.option, None, self.camera,
             mujoco.mjtCatBit.mjCAT_ALL, self.scene,
         )
+        self._add_struts()
         mujoco.mjr_render(rect, self.scene, self.context)
+
+    def _add_struts(self) -> None:
+        """Coil springs and dampers from each hub to the body, in the current pose."""
+        scn, xpos = self.scene, self.data.site_xpos
+        unit, cap = self._coil, mujoco.mjtGeom.mjGEOM_CAPSULE
+        eye, size = np.eye(3).ravel(), np.zeros(3)
+        for bottom, top in self.struts:
+            a, b = xpos[bottom], xpos[top]
+            axis = b - a
+            length = float(np.linalg.norm(axis))
+            if length < 1e-6 or scn.ngeom + len(unit) + 1 > scn.maxgeom:
+                continue
+            ez = axis / length
+            ex = np.cross([0.0, 1.0, 0.0], ez)
+            ex /= np.linalg.norm(ex)
+            ey = np.cross(ez, ex)
+            pts = a + np.outer(unit[:, 2] * length, ez) + np.outer(unit[:, 0], ex) + np.outer(
+                unit[:, 1], ey)
+            for p, q in zip(pts[:-1], pts[1:]):
+                g = scn.geoms[scn.ngeom]
+                mujoco.mjv_initGeom(g, cap, size, size, eye, SPRING_RGBA)
+                mujoco.mjv_connector(g, cap, _COIL[3], p, q)
+                scn.ngeom += 1
+            g = scn.geoms[scn.ngeom]
+            mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CYLINDER, size, size, eye, DAMPER_RGBA)
+            mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CYLINDER, 0.022, a, a + 0.8 * axis)
+            scn.ngeom += 1
 
     def free(self) -> None:
         """Release the MuJoCo render context."""

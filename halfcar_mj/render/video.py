@@ -88,6 +88,7 @@ class Plan:
     options: VideoOptions
     times: np.ndarray  # simulated time of each frame, s
     rates: np.ndarray  # playback rate of each frame (1 or the slow-motion rate)
+    span: float  # simulated time the video covers, s
 
     @property
     def n_frames(self) -> int:
@@ -195,7 +196,7 @@ def plan(results, options: VideoOptions, labels=None, *, in_memory: bool = False
     length = span if options.seconds is None else min(options.seconds, span)
     times, rates = frame_times(length, options.fps, events if options.slowmo else None)
     check_budget(len(times), options, in_memory)
-    return Plan(results, labels, options, times, rates)
+    return Plan(results, labels, options, times, rates, length)
 
 
 def iter_plan(plan: Plan, make_compositor, desc: str = "rendering") -> Iterator[np.ndarray]:

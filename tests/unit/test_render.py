@@ -269,3 +269,175 @@ def test_render_modules_document_every_parameter(module):
     from tests.unit.test_docs import _undocumented
 
     assert _undocumented(module) == []
+
+
+# ------------------------------------------------------------ issue 14 (display)
+@pytest.fixture(scope="module")
+def bump_runs():
+    """LQR and passive over the seed bump (front axle meets it at 4.8 s)."""
+    return simulate("lqr", "seed", duration=7.0), simulate("passive", "seed", duration=7.0)
+
+
+def test_wheels_spin_by_distance_over_radius(lqr):
+    import mujoco
+
+    from halfcar_mj import _gl
+    from halfcar_mj.model import WHEEL_RADIUS
+    from halfcar_mj.render.display import DisplayScene
+
+    gl = _gl.gl_context(64, 48)
+    scene = DisplayScene(lqr, "fast", (64, 48), (64, 48), "side", 100)
+    try:
+        m, d = scene.model, scene.data
+        assert sorted(m.joint(i).name for i in range(m.njnt) if m.joint(i).name.endswith(
+            "_spin")) == ["front_wheel_spin", "rear_wheel_spin"]
+        for k in (0, 250, 999):
+            scene.set(lqr, k)
+            expected = lqr.s_cg[k] / WHEEL_RADIUS
+            for wheel in ("front_wheel", "rear_wheel"):
+                # Spoke 0 points up at angle 0; a forward roll turns its top forward (+x).
+                z_axis = d.geom(f"{wheel}_spoke0_0").xmat.reshape(3, 3)[:, 2]
+                angle = np.arctan2(z_axis[0], z_axis[2])
+                wrapped = np.angle(np.exp(1j * (angle - expected)))
+                assert abs(wrapped) < 1e-9, (wheel, k, angle, expected)
+        assert lqr.s_cg[999] - lqr.s_cg[0] > 1.0  # the car did move
+        assert m.geom("_body").type[0] == mujoco.mjtGeom.mjGEOM_BOX
+    finally:
+        scene.free()
+        gl.free()
+
+
+def _paint_rows(image: np.ndarray) -> float:
+    """Mean image row of the car's red paint."""
+    rgb = image.astype(int)
+    mask = (rgb[..., 0] > 150) & (rgb[..., 1] < 60) & (rgb[..., 2] < 60)
+    assert mask.sum() > 500
+    return float(np.nonzero(mask)[0].mean())
+
+
+def test_exaggerate_scales_the_image_displacement(bump_runs):
+    _, passive = bump_runs
+    rest = 4.0  # before the bump: the car at equilibrium
+    k = int(np.argmax(np.abs(passive.z_c[int(4.8 / passive.dt):]))) + int(4.8 / passive.dt)
+    moved = float(passive.t[k])
+    shift = {}
+    for factor in (1.0, 5.0):
+        opts = render.VideoOptions(width=640, height=480, overlay=False, layout="none",
+                                   exaggerate=factor, quiet=True)
+        plan_frames = []
+        for t in (rest, moved):
+            from halfcar_mj.render.compositor import Compositor
+
+            comp = Compositor([passive], [""], opts)
+            try:
+                plan_frames.append(comp.frame(t))
+            finally:
+                comp.close()
+        shift[factor] = _paint_rows(plan_frames[0]) - _paint_rows(plan_frames[1])
+    assert shift[1.0] > 2.0  # pixels: the body rose on the bump
+    assert shift[5.0] / shift[1.0] == pytest.approx(5.0, rel=0.15)
+
+
+def test_motion_scale_and_playback_rate_are_written_on_frames(lqr):
+    from halfcar_mj.render.compositor import frame_note
+
+    assert frame_note(1.0, 1.0) == ""
+    assert frame_note(5.0, 0.25) == "motion x5\nplayback 0.25x"
+    a = render.frames(lqr, width=320, height=240, fps=4, seconds=0.25, layout="none")
+    b = render.frames(lqr, width=320, height=240, fps=4, seconds=0.25, layout="none",
+                      exaggerate=1.0000001)
+    assert np.abs(a[0, :30, :100].astype(int) - b[0, :30, :100]).sum() > 0  # top-left note
+
+
+def test_slowmo_frame_times():
+    from halfcar_mj.render.video import frame_times
+
+    times, rates = frame_times(6.0, 10.0, events=[3.0])
+    # 3.5 s at 1x (0-2.5, 5-6) plus 2.5 s at 0.25x = 10 s of playback.
+    assert len(times) == 135
+    assert times[0] == 0.0 and times[-1] <= 6.0
+    slow = rates < 1
+    assert np.all(rates[slow] == 0.25)
+    dt = np.diff(times)
+    assert np.allclose(dt[(times[:-1] > 2.6) & (times[:-1] < 4.9)], 0.025)
+    assert np.allclose(dt[times[:-1] < 2.4], 0.1)
+    assert times[slow].min() == pytest.approx(2.5, abs=0.1)
+    assert times[slow].max() == pytest.approx(5.0, abs=0.1)
+    none, ones = frame_times(6.0, 10.0)
+    assert len(none) == 60 and np.all(ones == 1)
+
+
+def test_chart_cursor_sits_at_the_frame_time(bump_runs):
+    from halfcar_mj.render.compositor import Compositor
+
+    runs = list(bump_runs)
+    opts = render.VideoOptions(width=640, height=480, quiet=True)
+    comp = Compositor(runs, ["lqr", "passive"], opts, span=7.0)
+    try:
+        y0, y1, x0, x1 = comp.chart_box
+        assert (y0, y1, x0, x1) == (336, 480, 0, 640)
+        assert len(comp.chart.areas) == 3  # bounce, pitch, force
+        for t in (0.5, 3.0, 6.2):
+            region = comp.frame(t)[y0:y1, x0:x1].astype(int)
+            changed = np.flatnonzero(np.abs(region - comp.chart.image).sum(axis=(0, 2)))
+            for area, (_r0, _r1, c0, c1) in enumerate(comp.chart.areas):
+                col = comp.chart.column(t, area)
+                assert col == round(c0 + t / 7.0 * (c1 - c0))
+                cols = changed[(changed >= c0 - 2) & (changed <= c1 + 2)]
+                assert cols.min() >= col - 1 and cols.max() <= col
+    finally:
+        comp.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("fmt", ["gif", "webp"])
+def test_gif_and_webp_open_with_the_requested_size(tmp_path, fmt):
+    from PIL import Image
+
+    run = simulate("lqr", "seed", duration=10.0)
+    out = render.render_video(run, tmp_path / f"clip.{fmt}", width=480, height=360, fps=15,
+                              format=fmt, quiet=True)
+    assert sorted(os.listdir(tmp_path)) == [f"clip.{fmt}"]
+    size = out.stat().st_size
+    assert size <= 5 * 1024**2, size  # README target: <= 5 MB for 10 s at 480 px wide
+    with Image.open(out) as image:
+        assert image.size == (480, 360)
+        assert image.n_frames == 150
+        assert image.format == fmt.upper()
+
+
+def test_poster_is_the_first_road_event(tmp_path, bump_runs):
+    from PIL import Image
+
+    runs = list(bump_runs)
+    assert render.road_events(runs[0]) == pytest.approx([4.8], abs=0.01)
+    out = render.poster(runs, tmp_path / "poster.png", width=320, height=240)
+    assert sorted(os.listdir(tmp_path)) == ["poster.png"]
+    with Image.open(out) as image:
+        assert image.size == (320, 240) and image.format == "PNG"
+        pixels = np.asarray(image.convert("RGB")).astype(int)
+    yellow = (pixels[..., 0] > 200) & (pixels[..., 1] > 150) & (pixels[..., 2] < 80)
+    assert yellow.sum() > 50  # the painted bump is in view
+    with pytest.raises(ParameterError, match="poster must be a .png"):
+        render.poster(runs, tmp_path / "poster.jpg")
+
+
+def test_dressing_works_on_names_for_other_vehicles():
+    import mujoco
+
+    from halfcar_mj.render.display import dress_vehicle, wheel_bodies
+
+    spec = mujoco.MjSpec.from_string("""
+    <mujoco><worldbody><body name="carrier" mocap="true">
+      <body name="chassis" pos="0 0 0.8"><joint name="body_z" type="slide" axis="0 0 1"/>
+        <geom type="box" size="1 0.5 0.2" mass="300"/></body>
+      <body name="wheel" pos="0 0 0.3"><joint name="wheel_z" type="slide" axis="0 0 1"/>
+        <geom type="sphere" size="0.1" mass="40"/></body>
+      <body name="left_wheel" pos="0 0.8 0.3"><geom type="sphere" size="0.1" mass="40"/></body>
+    </body></worldbody></mujoco>""")
+    assert wheel_bodies(spec) == ["wheel", "left_wheel"]
+    spins, struts = dress_vehicle(spec)
+    assert spins == ["wheel_spin", "left_wheel_spin"]
+    assert len(struts) == 3  # a centre-line wheel is drawn as a pair
+    model = spec.compile()
+    assert model.joint("wheel_spin").type == mujoco.mjtJoint.mjJNT_HINGE
