@@ -25,7 +25,7 @@ Display edits:
   (geom/tendon group 4), not removed;
 - the road is asphalt with a dashed near edge line and a solid far one, road
   events are painted (yellow/black stripes on a bump, a dark pothole, a yellow
-  line at a step) and distance posts stand every 10 m (labelled every 10 m).
+  line at a step) and distance posts stand every 10 m (a red top every 50 m).
 """
 
 from __future__ import annotations
@@ -115,7 +115,7 @@ _HIDDEN = 4  # a geom / tendon group MuJoCo does not draw by default
 _SPOKES = 5
 _WHEEL_NAME = re.compile(r"^(wheel|.+_wheel)$")
 #: Coil spring drawn per strut: turns, segments per turn, coil radius and wire (m).
-_COIL = (6, 6, 0.055, 0.011)
+_COIL = (5, 6, 0.055, 0.011)
 
 _MATERIALS = {
     "_paint": dict(rgba=[0.72, 0.08, 0.06, 1], specular=0.6, shininess=0.6, reflectance=0.05),
@@ -348,7 +348,7 @@ def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -
                   pieces=12)
         else:
             strip(f"_step{n}", a, b, 0.0, half_w - 0.2, "_paint_yellow", lift=0.006)
-    # Distance posts every 10 m on the far side, labelled with the distance.
+    # Distance posts every 10 m on the far side, a red top every 50 m.
     for s in np.arange(math.ceil(slo / 10.0) * 10.0, shi + 1e-9, 10.0):
         z = float(height(s))
         major = int(round(s)) % 50 == 0
@@ -356,12 +356,6 @@ def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -
               [s, half_w + 0.45, z + 0.45], "_post")
         _geom(world, f"_post_top{int(round(s))}", box, [0.06, 0.06, 0.08],
               [s, half_w + 0.45, z + 0.98], "_post_red" if major else "_paint_black")
-        site = world.add_site()
-        site.name = f"{int(round(s))} m"
-        site.pos = [s, half_w + 0.45, z + 1.25]
-        site.size = [0.001, 0.001, 0.001]
-        site.rgba = [0, 0, 0, 0]
-        site.group = 2
 
 
 def display_spec(result, quality: str, camera: str, exaggerate: float = 1.0):
@@ -464,10 +458,14 @@ class DisplayScene:
         spec, spins, struts = display_spec(result, quality, camera, self.exaggerate)
         self.model = m = display_model(spec, quality, size)
         self.spin_adr = np.array([m.joint(j).qposadr[0] for j in spins], dtype=int)
-        self.struts = np.array([[m.site(a).id, m.site(b).id] for a, b in struts], dtype=int)
+        # Only the struts on the camera's side: the body hides the others.
+        cam_y = float(m.cam_pos[m.camera(camera).id][1])
+        near = [(a, b) for a, b in struts
+                if abs(cam_y) < 1e-9 or m.site_pos[m.site(b).id][1] * cam_y > 0]
+        self.struts = np.array([[m.site(a).id, m.site(b).id] for a, b in near],
+                               dtype=int).reshape(-1, 2)
         self.wheel_radius = WHEEL_RADIUS
         self.option = mujoco.MjvOption()
-        self.option.label = mujoco.mjtLabel.mjLABEL_SITE  # the distance posts' labels
         self.car = HalfCar(m, result.params)
         self.data = self.car.data
         self.qpos_adr = np.array([m.joint(j).qposadr[0] for j in JOINTS])
@@ -490,6 +488,7 @@ class DisplayScene:
 
         self.context = _gl.mjr_context(m, font_scale)
         self._coil = _coil_shape()
+        self._line_px = max(1.5, pane_size[1] / 160.0)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
         self.zero = np.zeros(2)
         # Vertical scaling: joint z offsets (body_z, wheel z) and pitch scale with K;
@@ -521,7 +520,8 @@ class DisplayScene:
     def _add_struts(self) -> None:
         """Coil springs and dampers from each hub to the body, in the current pose."""
         scn, xpos = self.scene, self.data.site_xpos
-        unit, cap = self._coil, mujoco.mjtGeom.mjGEOM_CAPSULE
+        # Lines (width in pixels) are far cheaper on llvmpipe than capsules.
+        unit, cap = self._coil, mujoco.mjtGeom.mjGEOM_LINE
         eye, size = np.eye(3).ravel(), np.zeros(3)
         for bottom, top in self.struts:
             a, b = xpos[bottom], xpos[top]
@@ -538,7 +538,7 @@ class DisplayScene:
             for p, q in zip(pts[:-1], pts[1:]):
                 g = scn.geoms[scn.ngeom]
                 mujoco.mjv_initGeom(g, cap, size, size, eye, SPRING_RGBA)
-                mujoco.mjv_connector(g, cap, _COIL[3], p, q)
+                mujoco.mjv_connector(g, cap, self._line_px, p, q)
                 scn.ngeom += 1
             g = scn.geoms[scn.ngeom]
             mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CYLINDER, size, size, eye, DAMPER_RGBA)

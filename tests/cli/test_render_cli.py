@@ -126,3 +126,26 @@ def test_sigterm_during_render_leaves_no_file(tmp_path):
     assert proc.returncode == 130, err
     assert err.strip().splitlines() == ["halfcar render: interrupted"]
     assert os.listdir(tmp_path) == []
+
+
+def test_render_gif_with_poster_slowmo_and_exaggeration(tmp_path):
+    from PIL import Image
+
+    out, png = tmp_path / "clip.gif", tmp_path / "poster.png"
+    proc = _run(["render", "--seconds", "0.6", "--width", "160", "--height", "120",
+                 "--fps", "10", "--out", str(out), "--poster", str(png), "--slowmo",
+                 "--exaggerate", "3", "--layout", "beside", "--quiet"])
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == [str(out), str(png)]
+    assert sorted(os.listdir(tmp_path)) == ["clip.gif", "poster.png"]
+    with Image.open(out) as image:
+        assert image.format == "GIF" and image.size == (160, 120) and image.n_frames == 6
+    with Image.open(png) as image:
+        assert image.size == (160, 120)
+
+
+def test_bad_poster_name_is_refused_before_rendering(tmp_path):
+    proc = _run(["render", "--seconds", "0.2", "--out", str(tmp_path / "x.mp4"),
+                 "--poster", str(tmp_path / "p.jpg")])
+    _one_line_error(proc, "poster", ".png")
+    assert os.listdir(tmp_path) == []
