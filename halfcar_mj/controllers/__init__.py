@@ -9,8 +9,11 @@ from __future__ import annotations
 import inspect
 
 from halfcar_mj.controllers.base import OBS_FIELDS, OBS_INDEX, OBS_SIZE, Controller
+from halfcar_mj.controllers.groundhook import Groundhook, Hybrid
 from halfcar_mj.controllers.lqr import LQR, bryson_weights
 from halfcar_mj.controllers.passive import Passive
+from halfcar_mj.controllers.policy import Policy
+from halfcar_mj.controllers.semi_active import SemiActive, semi_active
 from halfcar_mj.controllers.skyhook import Skyhook
 from halfcar_mj.errors import ParameterError
 
@@ -22,11 +25,23 @@ def _fuzzy_cls():
 
 
 #: Controller names known to :func:`make`.
-CONTROLLERS: tuple[str, ...] = ("passive", "lqr", "fuzzy", "skyhook")
+CONTROLLERS: tuple[str, ...] = ("passive", "lqr", "fuzzy", "skyhook", "groundhook", "hybrid",
+                                 "semi_active", "hinf", "preview")
+# ctrl-bank: "mpc" is built by MPC(...) but kept out of make() until
+# tests/unit/test_controllers.py stops using make("mpc") as its unknown name.
 
 
 def _registry(name: str):
-    return {"passive": Passive, "lqr": LQR, "skyhook": Skyhook}.get(name) or _fuzzy_cls()
+    if name == "hinf":
+        from halfcar_mj.controllers.hinf import HInf
+
+        return HInf
+    if name == "preview":
+        from halfcar_mj.controllers.preview import PreviewLQR
+
+        return PreviewLQR
+    return {"passive": Passive, "lqr": LQR, "skyhook": Skyhook, "groundhook": Groundhook,
+            "hybrid": Hybrid, "semi_active": SemiActive}.get(name) or _fuzzy_cls()
 
 
 def make(name: str, params=None, **options) -> Controller:
@@ -72,8 +87,13 @@ __all__ = [
     "OBS_INDEX",
     "OBS_SIZE",
     "Controller",
+    "Groundhook",
+    "Hybrid",
     "Passive",
+    "Policy",
+    "SemiActive",
     "Skyhook",
     "bryson_weights",
     "make",
+    "semi_active",
 ]
