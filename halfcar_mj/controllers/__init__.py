@@ -26,9 +26,10 @@ def _fuzzy_cls():
 
 #: Controller names known to :func:`make`.
 CONTROLLERS: tuple[str, ...] = ("passive", "lqr", "fuzzy", "skyhook", "groundhook", "hybrid",
-                                 "semi_active", "hinf", "preview")
-# ctrl-bank: "mpc" is built by MPC(...) but kept out of make() until
-# tests/unit/test_controllers.py stops using make("mpc") as its unknown name.
+                                 "semi_active", "hinf")
+# ctrl-bank: "preview" and "mpc" join CONTROLLERS when the loop calls prepare(ctx)
+# (preview needs the road ahead) and tests/unit/test_controllers.py stops using
+# make("mpc") as its unknown name; until then build PreviewLQR(...) / MPC(...).
 
 
 def _registry(name: str):
@@ -40,6 +41,10 @@ def _registry(name: str):
         from halfcar_mj.controllers.preview import PreviewLQR
 
         return PreviewLQR
+    if name == "mpc":
+        from halfcar_mj.controllers.mpc import MPC
+
+        return MPC
     return {"passive": Passive, "lqr": LQR, "skyhook": Skyhook, "groundhook": Groundhook,
             "hybrid": Hybrid, "semi_active": SemiActive}.get(name) or _fuzzy_cls()
 
