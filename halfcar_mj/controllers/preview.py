@@ -47,6 +47,37 @@ from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, _check_weig
 from halfcar_mj.errors import ParameterError, SimulationError
 
 
+def held_euler(A, B, B1, dt: float, every: int):
+    """MuJoCo's Euler step of dx/dt = A x + B u + B1 w, with u and w held over ``every`` steps.
+
+    Parameters
+    ----------
+    A, B, B1 : numpy.ndarray
+        Continuous model (positions first, velocities second; B has no entries
+        in the position rows).
+    dt : float
+        Physics step in s.
+    every : int
+        Steps per control period.
+
+    Returns
+    -------
+    Phi, Gamma, E : numpy.ndarray
+        x[k+1] = Phi x[k] + Gamma u[k] + E w[k] over one control period.
+    """
+    h = A.shape[0] // 2
+    if np.any(B[:h]):
+        raise ParameterError("the force must not enter the position rows of B")
+    m = B.shape[1]
+    Ad, BE = discretize(A, np.hstack([B, B1]), dt, "euler")
+    # discretize() takes B's position rows as zero; the road velocity enters the
+    # tire deflections there: p+ = p + dt (A_pv v+ + B1_p w).
+    BE[:h, m:] += dt * B1[:h]
+    Phi = np.linalg.matrix_power(Ad, every)
+    GE = sum(np.linalg.matrix_power(Ad, i) for i in range(every)) @ BE
+    return Phi, GE[:, :m], GE[:, m:]
+
+
 def preview_gains(Phi, Gamma, E, Q, R, n_preview: int):
     """Riccati feedback and preview feedforward gains of the discrete LQ problem.
 
@@ -137,16 +168,8 @@ class PreviewLQR:
     def _design(self, dt: float, every: int) -> None:
         self.dt, self.control_every = float(dt), int(every)
         T = dt * every
-        Ad, BE = discretize(self.A, np.hstack([self.B, self.B1]), dt, "euler")
-        # discretize() takes B's position rows as zero; the road velocity enters the
-        # tire deflections there: p+ = p + dt (A_pv v+ + B1_p w).
-        h = self.A.shape[0] // 2
-        if np.any(self.B[:h]):
-            raise ParameterError("the force must not enter the position rows of B")
-        BE[:h, 2:] += dt * self.B1[:h]
-        Phi = np.linalg.matrix_power(Ad, every)
-        GE = sum(np.linalg.matrix_power(Ad, i) for i in range(every)) @ BE
-        self.Phi, self.Gamma, self.E = Phi, GE[:, :2], GE[:, 2:]
+        self.Phi, self.Gamma, self.E = held_euler(self.A, self.B, self.B1, dt, every)
+        Phi = self.Phi
         self.n_max = int(math.floor(self.max_preview / T + 1e-9))
         self.K, self.Kw, self.P = preview_gains(Phi, self.Gamma, self.E, self.Q, self.R,
                                                 self.n_max)

@@ -1,0 +1,435 @@
+r"""Constrained linear MPC solved by OSQP at every control step.
+
+Prediction model: MuJoCo's Euler step held over the control period
+(:func:`halfcar_mj.controllers.preview.held_euler`),
+x[k+1] = Phi x[k] + Gamma u[k] + E w[k], w the road velocity under each wheel
+(zero over the horizon unless preview is enabled, then as in
+:class:`~halfcar_mj.controllers.preview.PreviewLQR`).
+
+Problem solved at each control instant, over N = horizon / control_dt steps:
+
+.. math::
+    \min \sum_{k=0}^{N-1} (x_k' Q x_k + u_k' R u_k) + x_N' P x_N
+    + \rho \sum s + \rho_2 \sum s^2
+
+subject to the model, x_0 = the measured state, and for k = 1..N
+
+* force: ``|u_k,i| <= u_max_i`` (hard, always feasible);
+* travel: ``|x_k,travel_i| <= travel_limit + s_travel,i``;
+* no lift-off: dynamic tire load ``-k_t x_tire - c_t (x_wheel_v - w) >=
+  -(1 - lift_margin) F_static,i - s_tire,i`` (F_static the static tire load).
+
+P is the discrete Riccati solution, so with no constraint active the first
+move equals the infinite-horizon discrete LQR, u = -K x. The slacks s >= 0
+(one per constraint, corner and stage) make the problem always feasible; a
+positive slack is a violation, counted and reported in :meth:`MPC.settings`.
+
+The QP is built once, sparse, in variables scaled by the Bryson bounds; each
+step only updates the bounds (initial state, and the previewed road) and
+solves warm-started from the previous solution. Solve times (OSQP's own
+``solve_time``, and the wall time of update + solve) are recorded per step.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+
+from halfcar_mj._checks import boolean, integer, number, vector
+from halfcar_mj.analytic import matrices
+from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, _check_weight, bryson_weights
+from halfcar_mj.controllers.preview import held_euler
+from halfcar_mj.errors import SimulationError
+
+
+def _constraint_rows(params):
+    """Travel rows Ct and tire-load rows (Cl over x, Dl over w) and the static loads."""
+    n = 8
+    e = np.eye(n)
+    p = params
+    Ct = e[[0, 1]]
+    kt = np.array([p.front_tire_stiffness, p.rear_tire_stiffness])
+    ct = np.array([p.front_tire_damping, p.rear_tire_damping])
+    Cl = -kt[:, None] * e[[2, 3]] - ct[:, None] * e[[6, 7]]
+    Dl = np.diag(ct)
+    return Ct, Cl, Dl, np.asarray(p.static_tire_load, dtype=float)
+
+
+class MPC:
+    """Constrained linear MPC of the pitch car (OSQP, warm-started).
+
+    Parameters
+    ----------
+    params : VehicleParams, optional
+        Plant the controller is designed for (seed Table 2 when omitted).
+    horizon : float
+        Prediction horizon in s (default 0.5).
+    travel_limit : float or None
+        Suspension travel limit in m (default 0.05); None drops the constraint.
+    lift_off : bool
+        Enforce the no-lift-off constraint (default True).
+    lift_margin : float
+        Fraction of the static tire load kept as margin, 0..1 (default 0).
+    u_max : float or sequence of 2 floats
+        Force limit in N (default 3000, the actuators' ctrlrange); also the
+        Bryson bound of R unless ``R`` is given.
+    x_max : sequence of 8 floats
+        Bryson bounds of the states (Q) and the scaling of the QP variables.
+    Q, R : numpy.ndarray, optional
+        Explicit weights.
+    soft_weight : float
+        Linear penalty rho per unit slack (default 1e4; the quadratic penalty
+        is rho / 10). Slacks are fractions of the travel limit or of the
+        static tire load.
+    preview : bool
+        Use the road ahead over the horizon (wheelbase preview for the rear,
+        ``lookahead`` for the front; needs :meth:`prepare`). Default False.
+    lookahead : float
+        Look-ahead distance in m for ``preview`` (default 0).
+    dt : float
+        Physics step in s the model assumes (0.001).
+    control_every : int
+        Control period in physics steps (10: 100 Hz). :meth:`prepare`
+        re-builds for the loop's rates; until the loop calls it, run with
+        ``simulate(..., control_dt=mpc.control_dt)``.
+    eps_abs, eps_rel : float
+        OSQP tolerances on the scaled problem (1e-4, 1e-4).
+    max_iter : int
+        OSQP iteration limit per solve (1000). A solve that stops there is
+        used (its force clipped to u_max) and counted in ``inaccurate_steps``.
+    polish : bool
+        Let OSQP polish each solution (default True).
+    precheck : bool
+        Before calling OSQP, roll out the unconstrained optimum (the discrete
+        LQR with the horizon's feedforward) and skip the QP when it satisfies
+        every constraint: it is then the QP's exact solution (default True).
+        ``False`` solves every step with OSQP.
+
+    Attributes
+    ----------
+    K : numpy.ndarray, shape (2, 8)
+        The discrete LQR gain the unconstrained MPC reduces to.
+    solve_times : list of float
+        OSQP solve time per step, s.
+    step_times : list of float
+        Wall time of bound update + solve per step, s.
+    """
+
+    name = "mpc"
+
+    def __init__(self, params=None, horizon: float = 0.5, travel_limit: float | None = 0.05,
+                 lift_off: bool = True, lift_margin: float = 0.0, u_max=DEFAULT_U_MAX,
+                 x_max=DEFAULT_X_MAX, Q=None, R=None, soft_weight: float = 1e4,
+                 preview: bool = False, lookahead: float = 0.0, dt: float = 0.001,
+                 control_every: int = 10, eps_abs: float = 1e-4, eps_rel: float = 1e-4,
+                 max_iter: int = 1000, polish: bool = True, precheck: bool = True) -> None:
+        from halfcar_mj.params import VehicleParams
+
+        self.params = VehicleParams() if params is None else params
+        self.horizon = number("horizon", horizon, "s", low=0.0, strict=True)
+        self.travel_limit = number("travel_limit", travel_limit, "m", low=0.0, strict=True,
+                                   allow_none=True)
+        self.lift_off = boolean("lift_off", lift_off)
+        self.lift_margin = number("lift_margin", lift_margin, low=0.0, high=1.0)
+        self.u_max = vector("u_max", u_max, 2, "N", low=0.0, strict=True, broadcast=True)
+        self.x_max = vector("x_max", x_max, 8, low=0.0, strict=True)
+        Qb, Rb = bryson_weights(self.x_max, self.u_max)
+        self.Q = _check_weight("Q", Qb if Q is None else Q, 8, definite=False)
+        self.R = _check_weight("R", Rb if R is None else R, 2, definite=True)
+        self.soft_weight = number("soft_weight", soft_weight, low=0.0, strict=True)
+        self.preview = boolean("preview", preview)
+        self.lookahead = number("lookahead", lookahead, "m", low=0.0)
+        self.eps_abs = number("eps_abs", eps_abs, low=0.0, strict=True)
+        self.eps_rel = number("eps_rel", eps_rel, low=0.0, strict=True)
+        self.max_iter = integer("max_iter", max_iter, low=1)
+        self.polish = boolean("polish", polish)
+        self.precheck = boolean("precheck", precheck)
+        self.A, self.B, self.B1 = matrices(self.params)
+        self.corner_x = np.array([self.params.cg_to_front, -self.params.cg_to_rear])
+        self._ctx = None
+        self._w = None
+        self._build(number("dt", dt, "s", low=0.0, strict=True),
+                    integer("control_every", control_every, low=1))
+        self.reset()
+
+    # ------------------------------------------------------------------ the QP
+    def _build(self, dt: float, every: int) -> None:
+        import control
+        import osqp
+
+        self.dt, self.control_every = float(dt), int(every)
+        T = dt * every
+        self.control_dt = T
+        N = max(1, int(round(self.horizon / T)))
+        self.N = N
+        Phi, Gam, E = held_euler(self.A, self.B, self.B1, dt, every)
+        self.Phi, self.Gamma, self.E = Phi, Gam, E
+        K, P, _ = control.dlqr(Phi, Gam, self.Q, self.R)
+        self.K, self.P = np.asarray(K), np.asarray(P)
+        n, m = 8, 2
+        Dx, Du = np.diag(self.x_max), np.diag(self.u_max)
+        iDx = np.diag(1.0 / self.x_max)
+        Phs, Gas, Es = iDx @ Phi @ Dx, iDx @ Gam @ Du, iDx @ E
+        self._Es = Es
+        Qs, Rs, Ps = Dx @ self.Q @ Dx, Du @ self.R @ Du, Dx @ self.P @ Dx
+        Ct, Cl, Dl, f_static = _constraint_rows(self.params)
+        self._Dl, self._f_static = Dl, f_static
+        groups = []  # (row matrix over x, lower, upper) per stage, soft
+        # Rows are normalised by their limit, so a slack is a violation as a fraction
+        # of the travel limit or of the static tire load.
+        if self.travel_limit is not None:
+            groups.append(("travel", Ct @ Dx / self.travel_limit, -1.0, 1.0))
+        if self.lift_off:
+            groups.append(("tire", (Cl / f_static[:, None]) @ Dx, -(1.0 - self.lift_margin),
+                           np.inf))
+        self._groups = [g[0] for g in groups]
+        nc = sum(g[1].shape[0] for g in groups)
+        nx, nu, ns = n * (N + 1), m * N, nc * N
+        self._nx, self._nu, self._ns = nx, nu, ns
+        nz = nx + nu + ns
+        # Cost: 1/2 z' H z + q' z with H = 2 blockdiag(Q.., P, R.., rho2 I).
+        H = sp.block_diag([sp.kron(sp.eye(N), Qs), Ps, sp.kron(sp.eye(N), Rs),
+                           sp.eye(ns) * (self.soft_weight / 10.0)], format="csc") * 2.0
+        q = np.zeros(nz)
+        q[nx + nu:] = self.soft_weight
+        # Equalities: x_0 = x_init; x_{k+1} - Phi x_k - Gamma u_k = E w_k.
+        Ax = sp.kron(sp.eye(N + 1), -sp.eye(n)) + sp.kron(sp.eye(N + 1, k=-1), Phs)
+        Bu = sp.kron(sp.vstack([sp.csc_matrix((1, N)), sp.eye(N)]), Gas)
+        Aeq = sp.hstack([-Ax, -Bu, sp.csc_matrix((nx, ns))])
+        # Force bounds on the scaled u: |u~| <= 1.
+        Ain = sp.hstack([sp.csc_matrix((nu, nx)), sp.eye(nu), sp.csc_matrix((nu, ns))])
+        rows = [Aeq, Ain]
+        lo = [np.zeros(nx), -np.ones(nu)]
+        hi = [np.zeros(nx), np.ones(nu)]
+        # Soft state constraints for k = 1..N: lower <= C x_k + s and C x_k - s <= upper.
+        sel = sp.hstack([sp.csc_matrix((N, 1)), sp.eye(N)])  # picks stages 1..N
+        col = 0
+        self._tire_rows = None
+        for name, Cg, lower, upper in groups:
+            r = Cg.shape[0]
+            Cx = sp.kron(sel, Cg)
+            S = sp.lil_matrix((N * r, ns))
+            for k in range(N):
+                for i in range(r):
+                    S[k * r + i, k * nc + col + i] = 1.0  # stage-major slacks
+            S = S.tocsc()
+            low_b = np.tile(np.broadcast_to(lower, (r,)), N)
+            up_b = np.tile(np.broadcast_to(upper, (r,)), N)
+            if np.any(np.isfinite(low_b)):
+                rows.append(sp.hstack([Cx, sp.csc_matrix((N * r, nu)), S]))
+                lo.append(low_b)
+                hi.append(np.full(N * r, np.inf))
+                if name == "tire":
+                    self._tire_rows = (sum(len(v) for v in lo[:-1]), N * r, low_b.copy())
+            if np.any(np.isfinite(up_b)):
+                rows.append(sp.hstack([Cx, sp.csc_matrix((N * r, nu)), -S]))
+                lo.append(np.full(N * r, -np.inf))
+                hi.append(up_b)
+            col += r
+        rows.append(sp.hstack([sp.csc_matrix((ns, nx + nu)), sp.eye(ns)]))
+        lo.append(np.zeros(ns))
+        hi.append(np.full(ns, np.inf))
+        Aqp = sp.vstack(rows, format="csc")
+        self._l, self._u = np.concatenate(lo), np.concatenate(hi)
+        self._solver = osqp.OSQP()
+        self._solver.setup(H, q, Aqp, self._l.copy(), self._u.copy(), verbose=False,
+                           eps_abs=self.eps_abs, eps_rel=self.eps_rel, polishing=self.polish,
+                           warm_starting=True, max_iter=self.max_iter)
+        self._SOLVED = {"solved", "solved inaccurate"}
+        # Unconstrained optimum: u_k = -K x_k - sum_{j>=k} K_{j-k} w_j (terminal P, w = 0
+        # beyond the horizon). Its rollout X = Tx x0 + Tw w, U = Ux x0 + Uw w is linear.
+        from halfcar_mj.controllers.preview import preview_gains
+
+        _, Kw, _ = preview_gains(Phi, Gam, E, self.Q, self.R, N)
+        Tx = np.zeros((n * (N + 1), n))
+        Tw = np.zeros((n * (N + 1), 2 * N))
+        Ux = np.zeros((m * N, n))
+        Uw = np.zeros((m * N, 2 * N))
+        Tx[:n] = np.eye(n)
+        Ac = Phi - Gam @ self.K
+        for k in range(N):
+            ff = np.zeros((m, 2 * N))
+            for j in range(k, N):
+                ff[:, 2 * j:2 * j + 2] = Kw[j - k]
+            Ux[k * m:(k + 1) * m] = -self.K @ Tx[k * n:(k + 1) * n]
+            Uw[k * m:(k + 1) * m] = -self.K @ Tw[k * n:(k + 1) * n] - ff
+            Tx[(k + 1) * n:(k + 2) * n] = Ac @ Tx[k * n:(k + 1) * n]
+            Ew = np.zeros((n, 2 * N))
+            Ew[:, 2 * k:2 * k + 2] = E
+            Tw[(k + 1) * n:(k + 2) * n] = Ac @ Tw[k * n:(k + 1) * n] - Gam @ ff + Ew
+        self._Ux0, self._Uw0 = Ux[:m], Uw[:m]
+        # Constraint values at stages 1..N, and the force at every stage.
+        rows_c, lo_c, hi_c = [], [], []
+        for _name, Cg, lower, upper in groups:
+            Cphys = Cg @ iDx  # rows over the physical state
+            r = Cphys.shape[0]
+            rows_c.append(np.kron(np.eye(N), Cphys) @ np.eye(n * (N + 1))[n:])
+            lo_c.append(np.tile(np.broadcast_to(lower, (r,)), N))
+            hi_c.append(np.tile(np.broadcast_to(upper, (r,)), N))
+        Sel = np.vstack(rows_c) if rows_c else np.zeros((0, n * (N + 1)))
+        self._Gx, self._Gw = Sel @ Tx, Sel @ Tw
+        self._glo = np.concatenate(lo_c) if lo_c else np.zeros(0)
+        self._ghi = np.concatenate(hi_c) if hi_c else np.zeros(0)
+        self._Fx, self._Fw = Ux, Uw
+        self._Tx, self._Tw = Tx, Tw
+        umax = np.tile(self.u_max, N)
+        self._umax_all = umax
+        # Scaled warm start z = [x~, u~, 0] from a rollout.
+        self._Zx = np.vstack([np.kron(np.eye(N + 1), iDx) @ Tx, (Ux / umax[:, None])])
+        self._Zw = np.vstack([np.kron(np.eye(N + 1), iDx) @ Tw, (Uw / umax[:, None])])
+        self._warm_ok = False
+        self.n_variables, self.n_constraints = nz, Aqp.shape[0]
+
+    def _preview_table(self, ctx) -> None:
+        every = self.control_every
+        road_z = np.asarray(ctx.road_z, dtype=float)
+        zc = road_z[::every]
+        n_ctrl = zc.shape[0]
+        w = np.zeros((n_ctrl + self.N, 2))
+        if n_ctrl > 1:
+            w[: n_ctrl - 1] = np.diff(zc, axis=0) / self.control_dt
+            w[n_ctrl - 1] = w[n_ctrl - 2]
+        speed = float(ctx.speed)
+        if speed > 0:
+            reach = self.lookahead + (self.corner_x.max() - self.corner_x)
+            n_prev = np.floor(reach / speed / self.control_dt + 1e-9).astype(int)
+        else:
+            n_prev = np.zeros(2, dtype=int)
+        self.n_preview = np.minimum(n_prev, self.N + 1)
+        w = np.vstack([w, np.zeros((1, 2))])
+        self._w, self._mask = w, np.arange(self.N + 1)[:, None] < self.n_preview[None, :]
+
+    def prepare(self, ctx) -> None:
+        """Re-build for the loop's rates; read the road ahead when ``preview`` is on.
+
+        Parameters
+        ----------
+        ctx : RunContext
+            The loop's run context (``dt``, ``control_dt``, ``speed``, ``road_z``).
+        """
+        every = int(round(ctx.control_dt / ctx.dt))
+        if abs(ctx.dt - self.dt) > 1e-12 or every != self.control_every:
+            self._build(float(ctx.dt), every)
+        if self.preview:
+            self._preview_table(ctx)
+        self._ctx = ctx
+
+    def reset(self) -> None:
+        """Clear the step counter, timings and violation records (the warm start stays)."""
+        self._k = 0
+        self.solve_times: list[float] = []
+        self.step_times: list[float] = []
+        self.iterations: list[int] = []
+        self.max_violation = 0.0
+        self.violation_steps = 0
+        self.inaccurate_steps = 0
+        self.skipped_steps = 0
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """First move of the constrained plan, in N.
+
+        Parameters
+        ----------
+        obs : numpy.ndarray
+            The observation (its first 8 entries are the state).
+
+        Raises
+        ------
+        SimulationError
+            If OSQP does not solve the problem (the soft constraints keep it
+            feasible, so this means a numerical failure), or ``preview`` is on
+            without :meth:`prepare`.
+        """
+        t0 = time.perf_counter()
+        n = 8
+        lo, hi = self._l, self._u
+        w = None
+        xs = obs[:n] / self.x_max
+        lo[:n] = xs
+        hi[:n] = xs
+        if self.preview:
+            if self._w is None:
+                raise SimulationError("MPC preview needs the road ahead: the loop must call "
+                                      "prepare(ctx) before the run")
+            k = self._k
+            w = self._w[k:k + self.N + 1] * self._mask
+            d = (w[:-1] @ self._Es.T).ravel()  # x_{j+1} - Phi x_j - Gamma u_j = E w_j
+            lo[n:n * (self.N + 1)] = d
+            hi[n:n * (self.N + 1)] = d
+            if self._tire_rows is not None and np.any(self._Dl):
+                start, cnt, base = self._tire_rows  # dynamic load at x_j uses w_j, j >= 1
+                lo[start:start + cnt] = base - (w[1:] @ (self._Dl / self._f_static[:, None]).T
+                                               ).ravel()
+        x0 = obs[:n]
+        wf = w[:-1].ravel() if self.preview else None
+        if self.precheck:
+            g = self._Gx @ x0
+            uu = self._Fx @ x0
+            if wf is not None:
+                g += self._Gw @ wf
+                uu += self._Fw @ wf
+            tol = 1e-9
+            if (np.all(g >= self._glo - tol * np.abs(self._glo))
+                    and np.all(g <= self._ghi + tol * np.abs(self._ghi))
+                    and np.all(np.abs(uu) <= self._umax_all)):
+                self.step_times.append(time.perf_counter() - t0)
+                self.skipped_steps += 1
+                self._warm_ok = False
+                self._k += 1
+                return uu[:2]
+        self._solver.update(l=lo, u=hi)
+        if not self._warm_ok:  # previous step skipped the QP: start from the LQ rollout
+            z0 = self._Zx @ x0 + (self._Zw @ wf if wf is not None else 0.0)
+            self._solver.warm_start(x=np.concatenate([z0, np.zeros(self._ns)]))
+        res = self._solver.solve(raise_error=False)  # the status is checked below
+        self._warm_ok = True
+        self.step_times.append(time.perf_counter() - t0)
+        self.solve_times.append(float(res.info.solve_time))
+        self.iterations.append(int(res.info.iter))
+        status = res.info.status
+        if status not in self._SOLVED:
+            if status == "maximum iterations reached" and res.x is not None and np.all(
+                    np.isfinite(res.x)):
+                self.inaccurate_steps += 1
+            else:
+                raise SimulationError(f"MPC step {self._k}: OSQP returned {status!r}")
+        elif status != "solved":
+            self.inaccurate_steps += 1
+        z = res.x
+        slack = z[self._nx + self._nu:]
+        if slack.size:
+            smax = float(slack.max())
+            if smax > 1e-6:
+                self.violation_steps += 1
+                self.max_violation = max(self.max_violation, smax)
+        self._k += 1
+        return np.clip(self.u_max * z[self._nx:self._nx + 2], -self.u_max, self.u_max)
+
+    def settings(self) -> dict:
+        """Horizon, weights, constraints and the measured solve times."""
+        st = np.asarray(self.solve_times) * 1e6
+        wt = np.asarray(self.step_times) * 1e6
+
+        def q(a, p):
+            return float(np.percentile(a, p)) if a.size else None
+
+        return {
+            "horizon": self.horizon, "steps": self.N, "control_dt": self.control_dt,
+            "travel_limit": self.travel_limit, "lift_off": self.lift_off,
+            "lift_margin": self.lift_margin, "u_max": self.u_max.tolist(),
+            "x_max": self.x_max.tolist(), "soft_weight": self.soft_weight,
+            "preview": self.preview, "lookahead": self.lookahead,
+            "qp_variables": self.n_variables, "qp_constraints": self.n_constraints,
+            "solves": int(st.size), "solve_us_median": q(st, 50), "solve_us_max": q(st, 100),
+            "step_us_median": q(wt, 50), "step_us_p95": q(wt, 95),
+            "iterations_median": q(np.asarray(self.iterations), 50),
+            "violation_steps": self.violation_steps,
+            "max_violation": self.max_violation,
+            "inaccurate_steps": self.inaccurate_steps,
+            "unconstrained_steps": self.skipped_steps, "precheck": self.precheck,
+            "osqp": {"eps_abs": self.eps_abs, "eps_rel": self.eps_rel,
+                     "max_iter": self.max_iter, "polish": self.polish},
+        }
+
