@@ -113,8 +113,10 @@ class MPC:
         The discrete LQR gain the unconstrained MPC reduces to.
     solve_times : list of float
         OSQP solve time per step, s.
-    step_times : list of float
-        Wall time of bound update + solve per step, s.
+    step_times, step_cpu_times : list of float
+        Wall and thread-CPU time of one call (pre-check, bound update, solve), s.
+    qp_used : list of bool
+        Per call, whether OSQP was called (False: the pre-check's LQ optimum).
     """
 
     name = "mpc"
@@ -321,6 +323,8 @@ class MPC:
         self._k = 0
         self.solve_times: list[float] = []
         self.step_times: list[float] = []
+        self.step_cpu_times: list[float] = []
+        self.qp_used: list[bool] = []
         self.iterations: list[int] = []
         self.max_violation = 0.0
         self.violation_steps = 0
@@ -343,6 +347,7 @@ class MPC:
             without :meth:`prepare`.
         """
         t0 = time.perf_counter()
+        c0 = time.thread_time()
         n = 8
         lo, hi = self._l, self._u
         w = None
@@ -375,6 +380,8 @@ class MPC:
                     and np.all(g <= self._ghi + tol * np.abs(self._ghi))
                     and np.all(np.abs(uu) <= self._umax_all)):
                 self.step_times.append(time.perf_counter() - t0)
+                self.step_cpu_times.append(time.thread_time() - c0)
+                self.qp_used.append(False)
                 self.skipped_steps += 1
                 self._warm_ok = False
                 self._k += 1
@@ -386,6 +393,8 @@ class MPC:
         res = self._solver.solve(raise_error=False)  # the status is checked below
         self._warm_ok = True
         self.step_times.append(time.perf_counter() - t0)
+        self.step_cpu_times.append(time.thread_time() - c0)
+        self.qp_used.append(True)
         self.solve_times.append(float(res.info.solve_time))
         self.iterations.append(int(res.info.iter))
         status = res.info.status
@@ -411,6 +420,8 @@ class MPC:
         """Horizon, weights, constraints and the measured solve times."""
         st = np.asarray(self.solve_times) * 1e6
         wt = np.asarray(self.step_times) * 1e6
+        ct = np.asarray(self.step_cpu_times) * 1e6
+        used = np.asarray(self.qp_used, dtype=bool)
 
         def q(a, p):
             return float(np.percentile(a, p)) if a.size else None
@@ -424,6 +435,9 @@ class MPC:
             "qp_variables": self.n_variables, "qp_constraints": self.n_constraints,
             "solves": int(st.size), "solve_us_median": q(st, 50), "solve_us_max": q(st, 100),
             "step_us_median": q(wt, 50), "step_us_p95": q(wt, 95),
+            "step_cpu_us_median": q(ct, 50),
+            "qp_step_cpu_us_median": q(ct[used], 50) if used.size else None,
+            "lq_step_cpu_us_median": q(ct[~used], 50) if used.size else None,
             "iterations_median": q(np.asarray(self.iterations), 50),
             "violation_steps": self.violation_steps,
             "max_violation": self.max_violation,
