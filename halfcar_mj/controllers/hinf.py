@@ -478,8 +478,10 @@ def vehicle_plant(params=None) -> tuple[control.StateSpace, int, np.ndarray, np.
         Bh, Bv = np.zeros_like(B1), B1
     else:
         raise ParameterError(f"B1 has {B1.shape[1]} columns; expected {n_c} or {2 * n_c}")
-    if np.any(np.abs(Cm @ Bv) > 0) and np.any(np.abs(Cv @ Bv) > 0):
-        raise ParameterError("body-corner velocity depends on the road velocity directly")
+    if np.any(Cv @ Bv != 0.0) or np.any(Cv @ Bh != 0.0):
+        # The measured acceleration C_v (A x + B u) would miss a road term.
+        raise ParameterError("the body-corner velocity rows are driven by the road directly; "
+                             "the acceleration measurement needs C_v B1 = 0")
     _, Br, _, _, Dr, _ = road_height_plant(A, B, Bv, Cm, Dm)
     plant = control.ss(A, np.hstack([Br + Bh, B]), Cm, np.hstack([Dr, Dm]))
     return plant, n_c, Cm, Dm

@@ -359,6 +359,9 @@ class MPC:
                 raise SimulationError("MPC preview needs the road ahead: the loop must call "
                                       "prepare(ctx) before the run")
             k = self._k
+            if k + self.N + 1 > self._w.shape[0]:
+                raise SimulationError(f"MPC step {k} is past the run context's road "
+                                      f"({self._w.shape[0] - self.N - 1} control steps)")
             w = self._w[k:k + self.N + 1] * self._mask
             d = (w[:-1] @ self._Es.T).ravel()  # x_{j+1} - Phi x_j - Gamma u_j = E w_j
             lo[n:n * (self.N + 1)] = d

@@ -229,6 +229,9 @@ class PreviewLQR:
         u = -self.K @ obs[:8]
         if self._ctx is not None:
             k = self._k
+            if k + self.n_max > self._w.shape[0]:
+                raise SimulationError(f"preview step {k} is past the run context's road "
+                                      f"({self._w.shape[0] - self.n_max} control steps)")
             u -= np.einsum("jab,jb->a", self._Kw_masked, self._w[k:k + self.n_max])
         elif self.n_max and (self.lookahead > 0.0 or self.rear_preview):
             raise SimulationError("preview needs the road ahead: the loop must call "
