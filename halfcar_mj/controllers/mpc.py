@@ -26,8 +26,15 @@ positive slack is a violation, counted and reported in :meth:`MPC.settings`.
 
 The QP is built once, sparse, in variables scaled by the Bryson bounds; each
 step only updates the bounds (initial state, and the previewed road) and
-solves warm-started from the previous solution. Solve times (OSQP's own
-``solve_time``, and the wall time of update + solve) are recorded per step.
+solves warm-started from the previous solution (or, after a step that did not
+need the QP, from the LQ rollout).
+
+Pre-check (``precheck=True``): the unconstrained optimum of this QP is the
+discrete LQR with the horizon's preview feedforward; its rollout is linear in
+(x_0, w) and is checked against every constraint first. When it satisfies them
+all it is the QP's exact solution and OSQP is not called. Wall and thread-CPU
+time per call, OSQP's ``solve_time`` and iterations, and which calls needed
+the QP are recorded (:meth:`MPC.settings` summarises them).
 """
 
 from __future__ import annotations
@@ -95,7 +102,8 @@ class MPC:
         re-builds for the loop's rates; until the loop calls it, run with
         ``simulate(..., control_dt=mpc.control_dt)``.
     eps_abs, eps_rel : float
-        OSQP tolerances on the scaled problem (1e-4, 1e-4).
+        OSQP tolerances on the scaled problem (1e-3, 1e-3: constraint rows are
+        normalised by their limit, so 0.1 % of the travel limit or static load).
     max_iter : int
         OSQP iteration limit per solve (1000). A solve that stops there is
         used (its force clipped to u_max) and counted in ``inaccurate_steps``.
@@ -125,7 +133,7 @@ class MPC:
                  lift_off: bool = True, lift_margin: float = 0.0, u_max=DEFAULT_U_MAX,
                  x_max=DEFAULT_X_MAX, Q=None, R=None, soft_weight: float = 1e4,
                  preview: bool = False, lookahead: float = 0.0, dt: float = 0.001,
-                 control_every: int = 10, eps_abs: float = 1e-4, eps_rel: float = 1e-4,
+                 control_every: int = 10, eps_abs: float = 1e-3, eps_rel: float = 1e-3,
                  max_iter: int = 1000, polish: bool = True, precheck: bool = True) -> None:
         from halfcar_mj.params import VehicleParams
 
