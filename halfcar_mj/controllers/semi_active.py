@@ -14,7 +14,9 @@ never positive. At v_i = 0 the only reachable force is 0.
 The force is computed from the suspension rate at the control instant and
 held until the next one; with ``control_dt`` equal to the physics step the
 applied force is dissipative at every step. The car's passive dampers stay in
-place; the controllable damper acts in parallel with them.
+place; the controllable damper acts in parallel with them. An inner controller
+that remembers its own command (``hinf`` uses it in its measurement map) is not
+told about the clipping.
 """
 
 from __future__ import annotations
