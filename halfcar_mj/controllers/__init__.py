@@ -9,8 +9,11 @@ from __future__ import annotations
 import inspect
 
 from halfcar_mj.controllers.base import OBS_FIELDS, OBS_INDEX, OBS_SIZE, Controller
+from halfcar_mj.controllers.groundhook import Groundhook, Hybrid
 from halfcar_mj.controllers.lqr import LQR, bryson_weights
 from halfcar_mj.controllers.passive import Passive
+from halfcar_mj.controllers.policy import Policy
+from halfcar_mj.controllers.semi_active import SemiActive, semi_active
 from halfcar_mj.controllers.skyhook import Skyhook
 from halfcar_mj.errors import ParameterError
 
@@ -22,11 +25,28 @@ def _fuzzy_cls():
 
 
 #: Controller names known to :func:`make`.
-CONTROLLERS: tuple[str, ...] = ("passive", "lqr", "fuzzy", "skyhook")
+CONTROLLERS: tuple[str, ...] = ("passive", "lqr", "fuzzy", "skyhook", "groundhook", "hybrid",
+                                 "semi_active", "hinf")
+# ctrl-bank: "preview" and "mpc" join CONTROLLERS when the loop calls prepare(ctx)
+# (preview needs the road ahead) and tests/unit/test_controllers.py stops using
+# make("mpc") as its unknown name; until then build PreviewLQR(...) / MPC(...).
 
 
 def _registry(name: str):
-    return {"passive": Passive, "lqr": LQR, "skyhook": Skyhook}.get(name) or _fuzzy_cls()
+    if name == "hinf":
+        from halfcar_mj.controllers.hinf import HInf
+
+        return HInf
+    if name == "preview":
+        from halfcar_mj.controllers.preview import PreviewLQR
+
+        return PreviewLQR
+    if name == "mpc":
+        from halfcar_mj.controllers.mpc import MPC
+
+        return MPC
+    return {"passive": Passive, "lqr": LQR, "skyhook": Skyhook, "groundhook": Groundhook,
+            "hybrid": Hybrid, "semi_active": SemiActive}.get(name) or _fuzzy_cls()
 
 
 def make(name: str, params=None, **options) -> Controller:
@@ -72,8 +92,13 @@ __all__ = [
     "OBS_INDEX",
     "OBS_SIZE",
     "Controller",
+    "Groundhook",
+    "Hybrid",
     "Passive",
+    "Policy",
+    "SemiActive",
     "Skyhook",
     "bryson_weights",
     "make",
+    "semi_active",
 ]
