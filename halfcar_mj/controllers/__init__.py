@@ -1,4 +1,4 @@
-"""Controllers for the half-car: passive, LQR, Mamdani fuzzy PD and skyhook.
+"""Controllers of every vehicle: passive, LQR, fuzzy, skyhook, groundhook, H-inf, MPC, ...
 
 Build one by name with :func:`make`; every controller follows the protocol in
 :mod:`halfcar_mj.controllers.base`.
@@ -26,10 +26,7 @@ def _fuzzy_cls():
 
 #: Controller names known to :func:`make`.
 CONTROLLERS: tuple[str, ...] = ("passive", "lqr", "fuzzy", "skyhook", "groundhook", "hybrid",
-                                 "semi_active", "hinf")
-# ctrl-bank: "preview" and "mpc" join CONTROLLERS when the loop calls prepare(ctx)
-# (preview needs the road ahead) and tests/unit/test_controllers.py stops using
-# make("mpc") as its unknown name; until then build PreviewLQR(...) / MPC(...).
+                                 "semi_active", "hinf", "preview", "mpc")
 
 
 def _registry(name: str):
@@ -54,7 +51,8 @@ def make(name: str, params=None, **options) -> Controller:
 
     Parameters
     ----------
-    name : {"passive", "lqr", "fuzzy", "skyhook"}
+    name : str
+        One of :data:`CONTROLLERS`.
     params : VehicleParams, optional
         The parameters the controller is designed for (nominal plant).
     **options

@@ -160,6 +160,25 @@ def observation_matrices(params=None) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return Oq, Ov, Or
 
 
+def state_to_obs(params=None) -> np.ndarray:
+    """O_x (size x n): the observation of a state x with the road at zero, obs = O_x x.
+
+    A static law on the observation, u = -G obs, is u = -(G O_x) x on the state
+    (plus road terms, which vanish on a flat road).
+
+    Parameters
+    ----------
+    params : vehicle parameters, optional
+    """
+    from halfcar_mj.params import VehicleParams
+    from halfcar_mj.vehicles import layout
+
+    lay = layout(VehicleParams() if params is None else params)
+    Oq, Ov, _ = observation_matrices(lay.params)
+    P, V = lay.state_maps()
+    return np.hstack([Oq @ np.linalg.inv(P), Ov @ np.linalg.inv(V)])
+
+
 @dataclass(frozen=True)
 class RunContext:
     """What a run looks like, for controllers that look ahead (``prepare(ctx)``).

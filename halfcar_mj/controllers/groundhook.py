@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from halfcar_mj._checks import number
-from halfcar_mj.controllers.base import OBS_SIZE, LinearFeedback
+from halfcar_mj.controllers.base import LinearFeedback, obs_layout
 
 
 @dataclass(frozen=True)
@@ -68,36 +68,24 @@ class CornerSignals:
 
 
 def corner_signals(params=None) -> CornerSignals:
-    """Per-corner observation maps for a vehicle.
-
-    Uses ``controllers.base.obs_layout(params)`` when the package provides it
-    (the vehicle family); otherwise the pitch car's observation of
-    :mod:`halfcar_mj.controllers.base` (Table 1 state, then z_sf, z_sr).
+    """Per-corner observation maps for a vehicle (from its ``obs_layout``).
 
     Parameters
     ----------
     params : vehicle parameters, optional
         The vehicle (the seed's pitch car when omitted).
     """
-    from halfcar_mj.controllers import base
+    lay = obs_layout(params)
+    idx = np.arange(lay.size)
 
-    layout_fn = getattr(base, "obs_layout", None)
-    if layout_fn is not None and params is not None:
-        lay = layout_fn(params)
-        idx = np.arange(lay.size)
+    def sel(sl) -> np.ndarray:
+        cols = idx[sl]
+        m = np.zeros((len(cols), lay.size))
+        m[np.arange(len(cols)), cols] = 1.0
+        return m
 
-        def sel(sl) -> np.ndarray:
-            cols = idx[sl]
-            m = np.zeros((len(cols), lay.size))
-            m[np.arange(len(cols)), cols] = 1.0
-            return m
-
-        n_states = len(idx[lay.x])
-        return CornerSignals(lay.size, n_states, sel(lay.corner_v), sel(lay.wheel_v),
-                             sel(lay.travel), sel(lay.travel_rate))
-    # Pitch car today: obs = [x1..x8, z_sf, z_sr] (see controllers.base).
-    e = np.eye(OBS_SIZE)
-    return CornerSignals(OBS_SIZE, 8, e[[4, 5]], e[[6, 7]], e[[0, 1]], e[[4, 5]] - e[[6, 7]])
+    return CornerSignals(lay.size, lay.n_states, sel(lay.corner_v), sel(lay.wheel_v),
+                         sel(lay.travel), sel(lay.travel_rate))
 
 
 class Hybrid(LinearFeedback):
@@ -132,7 +120,7 @@ class Hybrid(LinearFeedback):
         sig = corner_signals(params)
         law = (-self.alpha * self.c_sky * sig.corner_v
                + (1.0 - self.alpha) * self.c_gnd * sig.wheel_v)
-        self._set_gain(-law)
+        self._set_gain(-law, params)
 
     def settings(self) -> dict:
         return {"c_sky": self.c_sky, "c_gnd": self.c_gnd, "alpha": self.alpha}

@@ -118,12 +118,13 @@ class LQR(LinearFeedback):
             if np.any(eig.real >= 0):
                 raise ParameterError("(A, B) is not stabilisable for these parameters")
         try:
-            K, S, poles = control.lqr(A, B, self.Q, self.R)
+            K, S, _ = control.lqr(A, B, self.Q, self.R)
         except (ValueError, np.linalg.LinAlgError, control.ControlArgument) as exc:
             raise ParameterError(f"LQR design failed: {str(exc).splitlines()[0]}") from None
         self.K = np.asarray(K, dtype=float)
         self.S = np.asarray(S, dtype=float)
-        self.poles = np.asarray(poles)
+        # Double precision (with slycot, control.lqr returns complex64 poles).
+        self.poles = np.linalg.eigvals(A - B @ self.K)
         ol = obs_layout(self.params)
         gain = np.zeros((nc, ol.size))
         gain[:, ol.x] = self.K

@@ -71,7 +71,7 @@ def test_statespace_and_direct_frequency_response_agree_with_python_control():
     f = np.array([0.3, 1.0, 5.0, 12.0])
     H = frequency_response(A, np.hstack([B, B1]), C, np.hstack([D, D1]), f)
     ref = np.stack([sys(2j * np.pi * fi) for fi in f])
-    np.testing.assert_allclose(H, ref, rtol=1e-9)
+    np.testing.assert_allclose(H, ref, rtol=1e-9, atol=1e-12 * np.abs(H).max())
     # Dynamic tire load change per unit tire compression is -k_t.
     assert C[names.index("tire_load_front"), 2] == -p.front_tire_stiffness
     # Body acceleration is eq. (3): (F_f + F_r) / m_s; travel is x1.

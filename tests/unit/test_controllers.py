@@ -91,11 +91,17 @@ def test_factory_names_and_options():
     for name in CONTROLLERS:
         c = make(name, VehicleParams())
         assert isinstance(c, Controller) and c.name == name
+        if name == "preview":  # looks ahead: it needs the run's road (prepare(ctx))
+            from halfcar_mj.errors import SimulationError
+
+            with pytest.raises(SimulationError, match="prepare"):
+                c(np.zeros(OBS_SIZE))
+            continue
         u = c(np.zeros(OBS_SIZE))
         np.testing.assert_allclose(u, np.zeros(2), atol=1e-9)  # fuzzy: 0 up to rounding
     with pytest.raises(ParameterError) as exc:
-        make("mpc")
-    assert "mpc" in str(exc.value) and "lqr" in str(exc.value) and "skyhook" in str(exc.value)
+        make("pid")
+    assert "pid" in str(exc.value) and "mpc" in str(exc.value) and "hinf" in str(exc.value)
     with pytest.raises(ParameterError, match="unknown option 'gain' for controller 'lqr'"):
         make("lqr", gain=3)
     with pytest.raises(ParameterError, match="c_sky"):

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from halfcar_mj import ParameterError
-from halfcar_mj.controllers.base import OBS_SIZE
+from halfcar_mj.controllers.base import OBS_SIZE, state_to_obs
 from halfcar_mj.controllers.mpc import MPC
 from halfcar_mj.simulate import simulate
 from tests.unit.test_preview import run_context
 
-SCALE = np.r_[0.01, 0.01, 0.002, 0.002, 0.05, 0.05, 0.2, 0.2, 0.0, 0.0]
+SCALE = np.r_[0.01, 0.01, 0.002, 0.002, 0.05, 0.05, 0.2, 0.2]
 
 
 def test_without_active_constraints_it_is_the_lq_solution():
@@ -26,8 +26,9 @@ def test_without_active_constraints_it_is_the_lq_solution():
     np.testing.assert_allclose(qp.K, K, rtol=1e-12)
     fast = MPC()  # default constraints, far from binding for these states
     for _ in range(5):
-        obs = rng.normal(size=OBS_SIZE) * SCALE * 0.3
-        ref = -K @ obs[:8]
+        x = rng.normal(size=8) * SCALE * 0.3
+        obs = state_to_obs() @ x
+        ref = -K @ x
         u = qp(obs)
         assert np.abs(u - ref).max() <= 1e-6 * np.abs(ref).max()
         np.testing.assert_allclose(fast(obs), ref, rtol=1e-12)

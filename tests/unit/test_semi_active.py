@@ -7,17 +7,20 @@ from hypothesis import strategies as st
 
 from halfcar_mj import ParameterError
 from halfcar_mj.controllers import LQR, SemiActive, make, semi_active
-from halfcar_mj.controllers.base import OBS_SIZE
+from halfcar_mj.controllers.base import state_to_obs
 from halfcar_mj.simulate import simulate
 
 
-@given(st.lists(st.floats(-2.0, 2.0), min_size=OBS_SIZE, max_size=OBS_SIZE),
+@given(st.lists(st.floats(-2.0, 2.0), min_size=8, max_size=8),
        st.floats(0.0, 3000.0), st.floats(0.0, 8000.0))
-def test_force_is_dissipative_and_reachable(obs, c_min, span):
-    obs = np.array(obs)
+def test_force_is_dissipative_and_reachable(x, c_min, span):
+    x = np.array(x)
+    obs = state_to_obs() @ x
     c = semi_active(LQR(), c_min=c_min, c_max=c_min + span)
     u = c(obs)
-    v = obs[4:6] - obs[6:8]
+    from halfcar_mj.controllers.base import obs_layout
+
+    v = obs[obs_layout().travel_rate]  # x[4:6] - x[6:8], as the controller sees it
     assert np.all(u * v <= 0.0)
     # Reachable: u = -c v with c in [c_min, c_max] (u = 0 when v = 0).
     a, b = -c_min * v, -(c_min + span) * v
@@ -26,11 +29,12 @@ def test_force_is_dissipative_and_reachable(obs, c_min, span):
 
 
 def test_inner_force_passes_when_reachable():
-    obs = np.zeros(OBS_SIZE)
-    obs[4], obs[6] = 0.2, -0.1  # v = 0.3 m/s on the front
+    x = np.zeros(8)
+    x[4], x[6] = 0.2, -0.1  # v = 0.3 m/s on the front
+    obs = state_to_obs() @ x
     sky = make("skyhook", c_sky=1000.0)  # -200 N front: c = 667 N s/m, reachable
-    np.testing.assert_allclose(semi_active(sky, 0.0, 6000.0)(obs), [-200.0, 0.0])
-    np.testing.assert_allclose(semi_active(sky, 1000.0, 6000.0)(obs), [-300.0, 0.0])
+    np.testing.assert_allclose(semi_active(sky, 0.0, 6000.0)(obs), [-200.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(semi_active(sky, 1000.0, 6000.0)(obs), [-300.0, 0.0], atol=1e-9)
 
 
 def test_dissipative_in_mujoco():
