@@ -1,9 +1,10 @@
 """Modes of the passive car, from the eigenvalues of the analytic A.
 
 Beside :mod:`halfcar_mj.analytic`: the same matrices, read as free vibration.
-Each complex pair is classified by its eigenvector: body (corner velocities
-x5, x6) or wheel (x7, x8) motion, and for a body mode bounce or pitch by the
-kinetic energy of the CG velocity and of the pitch rate.
+Each complex pair is classified by the kinetic energy of its eigenvector in
+joint coordinates (any vehicle of :mod:`halfcar_mj.vehicles`): the body
+degree of freedom (bounce, pitch, roll) or the wheel (``<corner> wheel hop``)
+that holds the most of it.
 """
 
 from __future__ import annotations
@@ -20,41 +21,37 @@ def modal_analysis(params) -> list[dict]:
 
     Parameters
     ----------
-    params : VehicleParams
-        Vehicle parameters (masses in kg, stiffnesses in N/m, damping in N s/m).
+    params : vehicle parameters
+        Any class of :mod:`halfcar_mj.params` (masses in kg, stiffnesses in N/m,
+        damping in N s/m).
 
     Returns
     -------
     list of dict
         One per mode (complex pairs once), slowest decay first: ``kind``
-        ("bounce", "pitch", "front wheel hop", "rear wheel hop" or "real"),
+        ("bounce", "pitch", "roll", "front wheel hop", "wheel hop", ... or "real"),
         ``eigenvalue_real``, ``eigenvalue_imag`` (1/s), ``freq_hz`` (undamped
         natural frequency), ``damped_freq_hz``, ``damping_ratio``,
         ``decay_rate`` (1/s) and ``settling_2pct_s`` = ln(50) / decay rate, the
         2 % settling time of that mode alone (s).
     """
-    from halfcar_mj.analytic import matrices
+    from halfcar_mj.analytic import matrices, state_transform
+    from halfcar_mj.vehicles import layout
 
+    lay = layout(params)
     A, _, _ = matrices(params)
     lam, vec = np.linalg.eig(A)
-    l1, l2 = params.cg_to_front, params.cg_to_rear
+    T, _ = state_transform(params)
+    joint_vel = np.linalg.inv(T)[lay.nq:]  # q' from the state (road at rest)
+    mass = np.diag(lay.mass_matrix())
+    dof_names = ["bounce" if d == "z" else d for d in lay.body_dofs]
+    dof_names += [f"{c.name.replace('_', ' ')} wheel hop".strip() for c in lay.corners]
     modes = []
     for i, ev in enumerate(lam):
         if ev.imag < -1e-12:
             continue
-        v = vec[:, i]
-        body = abs(v[4]) ** 2 + abs(v[5]) ** 2
-        wheel = abs(v[6]) ** 2 + abs(v[7]) ** 2
-        if abs(ev.imag) <= 1e-12:
-            kind = "real"
-        elif body >= wheel:
-            zdot = (l2 * v[4] + l1 * v[5]) / (l1 + l2)
-            phidot = (v[5] - v[4]) / (l1 + l2)
-            bounce = params.body_mass * abs(zdot) ** 2
-            pitch = params.pitch_inertia * abs(phidot) ** 2
-            kind = "bounce" if bounce >= pitch else "pitch"
-        else:
-            kind = "front wheel hop" if abs(v[6]) >= abs(v[7]) else "rear wheel hop"
+        energy = mass * np.abs(joint_vel @ vec[:, i]) ** 2
+        kind = "real" if abs(ev.imag) <= 1e-12 else dof_names[int(np.argmax(energy))]
         wn = abs(ev)
         sigma = -ev.real
         modes.append({

@@ -487,3 +487,42 @@ def load_scenario(scenario) -> Scenario:
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: cannot read ({exc})") from None
     return parse_scenario(data, source=str(path))
+
+
+def with_vehicle(scenario, vehicle: str) -> Scenario:
+    """The scenario on another vehicle's default parameters.
+
+    The scenario's road, speed, duration and options stay; an initial error of
+    all zeros becomes the new vehicle's zero state, any other must already have
+    its length. Controller options and cost bounds written for one vehicle may
+    not fit another and are checked like a scenario file's.
+
+    Parameters
+    ----------
+    scenario : str, path or Scenario
+        The scenario.
+    vehicle : str
+        ``"quarter"``, ``"pitch"``, ``"roll"`` or ``"full"``.
+    """
+    sc = load_scenario(scenario)
+    _checks.choice("vehicle", vehicle, VEHICLES, error=ScenarioError)
+    if vehicle == sc.vehicle_name:
+        return sc
+    data = {k: v for k, v in sc.to_dict().items() if v is not None and k != "source"}
+    data["vehicle"] = {"type": vehicle}
+    if not any(data["x0"]):
+        data.pop("x0")
+    # Bounds given per corner fit only their vehicle: keep per-block x_max (4 numbers)
+    # and a force limit that is the same for every actuator.
+    cost_table = data.get("cost", {})
+    if len(cost_table.get("x_max", [])) != len(BRYSON_X_MAX):
+        cost_table.pop("x_max", None)
+    for table in (cost_table, data["model"]):
+        u = table.get("u_max")
+        if isinstance(u, (list, tuple)):
+            if len(set(u)) == 1:
+                table["u_max"] = u[0]
+            else:
+                table.pop("u_max")
+    data["name"] = f"{sc.name} ({vehicle} car)"
+    return parse_scenario(data, source=f"{sc.source or sc.name} with vehicle {vehicle!r}")

@@ -4,19 +4,18 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from types import SimpleNamespace
 
 from halfcar_mj.cli._output import check_folder
-from halfcar_mj.cli._video import add_video_args
-
-#: Attributes of the video options handed to the renderer (its CLI flags).
-VIDEO_FIELDS = ("width", "height", "fps", "seconds", "camera", "quality", "quiet")
+from halfcar_mj.cli._video import add_video_args, video_options
 
 
 def register(sub) -> None:
     """Add the ``compare`` sub-command."""
     p = sub.add_parser("compare", help="run controllers on a scenario and write a report")
     p.add_argument("--scenario", default="seed", help="shipped name or TOML path (default seed)")
+    p.add_argument("--vehicle", choices=["quarter", "pitch", "roll", "full"],
+                   help="run the scenario on this vehicle's defaults instead of its own "
+                        "(the initial error must fit the vehicle, or be zero)")
     p.add_argument("--controllers", default="passive,fuzzy,lqr,skyhook",
                    help="comma-separated controller names")
     p.add_argument("--out", default="out/compare", help="output folder")
@@ -28,17 +27,17 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def video_options(args: argparse.Namespace) -> SimpleNamespace:
-    """The renderer's options from the flags (a plain object, no Namespace in the library)."""
-    return SimpleNamespace(**{k: getattr(args, k) for k in VIDEO_FIELDS})
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the comparison, print J per run and the claims, write the report."""
     out = check_folder("--out", args.out)
     from halfcar_mj.compare import compare
 
-    data = compare(args.scenario, args.controllers, out=out, tuned=args.tuned,
+    scenario = args.scenario
+    if args.vehicle:
+        from halfcar_mj.scenario import with_vehicle
+
+        scenario = with_vehicle(scenario, args.vehicle)
+    data = compare(scenario, args.controllers, out=out, tuned=args.tuned,
                    video=video_options(args) if args.video else None)
     print(f"{'run':<12} {'J':>12}")
     for label, m in data.metrics.items():

@@ -51,6 +51,7 @@ FORCE_MEASURES: tuple[str, ...] = ("u_abs_t0", "u_abs_max_initial")
 MEASURE_UNITS: dict[str, str] = {
     "rms_z_c": "m", "rms_phi": "rad", "peak_z_c_after": "m", "peak_phi_after": "rad",
     "u_abs_t0": "N", "u_abs_max_initial": "N", "J": "cost units",
+    "rms_roll": "rad", "peak_roll_after": "rad",
 }
 #: Noise floor of a compared quantity, by unit. A quantity at or below its floor
 #: is not compared. J: with the seed's Bryson weights 1e-12 is a body offset of
@@ -130,8 +131,8 @@ def claim_texts() -> dict[str, tuple[str, str, str]]:
                "4.46e7 / 2.90e7 / 1.92e7",
                f"our J / 2 (the paper's 1/2 factor) within {tol} of each; depends entirely "
                "on the unpublished Q, R"),
-        "C6": ("LQR bounce and pitch lower than fuzzy", "lower", lower),
-        "C7": ("largest LQR-vs-fuzzy reduction of bounce / pitch about 25 % "
+        "C6": ("LQR bounce and pitch (roll on the roll car) lower than fuzzy", "lower", lower),
+        "C7": ("largest LQR-vs-fuzzy reduction of bounce / pitch (roll) about 25 % "
                "(\"up to 25 % lower\")", "up to 25 %", size),
         "C8": ("LQR initial |u| lower than fuzzy", "lower", lower),
         "C9": ("largest LQR-vs-fuzzy reduction of the initial |u| about 25 % "
@@ -247,7 +248,10 @@ def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None,
                      half))
 
     lo, hi = REDUCTION_BAND
-    for cid, measures in (("C6", MOTION_MEASURES), ("C8", FORCE_MEASURES)):
+    # The paper's title promises bounce and roll: on the roll car pitch becomes roll.
+    motion = MOTION_MEASURES if "rms_phi" in runs["lqr"]["metrics"] else tuple(
+        m.replace("phi", "roll") for m in MOTION_MEASURES)
+    for cid, measures in (("C6", motion), ("C8", FORCE_MEASURES)):
         pairs = {m: (_values(runs["lqr"], m), _values(runs[fuzzy], m)) for m in measures}
         noisy = ""
         for m, (a, b) in pairs.items():

@@ -26,7 +26,9 @@ INITIAL_WINDOW: float = 0.1
 #: a zero crossing of an oscillation at the end of the record is not "settled".
 SETTLING_DWELL: float = 1.0
 #: Absolute floor of the settling bands: 1 um of bounce (m), 1 urad of pitch (rad).
-SETTLING_FLOOR: dict[str, float] = {"z_c": 1e-6, "phi": 1e-6}
+SETTLING_FLOOR: dict[str, float] = {"z_c": 1e-6, "phi": 1e-6, "roll": 1e-6}
+#: Body angles of a result: pitch ``phi`` and roll ``roll`` (each where the vehicle has it).
+ANGLES: tuple[str, ...] = ("phi", "roll")
 #: Threshold on the front-wheel road height that marks the first road event, m.
 EVENT_HEIGHT: float = 1e-6
 
@@ -55,6 +57,11 @@ EXTRA_DESCRIPTIONS: dict[str, str] = {
                                f"(band at least 1e-6 rad; inf: not inside it for "
                                f"{SETTLING_DWELL:g} s before the record ends)",
 }
+# The roll car's (and full car's) roll angle gets the same three measures as pitch.
+for _key in [k for k in EXTRA_UNITS if "phi" in k]:
+    EXTRA_UNITS[_key.replace("phi", "roll")] = EXTRA_UNITS[_key]
+    EXTRA_DESCRIPTIONS[_key.replace("phi", "roll")] = EXTRA_DESCRIPTIONS[_key].replace(
+        "phi", "roll").replace("urad of pitch", "urad of roll")
 
 
 def event_time(result) -> float:
@@ -96,15 +103,16 @@ def extra_metrics(result, Q, R) -> dict[str, float]:
     result : SimResult
         The run.
     Q : numpy.ndarray
-        (8, 8) state weight of the cost J = integral (x'Qx + u'Ru) dt.
+        Weight W of the cost vector e (:func:`halfcar_mj.cost.cost_vector`) in
+        J = integral (e'We + u'Ru) dt; for the pitch car e is the Table 1 state.
     R : numpy.ndarray
-        (2, 2) control weight of the cost (on u_f, u_r in N).
+        Weight of the actuator forces (1/N^2).
 
     Returns
     -------
     dict of str to float
         The keys of :data:`EXTRA_UNITS`: event time (s), J before / after the
-        road event, peak and RMS bounce (m) and pitch (rad) after it, settling
+        road event, peak and RMS bounce (m) and pitch and/or roll (rad) after it, settling
         times (s, from this record; inf when it does not show them) and
         actuator forces (N).
     """
@@ -115,14 +123,16 @@ def extra_metrics(result, Q, R) -> dict[str, float]:
     t = result.t
     t_ev = event_time(result)
     k = int(np.searchsorted(t, t_ev))
-    integrand = metrics.cost_integrand(result.x, result.u, Q, R)
+    from halfcar_mj import cost
+
+    integrand = metrics.cost_integrand(cost.cost_vector(result), result.u, Q, R)
     j_before = float(integrate.trapezoid(integrand[: k + 1], t[: k + 1])) if k > 0 else 0.0
     j_after = float(integrate.trapezoid(integrand[k:], t[k:])) if k < len(t) - 1 else 0.0
     u_abs = np.max(np.abs(result.u), axis=1)
     first = t < INITIAL_WINDOW + 0.5 * result.dt
     after = slice(k, None)
     ta = t[after] - t[k]
-    return {
+    out = {
         "t_event": t_ev,
         "J_before_event": j_before,
         "J_after_event": j_after,
@@ -130,8 +140,13 @@ def extra_metrics(result, Q, R) -> dict[str, float]:
         "u_abs_max_initial": float(np.max(u_abs[first])),
         "peak_z_c_after": float(np.max(np.abs(result.z_c[after]))),
         "rms_z_c_after": float(np.sqrt(np.mean(result.z_c[after] ** 2))),
-        "peak_phi_after": float(np.max(np.abs(result.phi[after]))),
-        "rms_phi_after": float(np.sqrt(np.mean(result.phi[after] ** 2))),
         "settling_time_z_c_after": _settling(ta, result.z_c[after], SETTLING_FLOOR["z_c"]),
-        "settling_time_phi_after": _settling(ta, result.phi[after], SETTLING_FLOOR["phi"]),
     }
+    for name in ANGLES:
+        angle = getattr(result, name, None)
+        if angle is None:  # the vehicle has no such angle
+            continue
+        out[f"peak_{name}_after"] = float(np.max(np.abs(angle[after])))
+        out[f"rms_{name}_after"] = float(np.sqrt(np.mean(angle[after] ** 2)))
+        out[f"settling_time_{name}_after"] = _settling(ta, angle[after], SETTLING_FLOOR[name])
+    return out

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from halfcar_mj import _figure
+from halfcar_mj import _figure, cost
 
 __all__ = ["PLOT_FILES", "road_figure", "motion_figure", "forces_figure", "cost_figure",
            "write_plots"]
@@ -49,8 +49,9 @@ def road_figure(results: dict, scenario_name: str):
     first = next(iter(results.values()))
     fig, (ax,) = _figure.figure(1, height=3.6)
     k = _every(first)
-    ax.plot(first.t[k], first.road[k, 0] * 1e3, label="front wheel z_rf")
-    ax.plot(first.t[k], first.road[k, 1] * 1e3, "--", label="rear wheel z_rr")
+    for j, corner in enumerate(_corner_labels(first)):
+        ax.plot(first.t[k], first.road[k, j] * 1e3, ("-", "--", "-.", ":")[j % 4],
+                label=f"{corner} wheel")
     ax.set_ylabel("road height (mm)")
     ax.set_xlabel("time (s)")
     ax.set_title(f"Road under the wheels ({scenario_name}, {first.speed:g} m/s)")
@@ -59,7 +60,7 @@ def road_figure(results: dict, scenario_name: str):
 
 
 def motion_figure(results: dict, t_event: float = 0.0):
-    """Bounce z_c (mm) and pitch phi (mrad) of every run vs time.
+    """Bounce z_c (mm) and pitch / roll (mrad, where the vehicle has them) of every run.
 
     Parameters
     ----------
@@ -68,41 +69,56 @@ def motion_figure(results: dict, t_event: float = 0.0):
     t_event : float
         Time of the first road event in s (a dotted line; none at 0).
     """
-    fig, (a1, a2) = _figure.figure(2, height=6.5)
+    first = next(iter(results.values()))
+    angles = [(n, lab) for n, lab in (("phi", "pitch phi (mrad, + nose down)"),
+                                      ("roll", "roll (mrad, + left side up)"))
+              if getattr(first, n, None) is not None]
+    fig, axes = _figure.figure(1 + len(angles), height=3.3 * (1 + len(angles)))
     for label, r in results.items():
         k = _every(r)
-        a1.plot(r.t[k], r.z_c[k] * 1e3, label=label, lw=1.2)
-        a2.plot(r.t[k], r.phi[k] * 1e3, label=label, lw=1.2)
-    a1.set_ylabel("bounce z_c (mm)")
-    a2.set_ylabel("pitch phi (mrad, + nose down)")
-    a2.set_xlabel("time (s)")
-    a1.set_title("Body bounce and pitch")
+        axes[0].plot(r.t[k], r.z_c[k] * 1e3, label=label, lw=1.2)
+        for ax, (name, _) in zip(axes[1:], angles):
+            ax.plot(r.t[k], getattr(r, name)[k] * 1e3, label=label, lw=1.2)
+    axes[0].set_ylabel("bounce z_c (mm)")
+    for ax, (_, ylabel) in zip(axes[1:], angles):
+        ax.set_ylabel(ylabel)
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title("Body bounce" + "".join(f" and {n.split()[0]}" for _, n in angles))
     if t_event > 0:
-        for a in (a1, a2):
+        for a in axes:
             a.axvline(t_event, color="0.5", lw=0.8, ls=":")
-    a1.legend()
+    axes[0].legend()
     return fig
 
 
 def forces_figure(results: dict):
-    """Applied actuator forces u_f, u_r (N) of every run vs time.
+    """Applied actuator forces (N, one panel per actuator) of every run vs time.
 
     Parameters
     ----------
     results : dict of str to SimResult
         The runs, by label.
     """
-    fig, (a1, a2) = _figure.figure(2, height=6.5)
+    first = next(iter(results.values()))
+    corners = _corner_labels(first)
+    fig, axes = _figure.figure(len(corners), height=max(3.3, 3.0 * len(corners)))
     for label, r in results.items():
         k = _every(r)
-        a1.plot(r.t[k], r.u[k, 0], label=label, lw=1.2)
-        a2.plot(r.t[k], r.u[k, 1], label=label, lw=1.2)
-    a1.set_ylabel("front force u_f (N)")
-    a2.set_ylabel("rear force u_r (N)")
-    a2.set_xlabel("time (s)")
-    a1.set_title("Actuator forces (applied)")
-    a1.legend()
+        for j, ax in enumerate(axes):
+            ax.plot(r.t[k], r.u[k, j], label=label, lw=1.2)
+    for ax, corner in zip(axes, corners):
+        ax.set_ylabel(f"{corner} force (N)")
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title("Actuator forces (applied)")
+    axes[0].legend()
     return fig
+
+
+def _corner_labels(result) -> list[str]:
+    """Readable corner names of a result (``front``, ``rear left`` ...; ``the`` for one)."""
+    lay = getattr(result, "layout", None)
+    names = lay.corner_names if lay is not None else ("front", "rear")
+    return [n.replace("_", " ") or "the" for n in names]
 
 
 def cost_figure(results: dict, Q, R, j_unit: str = "cost units"):
@@ -130,7 +146,7 @@ def cost_figure(results: dict, Q, R, j_unit: str = "cost units"):
     fig, (a1, a2) = _figure.figure(2, height=6.5)
     drawn = []
     for label, r in results.items():
-        g = metrics.cost_integrand(r.x, r.u, Q, R)
+        g = metrics.cost_integrand(cost.cost_vector(r), r.u, Q, R)
         k = _every(r)
         acc = integrate.cumulative_trapezoid(g, r.t, initial=0.0)
         shown = np.where(g[k] > 0, g[k], np.nan)
@@ -171,14 +187,13 @@ def write_plots(results: dict, scenario_name: str, Q, R, folder: Path,
     dict of str to str
         :data:`PLOT_FILES`.
     """
-    from halfcar_mj.metrics import METRIC_UNITS
 
     folder = Path(folder)
     figs = {
         "road": road_figure(results, scenario_name),
         "bounce_pitch": motion_figure(results, t_event),
         "forces": forces_figure(results),
-        "cost": cost_figure(results, Q, R, METRIC_UNITS.get("J", "cost units")),
+        "cost": cost_figure(results, Q, R, "cost units"),
     }
     for name, fig in figs.items():
         _figure.save(fig, folder / PLOT_FILES[name])

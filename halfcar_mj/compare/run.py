@@ -85,7 +85,7 @@ class Comparison:
 
 
 def render_video(results: dict, path: Path, video) -> Path:
-    """Render the runs side by side to ``path``: the one call into the renderer.
+    """Render the runs side by side to ``path``, and the poster beside it (the renderer calls).
 
     Parameters
     ----------
@@ -93,18 +93,19 @@ def render_video(results: dict, path: Path, video) -> Path:
         The runs, one pane each.
     path : Path
         ``.mp4`` file to write.
-    video : object
-        Video options with the attributes ``width``, ``height``, ``fps``,
-        ``seconds``, ``camera``, ``quality`` and ``quiet`` (as
-        :func:`halfcar_mj.render.compare_video` reads them).
+    video : VideoOptions
+        Video options (:class:`halfcar_mj.render.VideoOptions`).
 
     Returns
     -------
     Path
     """
     from halfcar_mj import render
+    from halfcar_mj.compare.write import POSTER_FILE
 
-    return render.compare_video(list(results.values()), path, video)
+    runs = list(results.values())
+    render.poster(runs, path.with_name(POSTER_FILE), video, labels=list(results))
+    return render.compare_video(runs, path, video)
 
 
 def _names(controllers) -> list[str]:

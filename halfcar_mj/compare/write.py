@@ -8,6 +8,7 @@ file                   content
 ``<run>.csv``          one per run (columns :data:`CSV_COLUMNS`, SI units)
 ``*.png``              the plots (:mod:`halfcar_mj.compare.plots`)
 ``compare.mp4``        with a video only (``halfcar compare --video``)
+``poster.png``         with the video: the frame of the first road event
 ``report.md``          the claims table, assumptions, modes, metric table, plots
 =====================  ======================================================
 
@@ -42,6 +43,7 @@ from halfcar_mj.compare.extra import (
 )
 from halfcar_mj.compare.plots import PLOT_FILES, write_plots
 from halfcar_mj.errors import HalfcarError
+from halfcar_mj.vehicles import layout
 
 __all__ = ["CSV_COLUMNS", "CSV_UNITS", "VIDEO_FILE", "REPORT_FILES", "write_csv",
            "metrics_json", "report_md", "assumptions", "previous_files", "write_report"]
@@ -60,16 +62,49 @@ CSV_UNITS: dict[str, str] = {
 }
 #: The comparison video's file name.
 VIDEO_FILE = "compare.mp4"
+#: The still of the first road event, written with the video.
+POSTER_FILE = "poster.png"
 #: Fixed file names a report may hold besides the per-run ``<run>.csv``.
-REPORT_FILES: tuple[str, ...] = (*PLOT_FILES.values(), VIDEO_FILE, "metrics.json",
+REPORT_FILES: tuple[str, ...] = (*PLOT_FILES.values(), VIDEO_FILE, POSTER_FILE, "metrics.json",
                                  "report.md")
 
 
 # --------------------------------------------------------------------------- CSV, JSON
 
 
+def csv_columns(result) -> tuple[tuple[str, str, np.ndarray], ...]:
+    """(name, unit, values) of each CSV column of a run; the pitch car's are :data:`CSV_COLUMNS`.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    """
+    lay = result.layout
+    if lay.vehicle == "pitch":
+        arrays = [result.t, *result.x.T, *result.u.T, *result.road.T, result.z_c, result.phi,
+                  result.z_c_acc, result.phi_acc, *result.tire_load.T]
+        return tuple((n, CSV_UNITS[n], a) for n, a in zip(CSV_COLUMNS, arrays))
+    cols = [("t", "s", result.t)]
+    cols += [(n, "m" if i < lay.nq else "m/s", result.x[:, i])
+             for i, n in enumerate(lay.state_names)]
+    cols += [(a, "N", result.u[:, j]) for j, a in enumerate(lay.actuator_names)]
+    cols += [(c.element("road_z"), "m", result.road[:, j]) for j, c in enumerate(lay.corners)]
+    cols.append(("z_c", "m", result.z_c))
+    for name, unit in (("phi", "rad"), ("roll", "rad")):
+        if getattr(result, name) is not None:
+            cols.append((name, unit, getattr(result, name)))
+    cols.append(("z_c_acc", "m/s^2", result.z_c_acc))
+    for name in ("phi_acc", "roll_acc"):
+        if getattr(result, name) is not None:
+            cols.append((name, "rad/s^2", getattr(result, name)))
+    cols += [(c.element("tire_load"), "N", result.tire_load[:, j])
+             for j, c in enumerate(lay.corners)]
+    return tuple(cols)
+
+
 def write_csv(result, path: Path) -> None:
-    """One run as CSV (:data:`CSV_COLUMNS`), 10 significant digits.
+    """One run as CSV (:func:`csv_columns`; pitch car :data:`CSV_COLUMNS`), 10 digits.
 
     Parameters
     ----------
@@ -78,12 +113,9 @@ def write_csv(result, path: Path) -> None:
     path : Path
         CSV file to write.
     """
-    cols = np.column_stack([
-        result.t, result.x, result.u, result.road, result.z_c, result.phi, result.z_c_acc,
-        result.phi_acc, result.tire_load,
-    ])
-    np.savetxt(path, cols, fmt="%.10g", delimiter=",", header=",".join(CSV_COLUMNS),
-               comments="")
+    cols = csv_columns(result)
+    np.savetxt(path, np.column_stack([c[2] for c in cols]), fmt="%.10g", delimiter=",",
+               header=",".join(c[0] for c in cols), comments="")
 
 
 def _jsonable(obj):
@@ -122,9 +154,10 @@ def metrics_json(data, files: list[str] | None = None) -> dict:
     dict
     """
     from halfcar_mj.compare.run import TUNED_LABEL
-    from halfcar_mj.metrics import METRIC_UNITS
+    from halfcar_mj.metrics import metric_units
 
     sc = data.scenario
+    first = next(iter(data.results.values()))
     runs = {}
     for label, r in data.results.items():
         runs[label] = {
@@ -142,7 +175,8 @@ def metrics_json(data, files: list[str] | None = None) -> dict:
                  "convention": "J = integral (x'Qx + u'Ru) dt by the trapezoid rule over the "
                                "samples of the CSV (states x1..x8, applied forces u_f, u_r); "
                                "no 1/2 factor"},
-        "units": {"metrics": dict(METRIC_UNITS), "extra": EXTRA_UNITS, "csv": CSV_UNITS},
+        "units": {"metrics": metric_units(first.layout), "extra": EXTRA_UNITS,
+                  "csv": {n: u for n, u, _ in csv_columns(first)}},
         "null_means": "a non-finite value (a settling time of inf: not settled in the record)",
         "runs": runs,
         "modes_passive": data.modes,
@@ -189,8 +223,6 @@ def assumptions(sc, results: dict) -> list[tuple[str, str]]:
     -------
     list of (str, str)
     """
-    from halfcar_mj.params import VehicleParams
-
     rows: list[tuple[str, str]] = []
     road = dict(sc.road_spec)
     kind = road.pop("kind")
@@ -206,14 +238,8 @@ def assumptions(sc, results: dict) -> list[tuple[str, str]]:
         rows.append(("road", f"{kind} ({opts}); first feature under the front wheel at "
                              f"t = {t_ev:.2f} s"))
     rows.append(("speed", f"{sc.speed:g} m/s ({3.6 * sc.speed:g} km/h), constant"))
-    x0 = np.asarray(sc.x0)
-    l1, l2 = sc.vehicle.cg_to_front, sc.vehicle.cg_to_rear
-    # z_sf = x1 + x3 (road at 0 height), z_sr = x2 + x4 at t = 0.
-    zsf, zsr = x0[0] + x0[2], x0[1] + x0[3]
-    z_c0 = (l2 * zsf + l1 * zsr) / (l1 + l2)
-    phi0 = (zsr - zsf) / (l1 + l2)
-    rows.append(("initial error", f"x0 = {x0.tolist()} (Table 1 state): z_c = {z_c0:.4g} m, "
-                                  f"phi = {phi0:.4g} rad, at rest"))
+    rows.append(("vehicle type", f"{sc.vehicle_name} car ({type(sc.vehicle).__name__})"))
+    rows.append(("initial error", _initial_error(sc)))
     rows.append(("duration", f"{sc.duration:g} s from t = 0"))
     rows.append(("cost weights Q, R", (
         f"Q = diag(1 / x_max^2), x_max = {list(sc.x_max)}; R = diag(1 / u_max^2), "
@@ -259,16 +285,32 @@ def assumptions(sc, results: dict) -> list[tuple[str, str]]:
     rows.append(("actuators", f"ideal force, saturation at {list(sc.model.u_max)} N, lag "
                               f"{sc.model.actuator_lag:g} s"))
     v = sc.vehicle
+    lay = layout(v)
+    damping = " / ".join(f"{c.tire_damping:g}" for c in lay.corners)
     rows.append(("tire damping", (
-        f"{v.front_tire_damping:g} / {v.rear_tire_damping:g} N s/m (front / rear); Table 2 lists "
-        "b2 = 7020 N s/m but the paper's equations (2)-(5) omit it"
+        f"{damping} N s/m ({' / '.join(n or 'the corner' for n in lay.corner_names)}); "
+        "Table 2 lists b2 = 7020 N s/m but the paper's equations (2)-(5) omit it"
     )))
     rows.append(("tires", "unilateral (can lift off)" if sc.model.unilateral_tires
                  else "bilateral linear springs (never lift off), as in the paper's equations"))
-    ref = VehicleParams().to_dict()
+    ref = type(v)().to_dict()
     diff = {k: val for k, val in v.to_dict().items() if ref[k] != val}
-    rows.append(("vehicle", "Table 2 values" + (f", except {diff}" if diff else "")))
+    rows.append(("vehicle", "the defaults of " + type(v).__name__ + " (see its docstring)"
+                 + (f", except {diff}" if diff else "")))
     return rows
+
+
+def _initial_error(sc) -> str:
+    """The scenario's initial error in words (bounce and body angles at t = 0)."""
+    x0 = np.asarray(sc.x0, dtype=float)
+    lay = layout(sc.vehicle)
+    P, V = lay.state_maps()
+    q = np.linalg.solve(P, x0[:lay.nq])  # road at 0 height
+    parts = [f"z_c = {q[0]:.4g} m"]
+    for i, dof in enumerate(lay.body_dofs[1:], start=1):
+        parts.append(f"{'phi' if dof == 'pitch' else dof} = {q[i]:.4g} rad")
+    rest = "at rest" if not np.any(x0[lay.nq:]) else "moving"
+    return f"x0 = {x0.tolist()} (the state): {', '.join(parts)}, {rest}"
 
 
 def _claims_section(data) -> list[str]:
@@ -384,9 +426,11 @@ def report_md(data, files: dict[str, str], video: str | None = None,
     -------
     str
     """
-    from halfcar_mj.metrics import METRIC_DESCRIPTIONS, METRIC_UNITS
+    from halfcar_mj.metrics import metric_descriptions, metric_units
 
     sc = data.scenario
+    lay = next(iter(data.results.values())).layout
+    units, descriptions = metric_units(lay), metric_descriptions(lay)
     labels = list(data.results)
     m = data.metrics
     L = [f"# Controller comparison: scenario `{sc.name}`", "", sc.description or "", "",
@@ -399,9 +443,10 @@ def report_md(data, files: dict[str, str], video: str | None = None,
     L += _tuning_section(data)
     L += ["", "## Metrics", ""]
     rows = [[f"`{key}`", unit, *(m[lab][key] for lab in labels),
-             METRIC_DESCRIPTIONS.get(key, "")] for key, unit in METRIC_UNITS.items()]
+             descriptions.get(key, "")] for key, unit in units.items()]
     rows += [[f"`{key}`", unit, *(data.extra[lab][key] for lab in labels),
-              EXTRA_DESCRIPTIONS[key]] for key, unit in EXTRA_UNITS.items()]
+              EXTRA_DESCRIPTIONS[key]] for key, unit in EXTRA_UNITS.items()
+             if key in data.extra[labels[0]]]
     L += _table.table(["metric", "unit", *labels, "meaning"], rows)
     L += ["", "## Plots", "",
           f"![road under the wheels]({files['road']})", "",
@@ -409,7 +454,7 @@ def report_md(data, files: dict[str, str], video: str | None = None,
           f"![actuator forces]({files['forces']})", "",
           f"![cost]({files['cost']})", ""]
     if video:
-        L += [f"Video: [{video}]({video})", ""]
+        L += [f"Video: [{video}]({video})", "", f"![the first road event]({POSTER_FILE})", ""]
     elif kept_video:
         L += [f"`{kept_video}` in this folder is from an earlier compare; this run rendered "
               "no video (use `--video`).", ""]
@@ -488,7 +533,7 @@ def write_report(data, out: Path, video: Callable[[Path], object] | None = None
     labels = list(data.results)
     names = [f"{label}.csv" for label in labels] + list(PLOT_FILES.values())
     if video is not None:
-        names.append(VIDEO_FILE)
+        names += [VIDEO_FILE, POSTER_FILE]
     written = [*names, "metrics.json", "report.md"]
     kept = VIDEO_FILE if video is None and (out / VIDEO_FILE).is_file() else None
     doc = metrics_json(data, written)
