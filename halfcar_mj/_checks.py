@@ -48,7 +48,12 @@ def show(value: Any) -> str:
 
 
 def is_number(value: Any) -> bool:
-    """True for a real scalar (Python or numpy) that is not a bool."""
+    """True for a real scalar (Python or numpy) that is not a bool.
+
+    Parameters
+    ----------
+    value : Any
+    """
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
@@ -104,7 +109,18 @@ def integer(
     high: int | None = None,
     error: type[Exception] = ParameterError,
 ) -> int:
-    """Return ``value`` as an int (Python or numpy integer, not bool), or raise."""
+    """Return ``value`` as an int (Python or numpy integer, not bool), or raise.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the message.
+    value : Any
+    low, high : int, optional
+        Inclusive bounds.
+    error : type
+        Exception class to raise.
+    """
     if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)):
         raise error(f"{name} must be an integer, got {show(value)}")
     v = int(value)
@@ -116,7 +132,16 @@ def integer(
 
 
 def boolean(name: str, value: Any, *, error: type[Exception] = ParameterError) -> bool:
-    """Return ``value`` if it is a real boolean; strings such as ``"no"`` are refused."""
+    """Return ``value`` if it is a real boolean; strings such as ``"no"`` are refused.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the message.
+    value : Any
+    error : type
+        Exception class to raise.
+    """
     if not isinstance(value, (bool, np.bool_)):
         raise error(f"{name} must be true or false (a boolean), got {show(value)}")
     return bool(value)
@@ -125,7 +150,17 @@ def boolean(name: str, value: Any, *, error: type[Exception] = ParameterError) -
 def choice(
     name: str, value: Any, options: Sequence[str], *, error: type[Exception] = ParameterError
 ) -> str:
-    """Return ``value`` if it is one of ``options``."""
+    """Return ``value`` if it is one of ``options``.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the message.
+    value : Any
+    options : sequence of str
+    error : type
+        Exception class to raise.
+    """
     if not isinstance(value, str) or value not in options:
         raise error(f"{name} must be one of {', '.join(map(str, options))}, got {show(value)}")
     return value
@@ -146,6 +181,23 @@ def vector(
 
     Raises with ``"NAME must be N finite numbers (UNIT), got VALUE"`` when the
     value is not a flat sequence of numbers of that length.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the message.
+    value : Any
+        A list, tuple, 1-D array (or a scalar with ``broadcast``).
+    n : int, optional
+        Required length (any when None).
+    unit : str
+        Unit for the message.
+    low, strict : optional
+        Lower bound of every entry, exclusive when ``strict``.
+    broadcast : bool
+        Accept one number for all ``n`` entries.
+    error : type
+        Exception class to raise.
     """
     items = value
     if broadcast and is_number(value):
@@ -166,14 +218,35 @@ def vector(
 
 def check_shape(name: str, array: np.ndarray, shape: tuple[int, ...],
                 error: type[Exception] = ParameterError) -> None:
-    """Raise ``"NAME must have shape (8, 8), found (8, 7)"`` unless the shape matches."""
+    """Raise ``"NAME must have shape (8, 8), found (8, 7)"`` unless the shape matches.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the message.
+    array : numpy.ndarray
+    shape : tuple of int
+    error : type
+        Exception class to raise.
+    """
     if tuple(array.shape) != tuple(shape):
         raise error(f"{name} must have shape {tuple(shape)}, found {tuple(array.shape)}")
 
 
 def matrix(name: str, value: Any, shape: tuple[int, ...],
            error: type[Exception] = ParameterError) -> np.ndarray:
-    """Return a finite float array of the given shape, or raise a one-line error."""
+    """Return a finite float array of the given shape, or raise a one-line error.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the message.
+    value : Any
+        Anything numpy can turn into a float array.
+    shape : tuple of int
+    error : type
+        Exception class to raise.
+    """
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

@@ -34,6 +34,13 @@ def atomic_path(path: str | Path, error: type[Exception] = HalfcarError) -> Iter
 
     Raises ``error("cannot write PATH: REASON")`` (one line) when the folder is
     missing or not writable, or ``path``'s parent is a file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write.
+    error : type
+        Exception class for a failed write.
     """
     path = Path(path)
     tmp = temp_name(path)
@@ -49,7 +56,15 @@ def atomic_path(path: str | Path, error: type[Exception] = HalfcarError) -> Iter
 
 
 def write_text(path: str | Path, text: str, error: type[Exception] = HalfcarError) -> Path:
-    """Write ``text`` to ``path`` atomically; return the path."""
+    """Write ``text`` to ``path`` atomically; return the path.
+
+    Parameters
+    ----------
+    path : str or Path
+    text : str
+    error : type
+        Exception class for a failed write.
+    """
     path = Path(path)
     with atomic_path(path, error) as tmp:
         tmp.write_text(text)
@@ -57,7 +72,16 @@ def write_text(path: str | Path, text: str, error: type[Exception] = HalfcarErro
 
 
 def write_json(path: str | Path, data: Any, error: type[Exception] = HalfcarError) -> Path:
-    """Write ``data`` as indented JSON (no NaN allowed) atomically; return the path."""
+    """Write ``data`` as indented JSON (no NaN allowed) atomically; return the path.
+
+    Parameters
+    ----------
+    path : str or Path
+    data : Any
+        JSON-serialisable.
+    error : type
+        Exception class for a failed write.
+    """
     return write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n", error)
 
 
@@ -67,6 +91,13 @@ def staged_dir(out: str | Path, error: type[Exception] = HalfcarError) -> Iterat
 
     Files are moved one by one with atomic renames, so each output file is
     complete; a failure leaves ``out`` as it was and removes the staging folder.
+
+    Parameters
+    ----------
+    out : str or Path
+        The output folder (made if missing).
+    error : type
+        Exception class for a failed write.
     """
     out = Path(out)
     try:

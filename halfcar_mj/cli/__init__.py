@@ -14,7 +14,7 @@ from halfcar_mj.errors import HalfcarError
 
 #: Sub-command modules, in the order ``halfcar --help`` lists them. Each has
 #: ``register(subparsers)``, which adds its parser and sets ``func``.
-COMMANDS = ("validate", "scenarios", "compare", "tune", "bode", "render", "sweep")
+COMMANDS = ("validate", "scenarios", "compare", "mathworks", "tune", "bode", "render", "sweep")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -29,7 +29,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``halfcar``; returns the exit code."""
+    """Entry point of ``halfcar``; returns the exit code.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (``sys.argv[1:]`` when omitted).
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
     from halfcar_mj.cli.sweep import default_action  # `halfcar sweep FILE` = `sweep run FILE`
     argv = default_action(argv)

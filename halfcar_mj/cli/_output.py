@@ -70,7 +70,15 @@ def check_folder(option: str, path: str | Path) -> Path:
 
 
 def prepare_file(option: str, path: str | Path) -> Path:
-    """:func:`check_file`, then make the missing folders of ``path``."""
+    """:func:`check_file`, then make the missing folders of ``path``.
+
+    Parameters
+    ----------
+    option : str
+        The flag, for the message (``"--json"``).
+    path : str or Path
+        The file to be written.
+    """
     path = check_file(option, path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -16,7 +16,13 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Compute the responses, print the table, write bode.png, bode.json and bode.md."""
+    """Compute the responses, print the table, write bode.png, bode.json and bode.md.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command-line flags.
+    """
     out = check_folder("--out", args.out)
     from halfcar_mj import frequency
     from halfcar_mj.params import VehicleParams

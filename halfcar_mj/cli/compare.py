@@ -28,7 +28,13 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the comparison, print J per run and the claims, write the report."""
+    """Run the comparison, print J per run and the claims, write the report.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command-line flags.
+    """
     out = check_folder("--out", args.out)
     from halfcar_mj.compare import compare
 

@@ -12,7 +12,13 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Print each shipped scenario with its description."""
+    """Print each shipped scenario with its description.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command-line flags.
+    """
     from halfcar_mj.scenario import load_scenario, shipped_scenarios
 
     for name in shipped_scenarios():

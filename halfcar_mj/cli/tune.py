@@ -19,7 +19,13 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Tune, print the result, write the JSON file (checked before the tuning starts)."""
+    """Tune, print the result, write the JSON file (checked before the tuning starts).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command-line flags.
+    """
     if args.out:
         check_file("--out", args.out)
     from halfcar_mj.tune import describe, tune_fuzzy

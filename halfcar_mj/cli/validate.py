@@ -19,7 +19,13 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run checks 1-7; exit 0 when all pass, 1 when one fails, 2 on bad input or output."""
+    """Run checks 1-7; exit 0 when all pass, 1 when one fails, 2 on bad input or output.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command-line flags.
+    """
     if args.json:
         check_file("--json", args.json)
     from halfcar_mj.params import params_class

@@ -458,7 +458,7 @@ def vehicle_plant(params=None) -> tuple[control.StateSpace, int, np.ndarray, np.
         from halfcar_mj.vehicles import layout
 
         C, _D, _D1, names = analytic.output_matrices(p)
-        corners = layout(p).corners
+        corners = layout(p).corner_names
 
         def rows(prefix):
             try:

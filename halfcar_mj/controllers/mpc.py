@@ -48,7 +48,7 @@ from halfcar_mj._checks import boolean, integer, number, vector
 from halfcar_mj.analytic import matrices
 from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, _check_weight, bryson_weights
 from halfcar_mj.controllers.preview import held_euler
-from halfcar_mj.errors import SimulationError
+from halfcar_mj.errors import ParameterError, SimulationError
 
 
 def _constraint_rows(params):
@@ -138,6 +138,10 @@ class MPC:
         from halfcar_mj.params import VehicleParams
 
         self.params = VehicleParams() if params is None else params
+        if not isinstance(self.params, VehicleParams):
+            raise ParameterError(
+                f"mpc supports the pitch car (VehicleParams) only, got "
+                f"{type(self.params).__name__}")
         self.horizon = number("horizon", horizon, "s", low=0.0, strict=True)
         self.travel_limit = number("travel_limit", travel_limit, "m", low=0.0, strict=True,
                                    allow_none=True)

@@ -151,6 +151,10 @@ class PreviewLQR:
         from halfcar_mj.params import VehicleParams
 
         self.params = VehicleParams() if params is None else params
+        if not isinstance(self.params, VehicleParams):
+            raise ParameterError(
+                f"preview supports the pitch car (VehicleParams) only, got "
+                f"{type(self.params).__name__}")
         self.lookahead = number("lookahead", lookahead, "m", low=0.0)
         self.rear_preview = boolean("rear_preview", rear_preview)
         self.max_preview = number("max_preview", max_preview, "s", low=0.0)

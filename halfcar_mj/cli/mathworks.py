@@ -1,0 +1,32 @@
+"""``halfcar mathworks``: the MathWorks H-infinity suspension example, in MuJoCo."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub) -> None:
+    """Add the ``mathworks`` sub-command."""
+    p = sub.add_parser("mathworks", help="reproduce the MathWorks H-infinity active-suspension "
+                                         "example (three designs beside passive) in MuJoCo")
+    p.add_argument("--out", default="out/mathworks", help="output folder")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Design, run and tabulate; print the table.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command-line flags.
+    """
+    from halfcar_mj.cli._output import check_folder
+
+    out = check_folder("--out", args.out)
+    from halfcar_mj.compare import mathworks
+
+    rows = mathworks.reproduce()
+    paths = mathworks.write(rows, out)
+    print(paths[0].read_text(), end="")
+    return 0
