@@ -12,7 +12,7 @@ import numpy as np
 
 import halfcar_mj  # noqa: F401  (GL backend before mujoco)
 
-SECTIONS = ("loop", "fuzzy", "render", "compare", "sweep")
+SECTIONS = ("loop", "mpc", "fuzzy", "render", "compare", "sweep")
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -24,29 +24,33 @@ def _median_time(fn, repeats: int) -> float:
     return statistics.median(times)
 
 
-def bench_loop(repeats: int = 7) -> dict:
-    """µs per physics step: raw mj_step loop vs the closed loops, same model, same process."""
+#: The scenario each vehicle's loop is timed on.
+LOOP_SCENARIOS = {"quarter": "quarter-bump", "pitch": "seed", "roll": "seed-roll",
+                  "full": "full-bump"}
+
+
+def _loop_times(scenario: str, names, repeats: int) -> dict:
+    """µs per physics step of a raw mj_step loop and of each controller's closed loop."""
     import mujoco
 
     from halfcar_mj.controllers import make
-    from halfcar_mj.model import HalfCar, build_model
+    from halfcar_mj.model import Vehicle, build_model
     from halfcar_mj.scenario import load_scenario
     from halfcar_mj.simulate import run
 
-    sc = load_scenario("seed")
+    sc = load_scenario(scenario)
     p = sc.vehicle
     model = build_model(p, sc.road(), sc.model)
-    car = HalfCar(model, p)
+    car = Vehicle(model, p)
     n = int(round(sc.duration / model.opt.timestep))
+    every = 1 if sc.control_dt is None else int(round(sc.control_dt / model.opt.timestep))
 
     def raw():
         m, d, step = car.model, car.data, mujoco.mj_step
         for _ in range(n):
             step(m, d)
 
-    out = {"steps": n, "timestep_s": float(model.opt.timestep)}
-    ctrls = {name: make(name, p, **sc.controller_options.get(name, {}))
-             for name in ("passive", "lqr", "fuzzy", "skyhook")}
+    ctrls = {name: make(name, p, **sc.controller_options.get(name, {})) for name in names}
     car.reset(sc.s_start)
     raw()  # warm up
     timings = {"raw_mj_step": []}
@@ -56,15 +60,47 @@ def bench_loop(repeats: int = 7) -> dict:
         timings["raw_mj_step"].append(_median_time(raw, 1))
         for name, ctrl in ctrls.items():
             timings[name].append(_median_time(
-                lambda c=ctrl: run(car, c, sc.speed, sc.duration, np.array(sc.x0), sc.s_start, 1),
-                1))
-    raw_us = statistics.median(timings["raw_mj_step"]) / n * 1e6
-    out["raw_mj_step_us"] = raw_us
+                lambda c=ctrl: run(car, c, sc.speed, sc.duration, np.array(sc.x0), sc.s_start,
+                                   every), 1))
+    raw_us = min(timings["raw_mj_step"]) / n * 1e6
+    out = {"scenario": scenario, "steps": n, "raw_mj_step_us": raw_us}
     for name in ctrls:
-        us = statistics.median(timings[name]) / n * 1e6
+        us = min(timings[name]) / n * 1e6
         out[f"{name}_us"] = us
         out[f"{name}_ratio"] = us / raw_us
-    out["targets"] = {"lqr_ratio": 2.0, "fuzzy_ratio": 6.0}
+    return out
+
+
+def bench_loop(repeats: int = 5) -> dict:
+    """µs per physics step, raw mj_step vs the closed loops, per vehicle (min over repeats).
+
+    The closed-loop time includes ``run``'s set-up (stability check, road plan)
+    and the result; the pitch car adds the H-infinity loop (its controller's
+    states stepped in Python) and MPC at 100 Hz on the seed scenario.
+    """
+    out = {}
+    for vehicle, scenario in LOOP_SCENARIOS.items():
+        out[vehicle] = _loop_times(scenario, ("passive", "lqr", "skyhook", "fuzzy"), repeats)
+    out["pitch_bank"] = _loop_times("seed", ("hinf", "groundhook"), max(1, repeats // 2))
+    out["targets"] = {"lqr_ratio": 2.0, "fuzzy_ratio": 6.0, "full_lqr_ratio": 2.0}
+    return out
+
+
+def bench_mpc() -> dict:
+    """OSQP solve time per control step of the pitch car's MPC (0.5 s horizon, 100 Hz)."""
+    from halfcar_mj.controllers import make
+    from halfcar_mj.simulate import simulate
+
+    out = {}
+    for precheck in (False, True):
+        mpc = make("mpc", dt=0.001, control_every=10, precheck=precheck)
+        simulate(mpc, "seed", control_dt=0.01)
+        st = mpc.settings()
+        keys = ("solves", "solve_us_median", "solve_us_max", "step_cpu_us_median",
+                "qp_step_cpu_us_median", "iterations_median", "unconstrained_steps",
+                "qp_variables", "qp_constraints")
+        out[f"precheck_{precheck}"] = {k: st[k] for k in keys}
+    out["target_solve_us"] = 200.0
     return out
 
 
@@ -286,6 +322,17 @@ def bench_render(width: int = 640, height: int = 480, n_frames: int = 240,
     return out
 
 
+def _print(section: dict, indent: str = "   ") -> None:
+    for key, value in section.items():
+        if isinstance(value, dict):
+            print(f"{indent}{key}:")
+            _print(value, indent + "   ")
+        elif isinstance(value, float):
+            print(f"{indent}{key:<36} {value:12.4g}")
+        else:
+            print(f"{indent}{key:<36} {value}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--only", default=",".join(SECTIONS), help="comma-separated sections")
@@ -300,6 +347,8 @@ def main() -> None:
         t0 = time.perf_counter()
         if section == "loop":
             results[section] = bench_loop()
+        elif section == "mpc":
+            results[section] = bench_mpc()
         elif section == "fuzzy":
             results[section] = bench_fuzzy()
         elif section == "render":
@@ -309,11 +358,7 @@ def main() -> None:
         elif section == "sweep":
             results[section] = bench_sweep()
         print(f"== {section} ({time.perf_counter() - t0:.1f} s)")
-        for key, value in results[section].items():
-            if isinstance(value, float):
-                print(f"   {key:<36} {value:12.4g}")
-            else:
-                print(f"   {key:<36} {value}")
+        _print(results[section])
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=2) + "\n")
