@@ -22,7 +22,7 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError, ScenarioError
-from halfcar_mj.params import UNITS
+from halfcar_mj.params import UNITS, params_class
 
 #: Axle-pair aliases: one sweep entry sets both fields.
 ALIASES: dict[str, tuple[str, str]] = {
@@ -37,7 +37,21 @@ MAX_RUNS = 1_000_000
 #: Most physics steps of one run (duration / timestep): a run stores its trajectory.
 MAX_STEPS_PER_RUN = 1_000_000
 _ROAD_NAMES = ("road_class", "road_seed")
-_SWEEPABLE = (*UNITS, *ALIASES, "speed", *_ROAD_NAMES)
+_SWEEPABLE = (*UNITS, *ALIASES, "speed", *_ROAD_NAMES)  # the pitch car's
+
+
+def sweepable(vehicle: str = "pitch") -> tuple[str, ...]:
+    """Names a sweep of a vehicle may vary: its parameter fields, the front/rear aliases
+    (pitch and full cars), speed, road_class and road_seed.
+
+    Parameters
+    ----------
+    vehicle : str
+        The base scenario's vehicle.
+    """
+    fields = tuple(params_class(vehicle).UNITS)
+    aliases = tuple(a for a, (f, r) in ALIASES.items() if f in fields and r in fields)
+    return (*fields, *aliases, "speed", *_ROAD_NAMES)
 _TOP_KEYS = (
     "name", "description", "scenario", "controllers", "duration", "x0", "design",
     "batch_size", "grid", "monte_carlo", "road", "controller_options",
@@ -343,12 +357,16 @@ def _mc_distribution(src: str, name: str, value) -> dict:
     return {"kind": "choice", "values": _numbers(src, f"{key} choice", v)}
 
 
-def _check_name(src: str, table: str, name: str) -> None:
-    if name not in _SWEEPABLE:
+def _check_name(src: str, table: str, name: str, vehicle: str = "pitch") -> None:
+    names = sweepable(vehicle)
+    if name not in names:
+        fields = tuple(params_class(vehicle).UNITS)
+        aliases = [n for n in names if n in ALIASES]
         raise ScenarioError(
-            f"{src}: [{table}] unknown key {name!r}; expected a VehicleParams field "
-            f"({', '.join(UNITS)}), an alias ({', '.join(ALIASES)}), speed, road_class "
-            f"or road_seed"
+            f"{src}: [{table}] unknown key {name!r}; expected a {params_class(vehicle).__name__}"
+            f" field ({', '.join(fields)})"
+            + (f", an alias ({', '.join(aliases)})" if aliases else "")
+            + ", speed, road_class or road_seed"
         )
 
 
@@ -421,7 +439,7 @@ def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None
     grid: dict[str, list] = {}
     if "grid" in data:
         for gname, value in _table(src, "[grid]", data["grid"]).items():
-            _check_name(src, "grid", gname)
+            _check_name(src, "grid", gname, sc.vehicle_name)
             grid[gname] = _grid_values(src, gname, value)
     mc: dict[str, dict] = {}
     if "monte_carlo" in data:
@@ -431,7 +449,7 @@ def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None
         for mname, value in table.items():
             if mname in ("samples", "seed"):
                 continue
-            _check_name(src, "monte_carlo", mname)
+            _check_name(src, "monte_carlo", mname, sc.vehicle_name)
             if mname in grid:
                 raise ScenarioError(f"{src}: [monte_carlo] {mname} is also in [grid]; "
                                     f"sweep a name in one table only")
@@ -620,7 +638,7 @@ def _road_extent(sw: Sweep) -> tuple[float | None, float | None]:
     if length is None or start is None:
         far, front = -math.inf, -math.inf
         for params, _swept, speed, _cls, _seed in _resolved(sw):
-            l1 = max(params["cg_to_front"], 0.0)
+            l1 = max(params.get("cg_to_front", 0.0), 0.0)  # frontmost wheel ahead of the CG
             far = max(far, sc.s_start + l1 + abs(speed) * duration)
             front = max(front, l1)
         if length is None:
@@ -663,6 +681,10 @@ def iter_specs(sw: Sweep) -> Iterator[dict]:
             road = {"kind": "iso8608", "road_class": road_class, "seed": road_seed,
                     "length": float(road_length), "start": road_start}
             road.update({k: v for k, v in sw.road.items() if k not in ("length", "start")})
+            width = getattr(sc.vehicle, "track_width", None) or getattr(
+                sc.vehicle, "front_track", None)
+            if width is not None and "track_width" not in road:  # two tracks, coherent
+                road["track_width"] = float(width)
         design = params if sw.design == "perturbed" else nominal
         for ctrl in sw.controllers:
             spec = {

@@ -12,13 +12,29 @@ from halfcar_mj._io import atomic_path
 from halfcar_mj.errors import HalfcarError
 from halfcar_mj.sweep.store import read_runs, read_sweeps
 
-#: Metrics the report shows, in this order.
-MAIN_METRICS: tuple[str, ...] = (
-    "J", "iso2631_awk", "peak_travel_front", "peak_travel_rear",
-    "rms_dtl_front", "rms_dtl_rear", "peak_u_front", "peak_u_rear",
-)
-_UNITS = {"J": "", "iso2631_awk": "m/s^2", "peak_travel_front": "m", "peak_travel_rear": "m",
-          "rms_dtl_front": "", "rms_dtl_rear": "", "peak_u_front": "N", "peak_u_rear": "N"}
+#: Metric families the report shows, in this order: each is one key (``J``) or one key
+#: per corner (``peak_travel_front``, ``peak_travel`` on the quarter car, ...).
+MAIN_METRICS: tuple[str, ...] = ("J", "iso2631_awk", "peak_travel", "rms_dtl", "peak_u")
+#: Unit of each family.
+_UNITS = {"J": "", "iso2631_awk": "m/s^2", "peak_travel": "m", "rms_dtl": "", "peak_u": "N"}
+
+
+def _family(key: str) -> str | None:
+    """The :data:`MAIN_METRICS` family of a metric key, or None."""
+    for fam in MAIN_METRICS:
+        if key == fam or (fam not in ("J", "iso2631_awk") and key.startswith(fam + "_")):
+            return fam
+    return None
+
+
+def _main_keys(rows: list[dict]) -> list[str]:
+    """The metric keys of the rows' vehicle that the report shows, family by family."""
+    keys: list[str] = []
+    for r in rows:
+        for k in r["metrics"] or {}:
+            if _family(k) and k not in keys:
+                keys.append(k)
+    return sorted(keys, key=lambda k: MAIN_METRICS.index(_family(k)))
 _UNLINKED = "runs without a recorded sweep definition"
 
 
@@ -62,16 +78,18 @@ def _tabulate(rows: list[dict]) -> dict:
         if r["controller"] not in controllers:
             controllers.append(r["controller"])
     counts = {c: {"ok": 0, "failed": 0} for c in controllers}
-    values = {c: {m: [] for m in MAIN_METRICS} for c in controllers}
+    keys = _main_keys(rows)
+    values = {c: {m: [] for m in keys} for c in controllers}
     for r in rows:
         counts[r["controller"]][r["status"]] = counts[r["controller"]].get(r["status"], 0) + 1
         if r["status"] == "ok" and r["metrics"]:
-            for m in MAIN_METRICS:
+            for m in keys:
                 v = r["metrics"].get(m)
                 if v is not None and math.isfinite(v):
                     values[r["controller"]][m].append(float(v))
     table = {c: {m: _percentiles(v) for m, v in values[c].items() if v} for c in controllers}
-    return {"controllers": controllers, "counts": counts, "values": values, "table": table}
+    return {"controllers": controllers, "counts": counts, "values": values, "table": table,
+            "keys": keys}
 
 
 def _boxplots(path: Path, title: str, tab: dict) -> bool:
@@ -83,18 +101,20 @@ def _boxplots(path: Path, title: str, tab: dict) -> bool:
     if not any(tab["table"][c] for c in controllers):
         return False
     ncol = 4
-    nrow = math.ceil(len(MAIN_METRICS) / ncol)
+    keys = tab["keys"]
+    nrow = math.ceil(len(keys) / ncol)
     fig = Figure(figsize=(4 * ncol, 3.4 * nrow))
     FigureCanvasAgg(fig)
     axes = fig.subplots(nrow, ncol, squeeze=False)
-    for ax, m in zip(axes.flat, MAIN_METRICS):
+    for ax, m in zip(axes.flat, keys):
         present = [(c, values[c][m]) for c in controllers if values[c][m]]
         if present:
             ax.boxplot([d for _, d in present], tick_labels=[c for c, _ in present],
                        showmeans=True)
-        ax.set_title(f"{m} ({_UNITS[m]})" if _UNITS.get(m) else m)
+        unit = _UNITS[_family(m)]
+        ax.set_title(f"{m} ({unit})" if unit else m)
         ax.grid(True, axis="y", alpha=0.3)
-    for ax in list(axes.flat)[len(MAIN_METRICS):]:
+    for ax in list(axes.flat)[len(keys):]:
         ax.set_visible(False)
     fig.suptitle(title)
     fig.tight_layout()
@@ -148,7 +168,7 @@ def report(db, out, csv_path=None) -> dict:
 
     Per sweep stored in the file (one section each: sweeps with different
     definitions are never pooled), per controller and main metric
-    (:data:`MAIN_METRICS`): p5, p50, p95 and mean over the successful runs
+    (the families of :data:`MAIN_METRICS`): p5, p50, p95 and mean over the successful runs
     (non-finite values left out). Runs linked to no stored definition (a file
     written before definitions were recorded) form their own section. Each file
     is written under a temporary name in its folder and renamed when complete.

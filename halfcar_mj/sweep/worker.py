@@ -8,7 +8,7 @@ import time
 from collections import OrderedDict
 from datetime import UTC, datetime
 
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import params_class
 from halfcar_mj.sweep.spec import canonical
 
 _SCENARIOS: OrderedDict = OrderedDict()
@@ -18,7 +18,7 @@ _ROADS: OrderedDict = OrderedDict()
 _CONTROLLERS: OrderedDict = OrderedDict()
 
 
-def make_vehicle(fields: dict) -> VehicleParams:
+def make_vehicle(fields: dict, vehicle: str = "pitch"):
     """The vehicle of a run spec from its ``params`` (or ``design_params``) fields.
 
     The one place a sweep builds a vehicle from stored fields.
@@ -26,9 +26,16 @@ def make_vehicle(fields: dict) -> VehicleParams:
     Parameters
     ----------
     fields : dict
-        VehicleParams field names (SI units) to values.
+        Parameter field names (SI units) to values.
+    vehicle : str
+        The vehicle (its parameter class, :func:`halfcar_mj.params.params_class`).
     """
-    return VehicleParams(**fields)
+    return params_class(vehicle)(**fields)
+
+
+def spec_vehicle(spec: dict) -> str:
+    """The vehicle of a run spec: its base scenario's (pitch when the table has no type)."""
+    return spec["scenario"].get("vehicle", {}).get("type", "pitch")
 
 
 def _cached(cache: OrderedDict, key: str, build, size: int = 8):
@@ -60,7 +67,7 @@ def _road_from_spec(spec: dict):
 def _make_controller(spec: dict):
     from halfcar_mj.controllers import make
 
-    return make(spec["controller"], make_vehicle(spec["design_params"]),
+    return make(spec["controller"], make_vehicle(spec["design_params"], spec_vehicle(spec)),
                 **spec["controller_options"])
 
 
@@ -85,7 +92,7 @@ def run_spec(spec: dict) -> dict[str, float]:
     sc_key = spec.get("scenario_hash") or canonical(sd)
     sc, weights = _cached(_SCENARIOS, sc_key, lambda: _scenario_entry(sd))
     road = _cached(_ROADS, canonical(spec["road"]), lambda: _road_from_spec(spec["road"]))
-    params = make_vehicle(spec["params"])
+    params = make_vehicle(spec["params"], spec_vehicle(spec))
     ctrl = _cached(_CONTROLLERS, canonical([spec["controller"], spec["controller_options"],
                                            spec["design_params"]]),
                    lambda: _make_controller(spec))

@@ -507,3 +507,38 @@ def test_workers_cap() -> None:
     assert n == sweep.WORKERS_PER_CORE * cores and str(100 * cores) in warning
     with pytest.raises(HalfcarError, match="--workers"):
         sweep.cap_workers(0)
+
+
+def test_a_roll_car_sweep_varies_its_own_fields_on_two_coherent_tracks(tmp_path: Path,
+                                                                        client) -> None:
+    """Issue 11: the sweep takes the base scenario's vehicle and its fields."""
+    text = """
+scenario = "seed-roll"
+controllers = ["passive", "lqr"]
+duration = 2.0
+x0 = [0, 0, 0, 0, 0, 0, 0, 0]
+[grid]
+road_class = ["B"]
+antiroll_stiffness = [0.0, 20000.0]
+"""
+    sw = sweep.load_sweep(_write(tmp_path, text))
+    specs = sweep.expand(sw)
+    assert {s["params"]["antiroll_stiffness"] for s in specs} == {0.0, 20000.0}
+    assert all(s["road"]["track_width"] == 1.5 for s in specs)
+    db = tmp_path / "roll.sqlite"
+    stats = sweep.run_sweep(sw, db, client=client)
+    assert stats["ok"] == 4 and stats["failed"] == 0
+    rows = sweep.read_runs(db)
+    assert all("rms_roll" in r["metrics"] and "peak_travel_left" in r["metrics"] for r in rows)
+    bars = {r["spec"]["params"]["antiroll_stiffness"]: r["metrics"]["rms_roll"]
+            for r in rows if r["controller"] == "passive"}
+    # The bar is applied: on a road whose tracks differ, a stiffer roll spring passes
+    # more of the road's roll to the body (it is against cornering roll that bars help).
+    assert bars[20000.0] > 1.05 * bars[0.0]
+    # A pitch-car field is refused for the roll car, naming the class.
+    bad = _write(tmp_path, text.replace("antiroll_stiffness", "cg_to_front"), "bad.toml")
+    with pytest.raises(ScenarioError, match="RollCarParams field"):
+        sweep.load_sweep(bad)
+    out = tmp_path / "rep"
+    sweep.report(db, out)
+    assert "peak_travel_left" in (out / "report.md").read_text()
