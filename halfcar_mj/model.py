@@ -325,10 +325,17 @@ class RoadSampler:
         return np.interp(s, self.s, self.tracks[track])
 
     def slope(self, s, track: str = "left") -> np.ndarray:
-        """dz/ds of the segment containing s (right-continuous), 0 outside."""
+        """dz/ds of the segment containing s (right-continuous), 0 outside.
+
+        A distance within 1e-9 cells below a column counts as on it (as in
+        :meth:`halfcar_mj.road.RoadProfile.slope`): a wheel that reaches a column
+        at ``s_start + speed * k * dt`` with a rounding error below it gets the
+        segment it is entering, not the one it has left.
+        """
         s = np.asarray(s, dtype=float)
         slopes = self.slopes[track]
-        i = np.searchsorted(self.s, s, side="right") - 1
+        tol = 1e-9 * (self.s[-1] - self.s[0]) / (len(self.s) - 1)
+        i = np.searchsorted(self.s, s + tol, side="right") - 1
         inside = (i >= 0) & (i < len(slopes))
         return np.where(inside, slopes[np.clip(i, 0, len(slopes) - 1)], 0.0)
 
