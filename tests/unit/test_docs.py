@@ -36,6 +36,7 @@ MODULES = [
     "halfcar_mj.compare.plots",
     "halfcar_mj.compare.write",
     "halfcar_mj.modal",
+    "halfcar_mj.spectral",
     "halfcar_mj._table",
     "halfcar_mj._figure",
     "halfcar_mj.tune",
