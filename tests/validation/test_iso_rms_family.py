@@ -28,7 +28,9 @@ How the realisation error is removed (else it is ~1 % for 150 s):
   is reported too.
 
 The wheels sit on grid samples (s_start and the axle positions are multiples of
-ds = speed dt), so the road seen by each wheel is the grid itself.
+ds = speed dt), so the road seen by each wheel is the grid itself. Half a cell
+off the grid the linear interpolation filters the road by cos(pi n ds), which
+costs the LQR loops 0.6-1.2 % of RMS; a test checks that this is the whole gap.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.integrate
 
 from halfcar_mj import analytic, road, spectral
 from halfcar_mj.controllers import make
@@ -94,7 +97,8 @@ def _settle(params, K) -> float:
     return max(MIN_SETTLE, math.ceil(math.log(1.0 / TRANSIENT) / sigma))
 
 
-def _mujoco_mean_squares(params, controller: str, dt: float = DT, window: float = WINDOW):
+def _mujoco_mean_squares(params, controller: str, dt: float = DT, window: float = WINDOW,
+                         s_start: float = S_START):
     ds = SPEED * dt
     roads, m = _periodic_roads(window, ds)
     ctrl = make(controller, params)
@@ -104,7 +108,7 @@ def _mujoco_mean_squares(params, controller: str, dt: float = DT, window: float 
     out, peak = [], 0.0
     for rd in roads if two_track else roads[:1]:
         sc = Scenario(name="iso-rms", speed=SPEED, duration=settle + window + 2 * dt,
-                      s_start=S_START, model=ModelOptions(timestep=dt))
+                      s_start=s_start, model=ModelOptions(timestep=dt))
         r = simulate(ctrl, sc, params=params, road=rd, speed=SPEED)
         k0 = int(round(settle / dt))
         acc = r.z_c_acc[k0:k0 + m]
@@ -149,6 +153,29 @@ def test_small_step_matches_the_continuous_integral() -> None:
           f"({100 * (rms / euler - 1):+.4f} %)")
     assert abs(rms / cont - 1.0) < 0.02
     assert abs(rms / euler - 1.0) < 1e-3
+
+
+@pytest.mark.parametrize("vehicle", ["pitch", "full"])
+def test_wheels_between_grid_samples_see_the_interpolated_road(vehicle: str) -> None:
+    """Half a cell off the grid every wheel reads (z_i + z_i+1) / 2: the road is filtered
+    by cos(pi n ds). The LQR body acceleration loses 0.6 % (pitch) and 1.2 % (full car)
+    of RMS to it; with that filter in the integrand the oracle agrees again."""
+    params = VEHICLES[vehicle]
+    ms, K, _, two_track = _mujoco_mean_squares(params, "lqr", s_start=S_START + DS / 2)
+    rms = math.sqrt(float(np.mean(ms)))
+    width = TRACK if two_track else None
+    u = np.linspace(math.log(BAND[0]), math.log(BAND[1]), 64001)
+    n = np.exp(u)
+    g = spectral.output_psd(params, K, n, CLASS, SPEED, width, dt=DT) * n
+    plain = math.sqrt(scipy.integrate.simpson(g, x=u))
+    assert plain == pytest.approx(
+        spectral.rms_from_road_psd(params, K, CLASS, SPEED, BAND, width, dt=DT), rel=1e-6)
+    filtered = math.sqrt(scipy.integrate.simpson(g * np.cos(np.pi * n * DS) ** 2, x=u))
+    print(f"\n{vehicle} lqr half a cell off the grid: MuJoCo {rms:.5f}, oracle {plain:.5f} "
+          f"({100 * (rms / plain - 1):+.3f} %), with cos(pi n ds) {filtered:.5f} "
+          f"({100 * (rms / filtered - 1):+.4f} %)")
+    assert abs(rms / plain - 1.0) < 0.02
+    assert abs(rms / filtered - 1.0) < 1e-3 < abs(rms / plain - 1.0)
 
 
 # ----------------------------------------------------------------- symmetry checks
