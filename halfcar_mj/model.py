@@ -101,9 +101,15 @@ class ModelOptions:
         _checks.choice("integrator", self.integrator, tuple(_INTEGRATORS))
 
     def forces(self, n: int) -> tuple[float, ...]:
-        """u_max for ``n`` actuators (one number is used for all)."""
-        if len(self.u_max) == 1:
-            return self.u_max * n
+        """u_max for ``n`` actuators (one number, or equal numbers, serve any count).
+
+        Parameters
+        ----------
+        n : int
+            Number of actuators of the vehicle.
+        """
+        if len(set(self.u_max)) == 1:
+            return (self.u_max[0],) * n
         if len(self.u_max) != n:
             raise ParameterError(
                 f"u_max must be one number or {n} (one per actuator), got {len(self.u_max)}: "

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from halfcar_mj import _checks
+from halfcar_mj.analytic import equilibrium_map
 from halfcar_mj.controllers import make
 from halfcar_mj.controllers.base import Controller, RunContext, observation_matrices
 from halfcar_mj.errors import ParameterError, SimulationError
@@ -381,7 +382,9 @@ def run(
     duration : float
         Simulated time in s (rounded to whole timesteps).
     x0 : numpy.ndarray, shape (n,)
-        Initial state (error from equilibrium).
+        Initial error from the static equilibrium on the road under the wheels
+        at t = 0 (for the full car, whose state is absolute, the run starts at
+        that equilibrium plus x0).
     s_start : float
         Distance of the CG along the road at t = 0, in m.
     control_every : int
@@ -425,10 +428,11 @@ def run(
     qfrc = np.zeros((n, m.nv))
     qfrc[:, car.wheel_dof] = car.tire_damping * road_zdot
 
-    # Initial state: equilibrium on the road at t = 0 plus the error x0.
+    # Initial state: the static equilibrium on the road under the wheels at t = 0 plus
+    # the error x0 (E = 0 but for the full car, whose state holds absolute positions).
     car.reset(s_start)
     car.place(s_start, road_z[0], road_zdot[0])
-    car.set_state(x0, road_z[0])
+    car.set_state(x0 + equilibrium_map(car.params) @ road_z[0], road_z[0])
     mujoco.mj_forward(m, d)
     if hasattr(ctrl, "prepare"):
         ctrl.prepare(RunContext(dt, dt * control_every, float(speed), float(s_start),

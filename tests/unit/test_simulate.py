@@ -276,3 +276,25 @@ def test_a_damper_never_injects_power():
     res = simulate(Damper(), "seed")
     assert res.actuator_power.max() <= 1e-9
     assert res.actuator_power.min() < -1.0
+
+
+def test_the_full_car_starts_at_its_equilibrium_on_an_uneven_road():
+    """x0 is the error from the static equilibrium on the road under the wheels, for all."""
+    from halfcar_mj.params import FullCarParams
+    from halfcar_mj.road import speed_bump
+
+    # The seed scenario puts the CG at 5 m: the front wheels at 6 m, on the flank.
+    bump = speed_bump(amplitude=0.1, bump_length=3.0, start=5.5, length=40.0, side="left")
+    # The front-left wheel starts on the bump's flank: an absolute x0 = 0 would start
+    # the car 1-2 cm off its equilibrium and it would bounce at once.
+    res = simulate("passive", "seed", params=FullCarParams(), road=bump, speed=0.0,
+                   duration=1.0, x0=np.zeros(14))
+    assert np.abs(res.road[0]).max() > 0.01
+    # At rest to the linear model's accuracy (the body tilts by ~1e-2 rad on the flank).
+    assert np.abs(res.z_c_acc).max() < 1e-4
+    from halfcar_mj.analytic import equilibrium_map
+
+    absolute = -equilibrium_map(FullCarParams()) @ res.road[0]  # what "absolute 0" would be
+    off = simulate("passive", "seed", params=FullCarParams(), road=bump, speed=0.0,
+                   duration=1.0, x0=absolute)
+    assert np.abs(off.z_c_acc).max() > 100 * np.abs(res.z_c_acc).max()

@@ -194,8 +194,7 @@ def _full_from_pitch(p: VehicleParams) -> FullCarParams:
 
 def _one_track_road():
     # Flat under the wheels at t = 0 (the random part starts at 20 m): both cars start at
-    # rest in the same pose. (A full car's x0 is absolute, [q, q'], not taken from the
-    # equilibrium on the road under it.)
+    # rest in the same pose.
     return road.iso8608(CLASS, SEED, length=S_START + SPEED * 20.0 + 10.0, start=20.0)
 
 
@@ -205,12 +204,9 @@ def test_full_car_on_equal_tracks_is_the_pitch_car() -> None:
     rd = _one_track_road()
     sc = Scenario(name="iso-one-track", speed=SPEED, duration=20.0, s_start=S_START)
     rp = simulate("passive", sc, params=pitch, road=rd, speed=SPEED)
-    # The same initial pose: the full car's state is absolute ([q, q']), the pitch car's is
-    # placed on the heightfield's (float32) flat section, 3e-10 m off zero.
-    zc, pitch0, zf, zr = rp.qpos[0]
-    x0 = np.zeros(14)
-    x0[:7] = [zc, pitch0, 0.0, zf, zf, zr, zr]
-    rf = simulate("passive", sc, params=full, road=rd, speed=SPEED, x0=x0)
+    # Both start at the static equilibrium on the road under their wheels (x0 = 0; the
+    # full car's absolute state is placed there by simulate).
+    rf = simulate("passive", sc, params=full, road=rd, speed=SPEED)
     for name in ("z_c", "phi", "z_c_acc", "phi_acc"):
         a, b = getattr(rp, name), getattr(rf, name)
         scale = float(np.max(np.abs(a)))
