@@ -14,7 +14,7 @@ from halfcar_mj.errors import HalfcarError
 
 #: Sub-command modules, in the order ``halfcar --help`` lists them. Each has
 #: ``register(subparsers)``, which adds its parser and sets ``func``.
-COMMANDS = ("validate", "scenarios", "compare", "tune", "bode", "render", "sweep")
+COMMANDS = ("validate", "scenarios", "compare", "tune", "bode", "render", "sweep", "league")
 
 
 def build_parser() -> argparse.ArgumentParser:

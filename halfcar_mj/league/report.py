@@ -1,0 +1,176 @@
+"""League outputs: ranking table, Pareto plot, tuning histories (plot + CSV), league.json.
+
+Everything is written into a staging folder and moved into ``out`` when
+complete (:func:`halfcar_mj._io.staged_dir`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+from halfcar_mj import _figure, _io
+from halfcar_mj._table import num, table
+
+#: Files :func:`write` makes in the output folder.
+FILES: tuple[str, ...] = ("report.md", "league.json", "pareto.png", "tuning.png", "tuning.csv")
+
+
+def _ci(d: dict, digits: int = 4) -> str:
+    if d.get("half_width") is None:
+        return num(d["mean"], digits)
+    return f"{num(d['mean'], digits)} ± {num(d['half_width'], 2)}"
+
+
+def ranking_lines(res: dict) -> list[str]:
+    """The ranking table (markdown lines).
+
+    Parameters
+    ----------
+    res : dict
+        League results from :func:`halfcar_mj.league.run_league`.
+    """
+    rows = []
+    for r in res["ranking"]:
+        if r["status"] != "ok":
+            rows.append(["-", r["controller"], f"failed: {r['error']}", "", "", "", "", "", ""])
+            continue
+        bad = [k for k, ok in r["test_constraints"].items() if not ok]
+        tied = "leader" if r["rank"] == 1 else ("yes" if r["tied_with_leader"] else "no")
+        rows.append([r["rank"], r["controller"], _ci(r["comfort"]),
+                     num(r["comfort_vs_passive"], 3), _ci(r["dtl"]), num(r["travel_max"], 3),
+                     num(r["force_max"]), "yes" if not bad else "no: " + ", ".join(bad), tied])
+    return table(["rank", "controller", "a_wk m/s² (95 % CI)", "vs passive", "RMS dtl / static",
+                  "peak travel m", "RMS force N", "constraints met", "≈ leader"], rows)
+
+
+def _tuning_csv(res: dict) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(["controller", "evaluation", "parameters", "status", "feasible", "objective",
+                "dtl", "travel", "force", "violation", "incumbent", "sigma", "error"])
+    for c, hist in res["history"].items():
+        for h in hist:
+            w.writerow([c, h["evaluation"], json.dumps(h["values"], sort_keys=True), h["status"],
+                        h["feasible"], h["objective"], h["dtl"], h["travel"], h["force"],
+                        h["violation"], h["incumbent"], h["sigma"], h["error"] or ""])
+    return buf.getvalue()
+
+
+def _pareto(res: dict, path: Path) -> None:
+    fig, axes = _figure.figure(1, 2, height=4.4, sharex=False)
+    for ax, (m, label) in zip(axes, (("dtl", "RMS dynamic tire load / static (mean)"),
+                                     ("travel", "peak suspension travel, m (mean over seeds)")),
+                              strict=True):
+        for c, curve in res["sweeps"].items():
+            pts = [p for p in curve if p["status"] == "ok"]
+            if pts:
+                ax.plot([p["score"]["iso"][m]["mean"] for p in pts],
+                        [p["score"]["iso"]["comfort"]["mean"] for p in pts], "-",
+                        alpha=0.5, label=f"{c} sweep")
+        for r in res["ranking"]:
+            if r["status"] != "ok":
+                continue
+            iso = res["results"][r["controller"]]["score"]["iso"]
+            hw = iso["comfort"]["half_width"]
+            ax.errorbar(iso[m]["mean"], iso["comfort"]["mean"], yerr=hw, fmt="o", capsize=3,
+                        label=r["controller"])
+        ax.set_xlabel(label)
+        ax.set_ylabel("a_wk, m/s² (ISO 2631-1 Wk RMS)")
+    axes[0].legend(fontsize=7, ncol=2)
+    fig.suptitle(f"League on the {res['vehicle']} car, test set {res['test']['name']}: "
+                 f"tuned points (95 % CI over seeds), LQR / H∞ trade-off sweeps", fontsize=9)
+    _figure.save(fig, path)
+
+
+def _tuning_plot(res: dict, path: Path) -> None:
+    fig, axes = _figure.figure(1, 1, height=4.0)
+    ax = axes[0]
+    for c, hist in res["history"].items():
+        best, xs, ys = None, [], []
+        for h in hist:
+            if h["status"] == "ok" and h["feasible"] and (best is None or h["objective"] < best):
+                best = h["objective"]
+            if best is not None:
+                xs.append(h["evaluation"])
+                ys.append(best)
+        if xs:
+            ax.plot(xs, ys, "o-" if len(xs) < 30 else "-", ms=3, label=c)
+    ax.set_xlabel("evaluation (each: every training road once)")
+    ax.set_ylabel("best feasible mean a_wk, m/s²")
+    ax.legend(fontsize=7, ncol=3)
+    fig.suptitle(f"Tuning histories on {res['train']['name']} (same optimiser, budget "
+                 f"{res['options']['budget']})", fontsize=9)
+    _figure.save(fig, path)
+
+
+def markdown(res: dict) -> str:
+    """The report text.
+
+    Parameters
+    ----------
+    res : dict
+        League results.
+    """
+    o = res["options"]
+    ref = res["reference"]["train"]
+    lines = [f"# League: {res['vehicle']} car", "",
+             f"Trained on `{res['train']['name']}` ({len(res['train']['cases'])} roads), "
+             f"tested on `{res['test']['name']}` ({len(res['test']['cases'])} roads; held-out "
+             f"seeds: {res['held_out']['seeds']}, held-out speeds: {res['held_out']['speeds']}). "
+             f"Every controller tuned by the same seeded (1+1)-ES (seed {o['seed']}) with "
+             f"{o['budget']} evaluations, each one run per training road.", "",
+             f"Objective: mean ISO 2631-1 Wk-weighted RMS CG acceleration a_wk. Constraints: "
+             f"mean RMS dynamic tire load ≤ passive's ({num(ref['dtl'])}), peak travel ≤ "
+             f"{num(o['travel_limit'])} m, RMS force ≤ {num(o['force_budget'])} N (worst "
+             f"corner; largest over the roads for travel and force).", "",
+             "## Ranking on the test set", "",
+             "a_wk and dtl: mean over the ISO seeds of each seed's mean over the (class, speed) "
+             "cells, ± the 95 % Student-t half-width over seeds. \"≈ leader\": the paired "
+             "per-seed difference to rank 1 has a CI that contains 0.", "",
+             *ranking_lines(res), "", "## Tuned parameters", ""]
+    rows = []
+    for c, t in res["tuned"].items():
+        vals = ", ".join(f"{k} = {num(v)}" for k, v in t["values"].items()) or "-"
+        rows.append([c, vals, t["evaluation"], num(t["objective"]) if t["objective"] else "-",
+                     "yes" if t["feasible"] else "no"])
+    lines += table(["controller", "tuned values", "found at evaluation", "train a_wk",
+                    "train feasible"], rows)
+    lines += ["", "## Events (test set, single runs)", ""]
+    ev_rows = []
+    for r in res["ranking"]:
+        if r["status"] != "ok":
+            continue
+        for name, m in res["results"][r["controller"]]["score"]["events"].items():
+            ev_rows.append([r["controller"], name, num(m["comfort"]), num(m["dtl"]),
+                            num(m["travel"], 3), num(m["force"])])
+    lines += table(["controller", "event", "a_wk m/s²", "RMS dtl", "peak travel m",
+                    "RMS force N"], ev_rows)
+    runs = res["runs"]
+    lines += ["", f"Runs: {runs['new']} new, {runs['stored']} already stored "
+              f"({runs['failed']} failed), workers: {runs['workers']}. Files: pareto.png, "
+              f"tuning.png, tuning.csv, league.json.", ""]
+    return "\n".join(lines)
+
+
+def write(res: dict, out) -> list[Path]:
+    """Write the league outputs into ``out`` atomically.
+
+    Parameters
+    ----------
+    res : dict
+        League results from :func:`halfcar_mj.league.run_league`.
+    out : str or os.PathLike
+        Output folder.
+    """
+    out = Path(out)
+    with _io.staged_dir(out) as stage:
+        (stage / "report.md").write_text(markdown(res))
+        (stage / "tuning.csv").write_text(_tuning_csv(res))
+        (stage / "league.json").write_text(json.dumps(res, indent=1, allow_nan=False,
+                                                      default=float) + "\n")
+        _pareto(res, stage / "pareto.png")
+        _tuning_plot(res, stage / "tuning.png")
+    return [out / f for f in FILES]

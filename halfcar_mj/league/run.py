@@ -1,0 +1,454 @@
+"""Run a league: passive reference, tuning of every controller, test, trade-off sweeps.
+
+Every simulation is a league run spec (:mod:`.worker`) stored in a SQLite file
+of the sweep machinery (:mod:`halfcar_mj.sweep.store`, one writer lock, one
+committed row per run). Before a generation is run, the keys already stored are
+skipped; since the search is deterministic given the seed and the results, an
+interrupted league run again with the same command replays its stored runs
+and goes on where it stopped.
+
+One generation asks every controller still tuning for its next candidate and
+runs all their training cases together (on Dask workers, or in this process
+with ``workers = 0``), one batch per candidate (its design is made once).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from types import SimpleNamespace
+
+import numpy as np
+
+from halfcar_mj import _checks
+from halfcar_mj.errors import HalfcarError, ParameterError
+from halfcar_mj.league import evaluate, optimise, roadsets, space
+from halfcar_mj.league.worker import run_batch, spec_key
+from halfcar_mj.sweep import store
+from halfcar_mj.sweep.spec import MAX_RUNS, canonical
+
+#: Largest budget (objective evaluations per controller).
+MAX_BUDGET: int = 1000
+#: Largest number of points of a trade-off sweep.
+MAX_SWEEP_POINTS: int = 50
+
+
+@dataclass(frozen=True)
+class LeagueOptions:
+    """What defines a league.
+
+    Attributes
+    ----------
+    vehicle : str
+        ``"quarter"``, ``"pitch"``, ``"roll"`` or ``"full"`` (default parameters).
+    controllers : tuple of str
+        Controllers to rank (passive is always run as the reference).
+    train, test : str
+        Road-set names (:data:`halfcar_mj.league.roadsets.ROADSETS`).
+    budget : int
+        Objective evaluations per controller (1 .. :data:`MAX_BUDGET`); one
+        evaluation runs every training case once.
+    seed : int
+        Seed of the optimiser (>= 0).
+    travel_limit : float
+        Largest peak suspension travel, m (default 0.1).
+    force_budget : float
+        Largest RMS actuator force per corner, N (default 1000).
+    duration : float or None
+        Simulated time of every case, s (None: the road sets').
+    sweep_points : int
+        Points of the LQR and H-infinity trade-off curves (0: none; default 5).
+    """
+
+    vehicle: str = "pitch"
+    controllers: tuple[str, ...] = space.LEAGUE_CONTROLLERS
+    train: str = "iso-train"
+    test: str = "iso-test"
+    budget: int = 10
+    seed: int = 0
+    travel_limit: float = 0.1
+    force_budget: float = 1000.0
+    duration: float | None = None
+    sweep_points: int = 5
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        from halfcar_mj.params import VEHICLES
+
+        _checks.choice("--vehicle", self.vehicle, VEHICLES)
+        if not self.controllers:
+            raise ParameterError("--controllers must name at least one controller, got none")
+        for c in self.controllers:
+            space.check_supported(c, self.vehicle)
+        if len(set(self.controllers)) != len(self.controllers):
+            raise ParameterError(f"--controllers names a controller twice: "
+                                 f"{','.join(self.controllers)}")
+        _checks.choice("--train", self.train, roadsets.ROADSETS)
+        _checks.choice("--test", self.test, roadsets.ROADSETS)
+        _checks.integer("--budget", self.budget, low=1, high=MAX_BUDGET)
+        _checks.integer("--seed", self.seed, low=0)
+        _checks.number("--travel-limit", self.travel_limit, "m", low=0.0, strict=True)
+        _checks.number("--force-budget", self.force_budget, "N", low=0.0, strict=True)
+        _checks.number("--duration", self.duration, "s", low=0.0, strict=True, allow_none=True)
+        _checks.integer("--sweep-points", self.sweep_points, low=0, high=MAX_SWEEP_POINTS)
+
+
+def _vehicle(vehicle: str):
+    from halfcar_mj.params import default_params
+    from halfcar_mj.vehicles import layout
+
+    p = default_params(vehicle)
+    return p, layout(p)
+
+
+def count_runs(opts: LeagueOptions, n_train: int, n_test: int) -> int:
+    """Most simulations a league can need (checked before anything runs).
+
+    Parameters
+    ----------
+    opts : LeagueOptions
+        The league.
+    n_train, n_test : int
+        Cases of the training and test sets.
+    """
+    tuned = [c for c in opts.controllers if c != "passive"]
+    sweeps = sum(opts.sweep_points for c in ("lqr", "hinf") if c in opts.controllers)
+    return (n_train * (1 + opts.budget * len(tuned))
+            + n_test * (1 + len(tuned) + sweeps))
+
+
+class _Runner:
+    """Runs specs not stored yet, on Dask or in process, and reads stored measures."""
+
+    def __init__(self, con, definition_hash: str, client, corners, quiet: bool) -> None:
+        self.con, self.h, self.client, self.corners = con, definition_hash, client, corners
+        self.quiet = quiet
+        self.counts = {"new": 0, "stored": 0, "failed": 0}
+        self.seconds = 0.0
+
+    def run(self, batches: list[list[dict]]) -> None:
+        keys = [s["key"] for b in batches for s in b]
+        done = self._stored(keys)
+        todo = [[s for s in b if s["key"] not in done] for b in batches]
+        todo = [b for b in todo if b]
+        self.counts["stored"] += len(done)
+        store.link(self.con, self.h, [k for k in keys if k in done])
+        if not todo:
+            return
+        t0 = time.perf_counter()
+        if self.client is None:
+            for b in todo:
+                self._store(run_batch(b))
+        else:
+            from distributed import as_completed
+
+            futures = [self.client.submit(run_batch, b, pure=False) for b in todo]
+            for fut in as_completed(futures):
+                self._store(fut.result())
+                fut.release()
+        self.seconds += time.perf_counter() - t0
+
+    def _store(self, rows: list[dict]) -> None:
+        for r in store.store_rows(self.con, rows, self.h):
+            self.counts["new"] += 1
+            self.counts["failed"] += r["status"] != "ok"
+
+    def _stored(self, keys: list[str]) -> set[str]:
+        out: set[str] = set()
+        for i in range(0, len(keys), 500):
+            chunk = keys[i:i + 500]
+            q = f"SELECT key FROM runs WHERE key IN ({','.join('?' * len(chunk))})"
+            out |= {k for (k,) in self.con.execute(q, chunk)}
+        return out
+
+    def rows(self, keys: list[str]) -> dict[str, dict]:
+        out = {}
+        for i in range(0, len(keys), 500):
+            chunk = keys[i:i + 500]
+            q = (f"SELECT key, status, metrics, error FROM runs WHERE key IN "
+                 f"({','.join('?' * len(chunk))})")
+            for k, status, metrics, error in self.con.execute(q, chunk):
+                out[k] = {"status": status, "error": error,
+                          "metrics": json.loads(metrics) if metrics else None}
+        missing = [k for k in keys if k not in out]
+        if missing:
+            raise HalfcarError(f"{len(missing)} league runs did not come back (a worker died?); "
+                               f"run the same command again to finish")
+        return out
+
+    def measures(self, keys: list[str]) -> list[dict | None]:
+        rows = self.rows(keys)
+        return [evaluate.measures(rows[k]["metrics"], self.corners)
+                if rows[k]["status"] == "ok" else None for k in keys]
+
+    def errors(self, keys: list[str]) -> list[str]:
+        rows = self.rows(keys)
+        return [rows[k]["error"] for k in keys if rows[k]["status"] != "ok"]
+
+
+def _specs(opts, params, lay, name: str, ctrl_opts: dict, cases, role: str) -> list[dict]:
+    from halfcar_mj import __version__
+    from halfcar_mj.cost import DEFAULT_U_MAX, DEFAULT_X_MAX
+
+    nc = lay.n_corners
+    base = {
+        "vehicle": opts.vehicle, "params": params.to_dict(), "controller": name,
+        "controller_options": ctrl_opts, "control_dt": space.CONTROL_DT[name],
+        "s_start": roadsets.S_START,
+        "model": {"u_max": [3000.0] * nc, "actuator_lag": 0.0, "unilateral_tires": False,
+                  "timestep": 0.001, "integrator": "Euler"},
+        "cost": {"x_max": [b for b in DEFAULT_X_MAX for _ in range(nc)],
+                 "u_max": [DEFAULT_U_MAX] * nc},
+        "version": __version__,
+    }
+    out = []
+    for c in cases:
+        s = {**base, "road": dict(c.road), "speed": c.speed, "duration": c.duration,
+             "league": {"role": role, "case": c.name}}
+        s["key"] = spec_key(s)
+        out.append(s)
+    return out
+
+
+def definition(opts: LeagueOptions) -> SimpleNamespace:
+    """The league's definition for the store (canonical JSON and its SHA-256).
+
+    Parameters
+    ----------
+    opts : LeagueOptions
+        The league.
+    """
+    from halfcar_mj import __version__
+
+    text = canonical({"league": asdict(opts), "version": __version__})
+    return SimpleNamespace(definition=text, text=text, name=f"league-{opts.vehicle}",
+                           source="<halfcar league>",
+                           definition_hash=hashlib.sha256(text.encode()).hexdigest())
+
+
+def _client(workers: int | None, scheduler: str | None):
+    """(cluster, client) or (None, None) to run in this process."""
+    from halfcar_mj.sweep import cluster as cl
+
+    if scheduler:
+        client = cl._remote_client(scheduler)
+        cl.check_workers(client)
+        return None, client
+    n = workers if workers is not None else (os.cpu_count() or 1)
+    if n == 0:
+        return None, None
+    n, _warning = cl.cap_workers(n)
+    cluster, client = cl.local_cluster(n)
+    cl.check_workers(client)
+    return cluster, client
+
+
+def run_league(opts: LeagueOptions, db, *, workers: int | None = None,
+               scheduler: str | None = None, quiet: bool = True, log=None) -> dict:
+    """Run (or resume) a league into the SQLite file ``db``; return its results.
+
+    Parameters
+    ----------
+    opts : LeagueOptions
+        The league.
+    db : str or os.PathLike
+        The SQLite results file (created if missing; a league's stored runs are reused).
+    workers : int or None
+        Local Dask worker processes (default: the CPU count); 0 runs in this process.
+    scheduler : str or None
+        Address ``tcp://HOST:PORT`` of a running Dask scheduler.
+    quiet : bool
+        No progress messages.
+    log : callable or None
+        Called with one line of progress text per generation (default: none).
+
+    Returns
+    -------
+    dict
+        The JSON-able league results (see :func:`halfcar_mj.league.report.write`).
+    """
+    if workers is not None:
+        _checks.integer("--workers", workers, low=0)
+    params, lay = _vehicle(opts.vehicle)
+    train = roadsets.roadset(opts.train, params, opts.duration)
+    test = roadsets.roadset(opts.test, params, opts.duration)
+    held = roadsets.held_out(train, test)
+    total = count_runs(opts, len(train.cases), len(test.cases))
+    if total > MAX_RUNS:
+        raise ParameterError(f"--budget {opts.budget} needs up to {total} runs, above the limit "
+                             f"{MAX_RUNS}; lower --budget")
+    corners = tuple(lay.corner_names)
+    defn = definition(opts)
+    t_start = time.perf_counter()
+    cluster = client = None
+    with store.writer_lock(db):
+        con = store.connect(db)
+        try:
+            store.record_sweep(con, defn, add=True)
+            cluster, client = _client(workers, scheduler)
+            runner = _Runner(con, defn.definition_hash, client, corners, quiet)
+            out = _league(opts, params, lay, train, test, runner, log or (lambda s: None))
+        finally:
+            con.close()
+            from halfcar_mj.sweep.cluster import close_quietly
+
+            close_quietly(client, cluster)
+    out["held_out"] = held
+    out["runs"] = {**runner.counts, "total_keys": runner.counts["new"] + runner.counts["stored"],
+                   "run_seconds": runner.seconds,
+                   "wall_seconds": time.perf_counter() - t_start,
+                   "workers": "in-process" if client is None else
+                   len(client.scheduler_info().get("workers", {})) if scheduler is None
+                   else scheduler}
+    return out
+
+
+def _league(opts, params, lay, train, test, runner, log) -> dict:
+    nc = lay.n_corners
+    spec = lambda name, o, cases, role: _specs(opts, params, lay, name, o, cases, role)  # noqa: E731
+    # Passive reference on both sets.
+    ref_tr = spec("passive", {}, train.cases, "reference")
+    ref_te = spec("passive", {}, test.cases, "test")
+    runner.run([ref_tr, ref_te])
+    ref_m = runner.measures([s["key"] for s in ref_tr])
+    if any(m is None for m in ref_m):
+        raise HalfcarError(f"the passive reference failed on the training set: "
+                           f"{runner.errors([s['key'] for s in ref_tr])[0]}")
+    ref = evaluate.training_score(ref_m, None, opts.travel_limit, opts.force_budget)
+    ref_dtl = ref["dtl"]
+    tuned = [c for c in opts.controllers if c != "passive"]
+    searches = {c: optimise.OnePlusOne(space.start(c), opts.seed, c) for c in tuned}
+    history: dict[str, list[dict]] = {c: [] for c in tuned}
+    for gen in range(opts.budget):
+        asked = {}
+        for c in tuned:
+            if gen >= 1 and not space.SPACES[c]:
+                continue
+            z = searches[c].ask()
+            vals = space.values(c, z)
+            o = space.options(c, vals, nc, opts.travel_limit)
+            asked[c] = (vals, o, spec(c, o, train.cases, "tune"))
+        runner.run([a[2] for a in asked.values()])
+        for c, (vals, o, specs) in asked.items():
+            keys = [s["key"] for s in specs]
+            score = evaluate.training_score(runner.measures(keys), ref_dtl, opts.travel_limit,
+                                            opts.force_budget)
+            better = searches[c].tell(score)
+            errs = runner.errors(keys)
+            history[c].append({"evaluation": gen + 1, "values": vals, "options": o, **score,
+                               "incumbent": better, "sigma": searches[c].sigma,
+                               "error": errs[0] if errs else None})
+        log(f"generation {gen + 1}/{opts.budget}: {len(asked)} candidates, "
+            f"{runner.counts['new']} runs new, {runner.counts['stored']} stored")
+    best = {}
+    for c in tuned:
+        h = history[c]
+        i = min(range(len(h)), key=lambda k: optimise.rank_key(h[k]))
+        best[c] = h[i]
+    # Test: tuned points and the trade-off sweeps.
+    test_specs = {c: spec(c, best[c]["options"], test.cases, "test") for c in tuned}
+    sweeps = _sweep_specs(opts, best, nc, test, spec)
+    runner.run([ref_te, *test_specs.values(), *[s for pts in sweeps.values()
+                                                  for _, s in pts]])
+    tests = {"passive": _test_result(runner, ref_te, test)}
+    for c in tuned:
+        tests[c] = _test_result(runner, test_specs[c], test)
+    curves = {c: [{"parameter": p, **_test_result(runner, s, test)} for p, s in pts]
+              for c, pts in sweeps.items()}
+    ranking = _rank(opts, tests, ["passive", *tuned])
+    log(f"test: {len(tests)} controllers, {runner.counts['new']} runs new")
+    return {
+        "options": asdict(opts), "vehicle": opts.vehicle, "corners": list(lay.corner_names),
+        "train": _set_json(train), "test": _set_json(test),
+        "reference": {"train": ref, "test_dtl": tests["passive"]["score"]["iso"].get(
+            "dtl", {}).get("mean")},
+        "spaces": {c: [asdict(f) for f in space.SPACES[c]] for c in tuned},
+        "control_dt": {c: space.CONTROL_DT[c] for c in ["passive", *tuned]},
+        "history": history, "tuned": {c: {k: best[c][k] for k in (
+            "evaluation", "values", "options", "status", "feasible", "objective", "dtl",
+            "travel", "force", "violation")} for c in tuned},
+        "results": tests, "sweeps": curves, "ranking": ranking,
+    }
+
+
+def _sweep_specs(opts, best, nc, test, spec) -> dict[str, list]:
+    k = opts.sweep_points
+    out: dict[str, list] = {}
+    if k == 0:
+        return out
+    if "lqr" in best:
+        vals = dict(best["lqr"]["values"])
+        pts = []
+        for f in np.geomspace(0.1, 10.0, k) if k > 1 else [1.0]:
+            v = {**vals, "body_velocity_factor": float(vals["body_velocity_factor"] * f)}
+            pts.append((float(f), spec("lqr", space.options("lqr", v, nc, opts.travel_limit),
+                                       test.cases, "sweep")))
+        out["lqr"] = pts
+    if "hinf" in best:
+        betas = np.linspace(0.05, 0.95, k) if k > 1 else [0.5]
+        out["hinf"] = [(float(b), spec("hinf", {"beta": float(b)}, test.cases, "sweep"))
+                       for b in betas]
+    return out
+
+
+def _test_result(runner, specs, test) -> dict:
+    keys = [s["key"] for s in specs]
+    ms = runner.measures(keys)
+    errs = runner.errors(keys)
+    if errs:
+        return {"status": "failed", "error": errs[0], "cases": None, "score": None}
+    cases = [{"name": c.name, "seed": c.seed, "group": c.group, **m}
+             for c, m in zip(test.cases, ms, strict=True)]
+    return {"status": "ok", "error": None, "cases": cases, "score": evaluate.test_score(cases)}
+
+
+def _rank(opts, tests, names) -> list[dict]:
+    ref = tests["passive"]["score"]["iso"]
+    rows = []
+    for c in names:
+        t = tests[c]
+        if t["status"] != "ok":
+            rows.append({"controller": c, "status": "failed", "error": t["error"]})
+            continue
+        iso = t["score"]["iso"]
+        travel = max(x["travel"] for x in t["cases"])
+        force = max(x["force"] for x in t["cases"])
+        checks = {"dtl": iso["dtl"]["mean"] <= ref["dtl"]["mean"] * (1 + 1e-12) or c == "passive",
+                  "travel": travel <= opts.travel_limit,
+                  "force": force <= opts.force_budget or c == "passive"}
+        rows.append({"controller": c, "status": "ok", "comfort": iso["comfort"],
+                     "dtl": iso["dtl"], "travel_max": travel, "force_max": force,
+                     "comfort_vs_passive": iso["comfort"]["mean"] / ref["comfort"]["mean"],
+                     "test_constraints": checks, "feasible": all(checks.values())})
+    ok = [r for r in rows if r["status"] == "ok"]
+    ok.sort(key=lambda r: (not r["feasible"], r["comfort"]["mean"]))
+    if ok:
+        lead = tests[ok[0]["controller"]]["score"]["iso"]["comfort"]["per_seed"]
+        for i, r in enumerate(ok):
+            r["rank"] = i + 1
+            d = evaluate.paired_difference(
+                tests[r["controller"]]["score"]["iso"]["comfort"]["per_seed"], lead)
+            r["vs_leader"] = d
+            r["tied_with_leader"] = i == 0 or (d["half_width"] is not None
+                                               and d["low"] <= 0.0 <= d["high"])
+    return ok + [r for r in rows if r["status"] != "ok"]
+
+
+def _set_json(rs) -> dict:
+    return {"name": rs.name, "seeds": list(rs.seeds), "speeds": list(rs.speeds),
+            "cases": [asdict(c) for c in rs.cases]}
+
+
+def finite(x) -> bool:
+    """True for a finite real number.
+
+    Parameters
+    ----------
+    x : Any
+        The value.
+    """
+    return isinstance(x, (int, float)) and math.isfinite(x)
