@@ -124,8 +124,10 @@ def count_runs(opts: LeagueOptions, n_train: int, n_test: int) -> int:
 class _Runner:
     """Runs specs not stored yet, on Dask or in process, and reads stored measures."""
 
-    def __init__(self, con, definition_hash: str, client, corners, quiet: bool) -> None:
-        self.con, self.h, self.client, self.corners = con, definition_hash, client, corners
+    def __init__(self, con, definition_hash: str, connect, corners, quiet: bool) -> None:
+        self.con, self.h, self.corners = con, definition_hash, corners
+        self._connect, self.cluster, self.client, self.where = connect, None, None, "none needed"
+        self._started = False
         self.quiet = quiet
         self.counts = {"new": 0, "stored": 0, "failed": 0}
         self.seconds = 0.0
@@ -140,6 +142,9 @@ class _Runner:
         if not todo:
             return
         t0 = time.perf_counter()
+        if not self._started:  # the cluster starts when the first run is needed
+            self._started = True
+            self.cluster, self.client, self.where = self._connect()
         if self.client is None:
             for b in todo:
                 self._store(run_batch(b))
@@ -231,20 +236,24 @@ def definition(opts: LeagueOptions) -> SimpleNamespace:
 
 
 def _client(workers: int | None, scheduler: str | None):
-    """(cluster, client) or (None, None) to run in this process."""
+    """(cluster, client, description); client None runs in this process."""
     from halfcar_mj.sweep import cluster as cl
 
     if scheduler:
         client = cl._remote_client(scheduler)
         cl.check_workers(client)
-        return None, client
+        return None, client, scheduler
     n = workers if workers is not None else (os.cpu_count() or 1)
     if n == 0:
-        return None, None
+        return None, None, "in-process"
     n, _warning = cl.cap_workers(n)
     cluster, client = cl.local_cluster(n)
-    cl.check_workers(client)
-    return cluster, client
+    try:
+        cl.check_workers(client)
+    except BaseException:
+        cl.close_quietly(client, cluster)
+        raise
+    return cluster, client, f"{n} local Dask workers"
 
 
 def run_league(opts: LeagueOptions, db, *, workers: int | None = None,
@@ -284,26 +293,25 @@ def run_league(opts: LeagueOptions, db, *, workers: int | None = None,
     corners = tuple(lay.corner_names)
     defn = definition(opts)
     t_start = time.perf_counter()
-    cluster = client = None
     with store.writer_lock(db):
         con = store.connect(db)
         try:
             store.record_sweep(con, defn, add=True)
-            cluster, client = _client(workers, scheduler)
-            runner = _Runner(con, defn.definition_hash, client, corners, quiet)
-            out = _league(opts, params, lay, train, test, runner, log or (lambda s: None))
+            runner = _Runner(con, defn.definition_hash, lambda: _client(workers, scheduler),
+                             corners, quiet)
+            try:
+                out = _league(opts, params, lay, train, test, runner, log or (lambda s: None))
+            finally:
+                from halfcar_mj.sweep.cluster import close_quietly
+
+                close_quietly(runner.client, runner.cluster)
         finally:
             con.close()
-            from halfcar_mj.sweep.cluster import close_quietly
-
-            close_quietly(client, cluster)
     out["held_out"] = held
     out["runs"] = {**runner.counts, "total_keys": runner.counts["new"] + runner.counts["stored"],
                    "run_seconds": runner.seconds,
                    "wall_seconds": time.perf_counter() - t_start,
-                   "workers": "in-process" if client is None else
-                   len(client.scheduler_info().get("workers", {})) if scheduler is None
-                   else scheduler}
+                   "workers": runner.where}
     return out
 
 
