@@ -19,7 +19,7 @@ import json
 import math
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from types import SimpleNamespace
 
 import numpy as np
@@ -74,7 +74,6 @@ class LeagueOptions:
     force_budget: float = 1000.0
     duration: float | None = None
     sweep_points: int = 5
-    extra: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         from halfcar_mj.params import VEHICLES

@@ -226,3 +226,13 @@ def test_spec_key_ignores_labels():
     s = {"controller": "lqr", "speed": 10.0, "league": {"role": "tune"}}
     assert spec_key(s) == spec_key({**s, "league": {"role": "test"}, "key": "x"})
     assert spec_key(s) != spec_key({**s, "speed": 11.0})
+
+
+@pytest.mark.parametrize("module", ["halfcar_mj.league", "halfcar_mj.league.roadsets",
+                                    "halfcar_mj.league.space", "halfcar_mj.league.optimise",
+                                    "halfcar_mj.league.evaluate", "halfcar_mj.league.run",
+                                    "halfcar_mj.league.worker", "halfcar_mj.league.report"])
+def test_every_parameter_is_documented(module):
+    from tests.unit.test_docs import _undocumented
+
+    assert _undocumented(module) == []

@@ -1,0 +1,72 @@
+"""``halfcar league``: a small league end to end, resume, and one-line errors on bad input."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+
+import pytest
+
+from tests.cli._run import assert_usage_error, halfcar, part_files
+
+SMALL = ("league", "--vehicle", "pitch", "--controllers", "passive,lqr,skyhook",
+         "--train", "smoke-train", "--test", "smoke-test", "--budget", "3", "--duration", "2",
+         "--sweep-points", "2", "--workers", "0", "--quiet")
+
+
+@pytest.mark.slow
+def test_small_league_runs_ranks_and_resumes(tmp_path):
+    out = tmp_path / "lg"
+    t0 = time.perf_counter()
+    proc = halfcar(*SMALL, "--out", out)
+    first = time.perf_counter() - t0
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    for name in ("report.md", "league.json", "pareto.png", "tuning.png", "tuning.csv",
+                 "league.sqlite"):
+        assert (out / name).is_file(), name
+    assert not part_files(tmp_path, out)
+    res = json.loads((out / "league.json").read_text())
+    # The same budget for every tuned controller; passive is the untuned reference.
+    assert {c: len(h) for c, h in res["history"].items()} == {"lqr": 3, "skyhook": 3}
+    assert res["held_out"] == {"seeds": True, "speeds": True}
+    ranks = [r["controller"] for r in res["ranking"]]
+    assert sorted(ranks) == ["lqr", "passive", "skyhook"]
+    means = [r["comfort"]["mean"] for r in res["ranking"] if r["feasible"]]
+    assert means == sorted(means)
+    for r in res["ranking"]:  # the CI is over the 3 held-out seeds
+        assert r["comfort"]["n"] == 3 and r["comfort"]["half_width"] > 0
+        assert f"| {r['controller']} |" in proc.stdout
+    assert len(res["sweeps"]["lqr"]) == 2
+    con = sqlite3.connect(str(out / "league.sqlite"))
+    n_runs = con.execute("SELECT count(*) FROM runs").fetchone()[0]
+    con.close()
+    # passive on 3 train + 4 test roads; 2 tuned x 3 evaluations x 3 training roads;
+    # 2 tuned points and 2 LQR sweep points on the 4 test roads: every run stored once.
+    assert n_runs == 3 + 4 + 2 * 3 * 3 + 2 * 4 + 2 * 4
+    # Resume: nothing is run again and the results are the same.
+    proc2 = halfcar(*SMALL, "--out", out)
+    assert proc2.returncode == 0, proc2.stderr
+    assert "0 runs new" in proc2.stdout
+    res2 = json.loads((out / "league.json").read_text())
+    assert res2["ranking"] == res["ranking"]
+    print(f"small league: {first:.1f} s")
+
+
+@pytest.mark.parametrize("args, needle", [
+    (("--controllers", "lqr,pid"), "unknown controller 'pid'"),
+    (("--vehicle", "bus"), "--vehicle must be one of"),
+    (("--train", "iso-nope"), "--train must be one of"),
+    (("--test", "smoke-train", "--train", "smoke-train"), "shares ISO seeds"),
+    (("--budget", "0"), "--budget must be an integer >= 1, got 0"),
+    (("--budget", "100000000"), "--budget must be an integer <= 1000"),
+    (("--vehicle", "roll", "--controllers", "hinf"), "hinf supports only the pitch car"),
+    (("--workers", "-1"), "--workers must be an integer >= 0"),
+])
+def test_bad_input_one_line_exit_2(tmp_path, args, needle):
+    proc = halfcar("league", "--train", "smoke-train", "--test", "smoke-test", "--out",
+                   tmp_path / "o", *args)
+    line = assert_usage_error(proc, needle)
+    assert line.startswith("halfcar league: error: ")
+    assert not (tmp_path / "o").exists()
