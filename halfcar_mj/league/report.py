@@ -68,7 +68,7 @@ def _pareto(res: dict, path: Path) -> None:
             pts = [p for p in curve if p["status"] == "ok"]
             if pts:
                 ax.plot([p["score"]["iso"][m]["mean"] for p in pts],
-                        [p["score"]["iso"]["comfort"]["mean"] for p in pts], "-",
+                        [p["score"]["iso"]["comfort"]["mean"] for p in pts], ".-",
                         alpha=0.5, label=f"{c} sweep")
         for r in res["ranking"]:
             if r["status"] != "ok":
@@ -128,8 +128,10 @@ def markdown(res: dict) -> str:
              f"corner; largest over the roads for travel and force).", "",
              "## Ranking on the test set", "",
              "a_wk and dtl: mean over the ISO seeds of each seed's mean over the (class, speed) "
-             "cells, ± the 95 % Student-t half-width over seeds. \"≈ leader\": the paired "
-             "per-seed difference to rank 1 has a CI that contains 0.", "",
+             "cells, ± the 95 % Student-t half-width over seeds. Controllers that meet the "
+             "constraints on the test set are ranked first (by a_wk), then the others. "
+             "\"≈ leader\": the paired per-seed difference in a_wk to rank 1 has a 95 % CI "
+             "that contains 0.", "",
              *ranking_lines(res), "", "## Tuned parameters", ""]
     rows = []
     for c, t in res["tuned"].items():

@@ -70,3 +70,16 @@ def test_bad_input_one_line_exit_2(tmp_path, args, needle):
     line = assert_usage_error(proc, needle)
     assert line.startswith("halfcar league: error: ")
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.slow
+def test_dask_workers_give_the_in_process_results(tmp_path):
+    base = [a for a in SMALL if a not in ("--workers", "0")]
+    base[base.index("passive,lqr,skyhook")] = "passive,skyhook"
+    a = halfcar(*base, "--workers", "0", "--out", tmp_path / "a")
+    b = halfcar(*base, "--workers", "1", "--out", tmp_path / "b")
+    assert a.returncode == 0 and b.returncode == 0, (a.stderr, b.stderr)
+    ra = json.loads((tmp_path / "a" / "league.json").read_text())
+    rb = json.loads((tmp_path / "b" / "league.json").read_text())
+    assert ra["ranking"] == rb["ranking"] and ra["history"] == rb["history"]
+    assert rb["runs"]["workers"] == "1 local Dask workers"
