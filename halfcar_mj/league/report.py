@@ -18,6 +18,9 @@ from halfcar_mj._table import num, table
 FILES: tuple[str, ...] = ("report.md", "league.json", "pareto.png", "tuning.png", "tuning.csv")
 
 
+_MARKERS = ("o", "s", "^", "v", "D", "P", "X", "*", "h", "<", ">")
+
+
 def _ci(d: dict, digits: int = 4) -> str:
     if d.get("half_width") is None:
         return num(d["mean"], digits)
@@ -70,13 +73,13 @@ def _pareto(res: dict, path: Path) -> None:
                 ax.plot([p["score"]["iso"][m]["mean"] for p in pts],
                         [p["score"]["iso"]["comfort"]["mean"] for p in pts], ".-",
                         alpha=0.5, label=f"{c} sweep")
-        for r in res["ranking"]:
+        for i, r in enumerate(res["ranking"]):
             if r["status"] != "ok":
                 continue
             iso = res["results"][r["controller"]]["score"]["iso"]
             hw = iso["comfort"]["half_width"]
-            ax.errorbar(iso[m]["mean"], iso["comfort"]["mean"], yerr=hw, fmt="o", capsize=3,
-                        label=r["controller"])
+            ax.errorbar(iso[m]["mean"], iso["comfort"]["mean"], yerr=hw,
+                        fmt=_MARKERS[i % len(_MARKERS)], capsize=3, label=r["controller"])
         ax.set_xlabel(label)
         ax.set_ylabel("a_wk, m/s² (ISO 2631-1 Wk RMS)")
     axes[0].legend(fontsize=7, ncol=2)
