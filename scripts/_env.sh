@@ -20,5 +20,6 @@ fi
 extras="${EXTRAS:-}"
 target="."
 [ -n "$extras" ] && target=".[$extras]"
-.venv/bin/python -m pip install --quiet --disable-pip-version-check -e "$target"
+echo "installing halfcar-mj ($target) and its dependencies into .venv (a few minutes the first time)"
+.venv/bin/python -m pip install --quiet --disable-pip-version-check --progress-bar on -e "$target"
 export PATH="$ROOT/.venv/bin:$PATH"
