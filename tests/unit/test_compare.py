@@ -229,8 +229,9 @@ def test_cost_plot_is_dimensionless_and_shows_every_curve():
 
 
 def _fake_video(monkeypatch, content=b"not really an mp4"):
-    def fake(results, path, video):
+    def fake(results, path, video):  # as run.render_video: the video and its poster
         Path(path).write_bytes(content)
+        Path(path).with_name("poster.png").write_bytes(b"poster")
         return Path(path)
 
     monkeypatch.setattr(run, "render_video", fake)
@@ -238,7 +239,7 @@ def _fake_video(monkeypatch, content=b"not really an mp4"):
 
 def _own_files(controllers, video: bool) -> set[str]:
     names = {"metrics.json", "report.md", *PNGS, *(f"{c}.csv" for c in controllers)}
-    return names | {"compare.mp4"} if video else names
+    return names | {"compare.mp4", "poster.png"} if video else names
 
 
 @pytest.mark.slow
@@ -292,8 +293,9 @@ def test_rerun_over_a_report_without_files_list(tmp_path, monkeypatch, flat):
     (out / "other.csv").write_text("not ours\n")
     assert previous_files(out) == _own_files(("passive", "skyhook"), video=True)
     compare(flat, controllers=("passive",), out=out)
+    # The earlier video is kept (no --video this time), and its poster with it.
     assert {p.name for p in out.iterdir()} == \
-        _own_files(("passive",), False) | {"other.csv", "compare.mp4"}
+        _own_files(("passive",), False) | {"other.csv", "compare.mp4", "poster.png"}
 
 
 def test_previous_files_never_points_outside_the_folder(tmp_path):
