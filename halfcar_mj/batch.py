@@ -176,7 +176,7 @@ def _compile(plant: VehicleParams, road, opts) -> mujoco.MjModel:
 class _Plan:
     """Everything simulate.run computes before its loop, for one car."""
 
-    setup: _Setup
+    setup: _Setup | None
     car: HalfCar
     ctrl: Any
     t: np.ndarray
@@ -206,15 +206,16 @@ def _build(setup: _Setup, ctrl_seen: set[int]) -> _Plan:
             ctrl_seen.add(id(setup.controller))
         model = _compile(setup.plant, setup.road, setup.opts)
         car = HalfCar(model, setup.plant)
-        return _plan(setup, car, ctrl)
+        plan = _plan(car, setup.n, setup.speed, setup.s_start, setup.x0, ctrl)
+        plan.setup = setup
+        return plan
     except HalfcarError as exc:
         raise type(exc)(f"runs[{setup.index}]: {exc}") from None
 
 
-def _plan(setup: _Setup, car: HalfCar, ctrl) -> _Plan:
-    """The pre-loop part of simulate.run, step for step (see the module notes)."""
+def _plan(car: HalfCar, n: int, speed: float, s_start: float, x0: np.ndarray, ctrl) -> _Plan:
+    """The pre-loop part of simulate.run, step for step, for n steps (ctrl may be None)."""
     m, d = car.model, car.data
-    n, speed, s_start = setup.n, setup.speed, setup.s_start
     dt = float(m.opt.timestep)
     t = np.arange(n) * dt
     s_cg = s_start + speed * t
@@ -244,9 +245,10 @@ def _plan(setup: _Setup, car: HalfCar, ctrl) -> _Plan:
 
     car.reset(s_start)
     car.place(s_start, road_z[0], road_zdot[0])
-    car.set_state(setup.x0, road_z[0])
+    car.set_state(x0, road_z[0])
     mujoco.mj_forward(m, d)
-    ctrl.reset()
+    if ctrl is not None:
+        ctrl.reset()
     init_row = np.empty(mujoco.mj_stateSize(m, _INTEGRATION))
     mujoco.mj_getState(m, d, init_row, _INTEGRATION)
 
@@ -262,7 +264,7 @@ def _plan(setup: _Setup, car: HalfCar, ctrl) -> _Plan:
     state_gain = None
     if gain is not None:
         state_gain = np.ascontiguousarray(-np.asarray(gain, dtype=float) @ obs_map)
-    return _Plan(setup, car, ctrl, t, s_cg, road_z, road_zdot, np.array(cols), mocap_vals,
+    return _Plan(None, car, ctrl, t, s_cg, road_z, road_zdot, np.array(cols), mocap_vals,
                  qfrc_cols, qfrc_vals, init_row, obs_map, state_gain)
 
 
