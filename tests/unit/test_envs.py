@@ -1,0 +1,121 @@
+"""The Gymnasium environments: check_env, seeding, episode end, vector env = single envs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium", reason="gymnasium is in the dev extra")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+from halfcar_mj.envs import ENV_ID, ActiveSuspensionEnv, ActiveSuspensionVectorEnv  # noqa: E402
+from halfcar_mj.errors import ParameterError  # noqa: E402
+
+# Physical-unit spaces are the design (as in Gymnasium's MuJoCo envs); the checker
+# only recommends normalised ones.
+_CHECKER_ADVICE = [
+    "ignore:.*symmetric and normalized space:UserWarning",
+    "ignore:.*Box observation space m.* value is .*infinity:UserWarning",
+]
+
+
+@pytest.mark.filterwarnings(*_CHECKER_ADVICE)
+def test_check_env_passes_with_every_observation_group():
+    env = gym.make(ENV_ID, observation=("state", "sensors"), preview_points=4,
+                   events=("bump", "pothole"), param_scale={"body_mass": (0.8, 1.2)},
+                   episode_length=0.5)
+    check_env(env.unwrapped, skip_render_check=True)
+
+
+@pytest.mark.slow
+def test_rgb_array_render_of_the_current_state():
+    env = gym.make(ENV_ID, render_mode="rgb_array", episode_length=0.5)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (480, 640, 3) and frame.dtype == np.uint8 and frame.std() > 1.0
+    env.close()
+
+
+def _rollout(env, seed, steps=30):
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    rng = np.random.default_rng(0)
+    for _ in range(steps):
+        obs, r, te, tr, info = env.step(rng.uniform(-1000, 1000, 2))
+        out.append(np.append(obs, r))
+    return np.concatenate(out), info
+
+
+def test_reset_seed_is_reproducible_and_seeds_differ():
+    env = ActiveSuspensionEnv(param_scale={"body_mass": (0.7, 1.3)}, events=("step",))
+    a, info_a = _rollout(env, 7)
+    b, info_b = _rollout(env, 7)
+    c, _ = _rollout(env, 8)
+    np.testing.assert_array_equal(a, b)
+    assert info_a == info_b
+    assert not np.array_equal(a, c)
+
+
+def test_truncation_at_episode_end_and_info_terms():
+    env = ActiveSuspensionEnv(episode_length=0.05, control_dt=0.01, road_classes=("A",))
+    env.reset(seed=0)
+    for k in range(5):
+        _, reward, terminated, truncated, info = env.step(np.zeros(2))
+        assert not terminated
+        assert truncated == (k == 4)
+    assert set(info) >= {"comfort", "travel", "tire_load", "force", "speed", "road_class"}
+    assert info["force"] == 0.0 and info["comfort"] > 0.0
+    assert reward == pytest.approx(-(info["comfort"] + info["travel"] + info["tire_load"]))
+
+
+def test_travel_limit_violation_terminates():
+    env = ActiveSuspensionEnv(travel_limit=0.01, road_classes=("A",), speed_range=(10, 10))
+    env.reset(seed=0)
+    for _ in range(50):  # full force pushes the body up past 1 cm of travel
+        _, _, terminated, truncated, _ = env.step(np.array([3000.0, 3000.0]))
+        if terminated:
+            break
+    assert terminated and not truncated
+
+
+def test_vector_env_equals_single_envs_with_next_step_autoreset():
+    kw = dict(episode_length=0.1, observation=("state", "sensors"), preview_points=2,
+              param_scale={"front_spring_stiffness": (0.5, 1.5)})
+    venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", **kw)
+    assert isinstance(venv, ActiveSuspensionVectorEnv)
+    singles = [ActiveSuspensionEnv(**kw) for _ in range(3)]
+    obs, _ = venv.reset(seed=10)
+    ref = [e.reset(seed=10 + i)[0] for i, e in enumerate(singles)]
+    np.testing.assert_array_equal(obs, np.stack(ref))
+    rng = np.random.default_rng(1)
+    done = np.zeros(3, dtype=bool)
+    for _ in range(13):  # 10 steps end the episode; step 11 autoresets
+        act = rng.uniform(-2000, 2000, (3, 2))
+        obs, rew, term, trunc, _ = venv.step(act)
+        for i, e in enumerate(singles):
+            if done[i]:
+                o, r = e.reset()[0], 0.0
+                assert not term[i] and not trunc[i]
+            else:
+                o, r, te, tr, _ = e.step(act[i])
+                assert (te, tr) == (term[i], trunc[i])
+            np.testing.assert_array_equal(obs[i], o)
+            assert rew[i] == r
+        done = term | trunc
+    assert venv.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"road_classes": ("Z",)}, "road_classes"),
+        ({"control_dt": 0.0015}, r"control_dt \(0.0015\) must be an integer multiple"),
+        ({"param_scale": {"mass": (1, 2)}}, "param_scale: unknown parameter 'mass'"),
+        ({"observation": ("camera",)}, "observation"),
+        ({"speed_range": (20.0, 10.0)}, "speed_range"),
+    ],
+)
+def test_bad_options_are_one_line_errors(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        ActiveSuspensionEnv(**kwargs)
