@@ -192,18 +192,30 @@ class _Plan:
     state_gain: np.ndarray | None  # (nu, ns): u = state_gain @ row (linear controllers)
 
 
-def _build(setup: _Setup, ctrl_seen: set[int]) -> _Plan:
-    """Build one run's controller, model and pre-loop plan, as simulate and run do."""
+def _build(setup: _Setup, designs: dict) -> _Plan:
+    """Build one run's controller, model and pre-loop plan, as simulate and run do.
+
+    ``designs`` caches controllers built by name within one simulate_many call:
+    the design is deterministic, so runs with the same name, design plant and
+    options share one (a controller called per car is copied in _run_chunk).
+    """
     try:
         if isinstance(setup.controller, str):
             options = dict(setup.scenario.controller_options.get(setup.controller, {}))
             options.update(setup.controller_options)
-            ctrl = make(setup.controller, setup.design_params or setup.plant, **options)
+            design = setup.design_params or setup.plant
+            try:
+                key = (setup.controller, design, tuple(sorted(options.items())))
+                hash(key)
+            except TypeError:  # unhashable option values: no sharing
+                key = None
+            ctrl = designs.get(key) if key is not None else None
+            if ctrl is None:
+                ctrl = make(setup.controller, design, **options)
+                if key is not None:
+                    designs[key] = ctrl
         else:
             ctrl = setup.controller
-            if id(ctrl) in ctrl_seen:  # the same instance in several runs: one each
-                ctrl = copy.deepcopy(ctrl)
-            ctrl_seen.add(id(setup.controller))
         model = _compile(setup.plant, setup.road, setup.opts)
         car = HalfCar(model, setup.plant)
         plan = _plan(car, setup.n, setup.speed, setup.s_start, setup.x0, ctrl)
@@ -266,6 +278,42 @@ def _plan(car: HalfCar, n: int, speed: float, s_start: float, x0: np.ndarray, ct
         state_gain = np.ascontiguousarray(-np.asarray(gain, dtype=float) @ obs_map)
     return _Plan(None, car, ctrl, t, s_cg, road_z, road_zdot, np.array(cols), mocap_vals,
                  qfrc_cols, qfrc_vals, init_row, obs_map, state_gain)
+
+
+_MODEL_FIELDS = tuple(sorted(mujoco.batch.MODEL_FIELDS))
+
+
+def _field(m: mujoco.MjModel, name: str) -> np.ndarray:
+    return np.asarray(getattr(m.opt, name[4:]) if name.startswith("opt.") else getattr(m, name))
+
+
+def _expand_models(batch, base: mujoco.MjModel, models: Sequence[mujoco.MjModel],
+                   ids: Sequence[int]) -> None:
+    """Give simulations ``ids`` every model field in which ``models`` differ from ``base``.
+
+    The models are compiled from one spec, so the fields have one shape; copying
+    every differing field (derived constants included) makes simulation i step
+    exactly as on models[i]. Per-car fields on one shared model cost no more
+    than the shared model itself, where ``Batch.set_models`` with one model per car
+    measured 2.3x slower (each step reads its own ~90 kB model).
+    The heightfield data is not a batch field: it is display only.
+    """
+    for name in _MODEL_FIELDS:
+        ref = _field(base, name)
+        if ref.size == 0:
+            continue
+        ref_bytes = ref.tobytes()
+        values = [_field(m, name) for m in models]
+        same = [v.shape == ref.shape and v.tobytes() == ref_bytes for v in values]
+        if all(same) and batch.expanded(name) is None:
+            continue
+        for i, v in zip(ids, values):
+            if v.shape != ref.shape:
+                raise RuntimeError(f"model field {name} has shape {v.shape} in run {i} "
+                                   f"but {ref.shape} in the batch's model")
+        per_car = batch.expand(name)
+        for i, v in zip(ids, values):
+            per_car[i] = v
 
 
 def _offsets(m: mujoco.MjModel, spec: int) -> dict[str, int]:
@@ -349,10 +397,10 @@ def simulate_many(
     for s in setups:
         groups.setdefault((type(s.plant), s.opts, s.n, s.every), []).append(s)
     results: list[SimResult | RunFailure | None] = [None] * len(setups)
-    ctrl_seen: set[int] = set()
+    designs: dict = {}
     for members in groups.values():
         for start in range(0, len(members), batch_size):
-            plans = [_build(s, ctrl_seen) for s in members[start : start + batch_size]]
+            plans = [_build(s, designs) for s in members[start : start + batch_size]]
             for plan, res in zip(plans, _run_chunk(plans, nthread)):
                 results[plan.setup.index] = res
     return results  # type: ignore[return-value]
@@ -377,7 +425,7 @@ def _run_chunk(plans: list[_Plan], nthread: int) -> list[SimResult | RunFailure]
     m0 = plans[0].car.model
     nc, n, every = len(plans), plans[0].setup.n, plans[0].setup.every
     batch = mujoco.batch.Batch(m0, nc, nthread)
-    batch.set_models([p.car.model for p in plans])
+    _expand_models(batch, m0, [p.car.model for p in plans], range(nc))
     state = batch.state
     if state.shape[1] != plans[0].init_row.size:
         raise RuntimeError(f"mujoco.batch state rows have {state.shape[1]} numbers, "
@@ -417,6 +465,11 @@ def _run_chunk(plans: list[_Plan], nthread: int) -> list[SimResult | RunFailure]
             fuzzy.setdefault(key, []).append(c)
         else:
             others.append(c)
+    seen: set[int] = set()
+    for c in others:  # one instance per car: state never leaks between runs
+        if id(plans[c].ctrl) in seen:
+            plans[c].ctrl = copy.deepcopy(plans[c].ctrl)
+        seen.add(id(plans[c].ctrl))
     fuzzy_groups = []
     for ids in fuzzy.values():
         ids = np.array(ids)

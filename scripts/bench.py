@@ -12,7 +12,7 @@ import numpy as np
 
 import halfcar_mj  # noqa: F401  (GL backend before mujoco)
 
-SECTIONS = ("loop", "fuzzy", "render", "compare", "sweep")
+SECTIONS = ("loop", "fuzzy", "render", "compare", "sweep", "batch", "env")
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -110,6 +110,95 @@ def bench_fuzzy(n_calls: int = 300, seed: int = 0) -> dict:
     }
 
 
+def _min_time(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def bench_batch(n_cars: int = 256, duration: float = 2.0, repeats: int = 5) -> dict:
+    """simulate_many: per-car-step cost of closed-loop LQR vs a bare mj_step loop (min of repeats).
+
+    ``loop_*`` times the batch's stepping loop alone on prepared cars;
+    ``end_to_end_*`` times simulate_many itself (prepare: controller design,
+    model compile, road plan; loop; SimResults).
+    """
+    import mujoco
+
+    from halfcar_mj.batch import _build, _resolve, _run_chunk, simulate_many
+    from halfcar_mj.model import HalfCar, build_model
+    from halfcar_mj.scenario import load_scenario
+
+    sc = load_scenario("seed")
+    model = build_model(sc.vehicle, sc.road(), sc.model)
+    car = HalfCar(model, sc.vehicle)
+    n = int(round(duration / model.opt.timestep))
+
+    def raw():
+        m, d, step = car.model, car.data, mujoco.mj_step
+        for _ in range(n):
+            step(m, d)
+
+    runs = [dict(controller="lqr", duration=duration, speed=4.0 + 2.0 * i / n_cars)
+            for i in range(n_cars)]
+    plans = [_build(_resolve(i, r), {}) for i, r in enumerate(runs)]
+    _run_chunk(plans[:4], 1)  # warm up
+    raw()
+    car.reset(sc.s_start)
+    raw_s = _min_time(raw, repeats * 3) / n
+    one = _min_time(lambda: _run_chunk(plans, 1), repeats) / (n * n_cars)
+    two = _min_time(lambda: _run_chunk(plans, 2), repeats) / (n * n_cars)
+    e2e = _min_time(lambda: simulate_many(runs, threads=1), 2) / (n * n_cars)
+    return {
+        "cars": n_cars, "steps": n,
+        "raw_mj_step_us": raw_s * 1e6,
+        "loop_1thread_us_per_car_step": one * 1e6,
+        "loop_1thread_ratio": one / raw_s,
+        "loop_2thread_us_per_car_step": two * 1e6,
+        "loop_2thread_speedup": one / two,
+        "end_to_end_1thread_us_per_car_step": e2e * 1e6,
+        "end_to_end_1thread_ratio": e2e / raw_s,
+        "targets": {"loop_1thread_ratio": 1.1, "loop_2thread_speedup": 1.7},
+    }
+
+
+def bench_env(n_envs: int = 256, n_steps: int = 100, repeats: int = 3) -> dict:
+    """Vector env steps/s (10 ms control period) vs the batch's open-loop rate, min of repeats."""
+    import mujoco.batch
+
+    from halfcar_mj.envs import ActiveSuspensionVectorEnv
+
+    venv = ActiveSuspensionVectorEnv(n_envs, control_dt=0.01, episode_length=5.0)
+    venv.reset(seed=0)
+    acts = np.random.default_rng(0).uniform(-1000, 1000, (n_steps, n_envs, 2))
+
+    def env_loop():
+        for k in range(n_steps):
+            venv.step(acts[k])
+
+    frame_skip = venv.config.frame_skip
+    batch = mujoco.batch.Batch(venv._fleet.model, n_envs, 1)
+
+    def open_loop():
+        for _ in range(n_steps):
+            batch.step(nstep=frame_skip)
+
+    open_loop()
+    env_s = min(_min_time(lambda: (venv.reset(seed=0), env_loop()), 1) for _ in range(repeats))
+    open_s = _min_time(open_loop, repeats)
+    return {
+        "envs": n_envs, "env_steps": n_steps, "frame_skip": frame_skip,
+        "env_steps_per_s": n_envs * n_steps / env_s,
+        "open_loop_steps_per_s": n_envs * n_steps / open_s,
+        "ratio": open_s / env_s,
+        "note": "env time includes one reset of all envs (new roads, models)",
+        "targets": {"ratio": 0.8},
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--only", default=",".join(SECTIONS), help="comma-separated sections")
@@ -134,6 +223,10 @@ def main() -> None:
             from halfcar_mj.report import bench_compare
 
             results[section] = bench_compare()
+        elif section == "batch":
+            results[section] = bench_batch()
+        elif section == "env":
+            results[section] = bench_env()
         elif section == "sweep":
             from halfcar_mj.sweep import bench
 

@@ -23,7 +23,14 @@ from gymnasium.vector.utils import batch_space
 
 from halfcar_mj import road as roads
 from halfcar_mj._checks import choice, integer, number
-from halfcar_mj.batch import _INTEGRATION, _ROW_FIELDS, _compile, _offsets, _plan
+from halfcar_mj.batch import (
+    _INTEGRATION,
+    _ROW_FIELDS,
+    _compile,
+    _expand_models,
+    _offsets,
+    _plan,
+)
 from halfcar_mj.errors import ParameterError, SimulationError
 from halfcar_mj.model import ACTUATORS, HalfCar, ModelOptions, build_model
 from halfcar_mj.params import VehicleParams
@@ -262,8 +269,8 @@ class _Fleet:
         self.batch.warning[i] = 0
 
     def commit(self, ids: np.ndarray) -> None:
-        """Hand the batch the current models after start(ids), and compute their sensors."""
-        self.batch.set_models(self.models)
+        """Give the batch the models of start(ids) (per-car fields), compute their sensors."""
+        _expand_models(self.batch, self.model, [self.models[i] for i in ids], ids)
         self.batch.forward(ids)
 
     # ---------------------------------------------------------------- stepping
