@@ -31,6 +31,7 @@ from __future__ import annotations
 import copy
 import inspect
 import math
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -420,8 +421,12 @@ def _check_memory(setups: list[_Setup], batch_size: int) -> None:
             f"(limit {MEMORY_LIMIT / 1e9:.1f} GB); pass fewer or shorter runs per call")
 
 
-def _run_chunk(plans: list[_Plan], nthread: int) -> list[SimResult | RunFailure]:
-    """Step one chunk of cars (same model structure, length and control period)."""
+def _run_chunk(plans: list[_Plan], nthread: int,
+               timing: dict | None = None) -> list[SimResult | RunFailure]:
+    """Step one chunk of cars (same model structure, length and control period).
+
+    ``timing``, if given, receives the seconds spent in the time loop ("loop").
+    """
     m0 = plans[0].car.model
     nc, n, every = len(plans), plans[0].setup.n, plans[0].setup.every
     batch = mujoco.batch.Batch(m0, nc, nthread)
@@ -487,6 +492,7 @@ def _run_chunk(plans: list[_Plan], nthread: int) -> list[SimResult | RunFailure]
     ids_arg = None
     previous_handler = mujoco.get_mju_user_warning()
     mujoco.set_mju_user_warning(_count_only)
+    t_loop = time.perf_counter()
     try:
         for k in range(n):
             state[:, mocap_cols] = mocap_vals[k]
@@ -517,6 +523,8 @@ def _run_chunk(plans: list[_Plan], nthread: int) -> list[SimResult | RunFailure]
         np.take(state, sel, axis=1, out=rows[n])
     finally:
         mujoco.set_mju_user_warning(previous_handler)
+    if timing is not None:
+        timing["loop"] = time.perf_counter() - t_loop
 
     warning = batch.warning
     out: list[SimResult | RunFailure] = []

@@ -122,7 +122,8 @@ def _min_time(fn, repeats: int) -> float:
 def bench_batch(n_cars: int = 256, duration: float = 2.0, repeats: int = 5) -> dict:
     """simulate_many: per-car-step cost of closed-loop LQR vs a bare mj_step loop (min of repeats).
 
-    ``loop_*`` times the batch's stepping loop alone on prepared cars;
+    ``loop_*`` times the batch's time loop alone on prepared cars (not the
+    Batch set-up nor the SimResults); the bare loop makes as many mj_step calls;
     ``end_to_end_*`` times simulate_many itself (prepare: controller design,
     model compile, road plan; loop; SimResults).
     """
@@ -148,9 +149,23 @@ def bench_batch(n_cars: int = 256, duration: float = 2.0, repeats: int = 5) -> d
     _run_chunk(plans[:4], 1)  # warm up
     raw()
     car.reset(sc.s_start)
-    raw_s = _min_time(raw, repeats * 3) / n
-    one = _min_time(lambda: _run_chunk(plans, 1), repeats) / (n * n_cars)
-    two = _min_time(lambda: _run_chunk(plans, 2), repeats) / (n * n_cars)
+    def loop(threads):
+        timing: dict = {}
+        _run_chunk(plans, threads, timing)
+        return timing["loop"]
+
+    def raw_all():  # as many mj_step calls as the batch makes: same exposure to load
+        for _ in range(n_cars):
+            raw()
+
+    raws, ones, twos = [], [], []
+    for _ in range(repeats):  # interleaved, so load changes hit every entry alike
+        t0 = time.perf_counter()
+        raw_all()
+        raws.append((time.perf_counter() - t0) / (n * n_cars))
+        ones.append(loop(1) / (n * n_cars))
+        twos.append(loop(2) / (n * n_cars))
+    raw_s, one, two = min(raws), min(ones), min(twos)
     e2e = _min_time(lambda: simulate_many(runs, threads=1), 2) / (n * n_cars)
     return {
         "cars": n_cars, "steps": n,
