@@ -674,3 +674,7 @@ class ActiveSuspensionVectorEnv(VectorEnv):
 
 
 ActiveSuspensionEnv.__doc__ = ActiveSuspensionEnv.__doc__.format(kwargs=_KWARGS_DOC)
+make_config.__doc__ += "\n" + _KWARGS_DOC
+EnvConfig.__doc__ += "\n" + _KWARGS_DOC + """    s_start : float
+        Distance of the CG along the road at the start of an episode, m (5).
+"""

@@ -87,3 +87,9 @@ def test_too_much_memory_is_refused_before_allocating():
     runs = [dict(duration=float(steps) * 0.001 / 4)] * 8
     with pytest.raises(ParameterError, match=r"need about .* GB \(limit"):
         simulate_many(runs, threads=1)
+
+
+def test_every_parameter_is_documented():
+    from tests.unit.test_docs import _undocumented
+
+    assert _undocumented("halfcar_mj.batch") == []

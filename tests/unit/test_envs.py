@@ -119,3 +119,10 @@ def test_vector_env_equals_single_envs_with_next_step_autoreset():
 def test_bad_options_are_one_line_errors(kwargs, match):
     with pytest.raises(ParameterError, match=match):
         ActiveSuspensionEnv(**kwargs)
+
+
+def test_every_parameter_is_documented():
+    from tests.unit.test_docs import _undocumented
+
+    assert _undocumented("halfcar_mj.envs.suspension") == []
+    assert _undocumented("halfcar_mj.envs") == []

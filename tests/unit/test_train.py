@@ -1,0 +1,33 @@
+"""Smoke test of scripts/train: a few hundred SAC steps (skipped without the rl extra)."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("gymnasium", reason="gymnasium is in the dev extra")
+pytest.importorskip(
+    "stable_baselines3",
+    reason="stable_baselines3 is not installed (optional extra: pip install -e '.[rl]')")
+
+
+def _script():
+    path = Path(__file__).resolve().parents[2] / "scripts" / "train.py"
+    spec = importlib.util.spec_from_file_location("halfcar_train", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+def test_sac_trains_a_few_hundred_steps_and_saves(tmp_path):
+    train = _script()
+    out = tmp_path / "policy.zip"
+    res = train.train("sac", timesteps=300, seed=0, eval_episodes=1, out=out,
+                      episode_length=0.5)
+    assert out.is_file() and out.stat().st_size > 0
+    assert np.isfinite(res["policy_return"]) and np.isfinite(res["passive_return"])
+    assert res["passive_return"] < 0.0  # the road excites the car: every step costs
