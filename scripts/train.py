@@ -47,15 +47,20 @@ def evaluate(policy, episodes: int, seed: int, **kwargs) -> float:
 
 
 def train(algo: str = "sac", timesteps: int = 20000, seed: int = 0, eval_episodes: int = 5,
-          out: Path | None = None, **env_kwargs) -> dict:
+          out: Path | None = None, net_arch: tuple[int, ...] = (256, 256),
+          **env_kwargs) -> dict:
     """Train, evaluate against passive, optionally save; return the numbers."""
     import stable_baselines3 as sb3
+    import torch
+
+    torch.set_num_threads(1)  # small networks: threads only contend on a shared box
 
     env = make_env(seed=seed, **env_kwargs)
     cls = {"sac": sb3.SAC, "ppo": sb3.PPO}[algo]
     options = {"learning_starts": min(1000, timesteps // 2)} if algo == "sac" else {
         "n_steps": max(64, min(2048, timesteps // 2)), "batch_size": 64}
-    model = cls("MlpPolicy", env, seed=seed, verbose=0, **options)
+    model = cls("MlpPolicy", env, seed=seed, verbose=0,
+                policy_kwargs={"net_arch": list(net_arch)}, **options)
     t0 = time.perf_counter()
     model.learn(total_timesteps=timesteps)
     elapsed = time.perf_counter() - t0

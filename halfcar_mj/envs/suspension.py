@@ -10,6 +10,7 @@ single environment is a fleet of one, so the vector environment's sub-environmen
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from typing import Any
@@ -198,6 +199,10 @@ class _Fleet:
             for f in _ROW_FIELDS])
         self.ctrl_cols = offs["ctrl"] + np.arange(base.nu)
         car = HalfCar(base, cfg.params)
+        self.base_car = car
+        # Without parameter randomisation or rendering every episode runs on the
+        # base model: the road enters only through the mocap rows, so no compile.
+        self.shared_model = not cfg.param_scale and not render
         self.mocap_cols = _plan(car, 2, 0.0, 0.0, np.zeros(8), None).mocap_cols
         self.qfrc_cols = offs["qfrc_applied"] + car.dof_adr[2:]
         self.acc_adr = int(base.sensor_adr[base.sensor("body_acc").id]) + 2
@@ -213,6 +218,8 @@ class _Fleet:
         self.static = np.ones((n, 2))
         self.preview = np.zeros((n, cfg.episode_steps + 1, 2 * cfg.preview_points))
         self.rows = np.arange(n)
+        # Tire damping can only appear through the parameters (nominal or scaled).
+        self.damped = bool(cfg.params.front_tire_damping or cfg.params.rear_tire_damping)
 
     def _model(self, params: VehicleParams, road) -> mujoco.MjModel:
         opts = ModelOptions(u_max=self.cfg.u_max, timestep=self.cfg.timestep)
@@ -245,8 +252,13 @@ class _Fleet:
         """Begin a new episode for car i (its row and model; call commit() after)."""
         cfg = self.cfg
         params, road, speed, road_class, event = self.sample(rng)
-        model = self._model(params, road)
-        car = HalfCar(model, params)
+        if self.shared_model:  # nominal car, no pictures: only the road changes
+            model = self.model
+            car = copy.copy(self.base_car)
+            car.road = _ProfileSampler(road)
+        else:
+            model = self._model(params, road)
+            car = HalfCar(model, params)
         n_phys = cfg.episode_steps * cfg.frame_skip + 1
         plan = _plan(car, n_phys, speed, cfg.s_start, np.zeros(8), None)
         self.mocap_vals[i] = plan.mocap_vals
@@ -270,7 +282,8 @@ class _Fleet:
 
     def commit(self, ids: np.ndarray) -> None:
         """Give the batch the models of start(ids) (per-car fields), compute their sensors."""
-        _expand_models(self.batch, self.model, [self.models[i] for i in ids], ids)
+        if not self.shared_model:
+            _expand_models(self.batch, self.model, [self.models[i] for i in ids], ids)
         self.batch.forward(ids)
 
     # ---------------------------------------------------------------- stepping
@@ -278,24 +291,26 @@ class _Fleet:
         """Apply forces (n, 2) N to the cars ids (None: all) for one control period."""
         cfg = self.cfg
         sel = self.rows if ids is None else ids
+        rows = slice(None) if ids is None else ids[:, None]
         u = np.clip(action, -self.u_max, self.u_max)
-        self.state[sel[:, None], self.ctrl_cols[None, :]] = u
+        self.state[rows, self.ctrl_cols] = u
         comfort = np.zeros(sel.size)
         previous = mujoco.get_mju_user_warning()
         mujoco.set_mju_user_warning(_count_only)
         try:
             for _ in range(cfg.frame_skip):
                 k = self.k[sel]
-                self.state[sel[:, None], self.mocap_cols[None, :]] = self.mocap_vals[sel, k]
-                self.state[sel[:, None], self.qfrc_cols[None, :]] = self.qfrc_vals[sel, k]
-                self.batch.step(None if ids is None else ids)
+                self.state[rows, self.mocap_cols] = self.mocap_vals[sel, k]
+                if self.damped:
+                    self.state[rows, self.qfrc_cols] = self.qfrc_vals[sel, k]
+                self.batch.step(ids)
                 acc = self.sensordata[sel, self.acc_adr] + self.gravity_z
                 comfort += acc * acc
                 self.k[sel] += 1
         finally:
             mujoco.set_mju_user_warning(previous)
         k = self.k[sel]
-        self.state[sel[:, None], self.mocap_cols[None, :]] = self.mocap_vals[sel, k]
+        self.state[rows, self.mocap_cols] = self.mocap_vals[sel, k]
         self.steps[sel] += 1
         self._check(sel)
         x = self.table1(sel)
@@ -337,6 +352,30 @@ class _Fleet:
         if cfg.preview_points:
             parts.append(self.preview[sel, self.steps[sel]])
         return np.concatenate(parts, axis=1)
+
+
+class _ProfileSampler:
+    """Road height and slope from a RoadProfile, with RoadSampler's interface.
+
+    Linear between grid points as MuJoCo's heightfield, but in float64 (the
+    heightfield stores float32): used when episodes share one compiled model.
+    """
+
+    def __init__(self, road) -> None:
+        self.s = np.asarray(road.s, dtype=float)
+        self.z = np.asarray(road.z, dtype=float)
+        self.slopes = np.diff(self.z) / np.diff(self.s)
+
+    def height(self, s: np.ndarray) -> np.ndarray:
+        """Road height (m) at distance s (m); the edge value outside."""
+        return np.interp(s, self.s, self.z)
+
+    def slope(self, s: np.ndarray) -> np.ndarray:
+        """dz/ds of the segment containing s (right-continuous), 0 outside."""
+        s = np.asarray(s, dtype=float)
+        i = np.searchsorted(self.s, s, side="right") - 1
+        inside = (i >= 0) & (i < len(self.slopes))
+        return np.where(inside, self.slopes[np.clip(i, 0, len(self.slopes) - 1)], 0.0)
 
 
 def _spaces(fleet: _Fleet) -> tuple[gym.spaces.Box, gym.spaces.Box]:

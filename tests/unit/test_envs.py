@@ -79,9 +79,10 @@ def test_travel_limit_violation_terminates():
     assert terminated and not truncated
 
 
-def test_vector_env_equals_single_envs_with_next_step_autoreset():
+@pytest.mark.parametrize("param_scale", [None, {"front_spring_stiffness": (0.5, 1.5)}])
+def test_vector_env_equals_single_envs_with_next_step_autoreset(param_scale):
     kw = dict(episode_length=0.1, observation=("state", "sensors"), preview_points=2,
-              param_scale={"front_spring_stiffness": (0.5, 1.5)})
+              param_scale=param_scale)
     venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", **kw)
     assert isinstance(venv, ActiveSuspensionVectorEnv)
     singles = [ActiveSuspensionEnv(**kw) for _ in range(3)]

@@ -27,7 +27,7 @@ def test_sac_trains_a_few_hundred_steps_and_saves(tmp_path):
     train = _script()
     out = tmp_path / "policy.zip"
     res = train.train("sac", timesteps=300, seed=0, eval_episodes=1, out=out,
-                      episode_length=0.5)
+                      net_arch=(32, 32), episode_length=0.5)
     assert out.is_file() and out.stat().st_size > 0
     assert np.isfinite(res["policy_return"]) and np.isfinite(res["passive_return"])
     assert res["passive_return"] < 0.0  # the road excites the car: every step costs
