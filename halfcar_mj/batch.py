@@ -117,9 +117,15 @@ class _Setup:
     every: int
 
 
-def _resolve(index: int, run: Any) -> _Setup:
-    """Check a run's arguments and resolve them against its scenario (no compile)."""
+def _resolve(index: int, run: Any, cache: dict | None = None) -> _Setup:
+    """Check a run's arguments and resolve them against its scenario (no compile).
+
+    ``cache`` keeps scenarios loaded by name and their roads within one call
+    (both are deterministic), so a TOML is parsed and a road built once.
+    """
     from halfcar_mj.scenario import load_scenario
+
+    cache = {} if cache is None else cache
 
     if not isinstance(run, Mapping):
         raise ParameterError(f"runs[{index}] must be a dict of simulate's arguments, "
@@ -130,12 +136,23 @@ def _resolve(index: int, run: Any) -> _Setup:
                              f"expected one of {list(RUN_KEYS)}")
     try:
         r = {k: run.get(k, p.default) for k, p in inspect.signature(simulate).parameters.items()}
-        sc = load_scenario(r["scenario"])
+        named = isinstance(r["scenario"], str)
+        sc = cache.get(("scenario", r["scenario"])) if named else None
+        if sc is None:
+            sc = load_scenario(r["scenario"])
+            if named:
+                cache[("scenario", r["scenario"])] = sc
         plant = sc.vehicle if r["params"] is None else r["params"]
         if not isinstance(plant, VehicleParams):
             raise ParameterError(f"params must be a VehicleParams, got {type(plant).__name__}")
         opts = sc.model if r["model_options"] is None else r["model_options"]
-        road = sc.road() if r["road"] is None else r["road"]
+        road = r["road"]
+        if road is None:
+            road = cache.get(("road", id(sc))) if named else None
+            if road is None:
+                road = sc.road()
+                if named:
+                    cache[("road", id(sc))] = road
         speed = sc.speed if r["speed"] is None else float(r["speed"])
         if not (math.isfinite(speed) and speed >= 0):
             raise ParameterError(f"speed must be a finite number >= 0 m/s, got {speed!r}")
@@ -391,7 +408,8 @@ def simulate_many(
                              f"got {type(runs).__name__}")
     nthread = 0 if threads is None else integer("threads", threads, low=1)
     batch_size = integer("batch_size", batch_size, low=1)
-    setups = [_resolve(i, run) for i, run in enumerate(runs)]
+    cache: dict = {}
+    setups = [_resolve(i, run, cache) for i, run in enumerate(runs)]
     _check_memory(setups, batch_size)
 
     groups: dict[tuple, list[_Setup]] = {}

@@ -202,14 +202,19 @@ def bench_env(n_envs: int = 256, n_steps: int = 100, repeats: int = 3) -> dict:
             batch.step(nstep=frame_skip)
 
     open_loop()
-    env_s = min(_min_time(lambda: (venv.reset(seed=0), env_loop()), 1) for _ in range(repeats))
+    env_loop()  # warm up
+    env_s = _min_time(env_loop, repeats)  # 3 x 100 steps < one 500-step episode: no resets
     open_s = _min_time(open_loop, repeats)
+    reset_s = _min_time(lambda: venv.reset(seed=1), 2) / n_envs
+    per_step = env_s / (n_envs * n_steps)
+    amortised = per_step + reset_s / venv.config.episode_steps
     return {
         "envs": n_envs, "env_steps": n_steps, "frame_skip": frame_skip,
-        "env_steps_per_s": n_envs * n_steps / env_s,
+        "env_steps_per_s": 1.0 / per_step,
         "open_loop_steps_per_s": n_envs * n_steps / open_s,
         "ratio": open_s / env_s,
-        "note": "env time includes one reset of all envs (new roads, models)",
+        "reset_ms_per_env": reset_s * 1e3,
+        "ratio_with_autoreset_every_5s": open_s / (n_envs * n_steps) / amortised,
         "targets": {"ratio": 0.8},
     }
 
