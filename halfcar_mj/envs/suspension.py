@@ -177,6 +177,8 @@ class _Episode:
     speed: float
     road_class: str
     event: str
+    params: VehicleParams
+    road: Any
 
 
 class _Fleet:
@@ -275,7 +277,7 @@ class _Fleet:
         self.models[i] = model
         self.episodes[i] = _Episode(car, plan.mocap_vals, self.qfrc_vals[i], self.preview[i],
                                     plan.obs_map, self.k_tire[i], self.static[i], speed,
-                                    road_class, event)
+                                    road_class, event, params, road)
         self.k[i] = 0
         self.steps[i] = 0
         self.batch.warning[i] = 0

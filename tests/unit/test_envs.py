@@ -127,3 +127,20 @@ def test_every_parameter_is_documented():
 
     assert _undocumented("halfcar_mj.envs.suspension") == []
     assert _undocumented("halfcar_mj.envs") == []
+
+
+def test_zero_force_episode_follows_simulate_passive():
+    """The env's physics is simulate's: same road, speed and car, zero force = passive."""
+    from halfcar_mj import simulate
+
+    # param_scale (1, 1) takes the compiled-model path, whose road is the heightfield's.
+    env = ActiveSuspensionEnv(param_scale={"body_mass": (1.0, 1.0)}, episode_length=0.5,
+                              road_classes=("C",), events=("bump",), event_probability=1.0)
+    obs = [env.reset(seed=3)[0]]
+    for _ in range(49):
+        obs.append(env.step(np.zeros(2))[0])
+    ep = env._fleet.episodes[0]
+    ref = simulate("passive", "seed", params=ep.params, road=ep.road, speed=ep.speed,
+                   duration=0.5, x0=np.zeros(8))
+    np.testing.assert_allclose(np.array(obs), ref.x[::10], rtol=0, atol=1e-12)
+    assert np.max(np.abs(ref.x[:, 0])) > 1e-3  # the road did excite the car
