@@ -217,6 +217,180 @@ def bench_env(n_envs: int = 256, n_steps: int = 100, repeats: int = 3) -> dict:
         "ratio_with_autoreset_every_5s": open_s / (n_envs * n_steps) / amortised,
         "targets": {"ratio": 0.8},
     }
+def bench_compare(repeats: int = 3) -> dict:
+    """Seconds of ``halfcar compare --scenario seed`` (no video), after the imports.
+
+    Returns ``compare_s`` (the first run in this process, with the fuzzy
+    controller's numba cache load) and ``compare_warm_s`` (the least of
+    ``repeats`` further runs), each including the report folder.
+    """
+    import tempfile
+
+    import matplotlib.figure  # noqa: F401
+    import scipy.integrate  # noqa: F401
+
+    import halfcar_mj.controllers.fuzzy  # noqa: F401
+    import halfcar_mj.simulate  # noqa: F401
+    from halfcar_mj.compare import compare
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        compare("seed", out=Path(tmp) / "first")
+        out["compare_s"] = time.perf_counter() - t0
+        warm = []
+        for i in range(repeats):
+            t0 = time.perf_counter()
+            compare("seed", out=Path(tmp) / f"warm{i}")
+            warm.append(time.perf_counter() - t0)
+        out["compare_warm_s"] = min(warm)
+    out["target_s"] = 3.0
+    return out
+
+
+def bench_sweep(n_runs: int = 200, duration: float = 10.0, workers=(1, 2),
+          controllers=("passive", "lqr"), out=None) -> dict:
+    """Throughput of :func:`halfcar_mj.sweep.run_sweep` on local clusters of 1 and 2 workers.
+
+    Runs ``n_runs`` Monte-Carlo runs (ISO 8608 class C roads at 20 m/s, body
+    mass +-20 %, spring and tire stiffness +-15 %, over ``controllers``) of
+    ``duration`` s on each cluster size, timed from the first submission to the
+    last stored row (the cluster's start-up is timed apart).
+
+    Worker processes are spawned, so a script calling this must do so under
+    ``if __name__ == "__main__":``.
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs per cluster size (split evenly over ``controllers``).
+    duration : float
+        Simulated time of each run in s.
+    workers : tuple of int
+        The cluster sizes (worker counts) to time.
+    controllers : tuple of str
+        Names of the controllers to run.
+    out : str, os.PathLike or None
+        Folder for the temporary results files; None means the system's temp folder.
+
+    Returns
+    -------
+    dict
+        ``n_runs``, ``duration``, ``runs_per_s`` and ``startup_s`` per worker
+        count, ``speedup`` (runs/s at the largest over the smallest worker
+        count), ``projected_1e4_runs_s`` (10^4 runs of 10 s simulated time at the
+        largest worker count, start-up included), ``busy`` (fraction of the
+        workers' time spent in runs), ``cpu_per_run_s`` and
+        ``projected_1e4_runs_cpu_s`` (the projection from CPU time: what an
+        otherwise idle machine gives), ``load_average`` (of the machine after
+        the bench; other processes competing for the cores lower the rates).
+    """
+    import math
+    import os
+    import tempfile
+
+    from halfcar_mj.errors import HalfcarError
+    from halfcar_mj.sweep import parse_sweep, read_runs, run_sweep
+    from halfcar_mj.sweep.cluster import check_workers, local_cluster
+
+    per_ctrl = max(1, math.ceil(n_runs / len(controllers)))
+    data = {
+        "name": "bench", "scenario": "seed", "controllers": list(controllers),
+        "duration": float(duration),
+        "grid": {"speed": [20.0], "road_class": ["C"]},
+        "monte_carlo": {"samples": per_ctrl, "seed": 1,
+                        "body_mass": {"relative": 0.2},
+                        "spring_stiffness": {"relative": 0.15},
+                        "tire_stiffness": {"relative": 0.15}},
+    }
+    sw = parse_sweep(data, source="<bench>")
+    result: dict = {"n_runs": sw.n_runs, "duration": float(duration),
+                              "runs_per_s": {}, "startup_s": {}, "seconds": {},
+                              "busy": {}, "cpu_per_run_s": {}}
+    with tempfile.TemporaryDirectory(dir=out) as tmp:
+        for w in workers:
+            t0 = time.perf_counter()
+            cluster, client = local_cluster(w)
+            try:
+                check_workers(client)
+                result["startup_s"][w] = time.perf_counter() - t0
+                stats = run_sweep(sw, Path(tmp) / f"bench-{w}.sqlite", client=client)
+            finally:
+                client.close()
+                cluster.close()
+            if stats["failed"] or stats["lost"]:
+                raise HalfcarError(f"bench: {stats['failed']} runs failed, {stats['lost']} "
+                                   f"batches lost on {w} workers")
+            rows = read_runs(Path(tmp) / f"bench-{w}.sqlite")
+            result["seconds"][w] = stats["seconds"]
+            result["runs_per_s"][w] = len(rows) / stats["seconds"]
+            # Fraction of the workers' time spent inside runs (the rest: scheduling,
+            # transfers, storing) and the CPU time of one run (independent of load).
+            result["busy"][w] = sum(r["seconds"] for r in rows) / (w * stats["seconds"])
+            result["cpu_per_run_s"][w] = sum(r["cpu_seconds"] for r in rows) / len(rows)
+    lo, hi = min(workers), max(workers)
+    result["speedup"] = result["runs_per_s"][hi] / result["runs_per_s"][lo]
+    scale = 1e4 * (10.0 / duration)
+    result["projected_1e4_runs_s"] = scale / result["runs_per_s"][hi] + result["startup_s"][hi]
+    # The same on an otherwise idle machine: CPU time per run spread over the workers.
+    result["projected_1e4_runs_cpu_s"] = (scale * result["cpu_per_run_s"][hi] / hi
+                                          + result["startup_s"][hi])
+    result["load_average"] = os.getloadavg()
+    return result
+
+
+
+
+def bench_render(width: int = 640, height: int = 480, n_frames: int = 240,
+                 repeats: int = 3) -> dict:
+    """ms per frame of the video pipeline, min over repeats, for both qualities.
+
+    ``q_render_ms``: draw + strip chart + read back; ``q_encode_ms``: that plus
+    H.264 encoding to an MP4 (ffmpeg start-up included); ``q_setup_s``: display
+    model, chart, GL and MuJoCo contexts. The seed scenario with LQR at 30 fps.
+    """
+    import tempfile
+
+    from halfcar_mj import render
+    from halfcar_mj.render import video
+    from halfcar_mj.render.compositor import Compositor
+    from halfcar_mj.simulate import simulate
+
+    fps = 30.0
+    result = simulate("lqr", "seed", duration=n_frames / fps + 0.01)
+    out: dict = {"width": width, "height": height, "n_frames": n_frames}
+    with tempfile.TemporaryDirectory() as tmp:
+        for quality in ("fast", "high"):
+            opts = render.VideoOptions(width=width, height=height, fps=fps, quality=quality,
+                                       quiet=True)
+            plan = video.plan([result], opts, ["lqr"])
+            setup, draw, encode = [], [], []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                comp = Compositor(plan.results, plan.labels, opts, plan.span)
+                setup.append(time.perf_counter() - t0)
+                try:
+                    comp.frame(0.0)
+                    t0 = time.perf_counter()
+                    for t in plan.times:
+                        comp.frame(float(t))
+                    draw.append((time.perf_counter() - t0) / plan.n_frames * 1e3)
+
+                    def gen(comp=comp, plan=plan):
+                        for t in plan.times:
+                            yield comp.frame(float(t))
+
+                    t0 = time.perf_counter()
+                    render.write_video(gen(), Path(tmp) / f"{quality}.mp4", fps,
+                                       quality=quality)
+                    encode.append((time.perf_counter() - t0) / plan.n_frames * 1e3)
+                finally:
+                    comp.close()
+            out[f"{quality}_setup_s"] = min(setup)
+            out[f"{quality}_render_ms"] = min(draw)
+            out[f"{quality}_encode_ms"] = min(encode)
+    out["targets"] = {"fast_encode_ms": 10.0}
+    return out
 
 
 def main() -> None:
@@ -236,21 +410,15 @@ def main() -> None:
         elif section == "fuzzy":
             results[section] = bench_fuzzy()
         elif section == "render":
-            from halfcar_mj.render import bench
-
-            results[section] = bench(n_frames=240)  # 8 s at 30 fps: encoder start-up amortised
+            results[section] = bench_render()  # 8 s at 30 fps: encoder start-up amortised
         elif section == "compare":
-            from halfcar_mj.report import bench_compare
-
             results[section] = bench_compare()
         elif section == "batch":
             results[section] = bench_batch()
         elif section == "env":
             results[section] = bench_env()
         elif section == "sweep":
-            from halfcar_mj.sweep import bench
-
-            results[section] = bench()
+            results[section] = bench_sweep()
         print(f"== {section} ({time.perf_counter() - t0:.1f} s)")
         for key, value in results[section].items():
             if isinstance(value, float):

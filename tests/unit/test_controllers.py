@@ -73,9 +73,9 @@ def test_closed_loop_is_stable_in_mujoco_random_vehicles(p):
 @pytest.mark.parametrize(
     "kwargs, needle",
     [
-        ({"x_max": [0.1] * 7}, "x_max must have shape (8,), found (7,)"),
-        ({"x_max": [0.0] + [0.1] * 7}, "x_max must be finite and > 0"),
-        ({"u_max": [3000.0, -1.0]}, "u_max must be finite and > 0"),
+        ({"x_max": [0.1] * 7}, "x_max must be 4 or 8 numbers"),
+        ({"x_max": [0.0] + [0.1] * 7}, "x_max[0] must be > 0"),
+        ({"u_max": [3000.0, -1.0]}, "u_max[1] must be > 0"),
         ({"R": np.zeros((2, 2))}, "R must be positive definite"),
         ({"Q": -np.eye(8)}, "Q must be positive semi-definite"),
         ({"Q": np.eye(7)}, "Q must have shape (8, 8), found (7, 7)"),
@@ -91,11 +91,17 @@ def test_factory_names_and_options():
     for name in CONTROLLERS:
         c = make(name, VehicleParams())
         assert isinstance(c, Controller) and c.name == name
+        if name == "preview":  # looks ahead: it needs the run's road (prepare(ctx))
+            from halfcar_mj.errors import SimulationError
+
+            with pytest.raises(SimulationError, match="prepare"):
+                c(np.zeros(OBS_SIZE))
+            continue
         u = c(np.zeros(OBS_SIZE))
         np.testing.assert_allclose(u, np.zeros(2), atol=1e-9)  # fuzzy: 0 up to rounding
     with pytest.raises(ParameterError) as exc:
-        make("mpc")
-    assert "mpc" in str(exc.value) and "lqr" in str(exc.value) and "skyhook" in str(exc.value)
+        make("pid")
+    assert "pid" in str(exc.value) and "mpc" in str(exc.value) and "hinf" in str(exc.value)
     with pytest.raises(ParameterError, match="unknown option 'gain' for controller 'lqr'"):
         make("lqr", gain=3)
     with pytest.raises(ParameterError, match="c_sky"):
@@ -107,8 +113,11 @@ def test_factory_names_and_options():
 
 
 def test_skyhook_pushes_against_body_corner_velocity():
+    from halfcar_mj.controllers.base import obs_layout
+
     obs = np.zeros(OBS_SIZE)
-    obs[4], obs[5] = 0.2, -0.1
+    obs[obs_layout().corner_v] = 0.2, -0.1
+    obs[4], obs[5] = 7.0, 7.0  # x5, x6 hold the same corner velocities in a real run
     np.testing.assert_allclose(Skyhook(c_sky=2000.0)(obs), [-400.0, 200.0])
 
 

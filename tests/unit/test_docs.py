@@ -15,6 +15,7 @@ import pytest
 
 MODULES = [
     "halfcar_mj.params",
+    "halfcar_mj.vehicles",
     "halfcar_mj.analytic",
     "halfcar_mj.model",
     "halfcar_mj.simulate",
@@ -29,7 +30,14 @@ MODULES = [
     "halfcar_mj.controllers.fuzzy",
     "halfcar_mj.controllers",
     "halfcar_mj.render",
-    "halfcar_mj.report",
+    "halfcar_mj.compare.run",
+    "halfcar_mj.compare.claims",
+    "halfcar_mj.compare.extra",
+    "halfcar_mj.compare.plots",
+    "halfcar_mj.compare.write",
+    "halfcar_mj.modal",
+    "halfcar_mj._table",
+    "halfcar_mj._figure",
     "halfcar_mj.tune",
     "halfcar_mj.frequency",
     "halfcar_mj.sweep",
