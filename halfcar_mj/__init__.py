@@ -28,6 +28,7 @@ __all__ = [
     "HalfcarError",
     "ParameterError",
     "RenderError",
+    "RunFailure",
     "Scenario",
     "ScenarioError",
     "SimResult",
@@ -36,5 +37,16 @@ __all__ = [
     "metrics",
     "road",
     "simulate",
+    "simulate_many",
 ]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    # simulate_many and RunFailure live in halfcar_mj.batch (mujoco.batch, numba):
+    # imported on first use, so ``import halfcar_mj`` stays light.
+    if name in ("simulate_many", "RunFailure"):
+        from halfcar_mj import batch
+
+        return getattr(batch, name)
+    raise AttributeError(f"module 'halfcar_mj' has no attribute {name!r}")

@@ -193,7 +193,70 @@ def simulate(
     SimulationError
         If the run diverges or leaves the physical bounds of the vehicle.
     """
+    a = resolve_args(controller, scenario, params, duration, control_dt=control_dt,
+                     controller_options=controller_options, design_params=design_params,
+                     model_options=model_options, road=road, speed=speed, x0=x0)
+    ctrl = make_controller(a)
+    model = build_model(a.plant, a.road, a.opts)
+    car = Vehicle(model, a.plant)
+    every = _control_every(a.control_dt, model.opt.timestep)
+    return run(car, ctrl, a.speed, a.duration, a.x0, a.scenario.s_start, every,
+               scenario=a.scenario.name, model_options=a.opts, road_profile=a.road)
+
+
+@dataclass(frozen=True)
+class RunArgs:
+    """:func:`simulate`'s arguments, checked and resolved against the scenario.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    plant : vehicle parameters simulated
+    opts : ModelOptions
+    road : RoadProfile
+    speed : float, m/s
+    duration : float, s
+    x0 : numpy.ndarray, the initial state error
+    controller : str or Controller, as given
+    options : dict, controller options (scenario's updated by the run's), names only
+    design : vehicle parameters the controller is designed on (names only)
+    control_dt : float or None, s
+    """
+
+    scenario: object
+    plant: object
+    opts: ModelOptions
+    road: object
+    speed: float
+    duration: float
+    x0: np.ndarray
+    controller: object
+    options: dict
+    design: object
+    control_dt: float | None
+
+
+def resolve_args(controller="lqr", scenario="seed", params=None, duration=None, *,
+                 control_dt=None, controller_options=None, design_params=None,
+                 model_options=None, road=None, speed=None, x0=None) -> RunArgs:
+    """Check :func:`simulate`'s arguments and resolve them against the scenario (no compile).
+
+    Parameters
+    ----------
+    controller, scenario, params, duration, control_dt, controller_options : see simulate
+    design_params, model_options, road, speed, x0 : see simulate
+
+    Returns
+    -------
+    RunArgs
+
+    Raises
+    ------
+    ParameterError
+        Bad input, named.
+    """
     from halfcar_mj.scenario import Scenario, load_scenario
+    from halfcar_mj.vehicles import layout
 
     if not isinstance(scenario, (str, Scenario)) and not hasattr(scenario, "__fspath__"):
         raise ParameterError(
@@ -208,8 +271,6 @@ def simulate(
     speed = sc.speed if speed is None else _checks.number("speed", speed, "m/s", low=0.0)
     duration = sc.duration if duration is None else duration
     duration = _checks.number("duration", duration, "s", low=0.0, strict=True)
-    from halfcar_mj.vehicles import layout
-
     lay = layout(plant)
     if x0 is None:  # the scenario's; a scenario at rest fits any vehicle
         x0 = sc.x0 if np.any(sc.x0) else np.zeros(lay.n_states)
@@ -218,7 +279,8 @@ def simulate(
         raise ParameterError(
             f"x0 must have {lay.n_states} entries (the {lay.vehicle} car's state "
             f"{', '.join(lay.state_names)}), found {x0.size}")
-
+    options: dict = {}
+    design = None
     if isinstance(controller, str):
         options = dict(sc.controller_options.get(controller, {}))
         options.update(controller_options or {})
@@ -227,7 +289,6 @@ def simulate(
             raise ParameterError(
                 f"design_params must be {type(plant).__name__} like params, got "
                 f"{type(design).__name__}")
-        ctrl = make(controller, design, **options)
     else:
         if controller_options:
             raise ParameterError("controller_options apply to a controller given by name only")
@@ -235,12 +296,24 @@ def simulate(
             raise ParameterError(
                 f"controller must be a name or a callable controller, got "
                 f"{type(controller).__name__}")
-        ctrl = controller
-    model = build_model(plant, road, opts)
-    car = Vehicle(model, plant)
-    every = _control_every(sc.control_dt if control_dt is None else control_dt, model.opt.timestep)
-    return run(car, ctrl, speed, duration, x0, sc.s_start, every, scenario=sc.name,
-               model_options=opts, road_profile=road)
+    return RunArgs(sc, plant, opts, road, float(speed), float(duration), x0, controller,
+                   options, design, sc.control_dt if control_dt is None else control_dt)
+
+
+def make_controller(a: RunArgs) -> Controller:
+    """The run's controller: built by name on ``a.design``, or the instance given.
+
+    Parameters
+    ----------
+    a : RunArgs
+
+    Returns
+    -------
+    Controller
+    """
+    if isinstance(a.controller, str):
+        return make(a.controller, a.design, **a.options)
+    return a.controller
 
 
 def _plan_size(car: Vehicle, speed: float, duration: float, s_start: float) -> int:
@@ -354,6 +427,182 @@ def _check_command(ctrl: Controller, value, n: int) -> np.ndarray:
     return u
 
 
+#: The row recorded per step (mj_getState), captured after the road is placed and
+#: before the step: [qpos, qvel, act, ctrl (the command of the previous step), mocap_pos].
+STATE_SPEC = (mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_QVEL
+              | mujoco.mjtState.mjSTATE_ACT | mujoco.mjtState.mjSTATE_CTRL
+              | mujoco.mjtState.mjSTATE_MOCAP_POS)
+
+
+@dataclass
+class Plan:
+    """Everything a run computes before its loop (:func:`plan`), for one car.
+
+    Attributes
+    ----------
+    car, ctrl : the Vehicle (its data at the initial state) and the prepared controller
+    speed : float, m/s; control_every : int, physics steps per control period
+    n : int, steps; t, s_cg : (n,) s, m
+    road_z, road_zdot : (n, n_c) m, m/s under the wheels
+    mocap : (n, nmocap, 3) m, the mocap positions written before each step
+    qfrc : (n, nv) N, the tire-damping forces written before each step, or None (undamped)
+    ns : int, numbers in a recorded row (STATE_SPEC)
+    obs_map : (n_obs, ns), obs = obs_map @ row
+    state_gain : (nu, ns) or None, u = state_gain @ row for a static linear law
+    obs : (n_obs,) work array for the observation
+    """
+
+    car: Vehicle
+    ctrl: Controller
+    speed: float
+    control_every: int
+    n: int
+    t: np.ndarray
+    s_cg: np.ndarray
+    road_z: np.ndarray
+    road_zdot: np.ndarray
+    mocap: np.ndarray
+    qfrc: np.ndarray | None
+    ns: int
+    obs_map: np.ndarray
+    state_gain: np.ndarray | None
+    obs: np.ndarray
+
+    def result(self, states, sensors, scenario="", model_options=None,
+               road_profile=None) -> SimResult:
+        """The SimResult from the recorded rows ``states`` ((n + 1, ns)) and ``sensors``.
+
+        Parameters
+        ----------
+        states : numpy.ndarray, shape (n + 1, ns)
+        sensors : numpy.ndarray, shape (n, nsensordata)
+        scenario : str
+        model_options : ModelOptions, optional
+        road_profile : RoadProfile, optional
+
+        Returns
+        -------
+        SimResult
+        """
+        m = self.car.model
+        col = m.nq + m.nv + m.na
+        u_cmd = states[1:, col : col + m.nu]
+        return _result(self.car, self.ctrl, self.t, self.s_cg, states[: self.n], sensors, u_cmd,
+                       self.control_every, self.road_z, self.road_zdot, self.speed, scenario,
+                       model_options or ModelOptions(), road_profile)
+
+
+def plan(car: Vehicle, ctrl: Controller, speed: float, duration: float, x0: np.ndarray,
+         s_start: float, control_every: int, road_profile=None) -> Plan:
+    """The part of a run before its loop: checks, road arrays, initial state, controller.
+
+    Checks the road coverage and memory (:func:`_plan_size`) and the Euler step
+    (:func:`check_stability`), precomputes the road under the wheels, places the
+    car at equilibrium plus ``x0`` (``car.data``, after ``mj_forward``), calls the
+    controller's ``prepare(ctx)`` if it has one, then ``reset()``.
+
+    Parameters
+    ----------
+    car, ctrl, speed, duration, x0, s_start, control_every, road_profile : see :func:`run`
+
+    Returns
+    -------
+    Plan
+
+    Raises
+    ------
+    ParameterError
+        As :func:`run`, before anything is stepped.
+    """
+    m, d = car.model, car.data
+    dt = float(m.opt.timestep)
+    n = _plan_size(car, speed, duration, s_start)
+    check_stability(car, ctrl, control_every)
+    t, s_cg, road_z, road_zdot, mocap, qfrc = road_arrays(car, speed, n, s_start)
+
+    # Initial state: equilibrium on the road at t = 0 plus the error x0.
+    car.reset(s_start)
+    car.place(s_start, road_z[0], road_zdot[0])
+    car.set_state(x0, road_z[0])
+    mujoco.mj_forward(m, d)
+    if hasattr(ctrl, "prepare"):
+        ctrl.prepare(RunContext(dt, dt * control_every, float(speed), float(s_start),
+                                road_profile, car.axle_x.copy(), car.tracks, road_z,
+                                road_zdot))
+    ctrl.reset()
+    obs_map = observation_map(car)
+    gain = getattr(ctrl, "obs_gain", None)
+    state_gain = None
+    if gain is not None:  # linear state feedback: u = -G obs = (-G obs_map) row, one product
+        state_gain = np.ascontiguousarray(-np.asarray(gain, dtype=float) @ obs_map)
+    return Plan(car, ctrl, float(speed), control_every, n, t, s_cg, road_z, road_zdot, mocap,
+                qfrc, obs_map.shape[1], obs_map, state_gain, np.zeros(obs_map.shape[0]))
+
+
+def road_arrays(car: Vehicle, speed: float, n: int, s_start: float):
+    """The road of n steps: t, s_cg, road_z, road_zdot, mocap rows, tire-damping forces.
+
+    Parameters
+    ----------
+    car : Vehicle
+    speed : float
+        m/s.
+    n : int
+        Physics steps.
+    s_start : float
+        Distance of the CG along the road at t = 0, m.
+
+    Returns
+    -------
+    tuple
+        ``t`` (n,) s, ``s_cg`` (n,) m, ``road_z`` (n, n_c) m, ``road_zdot`` (n, n_c) m/s,
+        ``mocap`` (n, nmocap, 3) m and ``qfrc`` (n, nv) N or None (undamped tires).
+    """
+    m, d = car.model, car.data
+    t = np.arange(n) * float(m.opt.timestep)
+    s_cg = s_start + speed * t
+    axle_s = s_cg[:, None] + car.axle_x[None, :]
+    road_z, slope = car.road.under(axle_s, car.tracks)
+    road_zdot = speed * slope
+
+    # Mocap rows per step: carrier at s_cg, road points under the wheels (the
+    # precomputed road: mocap z is what the tire springs see).
+    mocap = np.zeros((n, m.nmocap, 3))
+    mocap[:] = d.mocap_pos
+    mocap[:, car.carrier_mocap, 0] = s_cg
+    mocap[:, car.road_mocap, 0] = axle_s
+    mocap[:, car.road_mocap, 2] = road_z
+    qfrc = None
+    if np.any(car.tire_damping):
+        qfrc = np.zeros((n, m.nv))
+        qfrc[:, car.wheel_dof] = car.tire_damping * road_zdot
+    return t, s_cg, road_z, road_zdot, mocap, qfrc
+
+
+def observation_map(car: Vehicle) -> np.ndarray:
+    """(n_obs, ns) matrix: the observation is ``observation_map(car) @ row`` (STATE_SPEC row).
+
+    Parameters
+    ----------
+    car : Vehicle
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    m = car.model
+    # Observation = obs_map @ row (see controllers.base): the position states and the
+    # body-corner displacements subtract the road points' z.
+    ns = mujoco.mj_stateSize(m, STATE_SPEC)
+    mocap_col = m.nq + m.nv + m.na + m.nu
+    Oq, Ov, Or = observation_matrices(car.params)
+    obs_map = np.zeros((Oq.shape[0], ns))
+    obs_map[:, car.qpos_adr] = Oq
+    obs_map[:, m.nq + car.dof_adr] = Ov
+    obs_map[:, mocap_col + 3 * car.road_mocap + 2] = -Or
+    return obs_map
+
+
 def run(
     car: Vehicle,
     ctrl: Controller,
@@ -404,64 +653,16 @@ def run(
         motion leaves the vehicle's physical bounds (with the time and state).
     """
     m, d = car.model, car.data
-    lay = car.layout
-    dt = float(m.opt.timestep)
-    n = _plan_size(car, speed, duration, s_start)
-    check_stability(car, ctrl, control_every)
-    t = np.arange(n) * dt
-    s_cg = s_start + speed * t
-    axle_s = s_cg[:, None] + car.axle_x[None, :]
-    road_z, slope = car.road.under(axle_s, car.tracks)
-    road_zdot = speed * slope
-
-    # Mocap rows per step: carrier at s_cg, road points under the wheels (the
-    # precomputed road: mocap z is what the tire springs see).
-    mocap = np.zeros((n, m.nmocap, 3))
-    mocap[:] = d.mocap_pos
-    mocap[:, car.carrier_mocap, 0] = s_cg
-    mocap[:, car.road_mocap, 0] = axle_s
-    mocap[:, car.road_mocap, 2] = road_z
-    damped = bool(np.any(car.tire_damping))
-    qfrc = np.zeros((n, m.nv))
-    qfrc[:, car.wheel_dof] = car.tire_damping * road_zdot
-
-    # Initial state: equilibrium on the road at t = 0 plus the error x0.
-    car.reset(s_start)
-    car.place(s_start, road_z[0], road_zdot[0])
-    car.set_state(x0, road_z[0])
-    mujoco.mj_forward(m, d)
-    if hasattr(ctrl, "prepare"):
-        ctrl.prepare(RunContext(dt, dt * control_every, float(speed), float(s_start),
-                                road_profile, car.axle_x.copy(), car.tracks, road_z,
-                                road_zdot))
-    ctrl.reset()
-
-    # One row per step, captured after the road is placed and before the step:
-    # [qpos, qvel, act, ctrl (the command of the previous step), mocap_pos].
-    spec = (mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_QVEL
-            | mujoco.mjtState.mjSTATE_ACT | mujoco.mjtState.mjSTATE_CTRL
-            | mujoco.mjtState.mjSTATE_MOCAP_POS)
-    ns = mujoco.mj_stateSize(m, spec)
-    ctrl_col = m.nq + m.nv + m.na
-    mocap_col = ctrl_col + m.nu
-    states = np.zeros((n + 1, ns))
+    p = plan(car, ctrl, speed, duration, x0, s_start, control_every, road_profile)
+    n, t, spec, gain, obs = p.n, p.t, STATE_SPEC, p.state_gain, p.obs
+    mocap, qfrc, damped = p.mocap, p.qfrc, p.qfrc is not None
+    states = np.zeros((n + 1, p.ns))
     sensors = np.zeros((n, m.nsensordata))
-
-    # Observation = obs_map @ row (see controllers.base): the position states and the
-    # body-corner displacements subtract the road points' z.
-    Oq, Ov, Or = observation_matrices(car.params)
-    obs_map = np.zeros((Oq.shape[0], ns))
-    obs_map[:, car.qpos_adr] = Oq
-    obs_map[:, m.nq + car.dof_adr] = Ov
-    obs_map[:, mocap_col + 3 * car.road_mocap + 2] = -Or
-    gain = getattr(ctrl, "obs_gain", None)
-    if gain is not None:  # linear state feedback: u = -G obs = (-G obs_map) row, one product
-        state_gain = np.ascontiguousarray(-np.asarray(gain, dtype=float) @ obs_map)
-    obs = np.zeros(obs_map.shape[0])
     # ndarray.dot(v, out) is the cheapest matrix-vector product from Python (no ufunc
     # machinery); out must be C-contiguous float64 of the right shape, as d.ctrl is.
-    gain_dot = state_gain.dot if gain is not None else None
-    obs_dot = obs_map.dot
+    gain_dot = gain.dot if gain is not None else None
+    obs_dot = p.obs_map.dot
+    n_corners = car.layout.n_corners
 
     mocap_pos, qfrc_applied, ctrl_buf = d.mocap_pos, d.qfrc_applied, d.ctrl
     sensordata = d.sensordata
@@ -486,7 +687,7 @@ def run(
                     else:
                         obs_dot(row, obs)
                         if k == 0:
-                            ctrl_buf[:] = _check_command(ctrl, ctrl(obs), lay.n_corners)
+                            ctrl_buf[:] = _check_command(ctrl, ctrl(obs), n_corners)
                         else:
                             ctrl_buf[:] = ctrl(obs)
                 step(m, d)
@@ -497,9 +698,7 @@ def run(
     finally:
         mujoco.set_mju_user_warning(previous_handler)
     _check_diverged(d, states, t)
-    u_cmd = states[1:, ctrl_col : ctrl_col + m.nu]
-    return _result(car, ctrl, t, s_cg, states[:n], sensors, u_cmd, control_every, road_z,
-                   road_zdot, speed, scenario, model_options or ModelOptions(), road_profile)
+    return p.result(states, sensors, scenario, model_options, road_profile)
 
 
 class _Bounds:

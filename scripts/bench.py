@@ -15,13 +15,17 @@ import halfcar_mj  # noqa: F401  (GL backend before mujoco)
 SECTIONS = ("loop", "fuzzy", "render", "compare", "sweep", "batch", "env")
 
 
-def _median_time(fn, repeats: int) -> float:
+def _times(fn, repeats: int) -> list[float]:
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return times
+
+
+def _median_time(fn, repeats: int) -> float:
+    return statistics.median(_times(fn, repeats))
 
 
 def bench_loop(repeats: int = 7) -> dict:
@@ -111,12 +115,7 @@ def bench_fuzzy(n_calls: int = 300, seed: int = 0) -> dict:
 
 
 def _min_time(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+    return min(_times(fn, repeats))
 
 
 def bench_batch(n_cars: int = 256, duration: float = 2.0, repeats: int = 5) -> dict:
@@ -145,7 +144,9 @@ def bench_batch(n_cars: int = 256, duration: float = 2.0, repeats: int = 5) -> d
 
     runs = [dict(controller="lqr", duration=duration, speed=4.0 + 2.0 * i / n_cars)
             for i in range(n_cars)]
-    plans = [_build(_resolve(i, r), {}) for i, r in enumerate(runs)]
+    cache, designs, used = {}, {}, set()
+    resolved = [_resolve(i, r, cache) for i, r in enumerate(runs)]
+    plans = [_build(i, a, every, designs, used) for i, (a, _, every) in enumerate(resolved)]
     _run_chunk(plans[:4], 1)  # warm up
     raw()
     car.reset(sc.s_start)
@@ -217,6 +218,8 @@ def bench_env(n_envs: int = 256, n_steps: int = 100, repeats: int = 3) -> dict:
         "ratio_with_autoreset_every_5s": open_s / (n_envs * n_steps) / amortised,
         "targets": {"ratio": 0.8},
     }
+
+
 def bench_compare(repeats: int = 3) -> dict:
     """Seconds of ``halfcar compare --scenario seed`` (no video), after the imports.
 

@@ -576,6 +576,18 @@ def _controller_forces(obs, e_idx, de_idx, scales, fp, ip):  # pragma: no cover 
     return forces
 
 
+@numba.njit(cache=True, error_model="numpy")
+def _controller_forces_many(obs, e_idx, de_idx, scales, fp, ip, out):  # pragma: no cover
+    # _controller_forces for many cars sharing one rule base: row c of obs, e_idx,
+    # de_idx, scales is car c's; out[c, a] its force on actuator a (same arithmetic).
+    work = np.empty(_work_size(ip))
+    for c in range(obs.shape[0]):
+        for a in range(e_idx.shape[1]):
+            u = _infer(obs[c, e_idx[c, a]] * scales[c, 0], obs[c, de_idx[c, a]] * scales[c, 1],
+                       fp, ip, work)
+            out[c, a] = scales[c, 2] * u
+
+
 # --------------------------------------------------------------------------------------
 # public classes
 # --------------------------------------------------------------------------------------

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import gymnasium as gym
@@ -24,18 +24,13 @@ from gymnasium.vector.utils import batch_space
 
 from halfcar_mj import road as roads
 from halfcar_mj._checks import choice, integer, number
-from halfcar_mj.batch import (
-    _INTEGRATION,
-    _ROW_FIELDS,
-    _compile,
-    _expand_models,
-    _offsets,
-    _plan,
-)
+from halfcar_mj.batch import _INTEGRATION, _ROW_FIELDS, _compile, _expand_models, _offsets
+from halfcar_mj.controllers.base import obs_layout
 from halfcar_mj.errors import ParameterError, SimulationError
-from halfcar_mj.model import ACTUATORS, HalfCar, ModelOptions, build_model
-from halfcar_mj.params import VehicleParams
-from halfcar_mj.simulate import _DIVERGENCE_WARNINGS, _count_only
+from halfcar_mj.model import ModelOptions, RoadSampler, Vehicle, build_model
+from halfcar_mj.params import VEHICLES, check_params, params_class
+from halfcar_mj.simulate import _DIVERGENCE_WARNINGS, _count_only, observation_map, road_arrays
+from halfcar_mj.vehicles import layout
 
 #: Observation groups an environment can be asked for, in the order they are stacked.
 OBSERVATION_GROUPS = ("state", "sensors")
@@ -47,7 +42,7 @@ EVENTS = ("bump", "pothole", "step")
 class EnvConfig:
     """Validated options of :class:`ActiveSuspensionEnv` (see its docstring)."""
 
-    params: VehicleParams
+    params: Any
     param_scale: tuple[tuple[str, float, float], ...]
     road_classes: tuple[str, ...]
     speed_range: tuple[float, float]
@@ -80,7 +75,8 @@ class EnvConfig:
 
 def make_config(
     *,
-    params: VehicleParams | None = None,
+    params: Any = None,
+    vehicle: str | None = None,
     param_scale: Mapping[str, tuple[float, float]] | None = None,
     road_classes: Sequence[str] = ("A", "B", "C"),
     speed_range: tuple[float, float] = (10.0, 25.0),
@@ -100,10 +96,18 @@ def make_config(
     travel_limit: float = 0.08,
 ) -> EnvConfig:
     """Check the environment's keyword arguments and freeze them (see ActiveSuspensionEnv)."""
-    p = VehicleParams() if params is None else params
-    if not isinstance(p, VehicleParams):
-        raise ParameterError(f"params must be a VehicleParams, got {type(p).__name__}")
-    valid = [f.name for f in fields(VehicleParams)]
+    if vehicle is not None:
+        choice("vehicle", vehicle, VEHICLES)
+        if params is not None and layout(check_params(params)).vehicle != vehicle:
+            raise ParameterError(f"params are a {layout(params).vehicle} car but vehicle is "
+                                 f"{vehicle!r}")
+    if params is None:
+        params = params_class(vehicle or "pitch")()
+    p = check_params(params)
+    if not layout(p).relative_state:
+        raise ParameterError(f"params: the environment needs a vehicle with a relative state "
+                             f"(travel, tire deflection, velocities), got {type(p).__name__}")
+    valid = [f.name for f in fields(type(p))]
     scale = []
     for name, rng in dict(param_scale or {}).items():
         if name not in valid:
@@ -159,15 +163,17 @@ def make_config(
 
 
 def _obs_size(cfg: EnvConfig) -> int:
-    return (8 * ("state" in cfg.observation) + 4 * ("sensors" in cfg.observation)
-            + 2 * cfg.preview_points)
+    lay = layout(cfg.params)
+    n_sensors = 1 + lay.has_pitch + lay.has_roll + lay.n_corners
+    return (lay.n_states * ("state" in cfg.observation)
+            + n_sensors * ("sensors" in cfg.observation) + lay.n_corners * cfg.preview_points)
 
 
 @dataclass
 class _Episode:
     """One sub-environment's episode: its car, road plan and bookkeeping."""
 
-    car: HalfCar
+    car: Vehicle
     mocap_vals: np.ndarray   # (n + 1, ncol) road writes per physics step
     qfrc_vals: np.ndarray    # (n + 1, 2) tire-damping force per physics step
     preview: np.ndarray      # (episode_steps + 1, 2 * preview_points) m
@@ -177,7 +183,7 @@ class _Episode:
     speed: float
     road_class: str
     event: str
-    params: VehicleParams
+    params: Any
     road: Any
 
 
@@ -200,46 +206,52 @@ class _Fleet:
             offs[f] + np.arange(mujoco.mj_stateSize(base, mujoco.batch._STATE_FIELDS[f]))
             for f in _ROW_FIELDS])
         self.ctrl_cols = offs["ctrl"] + np.arange(base.nu)
-        car = HalfCar(base, cfg.params)
+        car = Vehicle(base, cfg.params)
         self.base_car = car
+        lay = car.layout
+        ol = obs_layout(cfg.params)
+        self.lay, self.ol = lay, ol
         # Without parameter randomisation or rendering every episode runs on the
         # base model: the road enters only through the mocap rows, so no compile.
         self.shared_model = not cfg.param_scale and not render
-        self.mocap_cols = _plan(car, 2, 0.0, 0.0, np.zeros(8), None).mocap_cols
-        self.qfrc_cols = offs["qfrc_applied"] + car.dof_adr[2:]
+        self.mocap_cols = offs["mocap_pos"] + np.arange(3 * base.nmocap)
+        self.qfrc_cols = offs["qfrc_applied"] + np.arange(base.nv)
         self.acc_adr = int(base.sensor_adr[base.sensor("body_acc").id]) + 2
-        self.ang_adr = int(base.sensor_adr[base.sensor("body_angacc").id]) + 1
+        ang = int(base.sensor_adr[base.sensor("body_angacc").id])
+        # body_angacc is (roll, pitch, yaw) about x, y, z
+        self.ang_adr = np.array([ang + 1] * lay.has_pitch + [ang] * lay.has_roll, dtype=int)
         self.gravity_z = float(base.opt.gravity[2])
         self.u_max = np.array([base.actuator_ctrlrange[base.actuator(a).id, 1]
-                               for a in ACTUATORS])
+                               for a in lay.actuator_names])
         n_phys = cfg.episode_steps * cfg.frame_skip + 1
         self.mocap_vals = np.zeros((n, n_phys, self.mocap_cols.size))
-        self.qfrc_vals = np.zeros((n, n_phys, 2))
-        self.obs_maps = np.zeros((n, 10, self.sel.size))
-        self.k_tire = np.zeros((n, 2))
-        self.static = np.ones((n, 2))
-        self.preview = np.zeros((n, cfg.episode_steps + 1, 2 * cfg.preview_points))
+        self.qfrc_vals = np.zeros((n, n_phys, base.nv))
+        self.obs_maps = np.zeros((n, ol.size, self.sel.size))
+        nc = lay.n_corners
+        self.k_tire = np.zeros((n, nc))
+        self.static = np.ones((n, nc))
+        self.preview = np.zeros((n, cfg.episode_steps + 1, nc * cfg.preview_points))
         self.rows = np.arange(n)
         # Tire damping can only appear through the parameters (nominal or scaled).
-        self.damped = bool(cfg.params.front_tire_damping or cfg.params.rear_tire_damping)
+        self.damped = any(c.tire_damping for c in lay.corners) or any(
+            "tire_damping" in name for name, _, _ in cfg.param_scale)
 
-    def _model(self, params: VehicleParams, road) -> mujoco.MjModel:
+    def _model(self, params, road) -> mujoco.MjModel:
         opts = ModelOptions(u_max=self.cfg.u_max, timestep=self.cfg.timestep)
         return build_model(params, road, opts) if self.render_models else _compile(
             params, road, opts)
 
     # ------------------------------------------------------------------ episodes
-    def sample(self, rng: np.random.Generator) -> tuple[VehicleParams, Any, float, str, str]:
+    def sample(self, rng: np.random.Generator) -> tuple[Any, Any, float, str, str]:
         """Draw one episode's vehicle, road, speed (all from rng)."""
         cfg = self.cfg
         changes = {name: getattr(cfg.params, name) * rng.uniform(lo, hi)
                    for name, lo, hi in cfg.param_scale}
-        params = VehicleParams(**{**{f.name: getattr(cfg.params, f.name)
-                                     for f in fields(VehicleParams)}, **changes})
+        params = replace(cfg.params, **changes)
         speed = float(rng.uniform(*cfg.speed_range))
         road_class = str(cfg.road_classes[int(rng.integers(len(cfg.road_classes)))])
-        length = (cfg.s_start + cfg.speed_range[1] * cfg.episode_length + params.cg_to_front
-                  + cfg.preview_distance + 10.0)
+        length = (cfg.s_start + cfg.speed_range[1] * cfg.episode_length
+                  + float(np.max(self.lay.corner_x)) + cfg.preview_distance + 10.0)
         road = roads.iso8608(road_class, seed=int(rng.integers(2**31)), length=length)
         event = ""
         if cfg.events and rng.uniform() < cfg.event_probability:
@@ -260,23 +272,32 @@ class _Fleet:
             car.road = _ProfileSampler(road)
         else:
             model = self._model(params, road)
-            car = HalfCar(model, params)
+            car = Vehicle(model, params)
         n_phys = cfg.episode_steps * cfg.frame_skip + 1
-        plan = _plan(car, n_phys, speed, cfg.s_start, np.zeros(8), None)
-        self.mocap_vals[i] = plan.mocap_vals
-        self.qfrc_vals[i] = 0.0 if plan.qfrc_vals is None else plan.qfrc_vals
-        self.obs_maps[i] = plan.obs_map
-        self.k_tire[i] = [params.front_tire_stiffness, params.rear_tire_stiffness]
-        self.static[i] = params.static_tire_load
+        _, _, road_z, road_zdot, mocap, qfrc = road_arrays(car, speed, n_phys, cfg.s_start)
+        self.mocap_vals[i] = mocap.reshape(n_phys, -1)
+        self.qfrc_vals[i] = 0.0 if qfrc is None else qfrc
+        self.obs_maps[i] = observation_map(car)
+        lay = layout(params)
+        self.k_tire[i] = [c.tire_stiffness for c in lay.corners]
+        self.static[i] = lay.static_tire_load
+        car.reset(cfg.s_start)
+        car.place(cfg.s_start, road_z[0], road_zdot[0])
+        car.set_state(np.zeros(self.lay.n_states), road_z[0])
+        mujoco.mj_forward(car.model, car.data)
+        init_row = np.empty(mujoco.mj_stateSize(car.model, _INTEGRATION))
+        mujoco.mj_getState(car.model, car.data, init_row, _INTEGRATION)
         if cfg.preview_points:
             s_axle = (cfg.s_start + speed * cfg.control_dt * np.arange(cfg.episode_steps + 1))
             ahead = np.linspace(0.0, cfg.preview_distance, cfg.preview_points)
             pts = s_axle[:, None, None] + car.axle_x[None, :, None] + ahead[None, None, :]
-            self.preview[i] = car.road.height(pts).reshape(cfg.episode_steps + 1, -1)
-        self.state[i] = plan.init_row
+            heights = np.stack([car.road.height(pts[:, j], track)
+                                for j, track in enumerate(car.tracks)], axis=1)
+            self.preview[i] = heights.reshape(cfg.episode_steps + 1, -1)
+        self.state[i] = init_row
         self.models[i] = model
-        self.episodes[i] = _Episode(car, plan.mocap_vals, self.qfrc_vals[i], self.preview[i],
-                                    plan.obs_map, self.k_tire[i], self.static[i], speed,
+        self.episodes[i] = _Episode(car, self.mocap_vals[i], self.qfrc_vals[i], self.preview[i],
+                                    self.obs_maps[i], self.k_tire[i], self.static[i], speed,
                                     road_class, event, params, road)
         self.k[i] = 0
         self.steps[i] = 0
@@ -315,16 +336,17 @@ class _Fleet:
         self.state[rows, self.mocap_cols] = self.mocap_vals[sel, k]
         self.steps[sel] += 1
         self._check(sel)
-        x = self.table1(sel)
-        travel = (x[:, 0] ** 2 + x[:, 1] ** 2) / cfg.travel_limit**2
-        tire = np.sum((self.k_tire[sel] * x[:, 2:4] / self.static[sel]) ** 2, axis=1)
+        obs = self.table1(sel)
+        nc = self.lay.n_corners
+        travel = np.sum(obs[:, self.ol.travel] ** 2, axis=1) / cfg.travel_limit**2
+        tire = np.sum((self.k_tire[sel] * obs[:, nc : 2 * nc] / self.static[sel]) ** 2, axis=1)
         force = np.sum((u / self.u_max) ** 2, axis=1)
         comfort = comfort / cfg.frame_skip
         reward = -(cfg.w_comfort * comfort + cfg.w_travel * travel + cfg.w_tire_load * tire
                    + cfg.w_force * force)
         return {"reward": reward, "comfort": comfort, "travel": travel, "tire_load": tire,
                 "force": force,
-                "terminated": np.any(np.abs(x[:, 0:2]) > cfg.travel_limit, axis=1),
+                "terminated": np.any(np.abs(obs[:, self.ol.travel]) > cfg.travel_limit, axis=1),
                 "truncated": self.steps[sel] >= cfg.episode_steps}
 
     def _check(self, sel: np.ndarray) -> None:
@@ -336,7 +358,7 @@ class _Fleet:
                     f"{w.name}; check param_scale and the timestep")
 
     def table1(self, sel: np.ndarray) -> np.ndarray:
-        """Table 1 state (len(sel), 8) and corner displacements, (len(sel), 10)."""
+        """The controllers' observation (controllers.base), (len(sel), ObsLayout.size)."""
         row = self.state[sel][:, self.sel]
         return np.matmul(self.obs_maps[sel], row[:, :, None])[:, :, 0]
 
@@ -345,12 +367,11 @@ class _Fleet:
         parts = []
         x = self.table1(sel)
         if "state" in cfg.observation:
-            parts.append(x[:, :8])
+            parts.append(x[:, self.ol.x])
         if "sensors" in cfg.observation:
-            parts.append(np.stack([
+            parts.append(np.column_stack([
                 self.sensordata[sel, self.acc_adr] + self.gravity_z,
-                self.sensordata[sel, self.ang_adr],
-                x[:, 4] - x[:, 6], x[:, 5] - x[:, 7]], axis=1))
+                self.sensordata[sel][:, self.ang_adr], x[:, self.ol.travel_rate]]))
         if cfg.preview_points:
             parts.append(self.preview[sel, self.steps[sel]])
         return np.concatenate(parts, axis=1)
@@ -365,19 +386,24 @@ class _ProfileSampler:
 
     def __init__(self, road) -> None:
         self.s = np.asarray(road.s, dtype=float)
-        self.z = np.asarray(road.z, dtype=float)
-        self.slopes = np.diff(self.z) / np.diff(self.s)
+        self.z = {t: np.asarray(road.height(self.s, t), dtype=float) for t in ("left", "right")}
+        self.slopes = {t: np.diff(z) / np.diff(self.s) for t, z in self.z.items()}
 
-    def height(self, s: np.ndarray) -> np.ndarray:
-        """Road height (m) at distance s (m); the edge value outside."""
-        return np.interp(s, self.s, self.z)
+    def height(self, s: np.ndarray, track: str = "left") -> np.ndarray:
+        """Road height (m) at distance s (m) on a track; the edge value outside."""
+        return np.interp(s, self.s, self.z[track])
 
-    def slope(self, s: np.ndarray) -> np.ndarray:
+    def under(self, s, tracks) -> tuple[np.ndarray, np.ndarray]:
+        """Heights (m) and slopes (1) at distances s (..., n_c) on each corner's track."""
+        return RoadSampler.under(self, s, tracks)
+
+    def slope(self, s: np.ndarray, track: str = "left") -> np.ndarray:
         """dz/ds of the segment containing s (right-continuous), 0 outside."""
         s = np.asarray(s, dtype=float)
         i = np.searchsorted(self.s, s, side="right") - 1
-        inside = (i >= 0) & (i < len(self.slopes))
-        return np.where(inside, self.slopes[np.clip(i, 0, len(self.slopes) - 1)], 0.0)
+        slopes = self.slopes[track]
+        inside = (i >= 0) & (i < len(slopes))
+        return np.where(inside, slopes[np.clip(i, 0, len(slopes) - 1)], 0.0)
 
 
 def _spaces(fleet: _Fleet) -> tuple[gym.spaces.Box, gym.spaces.Box]:

@@ -7,7 +7,7 @@ import pytest
 
 from halfcar_mj import VehicleParams, simulate
 from halfcar_mj.batch import MEMORY_LIMIT, RunFailure, simulate_many
-from halfcar_mj.errors import ParameterError
+from halfcar_mj.errors import ParameterError, SimulationError
 
 
 class _Integrator:
@@ -29,17 +29,23 @@ class _Integrator:
         return {}
 
 
-def test_one_diverging_car_fails_alone():
-    tiny = VehicleParams(front_unsprung_mass=0.001, rear_unsprung_mass=0.001)
-    runs = [dict(controller="passive", duration=0.5),
-            dict(controller="passive", duration=0.5, params=tiny),
-            dict(controller="lqr", duration=0.5)]
+def test_one_car_leaving_its_bounds_fails_alone():
+    wild = dict(controller="passive", duration=0.5, x0=[0, 0, 0, 0, 200.0, 0, 0, 0])
+    runs = [dict(controller="passive", duration=0.5), wild, dict(controller="lqr", duration=0.5)]
     res = simulate_many(runs, threads=1)
     assert isinstance(res[1], RunFailure) and res[1].failed and res[1].index == 1
-    assert "diverged" in res[1].error
+    with pytest.raises(SimulationError) as err:
+        simulate(**wild)
+    assert res[1].error == str(err.value)
     for i in (0, 2):
         assert not isinstance(res[i], RunFailure)
         np.testing.assert_array_equal(res[i].x, simulate(**runs[i]).x)
+
+
+def test_an_unstable_euler_step_is_refused_as_simulate_does():
+    tiny = VehicleParams(front_unsprung_mass=0.001, rear_unsprung_mass=0.001)
+    with pytest.raises(ParameterError, match=r"runs\[1\]: the Euler step"):
+        simulate_many([dict(duration=0.5), dict(duration=0.5, params=tiny)])
 
 
 def test_a_shared_stateful_controller_is_copied_per_run():
@@ -66,7 +72,7 @@ def test_chunks_and_threads_do_not_change_results():
         ({"controller": "lqr"}, r"runs must be a list of dicts"),
         ([{"controler": "lqr"}], r"runs\[0\]: unknown argument 'controler'"),
         ([{}, 3], r"runs\[1\] must be a dict"),
-        ([{"speed": -1.0}], r"runs\[0\]: speed must be a finite number >= 0 m/s, got -1.0"),
+        ([{"speed": -1.0}], r"runs\[0\]: speed must be >= 0 m/s, got -1.0"),
         ([{"duration": 0.0005}], r"runs\[0\]: duration \(0.0005\) must span at least 2"),
         ([{"controller": "nope"}], r"runs\[0\]: unknown controller 'nope'"),
         ([{"duration": 30.0}], r"runs\[0\]: the road covers"),
