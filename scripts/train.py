@@ -1,10 +1,11 @@
 """Learn an active-suspension policy with stable-baselines3 on halfcar_mj/ActiveSuspension-v0.
 
-Pitch-plane half car until the quarter car exists. The policy acts in [-1, 1]
+The quarter car by default (``--vehicle`` picks another). The policy acts in [-1, 1]
 (RescaleAction to the actuators' force range); it is compared with the passive
 car (zero force) on the same seeded evaluation episodes.
 
-Usage: scripts/train [--algo sac|ppo] [--timesteps N] [--seed S] [--out model.zip]
+Usage: scripts/train [--algo sac|ppo] [--vehicle quarter|pitch|roll|full] [--timesteps N]
+                     [--seed S] [--out model.zip]
 """
 
 from __future__ import annotations
@@ -84,6 +85,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--algo", choices=("sac", "ppo"), default="sac")
     ap.add_argument("--timesteps", type=int, default=20000)
+    ap.add_argument("--vehicle", choices=("quarter", "pitch", "roll", "full"),
+                    default="quarter")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--eval-episodes", type=int, default=5)
     ap.add_argument("--episode-length", type=float, default=5.0, help="s")
@@ -93,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
         print("train: --timesteps and --eval-episodes must be >= 1", file=sys.stderr)
         return 2
     result = train(args.algo, args.timesteps, args.seed, args.eval_episodes, args.out,
-                   episode_length=args.episode_length)
+                   episode_length=args.episode_length, vehicle=args.vehicle)
     print(json.dumps(result, indent=2))
     return 0
 

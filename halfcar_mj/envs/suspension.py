@@ -104,9 +104,6 @@ def make_config(
     if params is None:
         params = params_class(vehicle or "pitch")()
     p = check_params(params)
-    if not layout(p).relative_state:
-        raise ParameterError(f"params: the environment needs a vehicle with a relative state "
-                             f"(travel, tire deflection, velocities), got {type(p).__name__}")
     valid = [f.name for f in fields(type(p))]
     scale = []
     for name, rng in dict(param_scale or {}).items():
@@ -175,7 +172,7 @@ class _Episode:
 
     car: Vehicle
     mocap_vals: np.ndarray   # (n + 1, ncol) road writes per physics step
-    qfrc_vals: np.ndarray    # (n + 1, 2) tire-damping force per physics step
+    qfrc_vals: np.ndarray    # (n + 1, nv) tire-damping force per physics step
     preview: np.ndarray      # (episode_steps + 1, 2 * preview_points) m
     obs_map: np.ndarray      # (10, ns)
     k_tire: np.ndarray       # (2,) N/m
@@ -311,7 +308,7 @@ class _Fleet:
 
     # ---------------------------------------------------------------- stepping
     def advance(self, action: np.ndarray, ids: np.ndarray | None) -> dict[str, np.ndarray]:
-        """Apply forces (n, 2) N to the cars ids (None: all) for one control period."""
+        """Apply forces (n, n_c) N to the cars ids (None: all) for one control period."""
         cfg = self.cfg
         sel = self.rows if ids is None else ids
         rows = slice(None) if ids is None else ids[:, None]
@@ -337,9 +334,10 @@ class _Fleet:
         self.steps[sel] += 1
         self._check(sel)
         obs = self.table1(sel)
-        nc = self.lay.n_corners
         travel = np.sum(obs[:, self.ol.travel] ** 2, axis=1) / cfg.travel_limit**2
-        tire = np.sum((self.k_tire[sel] * obs[:, nc : 2 * nc] / self.static[sel]) ** 2, axis=1)
+        ol = self.ol  # tire deflection z_u - z_r = corner_z - travel - road_z
+        deflection = obs[:, ol.corner_z] - obs[:, ol.travel] - obs[:, ol.road_z]
+        tire = np.sum((self.k_tire[sel] * deflection / self.static[sel]) ** 2, axis=1)
         force = np.sum((u / self.u_max) ** 2, axis=1)
         comfort = comfort / cfg.frame_skip
         reward = -(cfg.w_comfort * comfort + cfg.w_travel * travel + cfg.w_tire_load * tire
@@ -435,10 +433,14 @@ def _render_frame(model, state_row, renderer_box: list, width: int, height: int)
 _KWARGS_DOC = """
     Parameters
     ----------
-    params : VehicleParams, optional
-        Nominal vehicle (seed Table 2 when omitted).
+    params : vehicle parameters, optional
+        Nominal vehicle, any class of :mod:`halfcar_mj.params` (default: the
+        default parameters of ``vehicle``).
+    vehicle : {"quarter", "pitch", "roll", "full"}, optional
+        Vehicle when ``params`` is omitted (default "pitch", the seed's Table 2);
+        with ``params`` it must match them.
     param_scale : dict of str to (float, float), optional
-        Randomisation: each named VehicleParams field is multiplied by a factor drawn
+        Randomisation: each named field of ``params`` is multiplied by a factor drawn
         uniformly from (low, high) at every reset. Default: no randomisation.
     road_classes : sequence of str, optional
         ISO 8608 classes drawn uniformly per episode (default A, B, C); a new random
@@ -466,8 +468,9 @@ _KWARGS_DOC = """
     episode_length : float, optional
         Episode duration in s (default 5); the episode is truncated after it.
     observation : sequence of str, optional
-        Observation groups stacked in this order: "state" (Table 1, 8 values) and
-        "sensors" (4 values). Default ("state",).
+        Observation groups stacked in this order: "state" (the vehicle's state,
+        n values; pitch car: Table 1) and "sensors" (1 + angles + n_c values).
+        Default ("state",).
     preview_points : int, optional
         Road heights ahead of each wheel appended to the observation (default 0).
     preview_distance : float, optional
@@ -478,9 +481,18 @@ _KWARGS_DOC = """
 
 
 class ActiveSuspensionEnv(gym.Env):
-    """Active suspension of the pitch-plane half car on random ISO 8608 roads.
+    """Active suspension of any vehicle of the family on random ISO 8608 roads.
 
-    The agent commands the two suspension forces every ``control_dt``; the car
+    The vehicle is ``vehicle`` or ``params`` (quarter, pitch, roll or full car);
+    its :class:`~halfcar_mj.vehicles.Layout` fixes the sizes: n_c actuators (one
+    per corner) and n states. The tables below are those of the default pitch
+    car; for another vehicle the action is one force per corner in
+    ``layout.corners`` order, "state" is ``layout.state_names`` (from static
+    equilibrium), "sensors" is the body vertical acceleration, the pitch and/or
+    roll acceleration the vehicle has, and one travel rate per corner, and the
+    preview is P heights ahead of each corner on its track.
+
+    The agent commands the suspension forces every ``control_dt``; the car
     drives at a random speed over a random road; the reward penalises body
     acceleration, suspension travel, tire-load variation and force.
 
@@ -538,8 +550,8 @@ class ActiveSuspensionEnv(gym.Env):
         Threads of the underlying mujoco.batch (default 1).
 
     ## Version History
-    * v0: initial version (halfcar_mj 0.1): pitch-plane half car, ISO 8608 roads
-      with optional events, Table 1 / sensor / preview observations.
+    * v0: initial version (halfcar_mj 0.1): quarter, pitch, roll and full car,
+      ISO 8608 roads with optional events, state / sensor / preview observations.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -589,8 +601,8 @@ class ActiveSuspensionEnv(gym.Env):
 
         Parameters
         ----------
-        action : array_like, shape (2,)
-            Front and rear force in N (clipped to the action space).
+        action : array_like, shape (n_c,)
+            One force per corner in N (clipped to the action space).
 
         Returns
         -------
@@ -707,7 +719,7 @@ class ActiveSuspensionVectorEnv(VectorEnv):
 
         Parameters
         ----------
-        actions : array_like, (num_envs, 2)
+        actions : array_like, (num_envs, n_c)
             Forces in N.
 
         Returns

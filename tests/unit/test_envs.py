@@ -11,6 +11,8 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from halfcar_mj.envs import ENV_ID, ActiveSuspensionEnv, ActiveSuspensionVectorEnv  # noqa: E402
 from halfcar_mj.errors import ParameterError  # noqa: E402
+from halfcar_mj.model import ModelOptions  # noqa: E402
+from halfcar_mj.params import VehicleParams  # noqa: E402
 
 # Physical-unit spaces are the design (as in Gymnasium's MuJoCo envs); the checker
 # only recommends normalised ones.
@@ -26,6 +28,24 @@ def test_check_env_passes_with_every_observation_group():
                    events=("bump", "pothole"), param_scale={"body_mass": (0.8, 1.2)},
                    episode_length=0.5)
     check_env(env.unwrapped, skip_render_check=True)
+
+
+_VEHICLES = ("quarter", "pitch", "roll", "full")
+
+
+@pytest.mark.filterwarnings(*_CHECKER_ADVICE)
+@pytest.mark.parametrize("vehicle", _VEHICLES)
+def test_check_env_passes_for_every_vehicle(vehicle):
+    from halfcar_mj.params import params_class
+    from halfcar_mj.vehicles import layout
+
+    env = ActiveSuspensionEnv(vehicle=vehicle, observation=("state", "sensors"),
+                              preview_points=2, episode_length=0.3)
+    check_env(env, skip_render_check=True)
+    lay = layout(params_class(vehicle)())
+    assert env.action_space.shape == (lay.n_corners,)
+    n_sensors = 1 + lay.has_pitch + lay.has_roll + lay.n_corners
+    assert env.observation_space.shape == (lay.n_states + n_sensors + 2 * lay.n_corners,)
 
 
 @pytest.mark.slow
@@ -79,10 +99,12 @@ def test_travel_limit_violation_terminates():
     assert terminated and not truncated
 
 
-@pytest.mark.parametrize("param_scale", [None, {"front_spring_stiffness": (0.5, 1.5)}])
-def test_vector_env_equals_single_envs_with_next_step_autoreset(param_scale):
+@pytest.mark.parametrize(("vehicle", "param_scale"), [
+    ("pitch", None), ("pitch", {"front_spring_stiffness": (0.5, 1.5)}), ("quarter", None),
+    ("full", {"front_spring_stiffness": (0.5, 1.5)})])
+def test_vector_env_equals_single_envs_with_next_step_autoreset(vehicle, param_scale):
     kw = dict(episode_length=0.1, observation=("state", "sensors"), preview_points=2,
-              param_scale=param_scale)
+              param_scale=param_scale, vehicle=vehicle)
     venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", **kw)
     assert isinstance(venv, ActiveSuspensionVectorEnv)
     singles = [ActiveSuspensionEnv(**kw) for _ in range(3)]
@@ -92,7 +114,7 @@ def test_vector_env_equals_single_envs_with_next_step_autoreset(param_scale):
     rng = np.random.default_rng(1)
     done = np.zeros(3, dtype=bool)
     for _ in range(13):  # 10 steps end the episode; step 11 autoresets
-        act = rng.uniform(-2000, 2000, (3, 2))
+        act = rng.uniform(-2000, 2000, (3,) + venv.single_action_space.shape)
         obs, rew, term, trunc, _ = venv.step(act)
         for i, e in enumerate(singles):
             if done[i]:
@@ -115,6 +137,8 @@ def test_vector_env_equals_single_envs_with_next_step_autoreset(param_scale):
         ({"param_scale": {"mass": (1, 2)}}, "param_scale: unknown parameter 'mass'"),
         ({"observation": ("camera",)}, "observation"),
         ({"speed_range": (20.0, 10.0)}, "speed_range"),
+        ({"vehicle": "bus"}, "vehicle"),
+        ({"vehicle": "quarter", "params": VehicleParams()}, "params are a pitch car but vehicle"),
     ],
 )
 def test_bad_options_are_one_line_errors(kwargs, match):
@@ -129,18 +153,26 @@ def test_every_parameter_is_documented():
     assert _undocumented("halfcar_mj.envs") == []
 
 
-def test_zero_force_episode_follows_simulate_passive():
+@pytest.mark.parametrize("scenario", ["quarter-bump", "seed", "seed-roll", "full-bump"])
+def test_zero_force_episode_follows_simulate_passive(scenario):
     """The env's physics is simulate's: same road, speed and car, zero force = passive."""
-    from halfcar_mj import simulate
+    import dataclasses
 
+    from halfcar_mj import load_scenario, simulate
+    from halfcar_mj.vehicles import layout
+
+    nominal = load_scenario(scenario).vehicle
+    lay = layout(nominal)
+    first = dataclasses.fields(nominal)[0].name
     # param_scale (1, 1) takes the compiled-model path, whose road is the heightfield's.
-    env = ActiveSuspensionEnv(param_scale={"body_mass": (1.0, 1.0)}, episode_length=0.5,
-                              road_classes=("C",), events=("bump",), event_probability=1.0)
+    env = ActiveSuspensionEnv(params=nominal, param_scale={first: (1.0, 1.0)},
+                              episode_length=0.5, road_classes=("C",), events=("bump",),
+                              event_probability=1.0)
     obs = [env.reset(seed=3)[0]]
     for _ in range(49):
-        obs.append(env.step(np.zeros(2))[0])
+        obs.append(env.step(np.zeros(lay.n_corners))[0])
     ep = env._fleet.episodes[0]
-    ref = simulate("passive", "seed", params=ep.params, road=ep.road, speed=ep.speed,
-                   duration=0.5, x0=np.zeros(8))
+    ref = simulate("passive", scenario, params=ep.params, road=ep.road, speed=ep.speed,
+                   duration=0.5, x0=np.zeros(lay.n_states), model_options=ModelOptions())
     np.testing.assert_allclose(np.array(obs), ref.x[::10], rtol=0, atol=1e-12)
     assert np.max(np.abs(ref.x[:, 0])) > 1e-3  # the road did excite the car
