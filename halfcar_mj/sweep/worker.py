@@ -64,6 +64,21 @@ def _make_controller(spec: dict):
                 **spec["controller_options"])
 
 
+def _prepare(spec: dict) -> tuple[dict, tuple]:
+    """A spec's simulate arguments and its metric weights (from the per-process caches)."""
+    sd = spec["scenario"]
+    sc_key = spec.get("scenario_hash") or canonical(sd)
+    sc, weights = _cached(_SCENARIOS, sc_key, lambda: _scenario_entry(sd))
+    road = _cached(_ROADS, canonical(spec["road"]), lambda: _road_from_spec(spec["road"]))
+    params = make_vehicle(spec["params"])
+    ctrl = _cached(_CONTROLLERS, canonical([spec["controller"], spec["controller_options"],
+                                           spec["design_params"]]),
+                   lambda: _make_controller(spec))
+    run = dict(controller=ctrl, scenario=sc, params=params, duration=spec["duration"],
+               road=road, speed=spec["speed"])
+    return run, weights
+
+
 def run_spec(spec: dict) -> dict[str, float]:
     """Run one spec (simulate + metrics.summary) and return its metrics.
 
@@ -81,17 +96,8 @@ def run_spec(spec: dict) -> dict[str, float]:
     from halfcar_mj.metrics import summary
     from halfcar_mj.simulate import simulate
 
-    sd = spec["scenario"]
-    sc_key = spec.get("scenario_hash") or canonical(sd)
-    sc, weights = _cached(_SCENARIOS, sc_key, lambda: _scenario_entry(sd))
-    road = _cached(_ROADS, canonical(spec["road"]), lambda: _road_from_spec(spec["road"]))
-    params = make_vehicle(spec["params"])
-    ctrl = _cached(_CONTROLLERS, canonical([spec["controller"], spec["controller_options"],
-                                           spec["design_params"]]),
-                   lambda: _make_controller(spec))
-    result = simulate(ctrl, sc, params=params, duration=spec["duration"], road=road,
-                      speed=spec["speed"])
-    return summary(result, *weights)
+    run, weights = _prepare(spec)
+    return summary(simulate(**run), *weights)
 
 
 def one_line(exc: BaseException) -> str:
@@ -107,30 +113,74 @@ def one_line(exc: BaseException) -> str:
 
 
 def run_batch(specs: list[dict]) -> list[dict]:
-    """Run specs one after the other; return one row per spec (the worker task).
+    """Run specs together on :func:`halfcar_mj.batch.simulate_many`; one row per spec.
 
-    A run that raises is returned with ``status = "failed"`` and its one-line
-    error; the others still run.
+    The runs of a task are stepped as one batch (a model compile per run without
+    the display textures, one Batch per group of like runs); each run's metrics
+    equal :func:`run_spec`'s (simulate_many equals simulate). A run that fails
+    (bad input, divergence, physical bounds) is run again alone by
+    :func:`run_spec` and returned with ``status = "failed"`` and simulate's
+    one-line error; the others are unaffected. ``seconds`` and ``cpu_seconds``
+    of a batched run are its share of the batch (its own preparation plus the
+    batch's time over its runs).
 
     Parameters
     ----------
     specs : list of dict
         Run specs (see :func:`halfcar_mj.sweep.expand`).
     """
-    rows = []
+    from halfcar_mj.batch import RunFailure, simulate_many
+    from halfcar_mj.errors import HalfcarError
+    from halfcar_mj.metrics import summary
+
     worker = f"{socket.gethostname()}:{os.getpid()}"
-    for spec in specs:
+    outcome: dict[int, tuple] = {}  # index -> (status, metrics, error, seconds, cpu)
+    prepared: list[tuple[int, dict, tuple]] = []
+    spent: dict[int, tuple[float, float]] = {}
+    for i, spec in enumerate(specs):
         t0, c0 = time.perf_counter(), time.process_time()
-        metrics, error = None, None
         try:
-            metrics = run_spec(spec)
-            status = "ok"
-        except Exception as exc:  # noqa: BLE001 - every failure is data here
-            status, error = "failed", one_line(exc)
+            run, weights = _prepare(spec)
+            prepared.append((i, run, weights))
+        except Exception:  # noqa: BLE001 - its error comes from run_spec below
+            outcome[i] = None  # type: ignore[assignment]
+        spent[i] = (time.perf_counter() - t0, time.process_time() - c0)
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        results = simulate_many([run for _, run, _ in prepared], threads=1)
+    except HalfcarError:  # a run simulate refuses before its loop: every run alone
+        results = [None] * len(prepared)
+    share = ((time.perf_counter() - t0) / max(1, len(prepared)),
+             (time.process_time() - c0) / max(1, len(prepared)))
+    for (i, _, weights), res in zip(prepared, results):
+        t1, c1 = time.perf_counter(), time.process_time()
+        if res is None or isinstance(res, RunFailure):
+            outcome[i] = None  # type: ignore[assignment]
+            continue
+        try:
+            metrics = summary(res, *weights)
+        except Exception:  # noqa: BLE001 - run alone for simulate's own error
+            outcome[i] = None  # type: ignore[assignment]
+            continue
+        outcome[i] = ("ok", metrics, None, spent[i][0] + share[0] + time.perf_counter() - t1,
+                      spent[i][1] + share[1] + time.process_time() - c1)
+    rows = []
+    for i, spec in enumerate(specs):
+        if outcome.get(i) is None:  # failed (or not batchable): run it alone, as before
+            t0, c0 = time.perf_counter(), time.process_time()
+            metrics, error = None, None
+            try:
+                metrics = run_spec(spec)
+                status = "ok"
+            except Exception as exc:  # noqa: BLE001 - every failure is data here
+                status, error = "failed", one_line(exc)
+            outcome[i] = (status, metrics, error, time.perf_counter() - t0,
+                          time.process_time() - c0)
+        status, metrics, error, seconds, cpu = outcome[i]
         rows.append({
             "key": spec["key"], "status": status, "controller": spec["controller"],
             "spec": spec, "metrics": metrics, "error": error,
-            "seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0,
+            "seconds": seconds, "cpu_seconds": cpu,
             "finished_at": datetime.now(UTC).isoformat(timespec="milliseconds"),
             "sweep": spec.get("sweep"), "case_id": spec.get("case"), "worker": worker,
         })
