@@ -29,9 +29,15 @@ def _same(a, b) -> None:
             assert np.max(np.abs(x - y), initial=0.0) <= 1e-12 * scale, name
         elif y is None:
             assert x is None, name
-        elif name in ("controller", "controller_settings", "params", "speed", "dt",
-                      "control_dt", "scenario", "model_options", "layout"):
+        elif name == "controller_settings":  # the MPC records its solve times (µs)
+            assert _untimed(x) == _untimed(y), name
+        elif name in ("controller", "params", "speed", "dt", "control_dt", "scenario",
+                      "model_options", "layout"):
             assert x == y, name
+
+
+def _untimed(settings: dict) -> dict:
+    return {k: v for k, v in settings.items() if "_us" not in k}
 
 
 class _Leaky:
