@@ -350,13 +350,16 @@ def _run_chunk(cars: list[_Car], nthread: int,
         for f in _ROW_FIELDS])
     ctrl_cols = offs["ctrl"] + np.arange(m0.nu)
     ns = sel.size
-    mocap_cols = offs["mocap_pos"] + np.arange(3 * m0.nmocap)
-    mocap_vals = np.stack([p.mocap.reshape(n, -1) for p in plans], axis=1)  # (n, nc, 3 nmocap)
+    # Road writes per step: simulate writes every mocap (and applied-force) column; step
+    # k = 0 does so here, later steps only the columns that change (mj_step keeps them).
+    mocap_cols, mocap_vals = _varying(offs["mocap_pos"] + np.arange(3 * m0.nmocap),
+                                      [p.mocap.reshape(n, -1) for p in plans], state,
+                                      slice(None))
     qfrc_ids = np.array([c for c, p in enumerate(plans) if p.qfrc is not None], dtype=int)
-    qfrc_cols = offs["qfrc_applied"] + np.arange(m0.nv)
-    qfrc_vals = (np.stack([plans[c].qfrc for c in qfrc_ids], axis=1)
-                 if qfrc_ids.size else None)
     qfrc_rows = slice(None) if qfrc_ids.size == nc else qfrc_ids[:, None]
+    qfrc_cols, qfrc_vals = (_varying(offs["qfrc_applied"] + np.arange(m0.nv),
+                                     [plans[c].qfrc for c in qfrc_ids], state, qfrc_rows)
+                            if qfrc_ids.size else (None, None))
 
     # Controllers: linear (one stacked product), fuzzy (one call per rule base), others.
     lin = np.array([c for c, p in enumerate(plans) if p.state_gain is not None], dtype=int)
@@ -471,6 +474,16 @@ def _run_chunk(cars: list[_Car], nthread: int,
         out.append(p.result(np.ascontiguousarray(rows[:, c]), sensors[:, c].copy(),
                             a.scenario.name, a.opts, a.road))
     return out
+
+
+def _varying(cols: np.ndarray, per_car: list[np.ndarray], state: np.ndarray,
+             rows) -> tuple[np.ndarray, np.ndarray]:
+    """Write step 0 of per-car (n, len(cols)) values into state[rows, cols]; return the
+    columns that change later and their values (n, cars, changing)."""
+    vals = np.stack(per_car, axis=1)
+    state[rows, cols] = vals[0]
+    changing = np.flatnonzero((vals != vals[:1]).any(axis=(0, 1)))
+    return cols[changing], np.ascontiguousarray(vals[:, :, changing])
 
 
 def _diverged(warning: np.ndarray, states: np.ndarray) -> str:
