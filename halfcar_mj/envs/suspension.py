@@ -375,33 +375,18 @@ class _Fleet:
         return np.concatenate(parts, axis=1)
 
 
-class _ProfileSampler:
-    """Road height and slope from a RoadProfile, with RoadSampler's interface.
+class _ProfileSampler(RoadSampler):
+    """RoadSampler's height, slope and under, on a RoadProfile instead of a heightfield.
 
     Linear between grid points as MuJoCo's heightfield, but in float64 (the
     heightfield stores float32): used when episodes share one compiled model.
     """
 
-    def __init__(self, road) -> None:
+    def __init__(self, road) -> None:  # noqa: D107 - no model to read
         self.s = np.asarray(road.s, dtype=float)
-        self.z = {t: np.asarray(road.height(self.s, t), dtype=float) for t in ("left", "right")}
-        self.slopes = {t: np.diff(z) / np.diff(self.s) for t, z in self.z.items()}
-
-    def height(self, s: np.ndarray, track: str = "left") -> np.ndarray:
-        """Road height (m) at distance s (m) on a track; the edge value outside."""
-        return np.interp(s, self.s, self.z[track])
-
-    def under(self, s, tracks) -> tuple[np.ndarray, np.ndarray]:
-        """Heights (m) and slopes (1) at distances s (..., n_c) on each corner's track."""
-        return RoadSampler.under(self, s, tracks)
-
-    def slope(self, s: np.ndarray, track: str = "left") -> np.ndarray:
-        """dz/ds of the segment containing s (right-continuous), 0 outside."""
-        s = np.asarray(s, dtype=float)
-        i = np.searchsorted(self.s, s, side="right") - 1
-        slopes = self.slopes[track]
-        inside = (i >= 0) & (i < len(slopes))
-        return np.where(inside, slopes[np.clip(i, 0, len(slopes) - 1)], 0.0)
+        self.tracks = {t: np.asarray(road.height(self.s, t), dtype=float)
+                       for t in ("left", "right")}
+        self.slopes = {t: np.diff(z) / np.diff(self.s) for t, z in self.tracks.items()}
 
 
 def _spaces(fleet: _Fleet) -> tuple[gym.spaces.Box, gym.spaces.Box]:
