@@ -437,6 +437,30 @@ class Vehicle:
         self.data.qpos[self.qpos_adr] = self.P_inv @ xp
         self.data.qvel[self.dof_adr] = self.V_inv @ np.asarray(x[nq:], dtype=float)
 
+    def start(self, s_cg: float, road_z: np.ndarray, road_zdot: np.ndarray,
+              x0: np.ndarray | None = None) -> None:
+        """Put the car at rest in its static equilibrium on the road, plus an error x0.
+
+        Parameters
+        ----------
+        s_cg : float
+            Distance of the CG along the road, m.
+        road_z, road_zdot : numpy.ndarray
+            Road height (m) and velocity (m/s) under each wheel.
+        x0 : numpy.ndarray, optional
+            Error from that equilibrium (the vehicle's state; zero when omitted). The
+            full car's state is absolute, so its equilibrium pose on the road is
+            added (:func:`halfcar_mj.analytic.equilibrium_map`; zero for the others).
+        """
+        from halfcar_mj.analytic import equilibrium_map
+
+        x = np.zeros(self.layout.n_states) if x0 is None else np.asarray(x0, dtype=float)
+        self.reset(s_cg)
+        self.place(s_cg, road_z, road_zdot)
+        self.set_state(x + equilibrium_map(self.params) @ np.asarray(road_z, dtype=float),
+                       road_z)
+        mujoco.mj_forward(self.model, self.data)
+
     # ---------------------------------------------------------------- reads
     def road_heights(self) -> np.ndarray:
         """Heights of the road points (m), one per corner."""

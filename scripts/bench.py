@@ -12,16 +12,20 @@ import numpy as np
 
 import halfcar_mj  # noqa: F401  (GL backend before mujoco)
 
-SECTIONS = ("loop", "mpc", "fuzzy", "render", "compare", "sweep")
+SECTIONS = ("loop", "mpc", "fuzzy", "render", "compare", "sweep", "batch", "env")
 
 
-def _median_time(fn, repeats: int) -> float:
+def _times(fn, repeats: int) -> list[float]:
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return times
+
+
+def _median_time(fn, repeats: int) -> float:
+    return statistics.median(_times(fn, repeats))
 
 
 #: The scenario each vehicle's loop is timed on.
@@ -143,6 +147,112 @@ def bench_fuzzy(n_calls: int = 300, seed: int = 0) -> dict:
         "max_abs_error": float(np.abs(fast - ref).max()),
         "n_compared": n_calls,
         "targets": {"speedup": 1000.0, "max_abs_error": 1e-9},
+    }
+
+
+def _min_time(fn, repeats: int) -> float:
+    return min(_times(fn, repeats))
+
+
+def bench_batch(n_cars: int = 256, duration: float = 2.0, repeats: int = 5) -> dict:
+    """simulate_many: per-car-step cost of closed-loop LQR vs a bare mj_step loop (min of repeats).
+
+    ``loop_*`` times the batch's time loop alone on prepared cars (not the
+    Batch set-up nor the SimResults); the bare loop makes as many mj_step calls;
+    ``end_to_end_*`` times simulate_many itself (prepare: controller design,
+    model compile, road plan; loop; SimResults).
+    """
+    import mujoco
+
+    from halfcar_mj.batch import _build, _resolve, _run_chunk, simulate_many
+    from halfcar_mj.model import HalfCar, build_model
+    from halfcar_mj.scenario import load_scenario
+
+    sc = load_scenario("seed")
+    model = build_model(sc.vehicle, sc.road(), sc.model)
+    car = HalfCar(model, sc.vehicle)
+    n = int(round(duration / model.opt.timestep))
+
+    def raw():
+        m, d, step = car.model, car.data, mujoco.mj_step
+        for _ in range(n):
+            step(m, d)
+
+    runs = [dict(controller="lqr", duration=duration, speed=4.0 + 2.0 * i / n_cars)
+            for i in range(n_cars)]
+    cache, designs, used = {}, {}, set()
+    resolved = [_resolve(i, r, cache) for i, r in enumerate(runs)]
+    plans = [_build(i, a, every, designs, used) for i, (a, _, every) in enumerate(resolved)]
+    _run_chunk(plans[:4], 1)  # warm up
+    raw()
+    car.reset(sc.s_start)
+    def loop(threads):
+        timing: dict = {}
+        _run_chunk(plans, threads, timing)
+        return timing["loop"]
+
+    def raw_all():  # as many mj_step calls as the batch makes: same exposure to load
+        for _ in range(n_cars):
+            raw()
+
+    raws, ones, twos = [], [], []
+    for _ in range(repeats):  # interleaved, so load changes hit every entry alike
+        t0 = time.perf_counter()
+        raw_all()
+        raws.append((time.perf_counter() - t0) / (n * n_cars))
+        ones.append(loop(1) / (n * n_cars))
+        twos.append(loop(2) / (n * n_cars))
+    raw_s, one, two = min(raws), min(ones), min(twos)
+    e2e = _min_time(lambda: simulate_many(runs, threads=1), 2) / (n * n_cars)
+    return {
+        "cars": n_cars, "steps": n,
+        "raw_mj_step_us": raw_s * 1e6,
+        "loop_1thread_us_per_car_step": one * 1e6,
+        "loop_1thread_ratio": one / raw_s,
+        "loop_2thread_us_per_car_step": two * 1e6,
+        "loop_2thread_speedup": one / two,
+        "end_to_end_1thread_us_per_car_step": e2e * 1e6,
+        "end_to_end_1thread_ratio": e2e / raw_s,
+        "targets": {"loop_1thread_ratio": 1.1, "loop_2thread_speedup": 1.7},
+    }
+
+
+def bench_env(n_envs: int = 256, n_steps: int = 100, repeats: int = 3) -> dict:
+    """Vector env steps/s (10 ms control period) vs the batch's open-loop rate, min of repeats."""
+    import mujoco.batch
+
+    from halfcar_mj.envs import ActiveSuspensionVectorEnv
+
+    venv = ActiveSuspensionVectorEnv(n_envs, control_dt=0.01, episode_length=5.0)
+    venv.reset(seed=0)
+    acts = np.random.default_rng(0).uniform(-1000, 1000, (n_steps, n_envs, 2))
+
+    def env_loop():
+        for k in range(n_steps):
+            venv.step(acts[k])
+
+    frame_skip = venv.config.frame_skip
+    batch = mujoco.batch.Batch(venv._fleet.model, n_envs, 1)
+
+    def open_loop():
+        for _ in range(n_steps):
+            batch.step(nstep=frame_skip)
+
+    open_loop()
+    env_loop()  # warm up
+    env_s = _min_time(env_loop, repeats)  # 3 x 100 steps < one 500-step episode: no resets
+    open_s = _min_time(open_loop, repeats)
+    reset_s = _min_time(lambda: venv.reset(seed=1), 2) / n_envs
+    per_step = env_s / (n_envs * n_steps)
+    amortised = per_step + reset_s / venv.config.episode_steps
+    return {
+        "envs": n_envs, "env_steps": n_steps, "frame_skip": frame_skip,
+        "env_steps_per_s": 1.0 / per_step,
+        "open_loop_steps_per_s": n_envs * n_steps / open_s,
+        "ratio": open_s / env_s,
+        "reset_ms_per_env": reset_s * 1e3,
+        "ratio_with_autoreset_every_5s": open_s / (n_envs * n_steps) / amortised,
+        "targets": {"ratio": 0.8},
     }
 
 
@@ -355,6 +465,10 @@ def main() -> None:
             results[section] = bench_render()  # 8 s at 30 fps: encoder start-up amortised
         elif section == "compare":
             results[section] = bench_compare()
+        elif section == "batch":
+            results[section] = bench_batch()
+        elif section == "env":
+            results[section] = bench_env()
         elif section == "sweep":
             results[section] = bench_sweep()
         print(f"== {section} ({time.perf_counter() - t0:.1f} s)")
