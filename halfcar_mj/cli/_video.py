@@ -21,7 +21,9 @@ def add_video_args(p: argparse.ArgumentParser, formats: bool = False) -> None:
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--fps", type=float, default=30.0)
     p.add_argument("--seconds", type=float, help="length of video (default: whole run)")
-    p.add_argument("--camera", choices=CAMERAS, default="side")
+    p.add_argument("--camera", choices=CAMERAS,
+                   help="default: front for the roll car, chase for the full car, else side "
+                        "(front only on the roll and full cars)")
     p.add_argument("--quality", choices=QUALITIES, default="fast")
     p.add_argument("--layout", choices=LAYOUTS, default="below",
                    help="strip charts below or beside the 3D view, or none")
@@ -37,14 +39,35 @@ def add_video_args(p: argparse.ArgumentParser, formats: bool = False) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def _vehicle(args: argparse.Namespace) -> str | None:
+    """Vehicle name the flags will render: ``--vehicle``, else the scenario's."""
+    if getattr(args, "vehicle", None):
+        return args.vehicle
+    if getattr(args, "scenario", None) is None:
+        return None
+    from halfcar_mj.scenario import load_scenario
+
+    return load_scenario(args.scenario).vehicle_name
+
+
 def video_options(args: argparse.Namespace) -> VideoOptions:
     """The :class:`VideoOptions` of parsed flags (checked: bad values raise ParameterError).
+
+    A ``--camera`` the vehicle's model lacks is refused here, before anything is
+    simulated: the vehicle is ``args.vehicle`` when given, else the one of
+    ``args.scenario``.
 
     Parameters
     ----------
     args : argparse.Namespace
         Flags added by :func:`add_video_args`.
     """
+    if args.camera is not None:
+        vehicle = _vehicle(args)
+        if vehicle is not None:
+            from halfcar_mj.render.display import check_camera
+
+            check_camera(args.camera, vehicle)
     fields = dict(width=args.width, height=args.height, fps=args.fps, seconds=args.seconds,
                   camera=args.camera, quality=args.quality, layout=args.layout,
                   exaggerate=args.exaggerate, slowmo=args.slowmo, quiet=args.quiet)

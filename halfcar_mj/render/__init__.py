@@ -44,7 +44,7 @@ import numpy as np
 
 from halfcar_mj.render import video as _video
 from halfcar_mj.render.compositor import Compositor
-from halfcar_mj.render.display import FAST_ROAD_COLUMNS
+from halfcar_mj.render.display import DEFAULT_CAMERA, FAST_ROAD_COLUMNS, result_layout
 from halfcar_mj.render.options import (
     CAMERAS,
     FORMATS,
@@ -60,8 +60,8 @@ from halfcar_mj.render.options import (
 )
 
 __all__ = [
-    "CAMERAS", "FAST_ROAD_COLUMNS", "FORMATS", "LAYOUTS", "MAX_ARRAY_BYTES", "MAX_FPS",
-    "MAX_FRAMES", "MAX_RENDER_SECONDS", "QUALITIES", "TILINGS", "VideoOptions",
+    "CAMERAS", "DEFAULT_CAMERA", "FAST_ROAD_COLUMNS", "FORMATS", "LAYOUTS", "MAX_ARRAY_BYTES",
+    "MAX_FPS", "MAX_FRAMES", "MAX_RENDER_SECONDS", "QUALITIES", "TILINGS", "VideoOptions",
     "compare_frames", "compare_video", "frames", "iter_frames", "poster", "render_compare",
     "render_video", "road_events", "write_video",
 ]
@@ -78,11 +78,12 @@ _set_ffmpeg()  # on import, so that notebooks can mediapy.show_video at once
 
 
 def road_events(result) -> list[float]:
-    """Times (s) at which the front axle reaches each road event of the run.
+    """Times (s) at which the frontmost corner reaches each road event of the run.
 
     Events are the feature starts recorded in the road's ``info``: a bump, a
     pothole, a step, the start of a sine or chirp. Random (ISO 8608) and flat
-    roads have none.
+    roads have none. The frontmost corner is the one with the largest x in the
+    vehicle's layout (the front axle; the CG for the quarter and roll cars).
 
     Parameters
     ----------
@@ -98,7 +99,7 @@ def road_events(result) -> list[float]:
     if info.get("kind") not in ("bump", "pothole", "step", "sine", "chirp"):
         return []
     start = float(info.get("start", np.nan))
-    front = np.asarray(result.s_cg) + result.params.cg_to_front
+    front = np.asarray(result.s_cg) + float(np.max(result_layout(result).corner_x))
     hit = np.flatnonzero(front >= start)
     if not np.isfinite(start) or hit.size == 0:
         return []
@@ -316,7 +317,7 @@ def compare_video(results, out, options) -> Path:
 
 def poster(results, path, options: VideoOptions | None = None, *, labels=None,
            **changes) -> Path:
-    """Write a PNG of the moment the front axle meets the first road event.
+    """Write a PNG of the moment the frontmost corner meets the first road event.
 
     On a road without events (random or flat), the middle of the run is shown.
 

@@ -1,8 +1,9 @@
 """Live strip charts: the static plot drawn once, only the cursor per frame.
 
-Bounce z_c (mm), pitch phi (mrad), roll (mrad, when the results carry ``roll``)
-and the actuator forces (kN, front solid, rear dashed) against time, one line
-per run in its pane colour. :meth:`StripChart.paste` copies the static image
+Bounce z_c (mm), pitch (mrad, when the vehicle has it), roll (mrad, when the
+vehicle has it) and the actuator forces (kN, one line style per corner, named
+in the chart's title: ``f -  r --``) against time, one colour per run (its
+pane colour). :meth:`StripChart.paste` copies the static image
 into the frame and draws a cursor at the frame's time.
 """
 
@@ -16,14 +17,35 @@ COLOURS = np.array([[31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40]
                    dtype=np.uint8)
 CURSOR_RGB = np.array([20, 20, 20], dtype=np.uint8)
 _MAX_POINTS = 2000
+#: Line style of each corner's force (corner order), with its key in the title.
+_STYLES = ("-", "--", ":", "-.")
+
+
+def corner_tag(corner: str) -> str:
+    """Short tag of a corner name: ``front`` -> ``f``, ``rear_left`` -> ``rl``, ``""`` -> ``""``."""
+    return "".join(part[0] for part in corner.split("_") if part)
+
+
+def force_name(corner: str) -> str:
+    """Overlay name of a corner's actuator force: ``u_f``, ``u_rl``; ``u`` for one corner."""
+    tag = corner_tag(corner)
+    return f"u_{tag}" if tag else "u"
 
 
 def _quantities(results) -> list[tuple[str, list]]:
-    rows = [("bounce z_c (mm)", [r.z_c * 1e3 for r in results]),
-            ("pitch phi (mrad)", [r.phi * 1e3 for r in results])]
+    from halfcar_mj.render.display import result_layout
+
+    rows = [("bounce z_c (mm)", [r.z_c * 1e3 for r in results])]
+    if all(r.phi is not None for r in results):
+        rows.append(("pitch (mrad)", [np.asarray(r.phi) * 1e3 for r in results]))
     if all(getattr(r, "roll", None) is not None for r in results):
         rows.append(("roll (mrad)", [np.asarray(r.roll) * 1e3 for r in results]))
-    rows.append(("force u (kN)", [np.asarray(r.u) / 1e3 for r in results]))
+    corners = result_layout(results[0]).corner_names
+    title = "force (kN)"
+    if len(corners) > 1:
+        title += "  " + "  ".join(f"{corner_tag(c)} {_STYLES[i % len(_STYLES)]}"
+                                  for i, c in enumerate(corners))
+    rows.append((title, [np.asarray(r.u).reshape(len(r.t), -1) / 1e3 for r in results]))
     return rows
 
 
@@ -65,8 +87,9 @@ class StripChart:
                 step = max(1, len(t) // _MAX_POINTS)
                 colour = COLOURS[i % len(COLOURS)] / 255.0
                 if y.ndim == 2:
-                    ax.plot(t[::step], y[::step, 0], color=colour, lw=1.0)
-                    ax.plot(t[::step], y[::step, 1], color=colour, lw=0.8, ls="--")
+                    for j in range(y.shape[1]):
+                        ax.plot(t[::step], y[::step, j], color=colour, lw=1.0 if j == 0 else 0.8,
+                                ls=_STYLES[j % len(_STYLES)])
                 else:
                     ax.plot(t[::step], y[::step], color=colour, lw=1.0)
             ax.set_xlim(0.0, span)

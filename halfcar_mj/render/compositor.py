@@ -15,12 +15,14 @@ import numpy as np
 
 from halfcar_mj import _gl
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.render.charts import COLOURS, StripChart
-from halfcar_mj.render.display import DisplayScene, same_display
+from halfcar_mj.render.charts import COLOURS, StripChart, force_name
+from halfcar_mj.render.display import DisplayScene, result_layout, same_display
 
 GAP = 2  # pixels between comparison panes
 #: Panes lower than this (pixels) get the compact overlay (two short tables).
 _COMPACT_BELOW = 330
+#: Most overlay lines in one table; more are split in two (forces bottom right).
+_MAX_OVERLAY_LINES = 6
 #: Smallest pane (width, height) that shows the telemetry overlay.
 _MIN_OVERLAY_PANE = (150, 100)
 #: Share of the frame given to the strip charts (height below, width beside).
@@ -58,13 +60,35 @@ def signed(value: float, decimals: int, width: int) -> str:
 def overlay_text(result, k: int, t: float) -> list[tuple[str, str]]:
     """(names, values) columns of the telemetry overlay at sample k.
 
-    Bounce in mm and pitch in mrad, as in the report's plots; forces in N.
+    First column: time, bounce z_c in mm and the angles the vehicle has (pitch,
+    + nose down; roll, + left side up) in mrad, as in the report's plots.
+    Second column: the force of every actuator in N, named by corner
+    (``u_f``/``u_r``, ``u_l``/``u_r``, ``u_fl`` ... ``u_rr``; ``u`` on the quarter car).
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    k : int
+        Sample index.
+    t : float
+        Time shown, s.
     """
-    u = result.u[k]
-    z = f"{signed(result.z_c[k] * 1e3, 1, 6)} mm"
-    phi = f"{signed(result.phi[k] * 1e3, 1, 6)} mrad"
-    return [("t\nz_c\nphi", f"{t:5.2f} s\n{z}\n{phi}"),
-            ("u_f\nu_r", f"{signed(u[0], 0, 6)} N\n{signed(u[1], 0, 6)} N")]
+    names, values = ["t", "z_c"], [f"{t:5.2f} s", f"{signed(result.z_c[k] * 1e3, 1, 6)} mm"]
+    for name, angle in (("pitch", result.phi), ("roll", getattr(result, "roll", None))):
+        if angle is not None:
+            names.append(name)
+            values.append(f"{signed(angle[k] * 1e3, 1, 6)} mrad")
+    u = np.atleast_1d(result.u[k])
+    forces = [force_name(c) for c in result_layout(result).corner_names]
+    return [("\n".join(names), "\n".join(values)),
+            ("\n".join(forces), "\n".join(f"{signed(v, 0, 6)} N" for v in u))]
+
+
+def _overlay_lines(result) -> int:
+    """Number of telemetry lines of a run: t, z_c, its angles and its forces."""
+    angles = sum(a is not None for a in (result.phi, getattr(result, "roll", None)))
+    return 2 + angles + result_layout(result).n_corners
 
 
 def frame_note(exaggerate: float, rate: float) -> str:
@@ -137,6 +161,9 @@ class Compositor:
             self.panes.append(Pane(r, lab, rect, (y0, y0 + ph, x0, x0 + pw)))
         self.full = mujoco.MjrRect(0, 0, width, height)
         self._compact = ph < _COMPACT_BELOW
+        # Many lines (the full car: 4 + 4) would hide the car: split them the same way.
+        self._split = self._compact or max(
+            _overlay_lines(r) for r in results) > _MAX_OVERLAY_LINES
         gridpos, font = mujoco.mjtGridPos, mujoco.mjtFont
         self._compact_pos = (gridpos.mjGRID_BOTTOMLEFT, gridpos.mjGRID_BOTTOMRIGHT)
         self._label_font = font.mjFONT_NORMAL if self._compact else font.mjFONT_BIG
@@ -229,7 +256,7 @@ class Compositor:
 
     def _draw_overlay(self, columns, rect, context) -> None:
         font = mujoco.mjtFont.mjFONT_NORMAL
-        if self._compact:  # small pane: forces bottom right, the rest bottom left
+        if self._split:  # small pane or many lines: forces bottom right, the rest bottom left
             for (names, values), pos in zip(columns, self._compact_pos):
                 mujoco.mjr_overlay(font, pos, rect, names, values, context)
         else:

@@ -30,6 +30,7 @@ Display edits:
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from types import SimpleNamespace
@@ -37,13 +38,20 @@ from types import SimpleNamespace
 import mujoco
 import numpy as np
 
-from halfcar_mj.errors import RenderError
-from halfcar_mj.model import JOINTS, WHEEL_RADIUS, HalfCar, build_spec
+from halfcar_mj.errors import ParameterError, RenderError
+from halfcar_mj.model import WHEEL_RADIUS, Vehicle, build_spec
+from halfcar_mj.params import default_params
+from halfcar_mj.vehicles import layout as vehicle_layout
 
 #: Largest number of road heightfield columns drawn at ``quality="fast"``.
 FAST_ROAD_COLUMNS = 1200
-#: Road kept ahead of / behind the car in the display model (m).
-_ROAD_AHEAD, _ROAD_BEHIND = 90.0, 40.0
+#: Road kept ahead of / behind the car in the display model (m); a camera that
+#: looks backwards (``front``) sees the road behind the car to the horizon.
+_ROAD_AHEAD, _ROAD_BEHIND, _ROAD_BEHIND_FRONT = 90.0, 40.0, 130.0
+#: Camera used when none is asked for, per vehicle (``side`` for the others): the
+#: roll car moves across the view of a front camera, the full car is best seen
+#: from behind and above.
+DEFAULT_CAMERA = {"roll": "front", "full": "chase"}
 #: Aspect ratio at which the cameras' ``fovy`` in the XML applies.
 _REF_ASPECT = 4.0 / 3.0
 #: Smallest vertical field of view (deg): very wide panes still show the whole car.
@@ -56,24 +64,61 @@ _SKY_DISTANCE = 120.0
 
 
 def display_road(road, s_lo: float, s_hi: float, max_columns: int | None):
-    """The run's road cut to [s_lo, s_hi] m (resampled to <= max_columns columns)."""
+    """The run's road cut to [s_lo, s_hi] m (resampled to <= max_columns columns).
+
+    Both tracks are kept (``z_left``, ``z_right``): a one-sided event stays
+    under its own track.
+    """
     if road is None:
         return None
-    z = np.asarray(road.z, dtype=float)
+    left = np.asarray(getattr(road, "z_left", road.z), dtype=float)
+    right = np.asarray(getattr(road, "z_right", road.z), dtype=float)
     ds, s0 = float(road.ds), float(road.s0)
-    s_end = s0 + ds * (len(z) - 1)
+    s_end = s0 + ds * (len(left) - 1)
     lo, hi = max(s_lo, s0), min(s_hi, s_end)
     if hi - lo < 2 * ds:
         return road
     i0 = int(math.floor((lo - s0) / ds))
     i1 = int(math.ceil((hi - s0) / ds))
-    z, s0 = z[i0 : i1 + 1], s0 + i0 * ds
-    if max_columns is not None and len(z) > max_columns:
-        s = s0 + ds * np.arange(len(z))
+    left, right, s0 = left[i0 : i1 + 1], right[i0 : i1 + 1], s0 + i0 * ds
+    if max_columns is not None and len(left) > max_columns:
+        s = s0 + ds * np.arange(len(left))
         s_new = np.linspace(s[0], s[-1], max_columns)
-        z = np.interp(s_new, s, z)
+        left, right = np.interp(s_new, s, left), np.interp(s_new, s, right)
         ds = float(s_new[1] - s_new[0])
-    return SimpleNamespace(z=z, ds=ds, s0=s0)
+    return SimpleNamespace(z=left, z_left=left, z_right=right, ds=ds, s0=s0)
+
+
+@functools.cache
+def vehicle_cameras(vehicle: str) -> tuple[str, ...]:
+    """Names of the cameras in a vehicle's model (``"pitch"``, ``"full"``, ...)."""
+    return tuple(c.name for c in build_spec(default_params(vehicle)).cameras)
+
+
+def default_camera(vehicle: str) -> str:
+    """The camera a video of ``vehicle`` uses when none is asked for."""
+    return DEFAULT_CAMERA.get(vehicle, "side")
+
+
+def check_camera(camera: str | None, vehicle: str) -> str:
+    """``camera`` (None: the vehicle's default) if the vehicle's model has it, else raise.
+
+    Parameters
+    ----------
+    camera : str or None
+        Camera name.
+    vehicle : str
+        Vehicle name (``"quarter"``, ``"pitch"``, ``"roll"``, ``"full"``).
+    """
+    if camera is None:
+        return default_camera(vehicle)
+    names = vehicle_cameras(vehicle)
+    if camera not in names:
+        raise ParameterError(
+            f"camera {camera!r} is not in the {vehicle} car's model; expected one of "
+            f"{', '.join(names)}"
+        )
+    return camera
 
 
 def _camera_direction(spec: mujoco.MjSpec, camera: str) -> np.ndarray:
@@ -177,9 +222,15 @@ def _hide_physics_geoms(spec: mujoco.MjSpec, bodies: list[str]) -> None:
         tendon.group = _HIDDEN
 
 
-def _dress_chassis(spec: mujoco.MjSpec, wheel_x: list[float]) -> None:
-    """Body shell, glasshouse, bumpers and lights on ``chassis`` (its frame at the CG)."""
-    box, B = mujoco.mjtGeom.mjGEOM_BOX, _BODY_HALF
+def _body_half(wheel_y: list[float]) -> float:
+    """Half width of the drawn body (m): just inside the wheels of a two-track car."""
+    y = max((abs(v) for v in wheel_y), default=0.0)
+    return _BODY_HALF if y < 1e-9 else max(y - 0.10, 0.3)
+
+
+def _dress_chassis(spec: mujoco.MjSpec, wheel_x: list[float], B: float) -> None:
+    """Body shell (half width B, m), glasshouse, bumpers and lights on ``chassis``."""
+    box = mujoco.mjtGeom.mjGEOM_BOX
     chassis = spec.body("chassis")
     z_cg = float(chassis.pos[2])
     front, rear = max(wheel_x) + 0.85, min(wheel_x) - 0.85
@@ -204,8 +255,13 @@ def _dress_chassis(spec: mujoco.MjSpec, wheel_x: list[float]) -> None:
     _geom(chassis, "_sill", box, [half - 0.05, B + 0.01, 0.04], [xc, 0, bottom + 0.04], "_trim")
 
 
-def _dress_wheel(spec: mujoco.MjSpec, name: str, z_cg: float) -> list[tuple[str, str]]:
-    """Spinning tyre, rim and spokes on wheel body ``name``; returns strut site pairs."""
+def _dress_wheel(spec: mujoco.MjSpec, name: str, z_cg: float,
+                 body_half: float) -> list[tuple[str, str]]:
+    """Spinning tyre, rim and spokes on wheel body ``name``; returns strut site pairs.
+
+    A wheel on the centre line is drawn as a pair (one each side, struts outboard);
+    a wheel off it is drawn where it is, its strut just outboard of the tyre.
+    """
     wheel = spec.body(name)
     chassis = spec.body("chassis")
     wpos = np.asarray(wheel.pos, dtype=float)
@@ -241,7 +297,7 @@ def _dress_wheel(spec: mujoco.MjSpec, name: str, z_cg: float) -> list[tuple[str,
             _geom(hub, f"{name}_spoke{i}_{k}", box, [0.03, 0.006, 0.28 * R],
                   [r * math.sin(a), dy + side * (_TYRE_HALF + 0.008), r * math.cos(a)],
                   "_rim", quat=quat)
-        y = side * _STRUT_Y + (wpos[1] if len(offsets) == 1 else 0.0)
+        y = side * _STRUT_Y if len(offsets) > 1 else wpos[1] + side * (_STRUT_Y - _TRACK_HALF)
         bottom = wheel.add_site()
         bottom.name = f"{name}_strut_bottom{i}"
         bottom.pos = [0.0, y - wpos[1], 0.0]
@@ -250,62 +306,90 @@ def _dress_wheel(spec: mujoco.MjSpec, name: str, z_cg: float) -> list[tuple[str,
         top.name = f"{name}_strut_top{i}"
         top.pos = [wpos[0] - cpos[0], y - cpos[1], 0.72 - z_cg]
         top.group = _HIDDEN
-        _geom(chassis, f"{name}_mount{i}", box, [0.06, abs(y - side * _BODY_HALF) / 2 + 0.02,
+        _geom(chassis, f"{name}_mount{i}", box, [0.06, abs(y - side * body_half) / 2 + 0.02,
                                                  0.03],
-              [wpos[0] - cpos[0], (y + side * _BODY_HALF) / 2 - cpos[1], 0.72 - z_cg + 0.03],
+              [wpos[0] - cpos[0], (y + side * body_half) / 2 - cpos[1], 0.72 - z_cg + 0.03],
               "_trim")
         pairs.append((bottom.name, top.name))
     return pairs
 
 
-def dress_vehicle(spec: mujoco.MjSpec) -> tuple[list[str], list[tuple[str, str]]]:
-    """Dress the vehicle in ``spec`` by body names; return spin joints and strut site pairs."""
-    if "chassis" not in [b.name for b in spec.bodies]:
+def dress_vehicle(spec: mujoco.MjSpec,
+                  wheels: list[str] | None = None) -> tuple[list[str], list[tuple[str, str]]]:
+    """Dress the vehicle in ``spec`` by body names; return spin joints and strut site pairs.
+
+    ``wheels`` names the wheel bodies (one per corner of the vehicle's Layout);
+    by default they are found by name (``wheel`` or ``*_wheel``).
+    """
+    names = [b.name for b in spec.bodies]
+    if "chassis" not in names:
         raise RenderError("the display needs a body named 'chassis', found none")
+    wheels = wheel_bodies(spec) if wheels is None else list(wheels)
+    missing = [w for w in wheels if w not in names]
+    if missing:
+        raise RenderError(f"the display needs a wheel body named {missing[0]!r}, found none")
     _materials(spec)
-    wheels = wheel_bodies(spec)
     _hide_physics_geoms(spec, ["chassis", *wheels])
     z_cg = float(spec.body("chassis").pos[2])
-    chassis_x = float(spec.body("chassis").pos[0])
-    _dress_chassis(spec, [float(spec.body(w).pos[0]) - chassis_x for w in wheels] or [0.0])
+    chassis = np.asarray(spec.body("chassis").pos, dtype=float)
+    wheel_pos = [np.asarray(spec.body(w).pos, dtype=float) - chassis for w in wheels]
+    body_half = _body_half([p[1] for p in wheel_pos])
+    _dress_chassis(spec, [p[0] for p in wheel_pos] or [0.0], body_half)
     struts = []
     for w in wheels:
-        struts += _dress_wheel(spec, w, z_cg)
+        struts += _dress_wheel(spec, w, z_cg, body_half)
     return [f"{w}_spin" for w in wheels], struts
 
 
-def _events_on_road(road) -> list[tuple[str, float, float]]:
-    """(kind, start, end) in m of the painted road features."""
+def _events_on_road(road) -> list[tuple[str, float, float, str]]:
+    """(kind, start, end, side) of the painted road features (m; side "both",
+    "left" or "right": the track the event lies under)."""
     info = getattr(road, "info", None) or {}
     kind, start = info.get("kind"), info.get("start")
     if start is None:
         return []
+    side = info.get("side", "both")
     if kind == "bump":
-        return [("bump", start, start + info["bump_length"])]
+        return [("bump", start, start + info["bump_length"], side)]
     if kind == "pothole":
-        return [("pothole", start, start + info["pothole_length"])]
+        return [("pothole", start, start + info["pothole_length"], side)]
     if kind == "step":
-        return [("step", start, start + max(info.get("rise_length") or 0.0, 0.12))]
+        return [("step", start, start + max(info.get("rise_length") or 0.0, 0.12), side)]
     return []
 
 
+def _track_of(y: float) -> str:
+    """Road track under lateral position y (m): the heightfield's left rows are y > 0."""
+    return "left" if y >= 0 else "right"
+
+
 def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -> None:
-    """Asphalt, edge lines, painted events and distance posts along [s_lo, s_hi] m."""
+    """Asphalt, edge lines, painted events and distance posts along [s_lo, s_hi] m.
+
+    Every painted piece follows the height of the track it lies on; a one-sided
+    event is painted only over its own track (the half of the lane with y > 0
+    for the left track, y < 0 for the right one).
+    """
     spec.geom("road").material = "_asphalt"
     if road is None:
-        height = lambda s: np.zeros_like(np.asarray(s, dtype=float))  # noqa: E731
+        def height(s, track="left"):
+            return np.zeros_like(np.asarray(s, dtype=float))
         slo, shi = s_lo, s_hi
     else:
-        height = lambda s: k * road.height(s)  # noqa: E731
+        def height(s, track="left"):
+            return k * road.height(s, track)
         slo, shi = max(s_lo, road.s0), min(s_hi, road.s_end)
     world = spec.worldbody
     box = mujoco.mjtGeom.mjGEOM_BOX
-    half_w = 1.5
+    hfield = spec.hfield("road")
+    half_w = float(hfield.size[1])
+    # |y| beyond which a track's height does not depend on y (two-track rows), m.
+    inner = half_w / (hfield.nrow - 1) if hfield.nrow % 2 == 0 else 0.0
 
     def strip(name, s0, s1, y, half_y, material, lift=0.004, pieces=None):
         n = pieces or max(1, int(math.ceil((s1 - s0) / 0.25)))
         edges = np.linspace(s0, s1, n + 1)
-        z = height(edges)
+        z = height(edges, _track_of(y))
         for i in range(n):
             dx, dz = edges[i + 1] - edges[i], z[i + 1] - z[i]
             a = math.atan2(dz, dx)
@@ -313,10 +397,10 @@ def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -
                   [(edges[i] + edges[i + 1]) / 2, y, (z[i] + z[i + 1]) / 2 + lift], material,
                   quat=[math.cos(-a / 2), 0.0, math.sin(-a / 2), 0.0])
 
-    def flat_runs(s0, s1, step):
+    def flat_runs(s0, s1, step, track):
         """Split [s0, s1] into stretches that are flat (one piece) or not (fine pieces)."""
         grid = np.arange(s0, s1 + step / 2, step)
-        bumpy = np.abs(np.diff(height(grid))) > 1e-4
+        bumpy = np.abs(np.diff(height(grid, track))) > 1e-4
         out, i = [], 0
         while i < len(bumpy):
             j = i
@@ -326,31 +410,40 @@ def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -
             i = j
         return out
 
-    # Far edge: a solid line, one piece per flat stretch.
-    for n, (a, b, bumpy) in enumerate(flat_runs(slo, shi, 0.25)):
+    # Far (left) edge: a solid line, one piece per flat stretch.
+    for n, (a, b, bumpy) in enumerate(flat_runs(slo, shi, 0.25, "left")):
         strip(f"_line_far{n}", a, b, half_w - 0.12, 0.06, "_paint_white",
               pieces=None if bumpy else 1)
-    # Near edge: 2 m dashes every 5 m.
+    # Near (right) edge: 2 m dashes every 5 m.
     for n, a in enumerate(np.arange(math.ceil(slo / 5.0) * 5.0, shi - 2.0, 5.0)):
-        flat = np.ptp(height(np.linspace(a, a + 2.0, 9))) < 1e-4
+        flat = np.ptp(height(np.linspace(a, a + 2.0, 9), "right")) < 1e-4
         strip(f"_dash{n}", a, a + 2.0, -(half_w - 0.12), 0.06, "_paint_white",
               pieces=1 if flat else 8)
-    # Painted events.
-    for n, (kind, a, b) in enumerate(_events_on_road(road)):
-        if kind == "bump":
-            stripes = max(2, int(round((b - a) / 0.3)))
-            edges = np.linspace(a, b, stripes + 1)
-            for i in range(stripes):
-                strip(f"_bump{n}_{i}", edges[i], edges[i + 1], 0.0, half_w - 0.2,
-                      "_paint_yellow" if i % 2 == 0 else "_paint_black", lift=0.006, pieces=3)
-        elif kind == "pothole":
-            strip(f"_pothole{n}", a - 0.05, b + 0.05, 0.0, 0.55, "_pothole", lift=0.003,
-                  pieces=12)
-        else:
-            strip(f"_step{n}", a, b, 0.0, half_w - 0.2, "_paint_yellow", lift=0.006)
-    # Distance posts every 10 m on the far side, a red top every 50 m.
+    # Painted events: across the lane, or over one track only.
+    for n, (kind, a, b, side) in enumerate(_events_on_road(road)):
+        if side == "both":
+            bands = [(0.0, half_w - 0.2)]
+        else:  # centre and half width of the band over that track
+            lo, hi = inner + 0.03, half_w - 0.2
+            sign = 1.0 if side == "left" else -1.0
+            bands = [(sign * (lo + hi) / 2, (hi - lo) / 2)]
+        for m, (y, half_y) in enumerate(bands):
+            tag = f"{n}_{m}"
+            if kind == "bump":
+                stripes = max(2, int(round((b - a) / 0.3)))
+                edges = np.linspace(a, b, stripes + 1)
+                for i in range(stripes):
+                    strip(f"_bump{tag}_{i}", edges[i], edges[i + 1], y, half_y,
+                          "_paint_yellow" if i % 2 == 0 else "_paint_black", lift=0.006,
+                          pieces=3)
+            elif kind == "pothole":
+                strip(f"_pothole{tag}", a - 0.05, b + 0.05, y, min(0.55, half_y), "_pothole",
+                      lift=0.003, pieces=12)
+            else:
+                strip(f"_step{tag}", a, b, y, half_y, "_paint_yellow", lift=0.006)
+    # Distance posts every 10 m on the far (left) side, a red top every 50 m.
     for s in np.arange(math.ceil(slo / 10.0) * 10.0, shi + 1e-9, 10.0):
-        z = float(height(s))
+        z = float(height(s, "left"))
         major = int(round(s)) % 50 == 0
         _geom(world, f"_post{int(round(s))}", box, [0.05, 0.05, 0.45],
               [s, half_w + 0.45, z + 0.45], "_post")
@@ -361,17 +454,31 @@ def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -
 def display_spec(result, quality: str, camera: str, exaggerate: float = 1.0):
     """The run's scene spec edited for drawing (see the module docstring).
 
-    Returns the spec, the names of the wheel spin joints and the strut site pairs
-    (bottom on the wheel, top on the chassis).
+    Parameters
+    ----------
+    result : SimResult
+        The run drawn.
+    quality : {"fast", "high"}
+        Rendering quality.
+    camera : str or None
+        Camera name (None: the vehicle's default, :data:`DEFAULT_CAMERA`).
+    exaggerate : float
+        Vertical display scale about equilibrium.
+
+    Returns
+    -------
+    spec, spins, struts
+        The spec, the names of the wheel spin joints and the strut site pairs
+        (bottom on the wheel, top on the chassis).
     """
-    s_lo = float(np.min(result.s_cg)) - _ROAD_BEHIND
+    lay = result_layout(result)
+    camera = check_camera(camera, lay.vehicle)
+    behind = _ROAD_BEHIND_FRONT if camera == "front" else _ROAD_BEHIND
+    s_lo = float(np.min(result.s_cg)) - behind
     s_hi = float(np.max(result.s_cg)) + _ROAD_AHEAD
     fast = quality == "fast"
     road = display_road(result.road_profile, s_lo, s_hi, FAST_ROAD_COLUMNS if fast else None)
     spec = build_spec(result.params, road, result.model_options)
-    names = [c.name for c in spec.cameras]
-    if camera not in names:
-        raise RenderError(f"camera must be one of {', '.join(names)}, got {camera!r}")
     hfield = spec.hfield("road")
     if hfield.nrow == 3:  # one row of cells: the road is constant across the lane
         ncol = hfield.ncol
@@ -390,9 +497,15 @@ def display_spec(result, quality: str, camera: str, exaggerate: float = 1.0):
     ground.size = [half, 200.0, 10.0]
     ground.pos = [float(road_geom.pos[0]), 0.0, float(ground.pos[2])]
     _add_sky(spec, camera)
-    spins, struts = dress_vehicle(spec)
+    spins, struts = dress_vehicle(spec, [c.element("wheel") for c in lay.corners])
     _paint_road(spec, result.road_profile, s_lo, s_hi, exaggerate)
     return spec, spins, struts
+
+
+def result_layout(result):
+    """The run's :class:`~halfcar_mj.vehicles.Layout` (from its params if not stored)."""
+    lay = getattr(result, "layout", None)
+    return vehicle_layout(result.params) if lay is None else lay
 
 
 def display_model(spec: mujoco.MjSpec, quality: str, size: tuple[int, int]) -> mujoco.MjModel:
@@ -444,8 +557,8 @@ class DisplayScene:
         Whole frame (width, height) in pixels.
     pane_size : (int, int)
         This pane's (width, height) in pixels (sets the field of view).
-    camera : str
-        Camera name.
+    camera : str or None
+        Camera name (None: the vehicle's default).
     font_scale : int
         MuJoCo font scale (%).
     exaggerate : float
@@ -455,6 +568,8 @@ class DisplayScene:
     def __init__(self, result, quality, size, pane_size, camera, font_scale,
                  exaggerate=1.0) -> None:
         self.exaggerate = float(exaggerate)
+        self.layout = lay = result_layout(result)
+        camera = check_camera(camera, lay.vehicle)
         spec, spins, struts = display_spec(result, quality, camera, self.exaggerate)
         self.model = m = display_model(spec, quality, size)
         self.spin_adr = np.array([m.joint(j).qposadr[0] for j in spins], dtype=int)
@@ -466,9 +581,9 @@ class DisplayScene:
                                dtype=int).reshape(-1, 2)
         self.wheel_radius = WHEEL_RADIUS
         self.option = mujoco.MjvOption()
-        self.car = HalfCar(m, result.params)
+        self.car = Vehicle(m, result.params)
         self.data = self.car.data
-        self.qpos_adr = np.array([m.joint(j).qposadr[0] for j in JOINTS])
+        self.qpos_adr = np.array([m.joint(j).qposadr[0] for j in lay.joints])
         cam_id = m.camera(camera).id
         fovx = math.atan(math.tan(math.radians(m.cam_fovy[cam_id]) / 2) * _REF_ASPECT)
         aspect = pane_size[0] / pane_size[1]
@@ -490,10 +605,11 @@ class DisplayScene:
         self._coil = _coil_shape()
         self._line_px = max(1.5, pane_size[1] / 160.0)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
-        self.zero = np.zeros(2)
-        # Vertical scaling: joint z offsets (body_z, wheel z) and pitch scale with K;
-        # the reference (equilibrium) qpos is 0 for every joint (keyframe).
-        self._scale = np.full(len(JOINTS), self.exaggerate)
+        self.zero = np.zeros(lay.n_corners)
+        # Vertical scaling per joint of layout.joints: the slides (body_z, the wheels)
+        # and the body angles (pitch, roll: corner heights -x theta, +y phi) all
+        # scale with K; the reference (equilibrium) qpos is 0 for every joint.
+        self._scale = np.full(len(lay.joints), self.exaggerate)
 
     def set(self, result, k: int) -> None:
         """Pose the display model at sample ``k`` of ``result``.

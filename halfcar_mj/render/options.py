@@ -14,7 +14,7 @@ from halfcar_mj.errors import ParameterError
 QUALITIES = ("fast", "high")
 LAYOUTS = ("below", "beside", "none")
 TILINGS = ("tiles", "stack", "row")
-CAMERAS = ("side", "chase")
+CAMERAS = ("side", "chase", "front")
 FORMATS = ("mp4", "gif", "webp")
 
 #: Highest frame rate (frames/s); above it frames repeat physics samples for nothing.
@@ -55,15 +55,20 @@ class VideoOptions:
         Frames per second of the video, > 0 and at most :data:`MAX_FPS`.
     seconds : float, optional
         Length of the simulated span shown, s (default and upper bound: the run).
-    camera : {"side", "chase"}
-        Camera riding on the car's carrier: beside the car, or behind and above.
+    camera : {"side", "chase", "front"}, optional
+        Camera riding on the car's carrier: beside the car, behind and above, or
+        ahead of it looking back (roll and full cars only). Default (None): the
+        vehicle's own, ``front`` for the roll car, ``chase`` for the full car and
+        ``side`` for the others. A camera the vehicle's model lacks is refused
+        when rendering.
     quality : {"fast", "high"}
         ``fast``: no shadows or multisampling, a coarser road mesh;
         ``high``: shadows and 4x MSAA.
     quiet : bool
         No progress bar.
     overlay : bool
-        Telemetry text (t, bounce in mm, pitch in mrad, forces in N) and labels.
+        Telemetry text (t, bounce in mm, pitch and roll in mrad when the vehicle has
+        them, one force per actuator in N) and labels.
     layout : {"below", "beside", "none"}
         Where the live strip charts go: under the 3D view, to its right, or none.
     tiling : {"tiles", "stack", "row"}
@@ -84,7 +89,7 @@ class VideoOptions:
     height: int = 480
     fps: float = 30.0
     seconds: float | None = None
-    camera: str = "side"
+    camera: str | None = None
     quality: str = "fast"
     quiet: bool = False
     overlay: bool = True
@@ -116,7 +121,8 @@ class VideoOptions:
             **size,
             fps=fps,
             seconds=seconds,
-            camera=_checks.choice("camera", self.camera, CAMERAS),
+            camera=None if self.camera is None else _checks.choice("camera", self.camera,
+                                                                   CAMERAS),
             quality=_checks.choice("quality", self.quality, QUALITIES),
             quiet=_checks.boolean("quiet", self.quiet),
             overlay=_checks.boolean("overlay", self.overlay),
