@@ -3,29 +3,40 @@
 A :class:`~halfcar_mj.simulate.SimResult` is replayed, not re-simulated: the
 run's scene spec (:func:`halfcar_mj.model.build_spec`) is edited for drawing
 only, compiled, and for every frame the sample k = round(t / dt) is written
-into it (joint positions by name, the carrier at ``s_cg[k]``, the road points
-at ``road[k]``) and the kinematics are computed. The physics model itself is
-never changed: everything added here lives in a separate, display-only model.
+into it (the joints of the run's :class:`~halfcar_mj.vehicles.Layout` by name,
+the carrier at ``s_cg[k]``, the road points at ``road[k]``) and the kinematics
+are computed. The physics model itself is never changed: everything added here
+lives in a separate, display-only model. Every vehicle of the family is drawn
+the same way (quarter, pitch, roll and full car).
 
 Display edits:
 - the road heightfield is cut to the stretch the camera can see during the
-  run, with a single row of cells across the lane (the road is constant across
-  it) and, at ``quality="fast"``, at most :data:`FAST_ROAD_COLUMNS` columns;
+  run (both tracks of a two-track road), with a single row of cells across the
+  lane when the road is constant across it and, at ``quality="fast"``, at most
+  :data:`FAST_ROAD_COLUMNS` columns;
 - the infinite ground plane becomes a finite one;
 - one flat sky wall faces the chosen camera (no skybox, so no cube seam);
 - ``exaggerate`` scales every vertical display coordinate (road, wheels,
-  body) about the flat-road equilibrium;
-- the vehicle is dressed by body name, for any vehicle whose sprung body is
-  ``chassis`` and whose wheel bodies are ``wheel`` or ``*_wheel``: a painted
+  body) about the flat-road equilibrium: every joint of the layout (slides and
+  body angles) by the same factor;
+- the vehicle is dressed by body name: the sprung body ``chassis`` and one
+  wheel body per corner of the layout (``wheel``, ``front_wheel``,
+  ``front_left_wheel``, ...; found by name, ``*_wheel``, without one): a painted
   body shell, glasshouse, bumpers and lights on the chassis; on each wheel a
   display-only hinge ``<wheel>_spin`` carrying tyre, rim and spokes (a wheel
   on the car's centre line is drawn as a pair, one each side); a coil spring
   and damper from each hub to the body, drawn per frame so they stretch with
   the suspension travel. The physics geoms, tendons and markers are hidden
   (geom/tendon group 4), not removed;
-- the road is asphalt with a dashed near edge line and a solid far one, road
-  events are painted (yellow/black stripes on a bump, a dark pothole, a yellow
-  line at a step) and distance posts stand every 10 m (a red top every 50 m).
+- the road is asphalt with a dashed near (right) edge line and a solid far
+  (left) one, road events are painted (yellow/black stripes on a bump, a dark
+  pothole, a yellow line at a step) over the track they lie under (the whole
+  lane, or its left or right half for a one-sided event), every piece following
+  its own track's height, and distance posts stand every 10 m (a red top every
+  50 m);
+- cameras: the vehicle's model names them (``side`` and ``chase`` on every
+  car, ``front`` on the roll and full cars); :data:`DEFAULT_CAMERA` picks one
+  per vehicle when none is asked for.
 """
 
 from __future__ import annotations
