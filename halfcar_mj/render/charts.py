@@ -22,12 +22,24 @@ _STYLES = ("-", "--", ":", "-.")
 
 
 def corner_tag(corner: str) -> str:
-    """Short tag of a corner name: ``front`` -> ``f``, ``rear_left`` -> ``rl``, ``""`` -> ``""``."""
+    """Short tag of a corner name: ``front`` -> ``f``, ``rear_left`` -> ``rl``, ``""`` -> ``""``.
+
+    Parameters
+    ----------
+    corner : str
+        Corner name of the vehicle's layout.
+    """
     return "".join(part[0] for part in corner.split("_") if part)
 
 
 def force_name(corner: str) -> str:
-    """Overlay name of a corner's actuator force: ``u_f``, ``u_rl``; ``u`` for one corner."""
+    """Overlay name of a corner's actuator force: ``u_f``, ``u_rl``; ``u`` for one corner.
+
+    Parameters
+    ----------
+    corner : str
+        Corner name of the vehicle's layout.
+    """
     tag = corner_tag(corner)
     return f"u_{tag}" if tag else "u"
 

@@ -33,7 +33,13 @@ _STRIPE = 3  # pixels of the pane-colour stripe on comparison panes
 
 
 def font_scale(pane_height: int) -> int:
-    """MuJoCo font scale (%) for a pane height; 100 is the smallest MuJoCo offers."""
+    """MuJoCo font scale (%) for a pane height; 100 is the smallest MuJoCo offers.
+
+    Parameters
+    ----------
+    pane_height : int
+        Pixels.
+    """
     for limit, scale in ((600, 100), (900, 150)):
         if pane_height <= limit:
             return scale
@@ -41,7 +47,15 @@ def font_scale(pane_height: int) -> int:
 
 
 def grid(n: int, tiling: str) -> tuple[int, int]:
-    """(rows, columns) of the comparison grid for n panes."""
+    """(rows, columns) of the comparison grid for n panes.
+
+    Parameters
+    ----------
+    n : int
+        Number of panes.
+    tiling : {"tiles", "stack", "row"}
+        See :class:`~halfcar_mj.render.VideoOptions`.
+    """
     if tiling == "stack" or (tiling == "tiles" and n <= 3):
         return n, 1
     if tiling == "row":
@@ -51,7 +65,17 @@ def grid(n: int, tiling: str) -> tuple[int, int]:
 
 
 def signed(value: float, decimals: int, width: int) -> str:
-    """``value`` with an explicit sign, except that zero prints as ``0`` (never ``-0``)."""
+    """``value`` with an explicit sign, except that zero prints as ``0`` (never ``-0``).
+
+    Parameters
+    ----------
+    value : float
+        The number.
+    decimals : int
+        Digits after the point.
+    width : int
+        Right-justified to this many characters.
+    """
     r = round(float(value), decimals)
     text = f"{0.0:.{decimals}f}" if r == 0 else f"{r:+.{decimals}f}"
     return text.rjust(width)
@@ -92,7 +116,15 @@ def _overlay_lines(result) -> int:
 
 
 def frame_note(exaggerate: float, rate: float) -> str:
-    """Top-left text: the motion scale and the playback rate when they are not 1."""
+    """Top-left text: the motion scale and the playback rate when they are not 1.
+
+    Parameters
+    ----------
+    exaggerate : float
+        Motion scale K.
+    rate : float
+        Playback rate of the frame.
+    """
     parts = []
     if exaggerate != 1.0:
         parts.append(f"motion x{exaggerate:g}")
@@ -103,7 +135,21 @@ def frame_note(exaggerate: float, rate: float) -> str:
 
 @dataclass
 class Pane:
-    """One run's 3D view inside the frame."""
+    """One run's 3D view inside the frame.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    label : str
+        Label drawn top right.
+    rect : mujoco.MjrRect
+        OpenGL viewport (origin bottom left).
+    box : (int, int, int, int)
+        y0, y1, x0, x1 in image rows and columns.
+    scene : DisplayScene, optional
+        The display scene that draws it.
+    """
 
     result: object
     label: str
@@ -123,6 +169,8 @@ class Compositor:
         Label drawn top right of each pane ("" for none).
     options : VideoOptions
         Frame size, camera, quality, overlay, tiling, exaggeration.
+    span : float, optional
+        Simulated time on the charts' x axis, s (default: the shortest run).
     """
 
     def __init__(self, results, labels, options, span: float | None = None) -> None:

@@ -79,6 +79,15 @@ def display_road(road, s_lo: float, s_hi: float, max_columns: int | None):
 
     Both tracks are kept (``z_left``, ``z_right``): a one-sided event stays
     under its own track.
+
+    Parameters
+    ----------
+    road : RoadProfile or None
+        The run's road (None: flat, returned as None).
+    s_lo, s_hi : float
+        Stretch kept, m along the road.
+    max_columns : int or None
+        Most heightfield columns (None: the road's own grid).
     """
     if road is None:
         return None
@@ -102,12 +111,24 @@ def display_road(road, s_lo: float, s_hi: float, max_columns: int | None):
 
 @functools.cache
 def vehicle_cameras(vehicle: str) -> tuple[str, ...]:
-    """Names of the cameras in a vehicle's model (``"pitch"``, ``"full"``, ...)."""
+    """Names of the cameras in a vehicle's model.
+
+    Parameters
+    ----------
+    vehicle : str
+        Vehicle name (``"quarter"``, ``"pitch"``, ``"roll"``, ``"full"``).
+    """
     return tuple(c.name for c in build_spec(default_params(vehicle)).cameras)
 
 
 def default_camera(vehicle: str) -> str:
-    """The camera a video of ``vehicle`` uses when none is asked for."""
+    """The camera a video of ``vehicle`` uses when none is asked for.
+
+    Parameters
+    ----------
+    vehicle : str
+        Vehicle name (``"quarter"``, ``"pitch"``, ``"roll"``, ``"full"``).
+    """
     return DEFAULT_CAMERA.get(vehicle, "side")
 
 
@@ -217,7 +238,13 @@ def _geom(body, name, gtype, size, pos, material, **extra):
 
 
 def wheel_bodies(spec: mujoco.MjSpec) -> list[str]:
-    """Names of the wheel bodies: ``wheel`` or ``*_wheel``."""
+    """Names of the wheel bodies: ``wheel`` or ``*_wheel``.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        The vehicle's spec.
+    """
     return [b.name for b in spec.bodies if _WHEEL_NAME.match(b.name or "")]
 
 
@@ -514,13 +541,29 @@ def display_spec(result, quality: str, camera: str, exaggerate: float = 1.0):
 
 
 def result_layout(result):
-    """The run's :class:`~halfcar_mj.vehicles.Layout` (from its params if not stored)."""
+    """The run's :class:`~halfcar_mj.vehicles.Layout` (from its params if not stored).
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    """
     lay = getattr(result, "layout", None)
     return vehicle_layout(result.params) if lay is None else lay
 
 
 def display_model(spec: mujoco.MjSpec, quality: str, size: tuple[int, int]) -> mujoco.MjModel:
-    """Compile a display spec with buffer, multisampling and shadows set for ``quality``."""
+    """Compile a display spec with buffer, multisampling and shadows set for ``quality``.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        A spec from :func:`display_spec`.
+    quality : {"fast", "high"}
+        Rendering quality.
+    size : (int, int)
+        Offscreen buffer (width, height) in pixels.
+    """
     model = spec.compile()
     w, h = size
     model.vis.global_.offwidth = max(w, 16)
@@ -535,7 +578,13 @@ def display_model(spec: mujoco.MjSpec, quality: str, size: tuple[int, int]) -> m
 
 
 def same_display(a, b) -> bool:
-    """True when two runs can share one display model (same car, road and span)."""
+    """True when two runs can share one display model (same car, road and span).
+
+    Parameters
+    ----------
+    a, b : SimResult
+        The runs.
+    """
     return (
         a.params == b.params
         and a.model_options == b.model_options

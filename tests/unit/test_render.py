@@ -264,7 +264,9 @@ def test_rendering_leaves_the_physics_model_unchanged(lqr, tmp_path):
 
 
 @pytest.mark.parametrize("module", ["halfcar_mj.render.options", "halfcar_mj._gl",
-                                    "halfcar_mj._progress", "halfcar_mj.cli._video"])
+                                    "halfcar_mj._progress", "halfcar_mj.cli._video",
+                                    "halfcar_mj.render.display", "halfcar_mj.render.charts",
+                                    "halfcar_mj.render.compositor"])
 def test_render_modules_document_every_parameter(module):
     from tests.unit.test_docs import _undocumented
 
