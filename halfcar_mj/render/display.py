@@ -396,11 +396,6 @@ def _events_on_road(road) -> list[tuple[str, float, float, str]]:
     return []
 
 
-def _track_of(y: float) -> str:
-    """Road track under lateral position y (m): the heightfield's left rows are y > 0."""
-    return "left" if y >= 0 else "right"
-
-
 def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -> None:
     """Asphalt, edge lines, painted events and distance posts along [s_lo, s_hi] m.
 
@@ -421,8 +416,14 @@ def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -
     box = mujoco.mjtGeom.mjGEOM_BOX
     hfield = spec.hfield("road")
     half_w = float(hfield.size[1])
-    # |y| beyond which a track's height does not depend on y (two-track rows), m.
-    inner = half_w / (hfield.nrow - 1) if hfield.nrow % 2 == 0 else 0.0
+    # A two-track heightfield (rows y < 0: right track, y > 0: left) has an even
+    # number of rows, at least 4; a one-track one (every row the left track) has
+    # 2 or 3. |y| beyond which a track's height does not depend on y: inner (m).
+    two_track = hfield.nrow >= 4 and hfield.nrow % 2 == 0
+    inner = half_w / (hfield.nrow - 1) if two_track else 0.0
+
+    def _track_of(y):
+        return "right" if two_track and y < 0 else "left"
 
     def strip(name, s0, s1, y, half_y, material, lift=0.004, pieces=None):
         n = pieces or max(1, int(math.ceil((s1 - s0) / 0.25)))
@@ -449,17 +450,17 @@ def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -
         return out
 
     # Far (left) edge: a solid line, one piece per flat stretch.
-    for n, (a, b, bumpy) in enumerate(flat_runs(slo, shi, 0.25, "left")):
+    for n, (a, b, bumpy) in enumerate(flat_runs(slo, shi, 0.25, _track_of(1.0))):
         strip(f"_line_far{n}", a, b, half_w - 0.12, 0.06, "_paint_white",
               pieces=None if bumpy else 1)
     # Near (right) edge: 2 m dashes every 5 m.
     for n, a in enumerate(np.arange(math.ceil(slo / 5.0) * 5.0, shi - 2.0, 5.0)):
-        flat = np.ptp(height(np.linspace(a, a + 2.0, 9), "right")) < 1e-4
+        flat = np.ptp(height(np.linspace(a, a + 2.0, 9), _track_of(-1.0))) < 1e-4
         strip(f"_dash{n}", a, a + 2.0, -(half_w - 0.12), 0.06, "_paint_white",
               pieces=1 if flat else 8)
     # Painted events: across the lane, or over one track only.
     for n, (kind, a, b, side) in enumerate(_events_on_road(road)):
-        if side == "both":
+        if side == "both" or not two_track:  # one-track road: the event spans the lane
             bands = [(0.0, half_w - 0.2)]
         else:  # centre and half width of the band over that track
             lo, hi = inner + 0.03, half_w - 0.2

@@ -119,10 +119,16 @@ def test_one_sided_bump_is_painted_and_raised_only_under_its_track(runs):
         road = RoadSampler(model)  # the display heightfield keeps both tracks
         assert np.ptp(road.tracks["left"]) == pytest.approx(0.1, abs=1e-3)
         assert np.ptp(road.tracks["right"]) < 1e-9
-    run, _ = runs["pitch"]  # a bump across the lane on a one-track car
-    spec, _, _ = display_spec(run, "fast", None)
-    ys = {round(float(g.pos[1]), 9) for g in spec.geoms if re.match(r"_bump\d", g.name or "")}
-    assert ys == {0.0}
+    from halfcar_mj.scenario import with_vehicle
+
+    # A one-track car (all wheels on the left track) on the same road: its
+    # heightfield carries the left track across the lane, and so does the paint.
+    one_track = simulate("passive", with_vehicle("full-bump", "pitch"), duration=0.2)
+    for run in (runs["pitch"][0], one_track):
+        spec, _, _ = display_spec(run, "fast", None)
+        ys = {round(float(g.pos[1]), 9) for g in spec.geoms
+              if re.match(r"_bump\d", g.name or "")}
+        assert ys == {0.0}
 
 
 def _paint(image: np.ndarray) -> np.ndarray:
