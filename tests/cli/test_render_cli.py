@@ -103,6 +103,14 @@ def test_osmesa_without_the_library_is_one_line(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+def _size(path: Path) -> int:
+    """Bytes in a file that may vanish meanwhile (0 then)."""
+    try:
+        return path.stat().st_size
+    except FileNotFoundError:
+        return 0
+
+
 @pytest.mark.slow
 def test_sigterm_during_render_leaves_no_file(tmp_path):
     out = tmp_path / "x.mp4"
@@ -113,7 +121,9 @@ def test_sigterm_during_render_leaves_no_file(tmp_path):
     )
     try:
         deadline = time.monotonic() + 120
-        while not any(p.name.endswith(".part") for p in tmp_path.iterdir()):
+        # The encoder's temporary file, once it holds data: the empty probe files
+        # that check the folder is writable come and go before the signal handler.
+        while not any(_size(p) > 0 for p in tmp_path.iterdir() if p.name.endswith(".part")):
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() < deadline
             time.sleep(0.05)
