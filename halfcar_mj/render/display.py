@@ -59,6 +59,10 @@ FAST_ROAD_COLUMNS = 1200
 #: Road kept ahead of / behind the car in the display model (m); a camera that
 #: looks backwards (``front``) sees the road behind the car to the horizon.
 _ROAD_AHEAD, _ROAD_BEHIND, _ROAD_BEHIND_FRONT = 90.0, 40.0, 130.0
+#: Heightfield rows of a two-track road in the display model: right, right, left,
+#: left (the physics model has more; each track is flat beyond |y| = half width / 3,
+#: inside every wheel). Fewer triangles to draw on llvmpipe.
+_DISPLAY_TWO_TRACK_ROWS = 4
 #: Camera used when none is asked for, per vehicle (``side`` for the others): the
 #: roll car moves across the view of a front camera, the full car is best seen
 #: from behind and above.
@@ -519,10 +523,18 @@ def display_spec(result, quality: str, camera: str, exaggerate: float = 1.0):
     road = display_road(result.road_profile, s_lo, s_hi, FAST_ROAD_COLUMNS if fast else None)
     spec = build_spec(result.params, road, result.model_options)
     hfield = spec.hfield("road")
+    ncol = hfield.ncol
     if hfield.nrow == 3:  # one row of cells: the road is constant across the lane
-        ncol = hfield.ncol
         hfield.nrow = 2
         hfield.userdata = list(hfield.userdata)[: 2 * ncol]
+    elif (hfield.nrow > _DISPLAY_TWO_TRACK_ROWS  # two tracks: 3 rows of cells suffice
+          and np.abs(lay.corner_y).min() - _TYRE_HALF
+          > float(hfield.size[1]) / (_DISPLAY_TWO_TRACK_ROWS - 1)):
+        data = np.asarray(hfield.userdata, dtype=float).reshape(hfield.nrow, ncol)
+        half = _DISPLAY_TWO_TRACK_ROWS // 2
+        hfield.nrow = _DISPLAY_TWO_TRACK_ROWS
+        hfield.userdata = np.concatenate([np.tile(data[0], half),
+                                          np.tile(data[-1], half)]).tolist()
     road_geom = spec.geom("road")
     if exaggerate != 1.0:
         size = list(hfield.size)

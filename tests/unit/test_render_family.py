@@ -116,6 +116,7 @@ def test_one_sided_bump_is_painted_and_raised_only_under_its_track(runs):
         bump = [i for i in range(model.ngeom) if re.match(r"_bump\d", model.geom(i).name)]
         assert len(bump) > 10
         assert model.geom_pos[bump, 1].min() > 0.1  # all over the left (y > 0) half
+        assert model.hfield_nrow[model.hfield("road").id] == 4  # right, right, left, left
         road = RoadSampler(model)  # the display heightfield keeps both tracks
         assert np.ptp(road.tracks["left"]) == pytest.approx(0.1, abs=1e-3)
         assert np.ptp(road.tracks["right"]) < 1e-9
