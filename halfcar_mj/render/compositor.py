@@ -15,12 +15,14 @@ import numpy as np
 
 from halfcar_mj import _gl
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.render.charts import COLOURS, StripChart
-from halfcar_mj.render.display import DisplayScene, same_display
+from halfcar_mj.render.charts import COLOURS, StripChart, force_name
+from halfcar_mj.render.display import DisplayScene, result_layout, same_display
 
 GAP = 2  # pixels between comparison panes
 #: Panes lower than this (pixels) get the compact overlay (two short tables).
 _COMPACT_BELOW = 330
+#: Most overlay lines in one table; more are split in two (forces bottom right).
+_MAX_OVERLAY_LINES = 6
 #: Smallest pane (width, height) that shows the telemetry overlay.
 _MIN_OVERLAY_PANE = (150, 100)
 #: Share of the frame given to the strip charts (height below, width beside).
@@ -31,7 +33,13 @@ _STRIPE = 3  # pixels of the pane-colour stripe on comparison panes
 
 
 def font_scale(pane_height: int) -> int:
-    """MuJoCo font scale (%) for a pane height; 100 is the smallest MuJoCo offers."""
+    """MuJoCo font scale (%) for a pane height; 100 is the smallest MuJoCo offers.
+
+    Parameters
+    ----------
+    pane_height : int
+        Pixels.
+    """
     for limit, scale in ((600, 100), (900, 150)):
         if pane_height <= limit:
             return scale
@@ -39,7 +47,15 @@ def font_scale(pane_height: int) -> int:
 
 
 def grid(n: int, tiling: str) -> tuple[int, int]:
-    """(rows, columns) of the comparison grid for n panes."""
+    """(rows, columns) of the comparison grid for n panes.
+
+    Parameters
+    ----------
+    n : int
+        Number of panes.
+    tiling : {"tiles", "stack", "row"}
+        See :class:`~halfcar_mj.render.VideoOptions`.
+    """
     if tiling == "stack" or (tiling == "tiles" and n <= 3):
         return n, 1
     if tiling == "row":
@@ -49,7 +65,17 @@ def grid(n: int, tiling: str) -> tuple[int, int]:
 
 
 def signed(value: float, decimals: int, width: int) -> str:
-    """``value`` with an explicit sign, except that zero prints as ``0`` (never ``-0``)."""
+    """``value`` with an explicit sign, except that zero prints as ``0`` (never ``-0``).
+
+    Parameters
+    ----------
+    value : float
+        The number.
+    decimals : int
+        Digits after the point.
+    width : int
+        Right-justified to this many characters.
+    """
     r = round(float(value), decimals)
     text = f"{0.0:.{decimals}f}" if r == 0 else f"{r:+.{decimals}f}"
     return text.rjust(width)
@@ -58,17 +84,47 @@ def signed(value: float, decimals: int, width: int) -> str:
 def overlay_text(result, k: int, t: float) -> list[tuple[str, str]]:
     """(names, values) columns of the telemetry overlay at sample k.
 
-    Bounce in mm and pitch in mrad, as in the report's plots; forces in N.
+    First column: time, bounce z_c in mm and the angles the vehicle has (pitch,
+    + nose down; roll, + left side up) in mrad, as in the report's plots.
+    Second column: the force of every actuator in N, named by corner
+    (``u_f``/``u_r``, ``u_l``/``u_r``, ``u_fl`` ... ``u_rr``; ``u`` on the quarter car).
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    k : int
+        Sample index.
+    t : float
+        Time shown, s.
     """
-    u = result.u[k]
-    z = f"{signed(result.z_c[k] * 1e3, 1, 6)} mm"
-    phi = f"{signed(result.phi[k] * 1e3, 1, 6)} mrad"
-    return [("t\nz_c\nphi", f"{t:5.2f} s\n{z}\n{phi}"),
-            ("u_f\nu_r", f"{signed(u[0], 0, 6)} N\n{signed(u[1], 0, 6)} N")]
+    names, values = ["t", "z_c"], [f"{t:5.2f} s", f"{signed(result.z_c[k] * 1e3, 1, 6)} mm"]
+    for name, angle in (("pitch", result.phi), ("roll", getattr(result, "roll", None))):
+        if angle is not None:
+            names.append(name)
+            values.append(f"{signed(angle[k] * 1e3, 1, 6)} mrad")
+    u = np.atleast_1d(result.u[k])
+    forces = [force_name(c) for c in result_layout(result).corner_names]
+    return [("\n".join(names), "\n".join(values)),
+            ("\n".join(forces), "\n".join(f"{signed(v, 0, 6)} N" for v in u))]
+
+
+def _overlay_lines(result) -> int:
+    """Number of telemetry lines of a run: t, z_c, its angles and its forces."""
+    angles = sum(a is not None for a in (result.phi, getattr(result, "roll", None)))
+    return 2 + angles + result_layout(result).n_corners
 
 
 def frame_note(exaggerate: float, rate: float) -> str:
-    """Top-left text: the motion scale and the playback rate when they are not 1."""
+    """Top-left text: the motion scale and the playback rate when they are not 1.
+
+    Parameters
+    ----------
+    exaggerate : float
+        Motion scale K.
+    rate : float
+        Playback rate of the frame.
+    """
     parts = []
     if exaggerate != 1.0:
         parts.append(f"motion x{exaggerate:g}")
@@ -79,7 +135,21 @@ def frame_note(exaggerate: float, rate: float) -> str:
 
 @dataclass
 class Pane:
-    """One run's 3D view inside the frame."""
+    """One run's 3D view inside the frame.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    label : str
+        Label drawn top right.
+    rect : mujoco.MjrRect
+        OpenGL viewport (origin bottom left).
+    box : (int, int, int, int)
+        y0, y1, x0, x1 in image rows and columns.
+    scene : DisplayScene, optional
+        The display scene that draws it.
+    """
 
     result: object
     label: str
@@ -99,6 +169,8 @@ class Compositor:
         Label drawn top right of each pane ("" for none).
     options : VideoOptions
         Frame size, camera, quality, overlay, tiling, exaggeration.
+    span : float, optional
+        Simulated time on the charts' x axis, s (default: the shortest run).
     """
 
     def __init__(self, results, labels, options, span: float | None = None) -> None:
@@ -137,6 +209,9 @@ class Compositor:
             self.panes.append(Pane(r, lab, rect, (y0, y0 + ph, x0, x0 + pw)))
         self.full = mujoco.MjrRect(0, 0, width, height)
         self._compact = ph < _COMPACT_BELOW
+        # Many lines (the full car: 4 + 4) would hide the car: split them the same way.
+        self._split = self._compact or max(
+            _overlay_lines(r) for r in results) > _MAX_OVERLAY_LINES
         gridpos, font = mujoco.mjtGridPos, mujoco.mjtFont
         self._compact_pos = (gridpos.mjGRID_BOTTOMLEFT, gridpos.mjGRID_BOTTOMRIGHT)
         self._label_font = font.mjFONT_NORMAL if self._compact else font.mjFONT_BIG
@@ -229,7 +304,7 @@ class Compositor:
 
     def _draw_overlay(self, columns, rect, context) -> None:
         font = mujoco.mjtFont.mjFONT_NORMAL
-        if self._compact:  # small pane: forces bottom right, the rest bottom left
+        if self._split:  # small pane or many lines: forces bottom right, the rest bottom left
             for (names, values), pos in zip(columns, self._compact_pos):
                 mujoco.mjr_overlay(font, pos, rect, names, values, context)
         else:
