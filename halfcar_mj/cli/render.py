@@ -22,6 +22,11 @@ def run(args: argparse.Namespace) -> int:
 
     With ``--seconds`` only that much is simulated (the run is deterministic,
     so this is the full run cut short).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command-line flags.
     """
     from halfcar_mj import render
     from halfcar_mj.render import video

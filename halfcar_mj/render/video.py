@@ -39,7 +39,12 @@ def ffmpeg_exe() -> str:
 
 
 def check_results(results) -> list:
-    """A non-empty list of SimResult (one result is wrapped)."""
+    """A non-empty list of SimResult (one result is wrapped).
+
+    Parameters
+    ----------
+    results : SimResult or list of SimResult
+    """
     from halfcar_mj.simulate import SimResult
 
     if isinstance(results, SimResult):
@@ -61,7 +66,17 @@ def check_png(path) -> Path:
 
 
 def check_out(path, fmt: str, name: str = "out") -> Path:
-    """Check a file can be written at ``path`` (a probe file, removed at once)."""
+    """Check a file can be written at ``path`` (a probe file, removed at once).
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    fmt : str
+        Output format (``mp4``, ``gif``, ``webp``, ``png``): the expected suffix.
+    name : str
+        The option's name for the message.
+    """
     out = Path(path)
     suffix = SUFFIX.get(fmt, f".{fmt}")
     if out.suffix.lower() != suffix:
@@ -81,7 +96,20 @@ def check_out(path, fmt: str, name: str = "out") -> Path:
 
 @dataclass(frozen=True)
 class Plan:
-    """What will be drawn: the runs, their labels, the options and each frame's time."""
+    """What will be drawn: the runs, their labels, the options and each frame's time.
+
+    Attributes
+    ----------
+    results : list of SimResult
+    labels : list of str
+    options : VideoOptions
+    times : numpy.ndarray
+        Simulated time of each frame, s.
+    rates : numpy.ndarray
+        Playback rate of each frame (1, or the slow-motion rate).
+    span : float
+        Simulated time the video covers, s.
+    """
 
     results: list
     labels: list
@@ -100,6 +128,10 @@ def frame_times(span: float, fps: float, events: list[float] | None = None,
                 rate: float = 0.25, before: float = 0.5, after: float = 2.0,
                 limit: int = _opt.MAX_FRAMES) -> tuple[np.ndarray, np.ndarray]:
     """Simulated time of each frame (s) and its playback rate.
+
+    ``span`` (s) is the simulated time to cover, ``fps`` the playback rate,
+    ``events`` the road-event times (s) that slow motion centres on (``rate``
+    from ``before`` s before to ``after`` s after each), ``limit`` the most frames.
 
     Frame i is shown at i / fps of playback. Without events, t_i = i / fps.
     With slow motion around events (s), simulated time advances at ``rate``
@@ -145,7 +177,17 @@ def frame_times(span: float, fps: float, events: list[float] | None = None,
 
 
 def check_budget(n: int, options: VideoOptions, in_memory: bool = False) -> None:
-    """Refuse ``n`` frames whose estimated render time (or array size) exceeds the limits."""
+    """Refuse ``n`` frames whose estimated render time (or array size) exceeds the limits.
+
+    Parameters
+    ----------
+    n : int
+        Number of frames.
+    options : VideoOptions
+        Size and quality (the cost per pixel).
+    in_memory : bool
+        The frames are kept as one array (``frames()``): its size is limited too.
+    """
     pixels = options.width * options.height
     estimate = n * pixels * _opt.COST_PER_PIXEL[options.quality]
     if estimate > _opt.MAX_RENDER_SECONDS:
@@ -200,7 +242,16 @@ def plan(results, options: VideoOptions, labels=None, *, in_memory: bool = False
 
 
 def iter_plan(plan: Plan, make_compositor, desc: str = "rendering") -> Iterator[np.ndarray]:
-    """Yield the frames of a plan (a progress bar on stderr unless quiet)."""
+    """Yield the frames of a plan (a progress bar on stderr unless quiet).
+
+    Parameters
+    ----------
+    plan : Plan
+    make_compositor : callable
+        ``make_compositor(plan)`` returns the compositor that draws the frames.
+    desc : str
+        Label of the progress bar.
+    """
     comp = make_compositor(plan)
     try:
         with _progress.progress(plan.n_frames, desc, "frame", quiet=plan.options.quiet) as step:

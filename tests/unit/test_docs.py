@@ -9,40 +9,16 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import pkgutil
 import re
 
 import pytest
 
-MODULES = [
-    "halfcar_mj.params",
-    "halfcar_mj.vehicles",
-    "halfcar_mj.analytic",
-    "halfcar_mj.model",
-    "halfcar_mj.simulate",
-    "halfcar_mj.road",
-    "halfcar_mj.metrics",
-    "halfcar_mj.scenario",
-    "halfcar_mj.validate",
-    "halfcar_mj.controllers.base",
-    "halfcar_mj.controllers.passive",
-    "halfcar_mj.controllers.lqr",
-    "halfcar_mj.controllers.skyhook",
-    "halfcar_mj.controllers.fuzzy",
-    "halfcar_mj.controllers",
-    "halfcar_mj.render",
-    "halfcar_mj.compare.run",
-    "halfcar_mj.compare.claims",
-    "halfcar_mj.compare.extra",
-    "halfcar_mj.compare.plots",
-    "halfcar_mj.compare.write",
-    "halfcar_mj.modal",
-    "halfcar_mj.spectral",
-    "halfcar_mj._table",
-    "halfcar_mj._figure",
-    "halfcar_mj.tune",
-    "halfcar_mj.frequency",
-    "halfcar_mj.sweep",
-]
+import halfcar_mj
+
+#: Every module of the package (the CLI and the private helpers included).
+MODULES = sorted(m.name for m in pkgutil.walk_packages(halfcar_mj.__path__, "halfcar_mj.")
+                 if not m.name.endswith("__main__"))
 _SKIP = {"self", "cls"}
 
 
