@@ -9,6 +9,8 @@ Note: ``halfcar_mj.simulate`` is the function; the module of the same name is
 ``halfcar_mj.simulate`` in ``sys.modules`` (``from halfcar_mj.simulate import SimResult``).
 """
 
+from importlib import metadata as _metadata
+
 from halfcar_mj import _gl
 
 _gl.select_backend()  # before anything imports mujoco
@@ -39,7 +41,10 @@ __all__ = [
     "simulate",
     "simulate_many",
 ]
-__version__ = "0.1.0"
+try:  # the one source of the version is pyproject.toml
+    __version__ = _metadata.version("halfcar-mj")
+except _metadata.PackageNotFoundError:  # pragma: no cover (running from a bare source tree)
+    __version__ = "0+unknown"
 
 
 def __getattr__(name: str):

@@ -71,3 +71,15 @@ def test_from_file_toml_and_json(tmp_path):
         VehicleParams.from_file(tmp_path / "c.toml")
     with pytest.raises(ParameterError, match="cannot read"):
         VehicleParams.from_file(tmp_path / "missing.toml")
+
+
+def test_the_version_has_one_source():
+    import tomllib
+    from pathlib import Path
+
+    import halfcar_mj
+
+    pyproject = tomllib.loads((Path(__file__).parents[2] / "pyproject.toml").read_text())
+    assert halfcar_mj.__version__ == pyproject["project"]["version"]
+    init = (Path(halfcar_mj.__file__)).read_text()
+    assert pyproject["project"]["version"] not in init
