@@ -501,7 +501,7 @@ def previous_files(out: Path) -> set[str]:
         names += [*PLOT_FILES.values(), "metrics.json", "report.md"]
         try:
             if f"]({VIDEO_FILE})" in (out / "report.md").read_text():
-                names.append(VIDEO_FILE)
+                names += [VIDEO_FILE, POSTER_FILE]  # the poster is written with the video
         except (OSError, UnicodeDecodeError):
             pass
     return {n for n in names if _written_by_us(n)}
@@ -547,8 +547,10 @@ def write_report(data, out: Path, video: Callable[[Path], object] | None = None
         if video is not None:
             video(stage / VIDEO_FILE)
         # Everything is staged: take the previous report out of service (its
-        # report.md first) before the new files move in; keep an earlier video.
-        stale = (old - set(written) - {VIDEO_FILE}) | {"report.md", "metrics.json"}
+        # report.md first) before the new files move in; keep an earlier video (and
+        # its poster).
+        stale = (old - set(written) - {VIDEO_FILE, POSTER_FILE}) | {"report.md",
+                                                                    "metrics.json"}
         for name in ["report.md", *sorted(stale - {"report.md"})]:
             old_path = out / name
             if old_path.is_symlink() or old_path.is_file():

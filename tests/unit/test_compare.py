@@ -273,7 +273,9 @@ def test_rerun_into_one_folder_leaves_only_its_own_files(tmp_path, monkeypatch, 
     assert set(first["files"]) == _own_files(("passive", "skyhook"), video=True)
     data = compare(flat, controllers=("passive",), out=out)
     own = _own_files(("passive",), video=False)
-    assert {p.name for p in out.iterdir()} == own | set(user) | {"sub", "compare.mp4"}
+    # The earlier video stays (no --video this time), with its poster.
+    assert {p.name for p in out.iterdir()} == own | set(user) | {"sub", "compare.mp4",
+                                                                  "poster.png"}
     assert set(data.files) == own
     assert set(json.loads((out / "metrics.json").read_text())["files"]) == own
     for name, text in user.items():  # never written by the tool: untouched
