@@ -344,14 +344,16 @@ def test_two_sweep_processes_on_one_file(tmp_path: Path) -> None:
     text = """
 scenario = "seed"
 controllers = ["passive", "lqr"]
-duration = 2.0
+duration = 4.0
 batch_size = 2
 [grid]
 road_class = ["B"]
 [monte_carlo]
-samples = 20
+samples = 150
 body_mass = { relative = 0.2 }
 """
+    # Enough work (300 runs) that the first process is still writing when the second
+    # starts, now that sweep tasks run on the batch.
     path = _write(tmp_path, text)
     expected = len(sweep.expand(sweep.load_sweep(path)))
     db = tmp_path / "r.sqlite"
@@ -380,7 +382,7 @@ body_mass = { relative = 0.2 }
     finally:
         if first.poll() is None:
             os.killpg(first.pid, signal.SIGKILL)
-            first.wait(timeout=30)
+            first.communicate(timeout=30)  # also closes its pipes
     assert first.returncode == 0, err
     assert f"{expected} new ({expected} ok, 0 failed)" in out
     assert _count(db) == (expected, expected)
