@@ -63,13 +63,15 @@ finite-difference linearisation of the MuJoCo model (:mod:`halfcar_mj.validate`)
 
 from __future__ import annotations
 
+import functools
+
 import control
 import numpy as np
 import scipy.linalg
 
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import VehicleParams
-from halfcar_mj.vehicles import Layout, _suffix, layout
+from halfcar_mj.vehicles import Layout, layout, suffixed
 
 #: Names of the Table 1 states, in order.
 STATE_NAMES: tuple[str, ...] = ("x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8")
@@ -242,7 +244,7 @@ def output_names(params=None) -> tuple[str, ...]:
     if L.has_roll:
         names.append("roll_acc")
     for block in ("travel", "tire_deflection", "tire_load", "body_vel", "wheel_vel"):
-        names += [_suffix(block, c.name) for c in L.corners]
+        names += [suffixed(block, c.name) for c in L.corners]
     return tuple(names)
 
 
@@ -319,12 +321,18 @@ def equilibrium_map(params=None) -> np.ndarray:
     Zero for the quarter, pitch and roll cars (statically determinate: their
     relative state is 0 on any road); for the full car (four supports, three
     body dofs) the equilibrium pose follows the road, q_eq = K^-1 W' K_t z_r.
-    A regulator of the full car regulates x - E z_r.
+    A regulator of the full car regulates x - E z_r. The result is cached per
+    parameters and read-only.
 
     Parameters
     ----------
     params : vehicle parameters, optional
     """
+    return _equilibrium_map(_layout(params).params)
+
+
+@functools.lru_cache(maxsize=256)
+def _equilibrium_map(params) -> np.ndarray:
     L = _layout(params)
     K, _ = L.stiffness_damping()
     kt = np.diag([c.tire_stiffness for c in L.corners])
@@ -334,7 +342,8 @@ def equilibrium_map(params=None) -> np.ndarray:
     if L.relative_state:
         if np.abs(E).max() > 1e-9:  # pragma: no cover (a derivation error)
             raise AssertionError("a statically determinate vehicle must have E = 0")
-        return np.zeros_like(E)
+        E = np.zeros_like(E)
+    E.flags.writeable = False
     return E
 
 

@@ -140,8 +140,49 @@ def road_tracks(road) -> tuple[np.ndarray, np.ndarray, float, float]:
     return left, right, s0, s0 + float(road.ds) * (len(left) - 1)
 
 
-def _heightfield(spec: mujoco.MjSpec, lay: Layout, road) -> None:
-    """Write the road's tracks into the heightfield ``road`` (columns along x)."""
+@dataclass(frozen=True)
+class Heightfield:
+    """The road's heightfield as MuJoCo stores it (see :func:`heightfield`).
+
+    Attributes
+    ----------
+    nrow, ncol : int
+        Rows (across the road) and columns (along x).
+    size : tuple of float
+        MuJoCo's hfield ``size``: (half length, half width, elevation, base), m.
+    data : numpy.ndarray, shape (nrow * ncol,)
+        Heights normalised to [0, 1] (MuJoCo stores them as float32).
+    pos : tuple of float
+        Position of the ``road`` geom, m.
+    """
+
+    nrow: int
+    ncol: int
+    size: tuple[float, float, float, float]
+    data: np.ndarray
+    pos: tuple[float, float, float]
+
+
+def heightfield(lay: Layout, road) -> Heightfield:
+    """The heightfield that carries a road's tracks for a vehicle (columns along x).
+
+    Parameters
+    ----------
+    lay : Layout
+        The vehicle (its track decides one or two tracks, and the road's width).
+    road : RoadProfile or None
+        The road; a flat 400 m road when None.
+
+    Returns
+    -------
+    Heightfield
+
+    Raises
+    ------
+    ParameterError
+        If the road has fewer than 2 finite heights or the track is too narrow
+        for a two-track road.
+    """
     left, right, s0, s_end = road_tracks(road)
     if len(left) < 2 or not (np.all(np.isfinite(left)) and np.all(np.isfinite(right))):
         raise ParameterError(f"road.z must hold >= 2 finite heights, got {len(left)} values")
@@ -162,11 +203,61 @@ def _heightfield(spec: mujoco.MjSpec, lay: Layout, road) -> None:
     z = np.concatenate(rows)
     zmin = float(z.min())
     elev = max(float(z.max()) - zmin, 1e-6)
+    return Heightfield(nrow, len(left), ((s_end - s0) / 2.0, half, elev, 0.2),
+                       (z - zmin) / elev, ((s0 + s_end) / 2.0, 0.0, zmin))
+
+
+def _heightfield(spec: mujoco.MjSpec, lay: Layout, road) -> None:
+    """Write the road's tracks into the heightfield ``road`` of a spec."""
+    h = heightfield(lay, road)
     hfield = spec.hfield("road")
-    hfield.nrow, hfield.ncol = nrow, len(left)
-    hfield.size = [(s_end - s0) / 2.0, half, elev, 0.2]
-    hfield.userdata = ((z - zmin) / elev).tolist()
-    spec.geom("road").pos = [(s0 + s_end) / 2.0, 0.0, zmin]
+    hfield.nrow, hfield.ncol = h.nrow, h.ncol
+    hfield.size = list(h.size)
+    hfield.userdata = h.data.tolist()
+    spec.geom("road").pos = list(h.pos)
+
+
+def write_heightfield(model: mujoco.MjModel, h: Heightfield) -> None:
+    """Write a heightfield of the same shape into a compiled model (no recompile).
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        A model from :func:`build_spec` whose ``road`` hfield has ``h``'s rows and columns.
+    h : Heightfield
+
+    Raises
+    ------
+    ParameterError
+        If the model's heightfield has another shape.
+    """
+    hid = model.hfield("road").id
+    nrow, ncol = int(model.hfield_nrow[hid]), int(model.hfield_ncol[hid])
+    if (nrow, ncol) != (h.nrow, h.ncol):
+        raise ParameterError(f"heightfield must have {nrow} x {ncol} points, got "
+                             f"{h.nrow} x {h.ncol}")
+    adr = int(model.hfield_adr[hid])
+    model.hfield_data[adr : adr + nrow * ncol] = h.data  # float32, as the compiler stores it
+    model.hfield_size[hid] = h.size
+    model.geom_pos[model.geom("road").id] = h.pos
+
+
+def physics_spec(params=None, road=None, options: ModelOptions | None = None) -> mujoco.MjSpec:
+    """:func:`build_spec` without the display textures (sky, asphalt).
+
+    The textures take most of a compile and no part of the dynamics reads them:
+    every run that does not render compiles this.
+
+    Parameters
+    ----------
+    params, road, options : see :func:`build_spec`
+    """
+    spec = build_spec(params, road, options)
+    for material in spec.materials:
+        material.textures = [""] * len(material.textures)
+    for texture in list(spec.textures):
+        spec.delete(texture)
+    return spec
 
 
 def _body_inertia(lay: Layout) -> list[float]:

@@ -31,6 +31,7 @@ where W = [0, I] picks the wheels and M = diag(m_s, I_pitch, I_roll, m_u).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -186,9 +187,9 @@ class Layout:
             if self.vehicle == "pitch":
                 return tuple(f"x{i + 1}" for i in range(8))
             blocks = ("travel", "tire_deflection", "corner_velocity", "wheel_velocity")
-            return tuple(_suffix(b, c.name) for b in blocks for c in self.corners)
+            return tuple(suffixed(b, c.name) for b in blocks for c in self.corners)
         q = [{"z": "z_c", "pitch": "pitch", "roll": "roll"}[b] for b in self.body_dofs]
-        q += [_suffix("z_u", c.name) for c in self.corners]
+        q += [suffixed("z_u", c.name) for c in self.corners]
         return tuple(q) + tuple(f"d{n}" for n in q)
 
     @property
@@ -200,21 +201,22 @@ class Layout:
         return "roll" in self.body_dofs
 
     # ------------------------------------------------------------ mechanics
-    @property
+    @functools.cached_property
     def G(self) -> np.ndarray:
         """Body corner heights from the body dofs, z_s = G q_b (n_c x n_body)."""
         cols = {"z": np.ones(self.n_corners), "pitch": -self.corner_x, "roll": self.corner_y}
-        return np.column_stack([cols[b] for b in self.body_dofs])
+        return _read_only(np.column_stack([cols[b] for b in self.body_dofs]))
 
-    @property
+    @functools.cached_property
     def S(self) -> np.ndarray:
         """Suspension deflections from q, d = S q (n_c x nq)."""
-        return np.hstack([self.G, -np.eye(self.n_corners)])
+        return _read_only(np.hstack([self.G, -np.eye(self.n_corners)]))
 
-    @property
+    @functools.cached_property
     def W(self) -> np.ndarray:
         """Wheel heights from q, z_u = W q (n_c x nq)."""
-        return np.hstack([np.zeros((self.n_corners, self.n_body)), np.eye(self.n_corners)])
+        return _read_only(np.hstack([np.zeros((self.n_corners, self.n_body)),
+                                     np.eye(self.n_corners)]))
 
     def mass_matrix(self) -> np.ndarray:
         """Joint-space mass matrix M (nq x nq), kg and kg m^2."""
@@ -261,7 +263,22 @@ class Layout:
         return R
 
 
-def _suffix(base: str, corner: str) -> str:
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """``a``, made read-only (a cached map is shared by every caller)."""
+    a.flags.writeable = False
+    return a
+
+
+def suffixed(base: str, corner: str) -> str:
+    """``base_corner``, or ``base`` for the quarter car's unnamed corner.
+
+    Parameters
+    ----------
+    base : str
+        Element or quantity name.
+    corner : str
+        Corner name (may be empty).
+    """
     return f"{base}_{corner}" if corner else base
 
 
@@ -277,7 +294,12 @@ def layout(params) -> Layout:
     ParameterError
         If ``params`` is not a vehicle parameter object.
     """
-    p = check_params(params)
+    return _layout(check_params(params))
+
+
+@functools.lru_cache(maxsize=256)
+def _layout(p) -> Layout:
+    """The Layout of checked parameters (cached: parameters are frozen, layouts too)."""
     if isinstance(p, QuarterCarParams):
         c = Corner("", 0.0, 0.0, p.unsprung_mass, p.spring_stiffness, p.damping,
                    p.tire_stiffness, p.tire_damping, p.static_suspension_load[0], "left")

@@ -1047,3 +1047,74 @@ class FuzzyPDController:
             "force_scale": self.force_scale,
             "fis": self.fis.settings(),
         }
+
+
+def batchable(ctrl: Any) -> bool:
+    """True when ``ctrl`` is a plain :class:`FuzzyPDController` (not a subclass overriding
+    its call), so that :class:`FuzzyBank` computes exactly what ``ctrl(obs)`` would.
+
+    Parameters
+    ----------
+    ctrl : object
+        A controller.
+    """
+    return isinstance(ctrl, FuzzyPDController) and (
+        type(ctrl).__call__ is FuzzyPDController.__call__)
+
+
+class FuzzyBank:
+    """Many :class:`FuzzyPDController` that share one rule base, in one compiled call.
+
+    Parameters
+    ----------
+    ctrls : sequence of FuzzyPDController
+        Controllers with equal rule bases (:meth:`key`), one per car; their
+        scales and error modes may differ.
+
+    Raises
+    ------
+    ParameterError
+        If the rule bases differ.
+    """
+
+    def __init__(self, ctrls) -> None:
+        ctrls = list(ctrls)
+        if not ctrls or len({self.key(c) for c in ctrls}) != 1:
+            raise ParameterError("FuzzyBank needs >= 1 controllers with one rule base")
+        self._e_idx = np.stack([c._e_idx for c in ctrls])
+        self._de_idx = np.stack([c._de_idx for c in ctrls])
+        self._scales = np.stack([c._scales for c in ctrls])
+        self._fpack, self._ipack = ctrls[0]._fpack, ctrls[0]._ipack
+
+    @staticmethod
+    def key(ctrl: FuzzyPDController) -> tuple[bytes, bytes]:
+        """The identity of a controller's rule base (controllers with equal keys batch).
+
+        Parameters
+        ----------
+        ctrl : FuzzyPDController
+        """
+        return ctrl._fpack.tobytes(), ctrl._ipack.tobytes()
+
+    def __call__(self, obs: np.ndarray, out: np.ndarray) -> None:
+        """Write the forces (N) of every car into ``out``.
+
+        Parameters
+        ----------
+        obs : numpy.ndarray, shape (n_cars, ObsLayout.size)
+            One observation per car (float64).
+        out : numpy.ndarray, shape (n_cars, n_c)
+            Force per car and actuator, N (written).
+        """
+        _controller_forces_many(obs, self._e_idx, self._de_idx, self._scales, self._fpack,
+                                self._ipack, out)
+
+    @property
+    def kernel(self):
+        """The compiled evaluation ``kernel(obs, *args, out)`` (numba; see :attr:`args`)."""
+        return _controller_forces_many
+
+    @property
+    def args(self) -> tuple[np.ndarray, ...]:
+        """The arrays :attr:`kernel` takes between ``obs`` and ``out``."""
+        return self._e_idx, self._de_idx, self._scales, self._fpack, self._ipack

@@ -108,8 +108,8 @@ class LQR(LinearFeedback):
         self.u_max = tuple(float(v) for v in 1.0 / np.sqrt(np.diag(Rb)))
         Qb = cost.state_weights(cost_matrix(self.params), W)
         Qb = 0.5 * (Qb + Qb.T)  # exactly symmetric (rounding in the products)
-        self.Q = _check_weight("Q", Qb if Q is None else Q, n, definite=False)
-        self.R = _check_weight("R", Rb if R is None else R, nc, definite=True)
+        self.Q = check_weight("Q", Qb if Q is None else Q, n, definite=False)
+        self.R = check_weight("R", Rb if R is None else R, nc, definite=True)
         A, B, _ = matrices(self.params)
         self.A, self.B = A, B
         if np.linalg.matrix_rank(control.ctrb(A, B)) < n:
@@ -143,7 +143,25 @@ class LQR(LinearFeedback):
         }
 
 
-def _check_weight(name: str, W, n: int, definite: bool) -> np.ndarray:
+def check_weight(name: str, W, n: int, definite: bool) -> np.ndarray:
+    """A weight matrix checked: shape (n, n), finite, symmetric, (semi-)definite.
+
+    Parameters
+    ----------
+    name : str
+        Its name in messages (``"Q"``, ``"R"``).
+    W : array_like
+        The matrix.
+    n : int
+        Expected size.
+    definite : bool
+        Positive definite (True) or semi-definite (False).
+
+    Raises
+    ------
+    ParameterError
+        Naming the shape or the smallest eigenvalue found.
+    """
     W = np.asarray(W, dtype=float)
     if W.shape != (n, n):
         raise ParameterError(f"{name} must have shape ({n}, {n}), found {W.shape}")

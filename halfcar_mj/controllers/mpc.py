@@ -46,7 +46,7 @@ import scipy.sparse as sp
 
 from halfcar_mj._checks import boolean, integer, number, vector
 from halfcar_mj.analytic import matrices
-from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, _check_weight, bryson_weights
+from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, bryson_weights, check_weight
 from halfcar_mj.controllers.preview import held_euler
 from halfcar_mj.errors import ParameterError, SimulationError
 
@@ -150,8 +150,8 @@ class MPC:
         self.u_max = vector("u_max", u_max, 2, "N", low=0.0, strict=True, broadcast=True)
         self.x_max = vector("x_max", x_max, 8, low=0.0, strict=True)
         Qb, Rb = bryson_weights(self.x_max, self.u_max)
-        self.Q = _check_weight("Q", Qb if Q is None else Q, 8, definite=False)
-        self.R = _check_weight("R", Rb if R is None else R, 2, definite=True)
+        self.Q = check_weight("Q", Qb if Q is None else Q, 8, definite=False)
+        self.R = check_weight("R", Rb if R is None else R, 2, definite=True)
         self.soft_weight = number("soft_weight", soft_weight, low=0.0, strict=True)
         self.preview = boolean("preview", preview)
         self.lookahead = number("lookahead", lookahead, "m", low=0.0)

@@ -43,7 +43,7 @@ import numpy as np
 
 from halfcar_mj._checks import boolean, integer, number
 from halfcar_mj.analytic import discretize, matrices
-from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, _check_weight, bryson_weights
+from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, bryson_weights, check_weight
 from halfcar_mj.errors import ParameterError, SimulationError
 
 
@@ -159,8 +159,8 @@ class PreviewLQR:
         self.rear_preview = boolean("rear_preview", rear_preview)
         self.max_preview = number("max_preview", max_preview, "s", low=0.0)
         Qb, Rb = bryson_weights(x_max, u_max)
-        self.Q = _check_weight("Q", Qb if Q is None else Q, 8, definite=False)
-        self.R = _check_weight("R", Rb if R is None else R, 2, definite=True)
+        self.Q = check_weight("Q", Qb if Q is None else Q, 8, definite=False)
+        self.R = check_weight("R", Rb if R is None else R, 2, definite=True)
         self.A, self.B, self.B1 = matrices(self.params)
         self.corner_x = np.array([self.params.cg_to_front, -self.params.cg_to_rear])
         self._ctx = None

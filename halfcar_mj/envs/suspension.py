@@ -24,12 +24,13 @@ from gymnasium.vector.utils import batch_space
 
 from halfcar_mj import road as roads
 from halfcar_mj._checks import choice, integer, number
-from halfcar_mj.batch import _INTEGRATION, _ROW_FIELDS, _compile, _expand_models, _offsets
 from halfcar_mj.controllers.base import obs_layout
+from halfcar_mj.engine import cache, kernel
+from halfcar_mj.engine.checks import DIVERGENCE_WARNINGS, counted_warnings
+from halfcar_mj.engine.plan import observation_map, road_arrays
 from halfcar_mj.errors import ParameterError, SimulationError
 from halfcar_mj.model import ModelOptions, RoadSampler, Vehicle, build_model
 from halfcar_mj.params import VEHICLES, check_params, params_class
-from halfcar_mj.simulate import _DIVERGENCE_WARNINGS, _count_only, observation_map, road_arrays
 from halfcar_mj.vehicles import layout
 
 #: Observation groups an environment can be asked for, in the order they are stacked.
@@ -198,10 +199,8 @@ class _Fleet:
         self.batch = mujoco.batch.Batch(base, n, threads)
         self.state = self.batch.state
         self.sensordata = self.batch.bind("sensordata")
-        offs = _offsets(base, _INTEGRATION)
-        self.sel = np.concatenate([
-            offs[f] + np.arange(mujoco.mj_stateSize(base, mujoco.batch._STATE_FIELDS[f]))
-            for f in _ROW_FIELDS])
+        offs = kernel.offsets(base, kernel.INTEGRATION)
+        self.sel = kernel.row_columns(base)
         self.ctrl_cols = offs["ctrl"] + np.arange(base.nu)
         car = Vehicle(base, cfg.params)
         self.base_car = car
@@ -235,7 +234,7 @@ class _Fleet:
 
     def _model(self, params, road) -> mujoco.MjModel:
         opts = ModelOptions(u_max=self.cfg.u_max, timestep=self.cfg.timestep)
-        return build_model(params, road, opts) if self.render_models else _compile(
+        return build_model(params, road, opts) if self.render_models else cache.physics_model(
             params, road, opts)
 
     # ------------------------------------------------------------------ episodes
@@ -279,8 +278,8 @@ class _Fleet:
         self.k_tire[i] = [c.tire_stiffness for c in lay.corners]
         self.static[i] = lay.static_tire_load
         car.start(cfg.s_start, road_z[0], road_zdot[0])
-        init_row = np.empty(mujoco.mj_stateSize(car.model, _INTEGRATION))
-        mujoco.mj_getState(car.model, car.data, init_row, _INTEGRATION)
+        init_row = np.empty(mujoco.mj_stateSize(car.model, kernel.INTEGRATION))
+        mujoco.mj_getState(car.model, car.data, init_row, kernel.INTEGRATION)
         if cfg.preview_points:
             s_axle = (cfg.s_start + speed * cfg.control_dt * np.arange(cfg.episode_steps + 1))
             ahead = np.linspace(0.0, cfg.preview_distance, cfg.preview_points)
@@ -300,7 +299,7 @@ class _Fleet:
     def commit(self, ids: np.ndarray) -> None:
         """Give the batch the models of start(ids) (per-car fields), compute their sensors."""
         if not self.shared_model:
-            _expand_models(self.batch, self.model, [self.models[i] for i in ids], ids)
+            kernel.expand_models(self.batch, self.model, [self.models[i] for i in ids], ids)
         self.batch.forward(ids)
 
     # ---------------------------------------------------------------- stepping
@@ -312,9 +311,7 @@ class _Fleet:
         u = np.clip(action, -self.u_max, self.u_max)
         self.state[rows, self.ctrl_cols] = u
         comfort = np.zeros(sel.size)
-        previous = mujoco.get_mju_user_warning()
-        mujoco.set_mju_user_warning(_count_only)
-        try:
+        with counted_warnings():
             for _ in range(cfg.frame_skip):
                 k = self.k[sel]
                 self.state[rows, self.mocap_cols] = self.mocap_vals[sel, k]
@@ -324,8 +321,6 @@ class _Fleet:
                 acc = self.sensordata[sel, self.acc_adr] + self.gravity_z
                 comfort += acc * acc
                 self.k[sel] += 1
-        finally:
-            mujoco.set_mju_user_warning(previous)
         k = self.k[sel]
         self.state[rows, self.mocap_cols] = self.mocap_vals[sel, k]
         self.steps[sel] += 1
@@ -345,7 +340,7 @@ class _Fleet:
                 "truncated": self.steps[sel] >= cfg.episode_steps}
 
     def _check(self, sel: np.ndarray) -> None:
-        for w in _DIVERGENCE_WARNINGS:
+        for w in DIVERGENCE_WARNINGS:
             bad = sel[self.batch.warning[sel, int(w), 1] > 0]
             if bad.size:
                 raise SimulationError(
@@ -405,7 +400,7 @@ def _render_frame(model, state_row, renderer_box: list, width: int, height: int)
         renderer_box[:] = [model, mujoco.Renderer(model, height, width)]
     renderer = renderer_box[1]
     data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, state_row, _INTEGRATION)
+    mujoco.mj_setState(model, data, state_row, kernel.INTEGRATION)
     mujoco.mj_forward(model, data)
     renderer.update_scene(data, camera="side")
     renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0

@@ -1,0 +1,134 @@
+"""The single-car loop compiled: numba steps MuJoCo through its C API.
+
+A Python loop around ``mujoco.mj_step`` pays the bindings' call overhead on
+every step (about 1.5 µs here, against 5–9 µs for the step itself), and every
+numpy write and read of the loop adds as much again. This module runs the
+whole step (road write, record, linear or fuzzy command, ``mj_step``,
+sensors) in one compiled loop that calls ``mj_step`` in ``libmujoco`` directly
+by name, on the model and data of the Python objects
+(``MjModel._address``, ``MjData._address``). MuJoCo's warnings still reach
+the Python handler and the data's counters, exactly as from the bindings.
+
+The linear command is a plain sum in column order (:func:`matvec`);
+:func:`matvec_many` computes the same sums for many cars, so the batch path
+stays bit-identical to this one.
+
+numba is imported with this module, which :mod:`halfcar_mj.engine.kernel`
+loads on the first run (not at ``import halfcar_mj``); the compiled code is
+cached on disk (``cache=True``).
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+
+import llvmlite.binding as llvm
+import mujoco
+import numba
+from numba.core import types
+
+
+def _libmujoco() -> str:
+    """Path of the MuJoCo C library the Python bindings are linked against."""
+    here = os.path.dirname(mujoco.__file__)
+    names = ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll")
+    paths = sorted(p for name in names for p in glob.glob(os.path.join(here, name)))
+    if not paths:
+        raise ImportError(f"libmujoco not found beside {mujoco.__file__}")
+    return paths[0]
+
+
+# The symbol is resolved by name in the loaded library (so the compiled code caches);
+# the pointers travel as integers (MjModel._address, MjData._address).
+llvm.load_library_permanently(_libmujoco())
+_mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
+
+
+@numba.njit(cache=True)
+def matvec(G, x, out):  # pragma: no cover - compiled
+    """out = G @ x, each sum in column order (G: (nu, ns), x: (ns,), out: (nu,))."""
+    for i in range(G.shape[0]):
+        s = 0.0
+        for j in range(G.shape[1]):
+            s += G[i, j] * x[j]
+        out[i] = s
+
+
+@numba.njit(cache=True)
+def matvec_many(G, X, out):  # pragma: no cover - compiled
+    """out[c] = G[c] @ X[c] for every car c, the sums of :func:`matvec`."""
+    for c in range(G.shape[0]):
+        for i in range(G.shape[1]):
+            s = 0.0
+            for j in range(G.shape[2]):
+                s += G[c, i, j] * X[c, j]
+            out[c, i] = s
+
+
+@numba.njit(cache=True)
+def _record(row, qpos, qvel, act, ctrl, mocap):  # pragma: no cover - compiled
+    # The STATE_SPEC row, as mj_getState writes it: qpos, qvel, act, ctrl, mocap_pos.
+    k = 0
+    for v in (qpos, qvel, act, ctrl):
+        for i in range(v.size):
+            row[k] = v[i]
+            k += 1
+    for i in range(mocap.size):
+        row[k] = mocap[i]
+        k += 1
+
+
+@numba.njit(cache=True)
+def _before(k, mocap, qfrc, damped, mocap_pos, qfrc_applied, row, qpos, qvel, act,
+            ctrl):  # pragma: no cover - compiled
+    # Write the road of step k (mocap rows, tire-damping force), then record the row.
+    mrow = mocap[k]
+    for i in range(mocap_pos.size):
+        mocap_pos[i] = mrow[i]
+    if damped:
+        frow = qfrc[k]
+        for i in range(qfrc_applied.size):
+            qfrc_applied[i] = frow[i]
+    _record(row, qpos, qvel, act, ctrl, mocap_pos)
+
+
+@numba.njit(cache=True)
+def _step(mptr, dptr, srow, sensordata):  # pragma: no cover - compiled
+    _mj_step(mptr, dptr)
+    for i in range(sensordata.size):
+        srow[i] = sensordata[i]
+
+
+@numba.njit(cache=True)
+def steps_linear(mptr, dptr, k0, k1, every, mocap, qfrc, damped, G, states, sensors, qpos,
+                 qvel, act, ctrl, mocap_pos, qfrc_applied,
+                 sensordata):  # pragma: no cover - compiled
+    """Steps k0..k1 of one car under ctrl = G @ row every ``every`` steps.
+
+    ``mocap`` (n, 3 nmocap) and ``qfrc`` (n, nv) are the road writes before each
+    step (``qfrc`` read only when ``damped``); ``mocap_pos`` is the data's flat view;
+    ``states`` (n + 1, ns) and ``sensors`` (n, nsensordata) are written.
+    """
+    for k in range(k0, k1):
+        row = states[k]
+        _before(k, mocap, qfrc, damped, mocap_pos, qfrc_applied, row, qpos, qvel, act, ctrl)
+        if k % every == 0:
+            matvec(G, row, ctrl)
+        _step(mptr, dptr, sensors[k], sensordata)
+
+
+@numba.njit(cache=True)
+def steps_fuzzy(mptr, dptr, k0, k1, every, mocap, qfrc, damped, obs_map, obs, u, kernel,
+                e_idx, de_idx, scales, fp, ip, states, sensors, qpos, qvel, act, ctrl,
+                mocap_pos, qfrc_applied, sensordata):  # pragma: no cover - compiled
+    """:func:`steps_linear` with ctrl = kernel(obs_map @ row) (a FuzzyBank of one car)."""
+    for k in range(k0, k1):
+        row = states[k]
+        _before(k, mocap, qfrc, damped, mocap_pos, qfrc_applied, row, qpos, qvel, act, ctrl)
+        if k % every == 0:
+            matvec(obs_map, row, obs[0])
+            kernel(obs, e_idx, de_idx, scales, fp, ip, u)
+            for i in range(ctrl.size):
+                ctrl[i] = u[0, i]
+        _step(mptr, dptr, sensors[k], sensordata)

@@ -1,0 +1,441 @@
+"""The stepping kernel: the only place where time advances.
+
+Every run path steps through this module: :func:`halfcar_mj.simulate.simulate`
+(:func:`run_one`, one :class:`mujoco.MjData`), :func:`halfcar_mj.batch.simulate_many`
+(:func:`run_many`, one :class:`mujoco.batch.Batch` per chunk of cars) and the
+Gymnasium environments (:class:`Fleet`). One step is always the same: write the
+road (mocap positions and the tire-damping force), record the state row
+(:data:`~halfcar_mj.engine.plan.STATE_SPEC`), at control instants compute the
+command (:class:`Controls`: a linear gain as one product, the fuzzy rule bases
+as one compiled call, any other controller called with its observation), step
+MuJoCo, record the sensors. Every :data:`~halfcar_mj.engine.checks.CHECK_EVERY`
+steps the cars are checked (MuJoCo's warnings, non-finite values, physical
+bounds).
+
+A single car steps on MjData because a one-car Batch costs about 2.5x an
+``mj_step`` per step; the per-step work of both loops is the same, and
+:func:`run_many` gives results bit-identical to :func:`run_one` (tested).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import mujoco.batch
+import numpy as np
+
+from halfcar_mj.engine.checks import (
+    CHECK_EVERY,
+    Bounds,
+    check_diverged,
+    counted_warnings,
+    diverged,
+)
+from halfcar_mj.engine.plan import STATE_SPEC, Plan, check_command
+from halfcar_mj.errors import ParameterError, SimulationError
+
+#: MuJoCo's state components in the order of a state row (mjtState's bit order).
+STATE_FIELDS: tuple[tuple[str, int], ...] = tuple(
+    (name.removeprefix("mjSTATE_").lower(), int(bit))
+    for name, bit in mujoco.mjtState.__members__.items()
+    if int(bit) & (int(bit) - 1) == 0 and name != "mjNSTATE")
+#: The full integration state (what a Batch's ``state`` rows hold).
+INTEGRATION = mujoco.mjtState.mjSTATE_INTEGRATION
+#: Components of a recorded row (STATE_SPEC), in row order.
+ROW_FIELDS = ("qpos", "qvel", "act", "ctrl", "mocap_pos")
+
+
+def offsets(m: mujoco.MjModel, spec: int) -> dict[str, int]:
+    """Column where each state component starts in a row of ``spec`` (MuJoCo's order).
+
+    Parameters
+    ----------
+    m : mujoco.MjModel
+    spec : int
+        A combination of :class:`mujoco.mjtState` bits.
+    """
+    out, col = {}, 0
+    for name, bit in STATE_FIELDS:
+        if spec & bit:
+            out[name] = col
+            col += mujoco.mj_stateSize(m, bit)
+    return out
+
+
+def row_columns(m: mujoco.MjModel) -> np.ndarray:
+    """Columns of an INTEGRATION state row that make a recorded (STATE_SPEC) row.
+
+    Parameters
+    ----------
+    m : mujoco.MjModel
+    """
+    offs = offsets(m, INTEGRATION)
+    bits = dict(STATE_FIELDS)
+    return np.concatenate([offs[f] + np.arange(mujoco.mj_stateSize(m, bits[f]))
+                           for f in ROW_FIELDS])
+
+
+# ---------------------------------------------------------------------------- one car
+def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
+    """Step one planned car on its MjData; return its rows and sensors.
+
+    A linear controller (a ``state_gain``) and a plain fuzzy PD controller run
+    in the compiled loop of :mod:`halfcar_mj.engine.compiled`; any other
+    controller is called from a Python loop with its observation.
+
+    Parameters
+    ----------
+    p : Plan
+        From :func:`halfcar_mj.engine.plan.plan` (the car's data at the initial state).
+
+    Returns
+    -------
+    states : numpy.ndarray, shape (n + 1, ns)
+        Row k is the STATE_SPEC row before step k (row n after the last step).
+    sensors : numpy.ndarray, shape (n, nsensordata)
+        MuJoCo's sensors after step k.
+
+    Raises
+    ------
+    ParameterError
+        If the controller's first command is not one finite force per actuator.
+    SimulationError
+        If MuJoCo reports bad values, the state becomes non-finite, or the motion
+        leaves the vehicle's physical bounds (with the time and state).
+    """
+    from halfcar_mj.controllers.fuzzy import FuzzyBank, batchable
+    from halfcar_mj.engine import compiled  # numba: loaded on the first run
+
+    car, ctrl = p.car, p.ctrl
+    m, d = car.model, car.data
+    n, t, every = p.n, p.t, p.control_every
+    states = np.zeros((n + 1, p.ns))
+    sensors = np.zeros((n, m.nsensordata))
+    mocap = np.ascontiguousarray(p.mocap.reshape(n, -1))
+    damped = p.qfrc is not None
+    qfrc = p.qfrc if damped else np.zeros((1, m.nv))
+    data = (states, sensors, d.qpos, d.qvel, d.act, d.ctrl, d.mocap_pos.reshape(-1),
+            d.qfrc_applied, d.sensordata)
+    if p.state_gain is not None:
+        gain = np.ascontiguousarray(p.state_gain)
+
+        def chunk(k0, k1):
+            compiled.steps_linear(m._address, d._address, k0, k1, every, mocap, qfrc, damped,
+                                  gain, *data)
+    elif batchable(ctrl):
+        bank = FuzzyBank([ctrl])
+        obs2, u2 = np.zeros((1, p.obs.size)), np.zeros((1, m.nu))
+        obs_map = np.ascontiguousarray(p.obs_map)
+
+        def chunk(k0, k1):
+            compiled.steps_fuzzy(m._address, d._address, k0, k1, every, mocap, qfrc, damped,
+                                 obs_map, obs2, u2, bank.kernel, *bank.args, *data)
+    else:
+        chunk = _python_chunk(p, states, sensors)
+    bounds = Bounds(car)
+    with counted_warnings():
+        for k0 in range(0, n, CHECK_EVERY):
+            k1 = min(k0 + CHECK_EVERY, n)
+            chunk(k0, k1)
+            check_diverged(d, states[k0:k1], t)
+            bounds.check(states, k0, k1, t)
+        mujoco.mj_getState(m, d, states[n], STATE_SPEC)
+    check_diverged(d, states, t)
+    return states, sensors
+
+
+def _python_chunk(p: Plan, states: np.ndarray, sensors: np.ndarray):
+    """The loop of :func:`run_one` for a controller called from Python, as chunk(k0, k1)."""
+    car, ctrl = p.car, p.ctrl
+    m, d = car.model, car.data
+    every, mocap, qfrc = p.control_every, p.mocap, p.qfrc
+    mocap_pos, qfrc_applied, ctrl_buf = d.mocap_pos, d.qfrc_applied, d.ctrl
+    sensordata = d.sensordata
+    step, get_state, spec = mujoco.mj_step, mujoco.mj_getState, STATE_SPEC
+    obs_dot, obs, n_c = p.obs_map.dot, p.obs, car.layout.n_corners
+
+    def chunk(k0: int, k1: int) -> None:
+        for k in range(k0, k1):
+            mocap_pos[:] = mocap[k]
+            if qfrc is not None:
+                qfrc_applied[:] = qfrc[k]
+            row = states[k]
+            get_state(m, d, row, spec)
+            if k % every == 0:
+                obs_dot(row, obs)
+                ctrl_buf[:] = check_command(ctrl, ctrl(obs), n_c) if k == 0 else ctrl(obs)
+            step(m, d)
+            sensors[k] = sensordata
+
+    return chunk
+
+
+# -------------------------------------------------------------------------- controls
+class Controls:
+    """The commands of many cars at a control instant, written into Batch state rows.
+
+    Linear controllers (a ``state_gain``) are one compiled product for all of
+    them (the same sums as :func:`run_one`'s compiled loop); plain
+    fuzzy PD controllers one compiled call per rule base; any other controller
+    is called per car with its own observation (its first command checked).
+
+    Parameters
+    ----------
+    plans : sequence of Plan
+        One per car, in Batch order.
+    ctrl_cols : numpy.ndarray of int
+        Columns of ``ctrl`` in a Batch state row.
+    """
+
+    def __init__(self, plans: Sequence[Plan], ctrl_cols: np.ndarray) -> None:
+        from halfcar_mj.controllers.fuzzy import FuzzyBank, batchable
+        from halfcar_mj.engine.compiled import matvec_many  # numba: on the first run
+
+        self.matvec_many = matvec_many
+        nc = len(plans)
+        nu = ctrl_cols.size
+        self.plans = plans
+        self.ctrl_cols = ctrl_cols
+        lin = np.array([c for c, p in enumerate(plans) if p.state_gain is not None], dtype=int)
+        self.gains = np.stack([plans[c].state_gain for c in lin]) if lin.size else None
+        self.lin_rows = slice(None) if lin.size == nc else lin[:, None]
+        self.lin_sel = slice(None) if lin.size == nc else lin
+        self.u_lin = np.empty((lin.size, nu))
+        fuzzy: dict[tuple, list[int]] = {}
+        self.others: list[int] = []
+        for c, p in enumerate(plans):
+            if p.state_gain is not None:
+                continue
+            if batchable(p.ctrl):
+                fuzzy.setdefault(FuzzyBank.key(p.ctrl), []).append(c)
+            else:
+                self.others.append(c)
+        self.fuzzy = []
+        for ids in fuzzy.values():
+            ids = np.array(ids)
+            self.fuzzy.append((ids, np.stack([plans[c].obs_map for c in ids]),
+                               FuzzyBank([plans[c].ctrl for c in ids]),
+                               np.empty((ids.size, nu)),
+                               np.empty((ids.size, plans[ids[0]].obs.size))))
+
+    def drop(self, c: int) -> None:
+        """Stop calling car c's Python controller (it failed).
+
+        Parameters
+        ----------
+        c : int
+            Car index.
+        """
+        if c in self.others:
+            self.others.remove(c)
+
+    def apply(self, rows: np.ndarray, state: np.ndarray, first: bool) -> dict[int, str]:
+        """Write every car's command into ``state`` from its recorded row.
+
+        Parameters
+        ----------
+        rows : numpy.ndarray, shape (n_cars, ns)
+            The cars' STATE_SPEC rows at this instant.
+        state : numpy.ndarray, shape (n_cars, n_state)
+            The Batch's live state rows (ctrl columns written).
+        first : bool
+            The run's first command (Python controllers' commands are checked).
+
+        Returns
+        -------
+        dict
+            Car index to the message of a bad first command.
+        """
+        bad: dict[int, str] = {}
+        cols = self.ctrl_cols
+        if self.gains is not None:  # the sums of run_one's compiled loop
+            self.matvec_many(self.gains, np.ascontiguousarray(rows[self.lin_sel]), self.u_lin)
+            state[self.lin_rows, cols] = self.u_lin
+        for ids, maps, bank, out, obs in self.fuzzy:
+            self.matvec_many(maps, rows[ids], obs)
+            bank(obs, out)
+            state[ids[:, None], cols[None, :]] = out
+        for c in list(self.others):
+            p = self.plans[c]
+            p.obs_map.dot(rows[c], p.obs)
+            if first:
+                try:
+                    state[c, cols] = check_command(p.ctrl, p.ctrl(p.obs), cols.size)
+                except ParameterError as exc:
+                    bad[c] = str(exc)
+            else:
+                state[c, cols] = p.ctrl(p.obs)
+        return bad
+
+
+# ------------------------------------------------------------------------- many cars
+MODEL_FIELDS = tuple(sorted(mujoco.batch.MODEL_FIELDS))
+
+
+def _field(m: mujoco.MjModel, name: str) -> np.ndarray:
+    return np.asarray(getattr(m.opt, name[4:]) if name.startswith("opt.") else getattr(m, name))
+
+
+def model_shape(m: mujoco.MjModel) -> tuple:
+    """The shapes of every batch model field (models with equal shapes share a Batch).
+
+    Parameters
+    ----------
+    m : mujoco.MjModel
+    """
+    return tuple(_field(m, name).shape for name in MODEL_FIELDS)
+
+
+def expand_models(batch, base: mujoco.MjModel, models: Sequence[mujoco.MjModel],
+                  ids: Sequence[int]) -> None:
+    """Give simulations ``ids`` every model field in which ``models`` differ from ``base``.
+
+    The models are compiled from one spec, so the fields have one shape; copying
+    every differing field (derived constants included) makes simulation i step
+    exactly as on models[i]. Per-car fields on one shared model cost no more
+    than the shared model itself, where ``Batch.set_models`` with one model per car
+    measured 2.3x slower (each step reads its own ~90 kB model).
+    The heightfield data is not a batch field: the dynamics never read it.
+
+    Parameters
+    ----------
+    batch : mujoco.batch.Batch
+    base : mujoco.MjModel
+        The Batch's model.
+    models : sequence of mujoco.MjModel
+        The cars' models.
+    ids : sequence of int
+        The cars' simulation indices.
+    """
+    for name in MODEL_FIELDS:
+        ref = _field(base, name)
+        if ref.size == 0:
+            continue
+        ref_bytes = ref.tobytes()
+        values = [ref if m is base else _field(m, name) for m in models]
+        same = [v is ref or (v.shape == ref.shape and v.tobytes() == ref_bytes) for v in values]
+        if all(same) and batch.expanded(name) is None:
+            continue
+        for i, v in zip(ids, values):
+            if v.shape != ref.shape:
+                raise RuntimeError(f"model field {name} has shape {v.shape} in run {i} "
+                                   f"but {ref.shape} in the batch's model")
+        per_car = batch.expand(name)
+        for i, v in zip(ids, values):
+            per_car[i] = v
+
+
+def _varying(cols: np.ndarray, per_car: list[np.ndarray], state: np.ndarray,
+             rows) -> tuple[np.ndarray, np.ndarray]:
+    """Write step 0 of per-car (n, len(cols)) values into state[rows, cols]; return the
+    columns that change later and their values (n, cars, changing)."""
+    vals = np.stack(per_car, axis=1)
+    state[rows, cols] = vals[0]
+    changing = np.flatnonzero((vals != vals[:1]).any(axis=(0, 1)))
+    return cols[changing], np.ascontiguousarray(vals[:, :, changing])
+
+
+def run_many(plans: Sequence[Plan], nthread: int
+             ) -> list[tuple[np.ndarray, np.ndarray] | str]:
+    """Step planned cars together on one Batch (same model structure, length, period).
+
+    Parameters
+    ----------
+    plans : sequence of Plan
+        Each car's plan (its data at the initial state).
+    nthread : int
+        Batch worker threads (0: all CPUs); results do not depend on it.
+
+    Returns
+    -------
+    list
+        Per car, ``(states, sensors)`` as :func:`run_one` returns them, or the
+        message of the error :func:`run_one` would raise for it (divergence,
+        physical bounds, a bad first command).
+    """
+    m0 = plans[0].car.model
+    nc, n, every = len(plans), plans[0].n, plans[0].control_every
+    batch = mujoco.batch.Batch(m0, nc, nthread)
+    expand_models(batch, m0, [p.car.model for p in plans], range(nc))
+    state = batch.state
+    init = np.empty(mujoco.mj_stateSize(m0, INTEGRATION))
+    if state.shape[1] != init.size:
+        raise RuntimeError(f"mujoco.batch state rows have {state.shape[1]} numbers, "
+                           f"mj_stateSize(INTEGRATION) is {init.size}")
+    for c, p in enumerate(plans):  # each plan left its car at the initial state
+        mujoco.mj_getState(p.car.model, p.car.data, init, INTEGRATION)
+        state[c] = init
+    sensordata = batch.bind("sensordata")
+
+    offs = offsets(m0, INTEGRATION)
+    sel = row_columns(m0)
+    ns = sel.size
+    # Road writes per step: run_one writes every mocap (and applied-force) column; step
+    # k = 0 does so here, later steps only the columns that change (mj_step keeps them).
+    mocap_cols, mocap_vals = _varying(offs["mocap_pos"] + np.arange(3 * m0.nmocap),
+                                      [p.mocap.reshape(n, -1) for p in plans], state,
+                                      slice(None))
+    qfrc_ids = np.array([c for c, p in enumerate(plans) if p.qfrc is not None], dtype=int)
+    qfrc_rows = slice(None) if qfrc_ids.size == nc else qfrc_ids[:, None]
+    qfrc_cols, qfrc_vals = (_varying(offs["qfrc_applied"] + np.arange(m0.nv),
+                                     [plans[c].qfrc for c in qfrc_ids], state, qfrc_rows)
+                            if qfrc_ids.size else (None, None))
+    controls = Controls(plans, offs["ctrl"] + np.arange(m0.nu))
+
+    rows = np.zeros((n + 1, nc, ns))
+    sensors = np.zeros((n, nc, m0.nsensordata))
+    alive = np.ones(nc, dtype=bool)
+    errors: dict[int, str] = {}
+    bounds = [Bounds(p.car) for p in plans]
+    t = plans[0].t
+    ids_arg = None
+
+    def fail(c: int, message: str) -> None:
+        nonlocal ids_arg
+        errors[c] = message
+        alive[c] = False
+        ids_arg = np.flatnonzero(alive)
+        controls.drop(c)
+
+    with counted_warnings():
+        for k0 in range(0, n, CHECK_EVERY):
+            for k in range(k0, min(k0 + CHECK_EVERY, n)):
+                state[:, mocap_cols] = mocap_vals[k]
+                if qfrc_vals is not None:
+                    state[qfrc_rows, qfrc_cols] = qfrc_vals[k]
+                row = rows[k]
+                np.take(state, sel, axis=1, out=row)
+                if k % every == 0:
+                    for c, message in controls.apply(row, state, k == 0).items():
+                        fail(c, message)
+                if ids_arg is not None and ids_arg.size == 0:
+                    break
+                try:
+                    batch.step(ids_arg)
+                except mujoco.batch.SimulationError as exc:
+                    for c in exc.ids:
+                        fail(int(c), "the simulation diverged: MuJoCo error "
+                             f"{batch.error(int(c))}")
+                sensors[k] = sensordata
+            k1 = k + 1
+            warning = batch.warning
+            for c in np.flatnonzero(alive):
+                message = diverged(warning[c], rows[k0:k1, c])
+                if not message:
+                    try:
+                        bounds[c].check(rows[:, c], k0, k1, t)
+                    except SimulationError as exc:
+                        message = str(exc)
+                if message:
+                    fail(int(c), message)
+            if not alive.any():
+                break
+        np.take(state, sel, axis=1, out=rows[n])
+
+    warning = batch.warning
+    out: list[tuple[np.ndarray, np.ndarray] | str] = []
+    for c in range(nc):
+        message = errors.get(c) or diverged(warning[c], rows[:, c])
+        out.append(message or (np.ascontiguousarray(rows[:, c]), sensors[:, c].copy()))
+    return out
