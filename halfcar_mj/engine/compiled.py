@@ -132,3 +132,31 @@ def steps_fuzzy(mptr, dptr, k0, k1, every, mocap, qfrc, damped, obs_map, obs, u,
             for i in range(ctrl.size):
                 ctrl[i] = u[0, i]
         _step(mptr, dptr, sensors[k], sensordata)
+
+
+@numba.njit(cache=True)
+def open_steps(mptr, dptr, k0, k1, mocap, qfrc, damped, mocap_pos, qfrc_applied, sensordata,
+               acc_adr, gravity_z):  # pragma: no cover - compiled
+    """Steps k0..k1 of one car with its ctrl held; returns the sum of (a_z + g_z)^2.
+
+    The environments' physics between two actions: the road of each step written
+    as :func:`steps_linear` writes it, the body's vertical acceleration (sensor
+    ``sensordata[acc_adr]``, gravity removed) squared and summed; then the road
+    of step k1 is written (the state the next observation sees).
+    """
+    comfort = 0.0
+    for k in range(k0, k1):
+        mrow = mocap[k]
+        for i in range(mocap_pos.size):
+            mocap_pos[i] = mrow[i]
+        if damped:
+            frow = qfrc[k]
+            for i in range(qfrc_applied.size):
+                qfrc_applied[i] = frow[i]
+        _mj_step(mptr, dptr)
+        acc = sensordata[acc_adr] + gravity_z
+        comfort += acc * acc
+    mrow = mocap[k1]
+    for i in range(mocap_pos.size):
+        mocap_pos[i] = mrow[i]
+    return comfort

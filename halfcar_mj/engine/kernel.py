@@ -439,3 +439,130 @@ def run_many(plans: Sequence[Plan], nthread: int
         message = errors.get(c) or diverged(warning[c], rows[:, c])
         out.append(message or (np.ascontiguousarray(rows[:, c]), sensors[:, c].copy()))
     return out
+
+
+# ---------------------------------------------------------------------- environments
+def _ignore(message: str) -> None:
+    """MuJoCo warning handler: the data's warning counters keep the record."""
+
+
+class CarStepper:
+    """One car on its MjData, advanced one control period at a time (the single env).
+
+    Parameters
+    ----------
+    car : halfcar_mj.model.Vehicle
+        The car, its data at the episode's initial state.
+    mocap : numpy.ndarray, shape (n + 1, 3 nmocap)
+        Mocap positions before each physics step of the episode.
+    qfrc : numpy.ndarray, shape (n + 1, nv), or None
+        Tire-damping forces before each step (None: undamped tires).
+    """
+
+    def __init__(self, car, mocap: np.ndarray, qfrc: np.ndarray | None) -> None:
+        from halfcar_mj.engine import compiled  # numba: loaded on the first episode
+
+        m, d = car.model, car.data
+        self.car, self.k = car, 0
+        self._open_steps = compiled.open_steps
+        self._args = (m._address, d._address)
+        self._road = (np.ascontiguousarray(mocap), np.zeros((1, m.nv)) if qfrc is None else
+                      np.ascontiguousarray(qfrc), qfrc is not None)
+        self._data = (d.mocap_pos.reshape(-1), d.qfrc_applied, d.sensordata,
+                      int(m.sensor_adr[m.sensor("body_acc").id]) + 2, float(m.opt.gravity[2]))
+        self.row = np.empty(mujoco.mj_stateSize(m, STATE_SPEC))
+
+    def advance(self, u: np.ndarray, steps: int) -> float:
+        """Hold forces ``u`` (N, already clipped) for ``steps`` physics steps.
+
+        Parameters
+        ----------
+        u : numpy.ndarray, shape (n_c,)
+        steps : int
+
+        Returns
+        -------
+        float
+            Sum over the steps of the squared vertical body acceleration, m^2/s^4.
+        """
+        d = self.car.data
+        d.ctrl[:] = u
+        previous = mujoco.get_mju_user_warning()  # counted_warnings, without contextlib's cost
+        mujoco.set_mju_user_warning(_ignore)
+        try:
+            comfort = self._open_steps(*self._args, self.k, self.k + steps, *self._road,
+                                       *self._data)
+        finally:
+            mujoco.set_mju_user_warning(previous)
+        self.k += steps
+        return comfort
+
+    def state_row(self) -> np.ndarray:
+        """The current STATE_SPEC row (a work array, overwritten by the next call)."""
+        mujoco.mj_getState(self.car.model, self.car.data, self.row, STATE_SPEC)
+        return self.row
+
+
+class FleetStepper:
+    """Many cars on one mujoco.batch.Batch, advanced one control period at a time.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        The Batch's model (per-car fields through :func:`expand_models`).
+    n : int
+        Cars.
+    threads : int
+        Batch threads.
+    """
+
+    def __init__(self, model: mujoco.MjModel, n: int, threads: int) -> None:
+        self.batch = mujoco.batch.Batch(model, n, threads)
+        self.state = self.batch.state
+        self.sensordata = self.batch.bind("sensordata")
+        offs = offsets(model, INTEGRATION)
+        self.sel = row_columns(model)
+        self.ctrl_cols = offs["ctrl"] + np.arange(model.nu)
+        self.mocap_cols = offs["mocap_pos"] + np.arange(3 * model.nmocap)
+        self.qfrc_cols = offs["qfrc_applied"] + np.arange(model.nv)
+        self.acc_adr = int(model.sensor_adr[model.sensor("body_acc").id]) + 2
+        self.gravity_z = float(model.opt.gravity[2])
+
+    def advance(self, u: np.ndarray, ids: np.ndarray | None, k: np.ndarray, steps: int,
+                road: tuple[np.ndarray, np.ndarray | None]) -> np.ndarray:
+        """Hold forces ``u`` on cars ``ids`` (None: all) for ``steps`` physics steps.
+
+        Parameters
+        ----------
+        u : numpy.ndarray, shape (len(ids), n_c)
+            Forces, N (already clipped).
+        ids : numpy.ndarray of int or None
+        k : numpy.ndarray of int
+            Each selected car's physics step index (advanced in place).
+        steps : int
+        road : (mocap, qfrc)
+            Per car (n_cars, n + 1, 3 nmocap) mocap positions and (n_cars, n + 1, nv)
+            tire-damping forces (None: undamped).
+
+        Returns
+        -------
+        numpy.ndarray
+            Per selected car, the sum of squared vertical body accelerations, m^2/s^4.
+        """
+        mocap, qfrc = road
+        sel = np.arange(self.state.shape[0]) if ids is None else ids
+        rows = slice(None) if ids is None else ids[:, None]
+        self.state[rows, self.ctrl_cols] = u
+        comfort = np.zeros(sel.size)
+        with counted_warnings():
+            for _ in range(steps):
+                kk = k[sel]
+                self.state[rows, self.mocap_cols] = mocap[sel, kk]
+                if qfrc is not None:
+                    self.state[rows, self.qfrc_cols] = qfrc[sel, kk]
+                self.batch.step(ids)
+                acc = self.sensordata[sel, self.acc_adr] + self.gravity_z
+                comfort += acc * acc
+                k[sel] += 1
+        self.state[rows, self.mocap_cols] = mocap[sel, k[sel]]
+        return comfort

@@ -18,6 +18,7 @@ from typing import Any
 import gymnasium as gym
 import mujoco
 import mujoco.batch
+import numba  # light once imported: the engine's loops use it too
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -26,7 +27,7 @@ from halfcar_mj import road as roads
 from halfcar_mj._checks import choice, integer, number
 from halfcar_mj.controllers.base import obs_layout
 from halfcar_mj.engine import cache, kernel
-from halfcar_mj.engine.checks import DIVERGENCE_WARNINGS, counted_warnings
+from halfcar_mj.engine.checks import DIVERGENCE_WARNINGS
 from halfcar_mj.engine.plan import observation_map, road_arrays
 from halfcar_mj.errors import ParameterError, SimulationError
 from halfcar_mj.model import ModelOptions, RoadSampler, Vehicle, build_model
@@ -196,12 +197,11 @@ class _Fleet:
         base = self._model(cfg.params, None)
         self.model = base
         self.models = [base] * n
-        self.batch = mujoco.batch.Batch(base, n, threads)
-        self.state = self.batch.state
-        self.sensordata = self.batch.bind("sensordata")
-        offs = kernel.offsets(base, kernel.INTEGRATION)
-        self.sel = kernel.row_columns(base)
-        self.ctrl_cols = offs["ctrl"] + np.arange(base.nu)
+        self.stepper = kernel.FleetStepper(base, n, threads)
+        self.batch = self.stepper.batch
+        self.state = self.stepper.state
+        self.sensordata = self.stepper.sensordata
+        self.sel = self.stepper.sel
         car = Vehicle(base, cfg.params)
         self.base_car = car
         lay = car.layout
@@ -210,9 +210,9 @@ class _Fleet:
         # Without parameter randomisation or rendering every episode runs on the
         # base model: the road enters only through the mocap rows, so no compile.
         self.shared_model = not cfg.param_scale and not render
-        self.mocap_cols = offs["mocap_pos"] + np.arange(3 * base.nmocap)
-        self.qfrc_cols = offs["qfrc_applied"] + np.arange(base.nv)
-        self.acc_adr = int(base.sensor_adr[base.sensor("body_acc").id]) + 2
+        self.acc_adr = self.stepper.acc_adr
+        self._weights = np.array([cfg.w_comfort, cfg.w_travel, cfg.w_tire_load, cfg.w_force,
+                                  cfg.travel_limit, cfg.frame_skip], dtype=float)
         ang = int(base.sensor_adr[base.sensor("body_angacc").id])
         # body_angacc is (roll, pitch, yaw) about x, y, z
         self.ang_adr = np.array([ang + 1] * lay.has_pitch + [ang] * lay.has_roll, dtype=int)
@@ -220,7 +220,7 @@ class _Fleet:
         self.u_max = np.array([base.actuator_ctrlrange[base.actuator(a).id, 1]
                                for a in lay.actuator_names])
         n_phys = cfg.episode_steps * cfg.frame_skip + 1
-        self.mocap_vals = np.zeros((n, n_phys, self.mocap_cols.size))
+        self.mocap_vals = np.zeros((n, n_phys, self.stepper.mocap_cols.size))
         self.qfrc_vals = np.zeros((n, n_phys, base.nv))
         self.obs_maps = np.zeros((n, ol.size, self.sel.size))
         nc = lay.n_corners
@@ -307,37 +307,39 @@ class _Fleet:
         """Apply forces (n, n_c) N to the cars ids (None: all) for one control period."""
         cfg = self.cfg
         sel = self.rows if ids is None else ids
-        rows = slice(None) if ids is None else ids[:, None]
         u = np.clip(action, -self.u_max, self.u_max)
-        self.state[rows, self.ctrl_cols] = u
-        comfort = np.zeros(sel.size)
-        with counted_warnings():
-            for _ in range(cfg.frame_skip):
-                k = self.k[sel]
-                self.state[rows, self.mocap_cols] = self.mocap_vals[sel, k]
-                if self.damped:
-                    self.state[rows, self.qfrc_cols] = self.qfrc_vals[sel, k]
-                self.batch.step(ids)
-                acc = self.sensordata[sel, self.acc_adr] + self.gravity_z
-                comfort += acc * acc
-                self.k[sel] += 1
-        k = self.k[sel]
-        self.state[rows, self.mocap_cols] = self.mocap_vals[sel, k]
+        comfort = self.stepper.advance(u, ids, self.k, cfg.frame_skip,
+                                       (self.mocap_vals, self.qfrc_vals if self.damped else None))
         self.steps[sel] += 1
         self._check(sel)
-        obs = self.table1(sel)
-        travel = np.sum(obs[:, self.ol.travel] ** 2, axis=1) / cfg.travel_limit**2
-        ol = self.ol  # tire deflection z_u - z_r = corner_z - travel - road_z
-        deflection = obs[:, ol.corner_z] - obs[:, ol.travel] - obs[:, ol.road_z]
-        tire = np.sum((self.k_tire[sel] * deflection / self.static[sel]) ** 2, axis=1)
-        force = np.sum((u / self.u_max) ** 2, axis=1)
-        comfort = comfort / cfg.frame_skip
-        reward = -(cfg.w_comfort * comfort + cfg.w_travel * travel + cfg.w_tire_load * tire
-                   + cfg.w_force * force)
-        return {"reward": reward, "comfort": comfort, "travel": travel, "tire_load": tire,
-                "force": force,
-                "terminated": np.any(np.abs(obs[:, self.ol.travel]) > cfg.travel_limit, axis=1),
-                "truncated": self.steps[sel] >= cfg.episode_steps}
+        return self.rewards(self.table1(sel), u, comfort, sel)
+
+    def rewards(self, obs: np.ndarray, u: np.ndarray, comfort: np.ndarray,
+                sel: np.ndarray) -> dict[str, np.ndarray]:
+        """The reward terms of cars ``sel`` after a control period.
+
+        Parameters
+        ----------
+        obs : numpy.ndarray, shape (len(sel), ObsLayout.size)
+            Their observations (:meth:`table1`).
+        u : numpy.ndarray, shape (len(sel), n_c)
+            The forces applied, N.
+        comfort : numpy.ndarray, shape (len(sel),)
+            Sum of squared vertical accelerations over the period, m^2/s^4.
+        sel : numpy.ndarray of int
+            The cars.
+        """
+        cfg, ol, n = self.cfg, self.ol, len(sel)
+        out = {name: np.empty(n) for name in ("reward", "comfort", "travel", "tire_load",
+                                               "force")}
+        terminated = np.empty(n, dtype=np.bool_)
+        _reward_terms(obs, u, comfort, ol.travel.start, ol.corner_z.start, ol.road_z.start,
+                      self.k_tire[sel], self.static[sel], self.u_max, self._weights,
+                      out["reward"], out["comfort"], out["travel"], out["tire_load"],
+                      out["force"], terminated)
+        out["terminated"] = terminated
+        out["truncated"] = self.steps[sel] >= cfg.episode_steps
+        return out
 
     def _check(self, sel: np.ndarray) -> None:
         for w in DIVERGENCE_WARNINGS:
@@ -352,19 +354,69 @@ class _Fleet:
         row = self.state[sel][:, self.sel]
         return np.matmul(self.obs_maps[sel], row[:, :, None])[:, :, 0]
 
-    def observe(self, sel: np.ndarray) -> np.ndarray:
+    def observe(self, sel: np.ndarray, x: np.ndarray | None = None,
+                sensordata: np.ndarray | None = None) -> np.ndarray:
+        """The agents' observations of cars ``sel`` (n_sel, observation size).
+
+        Parameters
+        ----------
+        sel : numpy.ndarray of int
+            The cars.
+        x : numpy.ndarray, optional
+            Their :meth:`table1` observations (computed from the Batch when omitted).
+        sensordata : numpy.ndarray, optional
+            Their MuJoCo sensors (n_sel, nsensordata) (the Batch's when omitted).
+        """
         cfg = self.cfg
         parts = []
-        x = self.table1(sel)
+        x = self.table1(sel) if x is None else x
+        sensors = self.sensordata[sel] if sensordata is None else sensordata
         if "state" in cfg.observation:
             parts.append(x[:, self.ol.x])
         if "sensors" in cfg.observation:
             parts.append(np.column_stack([
-                self.sensordata[sel, self.acc_adr] + self.gravity_z,
-                self.sensordata[sel][:, self.ang_adr], x[:, self.ol.travel_rate]]))
+                sensors[:, self.acc_adr] + self.gravity_z,
+                sensors[:, self.ang_adr], x[:, self.ol.travel_rate]]))
         if cfg.preview_points:
             parts.append(self.preview[sel, self.steps[sel]])
         return np.concatenate(parts, axis=1)
+
+
+@numba.njit(cache=True)
+def _reward_terms(obs, u, comfort, travel0, corner0, road0, k_tire, static, u_max, w,
+                  reward, comfort_out, travel_out, tire_out, force_out,
+                  terminated):  # pragma: no cover - compiled
+    # Per car c: the unweighted terms and the reward of ActiveSuspensionEnv (see its
+    # docstring); w = (w_comfort, w_travel, w_tire_load, w_force, travel_limit, frame_skip).
+    limit = w[4]
+    for c in range(obs.shape[0]):
+        travel = 0.0
+        tire = 0.0
+        force = 0.0
+        over = False
+        for j in range(k_tire.shape[1]):
+            d = obs[c, travel0 + j]
+            travel += d * d
+            over = over or abs(d) > limit
+            deflection = obs[c, corner0 + j] - d - obs[c, road0 + j]
+            load = k_tire[c, j] * deflection / static[c, j]
+            tire += load * load
+            f = u[c, j] / u_max[j]
+            force += f * f
+        travel = travel / (limit * limit)
+        mean = comfort[c] / w[5]
+        comfort_out[c], travel_out[c], tire_out[c], force_out[c] = mean, travel, tire, force
+        reward[c] = -(w[0] * mean + w[1] * travel + w[2] * tire + w[3] * force)
+        terminated[c] = over
+
+
+def _check_data(d: mujoco.MjData) -> None:
+    """Raise SimulationError if MuJoCo flagged bad values in the single env's data."""
+    for w in DIVERGENCE_WARNINGS:
+        if d.warning[w].number > 0:
+            raise SimulationError(
+                f"the simulation diverged: MuJoCo warning {w.name}; check param_scale and "
+                "the timestep")
 
 
 class _ProfileSampler(RoadSampler):
@@ -543,6 +595,7 @@ class ActiveSuspensionEnv(gym.Env):
         self.observation_space, self.action_space = _spaces(self._fleet)
         self._renderer: list = []
         self._started = False
+        self._zero = np.array([0])
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode (new road, speed and parameters drawn from the seeded generator).
@@ -560,10 +613,21 @@ class ActiveSuspensionEnv(gym.Env):
         info : dict
         """
         super().reset(seed=seed)
-        self._fleet.start(0, self.np_random)
-        self._fleet.commit(np.array([0]))
+        fleet = self._fleet
+        fleet.start(0, self.np_random)
+        ep = fleet.episodes[0]
+        # One car steps on its own MjData (the lean path); the fleet keeps the episode.
+        self._car = kernel.CarStepper(ep.car, fleet.mocap_vals[0],
+                                      fleet.qfrc_vals[0] if fleet.damped else None)
         self._started = True
-        return self._fleet.observe(np.array([0]))[0], self._info()
+        self._x = np.zeros((1, fleet.obs_maps.shape[1]))
+        return self._observe(), self._info()
+
+    def _observe(self) -> np.ndarray:
+        fleet, zero = self._fleet, self._zero
+        x = self._x
+        fleet.obs_maps[0].dot(self._car.state_row(), x[0])
+        return fleet.observe(zero, x, self._car.car.data.sensordata[None])[0]
 
     def _info(self, out: dict | None = None) -> dict:
         ep = self._fleet.episodes[0]
@@ -587,9 +651,14 @@ class ActiveSuspensionEnv(gym.Env):
         """
         if not self._started:
             raise gym.error.ResetNeeded("call reset() before step()")
-        a = np.asarray(action, dtype=float).reshape(1, -1)
-        out = self._fleet.advance(a, None)
-        obs = self._fleet.observe(np.array([0]))[0]
+        fleet, zero = self._fleet, self._zero
+        u = np.clip(np.asarray(action, dtype=float).reshape(1, -1), -fleet.u_max, fleet.u_max)
+        comfort = self._car.advance(u[0], fleet.cfg.frame_skip)
+        fleet.k[0] += fleet.cfg.frame_skip
+        fleet.steps[0] += 1
+        _check_data(self._car.car.data)
+        obs = self._observe()
+        out = fleet.rewards(self._x, u, np.array([comfort]), zero)
         return (obs, float(out["reward"][0]), bool(out["terminated"][0]),
                 bool(out["truncated"][0]), self._info(out))
 
@@ -597,8 +666,10 @@ class ActiveSuspensionEnv(gym.Env):
         """The side-camera view of the current state, (480, 640, 3) uint8, or None."""
         if self.render_mode is None:
             return None
-        fleet = self._fleet
-        return _render_frame(fleet.models[0], fleet.state[0], self._renderer, 640, 480)
+        fleet, car = self._fleet, self._car.car
+        row = np.empty(mujoco.mj_stateSize(car.model, kernel.INTEGRATION))
+        mujoco.mj_getState(car.model, car.data, row, kernel.INTEGRATION)
+        return _render_frame(fleet.models[0], row, self._renderer, 640, 480)
 
     def close(self):
         """Release the renderer."""

@@ -194,7 +194,7 @@ def test_one_place_steps_time():
         text = path.read_text()
         if "mj_step(" in text.replace("mj_step(m, d, nstep", "") or "batch.step(" in text:
             callers.add(str(path.relative_to(PACKAGE)))
-    assert callers == {"engine/kernel.py", "engine/compiled.py", "envs/suspension.py"}, callers
+    assert callers == {"engine/kernel.py", "engine/compiled.py"}, callers
 
 
 def test_offsets_match_mujoco_state_layout():
