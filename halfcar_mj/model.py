@@ -80,6 +80,16 @@ class ModelOptions:
         MuJoCo integrator: ``"Euler"`` (default; semi-implicit, and the one
         whose step the analytic discretisation reproduces to 1e-10),
         ``"implicitfast"``, ``"implicit"`` or ``"RK4"``.
+    geometry : str
+        Suspension geometry: ``"spatial"`` (default) draws each suspension as a
+        spatial tendon between a site on the hinged chassis and the wheel
+        centre, so the step is slightly nonlinear in pitch and roll;
+        ``"joint"`` makes each suspension a ``fixed`` tendon in joint
+        coordinates, length S_i q (the layout's suspension-deflection row), so
+        that the quarter, pitch and roll cars are exactly linear (the full
+        car's mass matrix still depends on its roll angle). Same element
+        names, sensors and actuator meaning; the ``*_travel`` sensors then
+        read the deflection from equilibrium (m) instead of the tendon length.
     """
 
     u_max: float | tuple[float, ...] = 3000.0
@@ -87,6 +97,7 @@ class ModelOptions:
     unilateral_tires: bool = False
     timestep: float = 0.001
     integrator: str = "Euler"
+    geometry: str = "spatial"
 
     def __post_init__(self) -> None:
         u = _checks.vector("u_max", self.u_max, None, "N", low=0.0, strict=True, broadcast=True)
@@ -99,6 +110,7 @@ class ModelOptions:
         _checks.number("timestep", self.timestep, "s", low=0.0, strict=True)
         object.__setattr__(self, "timestep", float(self.timestep))
         _checks.choice("integrator", self.integrator, tuple(_INTEGRATORS))
+        _checks.choice("geometry", self.geometry, GEOMETRIES)
 
     def forces(self, n: int) -> tuple[float, ...]:
         """u_max for ``n`` actuators (one number, or equal numbers, serve any count).
@@ -117,6 +129,9 @@ class ModelOptions:
             )
         return self.u_max
 
+
+#: Suspension geometries of :class:`ModelOptions` (``geometry``).
+GEOMETRIES: tuple[str, ...] = ("spatial", "joint")
 
 _INTEGRATORS = {
     "Euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -226,6 +241,8 @@ def build_spec(params=None, road=None, options: ModelOptions | None = None) -> m
             # Unloaded length: the spring carries the static load at the equilibrium length.
             free = length + load / k
             tendon.springlength = [free, _LIFTOFF_LENGTH if liftoff else free]
+    if o.geometry == "joint":
+        _joint_suspensions(spec, lay)
     _antiroll_bars(spec, lay)
 
     for name, umax in zip(lay.actuator_names, u_max):
@@ -241,6 +258,36 @@ def build_spec(params=None, road=None, options: ModelOptions | None = None) -> m
     key.mpos = [0.0, 0.0, 0.0] + [v for c in lay.corners for v in (c.x, c.y, 0.0)]
     _heightfield(spec, lay, road)
     return spec
+
+
+def _joint_suspensions(spec: mujoco.MjSpec, lay: Layout) -> None:
+    """Rewrite each suspension as a ``fixed`` tendon of length d_i = S_i q (joint geometry).
+
+    The coefficients are row i of the layout's deflection map S = [G, -I]
+    (``body_z`` 1, ``body_pitch`` -x_i, ``body_roll`` +y_i, the wheel -1), so
+    the length is the deflection from equilibrium and its moment arms are
+    S_i: the spring, the damper and the actuator (force along the tendon,
+    + lengthens it: body up, wheel down) enter M q'' exactly as S' (..) in
+    :func:`halfcar_mj.analytic.joint_model`. The rest length is load / k, so
+    the spring carries the static load at d = 0 (equilibrium unchanged). The
+    tendon keeps its name, class parameters (stiffness, damping, springlength
+    already written) and so its actuator and ``tendonpos`` sensor.
+    """
+    S = lay.S
+    for i, c in enumerate(lay.corners):
+        name = c.element("suspension")
+        old = spec.tendon(name)
+        stiffness, damping = list(old.stiffness), list(old.damping)
+        free = c.static_suspension_load / c.spring_stiffness
+        spec.delete(old)
+        tendon = spec.add_tendon(name=name)
+        for j, joint in enumerate(lay.joints):
+            if S[i, j] != 0.0:
+                tendon.wrap_joint(joint, float(S[i, j]))
+        tendon.stiffness = stiffness
+        tendon.damping = damping
+        tendon.springlength = [free, free]
+        tendon.group = 3
 
 
 def _antiroll_bars(spec: mujoco.MjSpec, lay: Layout) -> None:

@@ -26,7 +26,9 @@ x0                     the vehicle's initial state (error from equilibrium): 4
                        ``"pitch"``) plus fields of that vehicle's parameter class
                        overriding its defaults
 [model]                u_max (N, one number or one per actuator), actuator_lag (s),
-                       unilateral_tires (a TOML boolean), timestep (s), integrator
+                       unilateral_tires (a TOML boolean), timestep (s), integrator,
+                       geometry (``"spatial"`` default, or ``"joint"``: exactly
+                       linear suspensions, see ModelOptions)
 [cost]                 x_max (m, m, m/s, m/s: 4 numbers, one per cost block,
                        applied to every corner, or one per cost-vector entry),
                        u_max (N, one number or one per actuator): W, R of the cost J
@@ -191,6 +193,8 @@ class Scenario:
         if self.vehicle_name != "pitch":
             vehicle = {"type": self.vehicle_name, **vehicle}
         model = {k: getattr(self.model, k) for k in ModelOptions.__dataclass_fields__}
+        if model["geometry"] == "spatial":  # the default: stored runs keep their hash
+            del model["geometry"]
         return {
             "name": self.name, "description": self.description, "speed": self.speed,
             "duration": self.duration, "s_start": self.s_start, "control_dt": self.control_dt,
@@ -295,6 +299,11 @@ def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
                                  unit="s")
     if "integrator" in kw:
         _string(src, "[model] integrator", kw["integrator"])
+    if "geometry" in kw:
+        from halfcar_mj.model import GEOMETRIES
+
+        _checks.choice(f"{src}: [model] geometry", kw["geometry"], GEOMETRIES,
+                       error=ScenarioError)
     try:
         opts = ModelOptions(**kw)
         # One limit per actuator, so that equal scenarios compare (and hash) equal.
