@@ -466,3 +466,70 @@ def discretize(
     Ad[:h, :h] += np.eye(h)
     Bd[:h] = dt * a_pv @ Bd[h:]
     return Ad, Bd
+
+
+def euler_map(params=None, dt: float = 0.001,
+              actuator_lag: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    r"""MuJoCo's Euler step of the joint model (:func:`joint_model`), exactly.
+
+    MuJoCo's Euler integrator is semi-implicit (the model has no joint
+    damping, the only term it treats implicitly): with the accelerations
+    :math:`a_k = A_v X_k + B_v f_k + E_z z_k + E_v \dot z_k` (``Aq``, ``Bq``,
+    ``Ez``, ``Ev`` rows nq..2nq of :func:`joint_model`, f_k the actuator force)
+
+    .. math::
+        v_{k+1} = v_k + h\, a_k, \qquad q_{k+1} = q_k + h\, v_{k+1}.
+
+    Without lag the force is the (clipped) command, f_k = c_k. With a lag tau
+    (``dyntype`` ``filterexact``) the force is the actuator state,
+    f_k = s_k, and :math:`s_{k+1} = e^{-h/\tau} s_k + (1 - e^{-h/\tau}) c_k`.
+    The state is X = [q, v] (joints in :attr:`Layout.joints` order), plus s when
+    tau > 0: this is the map ``mujoco.mjd_transitionFD`` returns for the
+    joint-geometry model (:class:`halfcar_mj.model.ModelOptions`), with the
+    tangent coordinates permuted to that joint order.
+
+    Parameters
+    ----------
+    params : vehicle parameters, optional
+        Any class of :mod:`halfcar_mj.params` (the seed's pitch car when omitted).
+    dt : float
+        Physics step h in s, > 0.
+    actuator_lag : float
+        Actuator time constant tau in s, >= 0 (0: no actuator state).
+
+    Returns
+    -------
+    Ad : numpy.ndarray, shape (nx, nx)
+        nx = 2 nq (+ n_c with a lag).
+    Bc, Bz, Bv : numpy.ndarray, shape (nx, n_c)
+        Inputs: the command c in N, the road height z_r in m and its rate in m/s
+        under each wheel; X_{k+1} = Ad X_k + Bc c_k + Bz z_k + Bv z'_k.
+    """
+    if not (np.isfinite(dt) and dt > 0):
+        raise ParameterError(f"dt must be a finite number > 0 s, got {dt!r}")
+    if not (np.isfinite(actuator_lag) and actuator_lag >= 0):
+        raise ParameterError(f"actuator_lag must be a finite number >= 0 s, got {actuator_lag!r}")
+    L = _layout(params)
+    nq, n = L.nq, L.n_corners
+    Aq, Bq, Ez, Ev = joint_model(L.params)
+    lag = actuator_lag > 0
+    nx = 2 * nq + (n if lag else 0)
+    # rows of the accelerations over [X (, s)] and the inputs
+    acc = np.zeros((nq, nx))
+    acc[:, :2 * nq] = Aq[nq:]
+    Ac = np.zeros((nq, n)) if lag else Bq[nq:].copy()
+    if lag:
+        acc[:, 2 * nq:] = Bq[nq:]
+    Ad = np.zeros((nx, nx))
+    Bc, Bz, Bv = (np.zeros((nx, n)) for _ in range(3))
+    Ad[nq:2 * nq] = dt * acc
+    Ad[nq:2 * nq, nq:2 * nq] += np.eye(nq)
+    Bc[nq:2 * nq], Bz[nq:2 * nq], Bv[nq:2 * nq] = dt * Ac, dt * Ez[nq:], dt * Ev[nq:]
+    Ad[:nq] = dt * Ad[nq:2 * nq]
+    Ad[:nq, :nq] += np.eye(nq)
+    Bc[:nq], Bz[:nq], Bv[:nq] = dt * Bc[nq:2 * nq], dt * Bz[nq:2 * nq], dt * Bv[nq:2 * nq]
+    if lag:
+        decay = float(np.exp(-dt / actuator_lag))
+        Ad[2 * nq:, 2 * nq:] = decay * np.eye(n)
+        Bc[2 * nq:] = (1.0 - decay) * np.eye(n)
+    return Ad, Bc, Bz, Bv

@@ -596,6 +596,27 @@ class HInf:
         self._u_prev = u
         return u
 
+    def loop_realisation(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The controller exactly as :meth:`__call__` steps it, as a discrete state space.
+
+        With the loop state z = [xi, u_prev] and the observed state x (the
+        observation's first ``n_states`` entries), each control instant computes
+        u_k = Ck z_k + Dk x_k and z_{k+1} = Ak z_k + Bk x_k (z_0 = 0 after
+        :meth:`reset`). Valid for the control period of the last discretisation
+        (call it after :meth:`prepare`).
+
+        Returns
+        -------
+        Ak, Bk, Ck, Dk : numpy.ndarray
+            Shapes (nk + n_u, nk + n_u), (nk + n_u, n_states), (n_u, nk + n_u) and
+            (n_u, n_states); u in N, x in m and m/s.
+        """
+        Gu = self.Dd @ self.Dm
+        Ak = np.block([[self.Ad, self.Bd @ self.Dm], [self.Cd, Gu]])
+        Bk = np.vstack([self.Bd @ self.Cm, self.Dd @ self.Cm])
+        Ck = np.hstack([self.Cd, Gu])
+        return Ak, Bk, Ck, self.Dd @ self.Cm
+
     def settings(self) -> dict:
         """gamma (verified), beta, weights, controller order and rate."""
         d = self.design

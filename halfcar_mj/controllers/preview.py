@@ -243,6 +243,35 @@ class PreviewLQR:
         self._k += 1
         return u
 
+    def feedforward(self) -> np.ndarray:
+        """The preview term of every control step of the prepared run, N.
+
+        The law is linear in the state and the previewed road:
+        u_k = -K x_k - f_k, with f_k = sum_j K_j w_{k+j} (masked per corner)
+        depending on the road only; this returns f for every call the run makes
+        (control steps 0 .. ceil(N_steps / control_every) - 1).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_calls, 2)
+            f_k in N; zeros without preview.
+
+        Raises
+        ------
+        SimulationError
+            If the controller previews but :meth:`prepare` has not been called.
+        """
+        if self._ctx is None:
+            if self.n_max and (self.lookahead > 0.0 or self.rear_preview):
+                raise SimulationError("preview needs the road ahead: the loop must call "
+                                      "prepare(ctx) before the run (or set max_preview=0)")
+            raise SimulationError("feedforward() needs prepare(ctx): the run's length is unknown")
+        n_calls = self._w.shape[0] - self.n_max
+        if self.n_max == 0:
+            return np.zeros((n_calls, 2))
+        win = np.lib.stride_tricks.sliding_window_view(self._w, self.n_max, axis=0)[:n_calls]
+        return np.einsum("jab,kbj->ka", self._Kw_masked, win)
+
     def settings(self) -> dict:
         """Gains, weights and the preview window."""
         n = getattr(self, "n_preview", None)

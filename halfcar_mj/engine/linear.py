@@ -1,0 +1,628 @@
+r"""The linear engine: MuJoCo's Euler step of the analytic model, stepped in numpy.
+
+For the quarter, pitch and roll cars with ``geometry = "joint"``
+(:class:`halfcar_mj.model.ModelOptions`) MuJoCo's model is exactly linear, and
+its semi-implicit Euler step is the map of :func:`halfcar_mj.analytic.euler_map`
+(``mjd_transitionFD`` agrees to 2e-11). This module steps that map directly,
+with everything else a :func:`halfcar_mj.simulate.simulate` run does:
+
+* the road as MuJoCo sees it: the model's float32 heightfield, reproduced
+  without compiling (:func:`road_sampler`, equal to
+  :class:`halfcar_mj.model.RoadSampler` of the compiled model), sampled under
+  each wheel at every physics step, the tire damping fed the road velocity;
+* the same initial state (:meth:`halfcar_mj.model.Vehicle.start`: equilibrium
+  on the road plus ``x0``);
+* the controller at every ``control_every``-th step on the same observation,
+  its command held in between, clipped to ``ctrlrange`` (+-u_max) and passed
+  through the actuator lag (``filterexact``: s+ = s + (c - s)(1 - e^{-h/tau}),
+  the force is s);
+* the same checks before the loop (road coverage, memory, Euler stability of
+  the plant and of a static linear closed loop) and in it (non-finite state,
+  the physical bounds), with simulate's messages.
+
+Accuracy against MuJoCo (max |delta| / peak per state, force and
+acceleration, 1 s runs, ``tests/unit/test_linear_engine.py``): <= 1e-9 with
+joint geometry on the quarter, pitch and roll cars (measured ~1e-12). The full
+car's mass matrix depends on its roll angle (hinges in series) and its angular
+acceleration sensor is in the world frame, so it differs by a few 1e-6 on a
+1 cm bump; the spatial geometry's tendon directions turn with pitch and roll
+(~1e-4 on a 1 cm bump, ~4e-3 on the seed bump). The engine computes the
+linear (joint-geometry) model in every case; :func:`linear_refusal` refuses
+what it cannot represent at all.
+
+Controllers represented: every static linear law (``obs_gain``: passive, LQR,
+skyhook, groundhook, hybrid), H-infinity through
+:meth:`halfcar_mj.controllers.hinf.HInf.loop_realisation`, and road preview
+(linear in the state plus a road-only term,
+:meth:`halfcar_mj.controllers.preview.PreviewLQR.feedforward`).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+from types import SimpleNamespace
+
+import numpy as np
+
+from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model, matrices
+from halfcar_mj.controllers.base import RunContext, observation_matrices
+from halfcar_mj.errors import ParameterError, SimulationError
+from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, _heightfield
+from halfcar_mj.simulate import (
+    ANGLE_LIMIT,
+    CHECK_EVERY,
+    MAX_RUN_BYTES,
+    TIRE_LIMIT_STATIC,
+    TRAVEL_LIMIT_STATIC,
+    RunArgs,
+    SimResult,
+)
+from halfcar_mj.vehicles import Layout, layout
+
+__all__ = ["LINEAR_OPTIONS", "linear_refusal", "road_sampler", "simulate_linear",
+           "simulate_linear_many"]
+
+#: ModelOptions fields the engine represents (a field added later is refused
+#: unless it holds its default).
+LINEAR_OPTIONS: tuple[str, ...] = ("u_max", "actuator_lag", "unilateral_tires", "timestep",
+                                   "integrator", "geometry")
+#: Controllers (by class name) with a nonlinear law, and why.
+_NONLINEAR = {
+    "FuzzyPDController": "its Mamdani inference is nonlinear",
+    "FuzzyPD": "its Mamdani inference is nonlinear",
+    "MPC": "its constrained optimisation is nonlinear",
+    "SemiActive": "it clips the force to a damper's reachable interval (not linear)",
+    "Policy": "a learned policy has no linear form",
+}
+
+
+# ------------------------------------------------------------------------------- refusal
+def linear_refusal(args: RunArgs, ctrl) -> str | None:
+    """Why a run cannot be stepped by the linear engine, or None if it can.
+
+    Parameters
+    ----------
+    args : RunArgs
+        The resolved run (:func:`halfcar_mj.simulate.resolve_args`).
+    ctrl : Controller
+        The built controller (:func:`halfcar_mj.simulate.make_controller`).
+
+    Returns
+    -------
+    str or None
+        A one-line reason naming what cannot be represented (unilateral tires,
+        an integrator other than Euler, a later model option, a controller
+        without a linear form), or None.
+    """
+    o = args.opts
+    if not isinstance(o, ModelOptions):
+        return f"model_options must be a ModelOptions, got {type(o).__name__}"
+    if o.unilateral_tires:
+        return ("the linear engine cannot represent unilateral tires (a wheel that lifts off "
+                "is not linear): use engine='mujoco'")
+    if o.integrator != "Euler":
+        return (f"the linear engine reproduces MuJoCo's Euler step only, got integrator "
+                f"{o.integrator!r}: use engine='mujoco'")
+    default = ModelOptions()
+    for f in fields(ModelOptions):
+        if f.name not in LINEAR_OPTIONS and getattr(o, f.name) != getattr(default, f.name):
+            return (f"the linear engine cannot represent model option {f.name}="
+                    f"{getattr(o, f.name)!r}: use engine='mujoco'")
+    return _controller_refusal(ctrl)
+
+
+def _controller_refusal(ctrl) -> str | None:
+    name = getattr(ctrl, "name", type(ctrl).__name__)
+    why = _NONLINEAR.get(type(ctrl).__name__)
+    if why is not None:
+        return f"the linear engine cannot represent controller {name!r}: {why}"
+    if getattr(ctrl, "obs_gain", None) is not None:
+        return None
+    if callable(getattr(ctrl, "loop_realisation", None)):
+        return None
+    if callable(getattr(ctrl, "feedforward", None)) and hasattr(ctrl, "K"):
+        return None
+    return (f"the linear engine cannot represent controller {name!r}: a Python callable "
+            "without a linear form (obs_gain, loop_realisation or a preview feedforward)")
+
+
+# --------------------------------------------------------------------------------- road
+def road_sampler(params, road) -> RoadSampler:
+    """The :class:`~halfcar_mj.model.RoadSampler` of a vehicle on a road, without compiling.
+
+    The heightfield :func:`halfcar_mj.model.build_spec` writes is reproduced
+    as MuJoCo's compiler stores it: float32 elevations, normalised to [0, 1]
+    in float32 when they span an interval; the sampler then reads it exactly
+    as it reads a compiled model (equality is tested against one).
+
+    Parameters
+    ----------
+    params : vehicle parameters
+        Any class of :mod:`halfcar_mj.params`.
+    road : RoadProfile or None
+        The road (flat 400 m when None).
+
+    Returns
+    -------
+    RoadSampler
+    """
+    lay = layout(params)
+    hf = SimpleNamespace()
+    geom = SimpleNamespace()
+    spec = SimpleNamespace(hfield=lambda name: hf, geom=lambda name: geom)
+    _heightfield(spec, lay, road)
+    data = np.asarray(hf.userdata, dtype=np.float32)
+    lo, hi = data.min(), data.max()
+    if hi > lo:
+        data = (data - lo) / (hi - lo)
+    model = SimpleNamespace(
+        hfield=lambda name: SimpleNamespace(id=0), geom=lambda name: SimpleNamespace(id=0),
+        hfield_nrow=np.array([hf.nrow]), hfield_ncol=np.array([hf.ncol]),
+        hfield_adr=np.array([0]), hfield_data=data.astype(np.float32),
+        hfield_size=np.array([hf.size], dtype=float),
+        geom_pos=np.array([geom.pos], dtype=float))
+    return RoadSampler(model)
+
+
+# --------------------------------------------------------------------------------- plan
+@dataclass
+class _Car:
+    """One run, planned: matrices, road, initial state and the controller's linear law."""
+
+    args: RunArgs
+    ctrl: object
+    every: int
+    lay: Layout
+    n: int
+    dt: float
+    t: np.ndarray
+    s_cg: np.ndarray
+    road_z: np.ndarray
+    road_zdot: np.ndarray
+    q0: np.ndarray
+    v0: np.ndarray
+    F: np.ndarray        # accelerations over [q, v, f, z, z'] (nq, 2nq + 3nc)
+    u_max: np.ndarray
+    lag: float
+    Dw: np.ndarray       # command over w = [q, v, z] (nc, 2nq + nc)
+    Ak: np.ndarray       # controller state z+ = Ak z + Bw w; u += Ck z
+    Bw: np.ndarray
+    Ck: np.ndarray
+    ff: np.ndarray | None  # (n_calls, nc) feedforward added to the command
+
+
+def _steps(a: RunArgs, sampler: RoadSampler, lay: Layout) -> int:
+    """Steps of the run after simulate's road-coverage and memory checks."""
+    dt = float(a.opts.timestep)
+    steps = a.duration / dt
+    if not math.isfinite(steps) or steps < 2 - 1e-9:
+        raise ParameterError(f"duration ({a.duration:g}) must span at least 2 timesteps of "
+                             f"{dt:g} s")
+    n = int(round(steps))
+    s_start = float(a.scenario.s_start)
+    s_end = s_start + a.speed * (n - 1) * dt
+    lo = s_start + float(lay.corner_x.min())
+    hi = s_end + float(lay.corner_x.max())
+    if lo < sampler.s[0] - 1e-9 or hi > sampler.s[-1] + 1e-9:
+        raise ParameterError(
+            f"the road covers s = {sampler.s[0]:g}..{sampler.s[-1]:g} m but the wheels travel "
+            f"s = {lo:g}..{hi:g} m; use a longer road (length), a shorter duration or a lower speed"
+        )
+    need = 8 * n * _floats_per_step(lay)
+    if need > MAX_RUN_BYTES:
+        raise ParameterError(
+            f"the run needs about {need / 2**30:.1f} GiB for {n} steps (limit "
+            f"{MAX_RUN_BYTES / 2**30:.0f} GiB): use a shorter duration or a larger timestep")
+    return n
+
+
+def _floats_per_step(lay: Layout) -> int:
+    """Numbers one step records and returns (work records plus the result's arrays)."""
+    nq, nc = lay.nq, lay.n_corners
+    return 2 * (2 * nq + 3 * nc + lay.n_body) + 2 * nq + 16 * nc + 4
+
+
+def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int) -> None:
+    """simulate's check_stability on the exact Euler map (same bounds and messages)."""
+    Ad, Bc, _, _ = euler_map(lay.params, dt, lag)
+    rho = float(np.abs(np.linalg.eigvals(Ad)).max())
+    if rho > 1.0 + 1e-9:
+        fastest = float(np.abs(np.linalg.eigvals(matrices(lay.params)[0])).max())
+        good = _round_down(1.0 / fastest)
+        raise ParameterError(
+            f"the Euler step at timestep {dt:g} s is unstable for this vehicle (spectral radius "
+            f"{rho:.4g} > 1; fastest mode {fastest:.3g} rad/s): use timestep <= {good:g} s")
+    gain = getattr(ctrl, "obs_gain", None)
+    if gain is None:
+        return
+    nq = lay.nq
+    Oq, Ov, _ = observation_matrices(lay.params)
+    G = np.asarray(gain, dtype=float)
+    K = np.zeros((lay.n_corners, Ad.shape[0]))
+    K[:, :nq] = G @ Oq
+    K[:, nq:2 * nq] = G @ Ov
+    Ak = np.linalg.matrix_power(Ad, every)
+    Sk = sum(np.linalg.matrix_power(Ad, i) for i in range(every))
+    rho_cl = float(np.abs(np.linalg.eigvals(Ak - Sk @ Bc @ K)).max())
+    if rho_cl > 1.0 + 1e-9:
+        name = getattr(ctrl, "name", type(ctrl).__name__)
+        raise ParameterError(
+            f"the closed loop with {name!r} is unstable in discrete time at timestep {dt:g} s and "
+            f"control period {every * dt:g} s (spectral radius {rho_cl:.4g} > 1, the "
+            f"plant alone {rho:.4g}): use a smaller timestep or control period")
+
+
+def _round_down(x: float) -> float:
+    e = math.floor(math.log10(x))
+    return math.floor(x / 10**e) * 10**e
+
+
+def _law(lay: Layout, ctrl, n_calls: int) -> tuple[np.ndarray, ...]:
+    """The controller as u = Dw w + Ck z (+ ff), z+ = Ak z + Bw w, w = [q, v, z_r]."""
+    Oq, Ov, Or = observation_matrices(lay.params)
+    Ow = np.hstack([Oq, Ov, -Or])            # obs = Ow w
+    nc, nw = lay.n_corners, Ow.shape[1]
+    empty = (np.zeros((0, 0)), np.zeros((0, nw)), np.zeros((nc, 0)))
+    gain = getattr(ctrl, "obs_gain", None)
+    if gain is not None:
+        return (-np.asarray(gain, dtype=float) @ Ow, *empty, None)
+    if callable(getattr(ctrl, "loop_realisation", None)):
+        Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in ctrl.loop_realisation())
+        Ox = Ow[: lay.n_states]              # the state is the observation's first entries
+        return Dk @ Ox, Ak, Bk @ Ox, Ck, None
+    K = np.asarray(ctrl.K, dtype=float)
+    ff = np.asarray(ctrl.feedforward(), dtype=float)
+    if ff.shape[0] < n_calls:  # pragma: no cover (feedforward covers every call)
+        raise SimulationError(f"preview feedforward has {ff.shape[0]} steps, the run "
+                              f"{n_calls}")
+    return -K @ Ow[: K.shape[1]], *empty, -ff[:n_calls]
+
+
+def _plan(a: RunArgs, ctrl, every: int) -> _Car:
+    why = linear_refusal(a, ctrl)
+    if why is not None:
+        raise ParameterError(why)
+    every = int(every)
+    if every < 1:
+        raise ParameterError(f"control_every must be an integer >= 1, got {every!r}")
+    lay = layout(a.plant)
+    sampler = road_sampler(a.plant, a.road)
+    n = _steps(a, sampler, lay)
+    dt = float(a.opts.timestep)
+    lag = float(a.opts.actuator_lag)
+    _check_stability(lay, ctrl, dt, lag, every)
+    # The road of n steps, as simulate.road_arrays computes it.
+    t = np.arange(n) * dt
+    s_start = float(a.scenario.s_start)
+    s_cg = s_start + a.speed * t
+    axle_s = s_cg[:, None] + lay.corner_x[None, :]
+    road_z, slope = sampler.under(axle_s, lay.corner_tracks)
+    road_zdot = a.speed * slope
+    # The initial state, as Vehicle.start / set_state compute it.
+    P, V = lay.state_maps()
+    R = lay.road_map()
+    x = np.asarray(a.x0, dtype=float) + equilibrium_map(a.plant) @ road_z[0]
+    nq = lay.nq
+    q0 = np.linalg.inv(P) @ (x[:nq] + R @ road_z[0])
+    v0 = np.linalg.inv(V) @ x[nq:]
+    if hasattr(ctrl, "prepare"):
+        ctrl.prepare(RunContext(dt, dt * every, float(a.speed), s_start, a.road,
+                                lay.corner_x.copy(), lay.corner_tracks, road_z, road_zdot))
+    ctrl.reset()
+    Aq, Bq, Ez, Ev = joint_model(a.plant)
+    F = np.hstack([Aq[nq:], Bq[nq:], Ez[nq:], Ev[nq:]])
+    Dw, Ak, Bw, Ck, ff = _law(lay, ctrl, -(-n // every))
+    return _Car(a, ctrl, every, lay, n, dt, t, s_cg, road_z, road_zdot, q0, v0, F,
+                np.asarray(a.opts.forces(lay.n_corners), dtype=float), lag, Dw, Ak, Bw, Ck, ff)
+
+
+# --------------------------------------------------------------------------------- step
+def _stack(mats: list[np.ndarray]) -> np.ndarray:
+    """Stack per-car matrices, zero-padded to the largest shape."""
+    r = max(m.shape[0] for m in mats)
+    c = max(m.shape[1] for m in mats)
+    out = np.zeros((len(mats), r, c))
+    for i, m in enumerate(mats):
+        out[i, : m.shape[0], : m.shape[1]] = m
+    return out
+
+
+def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Per-car matrix-vector products: (N, r, c) with (N, c) -> (N, r)."""
+    return np.matmul(A, x[:, :, None])[:, :, 0]
+
+
+def _run(cars: list[_Car]) -> list:
+    """Step cars of one vehicle class, length, timestep and control period together."""
+    c0 = cars[0]
+    lay, n, every = c0.lay, c0.n, c0.every
+    N, nq, nc = len(cars), lay.nq, lay.n_corners
+    h = np.array([c.dt for c in cars])[:, None]
+    F = np.stack([c.F for c in cars])
+    Dw = np.stack([c.Dw for c in cars])
+    nk = max(c.Ak.shape[0] for c in cars)
+    Ak, Bw, Ck = _stack([c.Ak for c in cars]), _stack([c.Bw for c in cars]), None
+    if nk:
+        Ck = _stack([c.Ck for c in cars])
+    has_ff = any(c.ff is not None for c in cars)
+    n_calls = -(-n // every)
+    ff = np.zeros((n_calls, N, nc))
+    for i, c in enumerate(cars):
+        if c.ff is not None:
+            ff[:, i] = c.ff
+    u_max = np.stack([c.u_max for c in cars])
+    lagged = np.array([c.lag > 0 for c in cars])[:, None]
+    tau = np.array([c.lag if c.lag > 0 else 1.0 for c in cars])[:, None]
+    gfac = np.array([1.0 - math.exp(-c.dt / c.lag) if c.lag > 0 else 0.0 for c in cars])[:, None]
+    any_lag = bool(lagged.any())
+    road_z = np.stack([c.road_z for c in cars], axis=1)      # (n, N, nc)
+    road_zdot = np.stack([c.road_zdot for c in cars], axis=1)
+
+    q = np.stack([c.q0 for c in cars])
+    v = np.stack([c.v0 for c in cars])
+    act = np.zeros((N, nc))
+    zk = np.zeros((N, nk))
+    cmd = np.zeros((N, nc))
+    Q = np.empty((n, N, nq))
+    Vr = np.empty((n, N, nq))
+    U = np.empty((n, N, nc))
+    C = np.empty((n, N, nc))
+    Acc = np.empty((n, N, nq))
+    w = np.empty((N, 2 * nq + nc))
+    inp = np.empty((N, 2 * nq + 3 * nc))
+    alive = np.ones(N, dtype=bool)
+    errors: dict[int, str] = {}
+    bounds = _BoundsCheck(lay, cars)
+    k = 0
+    for k0 in range(0, n, CHECK_EVERY):
+        k1 = min(k0 + CHECK_EVERY, n)
+        for k in range(k0, k1):
+            z, zd = road_z[k], road_zdot[k]
+            if k % every == 0:
+                w[:, :nq], w[:, nq:2 * nq], w[:, 2 * nq:] = q, v, z
+                cmd = _mv(Dw, w)
+                if nk:
+                    cmd += _mv(Ck, zk)
+                    zk = _mv(Ak, zk) + _mv(Bw, w)
+                if has_ff:
+                    cmd += ff[k // every]
+            c = np.clip(cmd, -u_max, u_max)
+            if any_lag:
+                f = np.where(lagged, act, c)
+                act = act + (c - act) / tau * tau * gfac   # MuJoCo: act_dot * tau * (1 - e)
+            else:
+                f = c
+            inp[:, :nq], inp[:, nq:2 * nq] = q, v
+            inp[:, 2 * nq:2 * nq + nc], inp[:, 2 * nq + nc:2 * nq + 2 * nc] = f, z
+            inp[:, 2 * nq + 2 * nc:] = zd
+            a = _mv(F, inp)
+            Q[k], Vr[k], U[k], C[k], Acc[k] = q, v, f, cmd, a
+            v = v + h * a
+            q = q + h * v
+        for i in np.flatnonzero(alive):
+            message = _failure(Q[k0:k1, i], Vr[k0:k1, i], road_z[k0:k1, i], c0.t, k0, bounds, i)
+            if message is None and k1 == n and not (np.isfinite(q[i]).all()
+                                                   and np.isfinite(v[i]).all()):
+                message = "the simulation diverged (non-finite state)"
+            if message is not None:
+                alive[i] = False
+                errors[i] = message
+                # a failed car stops mattering; keep its numbers finite for the others' checks
+                q[i], v[i], act[i], zk[i] = 0.0, 0.0, 0.0, 0.0
+        if not alive.any():
+            break
+    out: list = []
+    for i, car in enumerate(cars):
+        if i in errors:
+            out.append(SimulationError(errors[i]))
+        else:
+            out.append(_result(car, Q[:, i], Vr[:, i], U[:, i], C[:, i], Acc[:, i]))
+    return out
+
+
+class _BoundsCheck:
+    """simulate's physical bounds (travel, tire deflection, angles) on joint rows, per car."""
+
+    def __init__(self, lay: Layout, cars: list[_Car]) -> None:
+        self.lay = lay
+        self.S = [c.lay.S for c in cars]
+        self.W = [c.lay.W for c in cars]
+        self.travel_limits = [TRAVEL_LIMIT_STATIC * np.array(
+            [k.static_suspension_load / k.spring_stiffness for k in c.lay.corners]) for c in cars]
+        self.tire_limits = [TIRE_LIMIT_STATIC * c.lay.static_tire_load / np.array(
+            [k.tire_stiffness for k in c.lay.corners]) for c in cars]
+        self.angle_cols = [i for i, b in enumerate(lay.body_dofs) if b != "z"]
+
+    def check(self, q: np.ndarray, road: np.ndarray, t: np.ndarray, k0: int,
+              i: int) -> str | None:
+        lay = self.lay
+        travel = q @ self.S[i].T
+        tire = q @ self.W[i].T - road
+        bad = np.abs(travel) > self.travel_limits[i]
+        over = np.abs(tire) > self.tire_limits[i]
+        angles = np.abs(q[:, self.angle_cols]) > ANGLE_LIMIT if self.angle_cols else None
+        rows = bad.any(axis=1) | over.any(axis=1)
+        if angles is not None:
+            rows |= angles.any(axis=1)
+        if not rows.any():
+            return None
+        j = int(np.argmax(rows))
+        corners = lay.corner_names
+        what = []
+        for c in np.flatnonzero(bad[j]):
+            what.append(f"travel {corners[c] or 'suspension'} {travel[j, c]:.3g} m (limit "
+                        f"{self.travel_limits[i][c]:.3g} m = {TRAVEL_LIMIT_STATIC:g} x static)")
+        for c in np.flatnonzero(over[j]):
+            what.append(f"tire deflection {corners[c] or 'tire'} {tire[j, c]:.3g} m (limit "
+                        f"{self.tire_limits[i][c]:.3g} m = {TIRE_LIMIT_STATIC:g} x static)")
+        if angles is not None:
+            for c in np.flatnonzero(angles[j]):
+                dof = lay.body_dofs[self.angle_cols[c]]
+                what.append(f"{dof} {q[j, self.angle_cols[c]]:.3g} rad (limit {ANGLE_LIMIT:g})")
+        return (f"the run left the vehicle's physical bounds at t = {t[k0 + j]:.4g} s: "
+                f"{'; '.join(what)}; joints q = {np.array2string(q[j], precision=4)}; check the "
+                "parameters, the timestep and the controller")
+
+
+def _failure(q, v, road, t, k0, bounds: _BoundsCheck, i: int) -> str | None:
+    """simulate's in-loop checks on rows k0.. of one car: non-finite state, then bounds."""
+    bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1))
+    if bad.any():
+        when = t[k0 + int(np.argmax(bad))]
+        return f"the simulation diverged (non-finite state) at t = {when:.4g} s"
+    return bounds.check(q, road, t, k0, i)
+
+
+def _result(car: _Car, qpos, qvel, u, u_cmd, acc) -> SimResult:
+    """The SimResult of one car, every field as simulate fills it."""
+    a, lay = car.args, car.lay
+    nq, nb = lay.nq, lay.n_body
+    qpos, qvel = np.ascontiguousarray(qpos), np.ascontiguousarray(qvel)
+    P, V = lay.state_maps()
+    R = lay.road_map()
+    x = np.empty((car.n, lay.n_states))
+    x[:, :nq] = qpos @ P.T - car.road_z @ R.T
+    x[:, nq:] = qvel @ V.T
+    travel = qpos @ lay.S.T
+    wheel_velocity = qvel @ lay.W.T
+    corner_velocity = qvel[:, :nb] @ lay.G.T
+    k_t = np.array([c.tire_stiffness for c in lay.corners])
+    c_t = np.array([c.tire_damping for c in lay.corners])
+    free = WHEEL_RADIUS + lay.static_tire_load / k_t
+    tire_len = WHEEL_RADIUS + qpos @ lay.W.T - car.road_z
+    tire_load = k_t * (free - tire_len) - c_t * (wheel_velocity - car.road_zdot)
+    angle = {b: i for i, b in enumerate(lay.body_dofs)}
+    u = np.ascontiguousarray(u)
+    ctrl = car.ctrl
+    return SimResult(
+        t=car.t, x=x, u=u, u_cmd=np.ascontiguousarray(u_cmd),
+        road=car.road_z, road_velocity=car.road_zdot,
+        z_c=qpos[:, 0].copy(),
+        phi=qpos[:, angle["pitch"]].copy() if "pitch" in angle else None,
+        z_c_acc=acc[:, 0].copy(),
+        phi_acc=acc[:, angle["pitch"]].copy() if "pitch" in angle else None,
+        tire_load=tire_load, static_tire_load=lay.static_tire_load.copy(),
+        wheel_off_ground=np.zeros((car.n, lay.n_corners), dtype=bool),
+        actuator_power=u * (corner_velocity - wheel_velocity),
+        s_cg=car.s_cg, qpos=qpos, qvel=qvel,
+        controller=getattr(ctrl, "name", type(ctrl).__name__),
+        controller_settings=ctrl.settings() if hasattr(ctrl, "settings") else {},
+        params=a.plant, speed=float(a.speed), dt=car.dt, control_dt=car.dt * car.every,
+        scenario=a.scenario.name, model_options=a.opts, road_profile=a.road, layout=lay,
+        roll=qpos[:, angle["roll"]].copy() if "roll" in angle else None,
+        roll_acc=acc[:, angle["roll"]].copy() if "roll" in angle else None,
+        travel=travel, tire_deflection=qpos @ lay.W.T - car.road_z,
+        corner_velocity=corner_velocity, wheel_velocity=wheel_velocity,
+    )
+
+
+# ------------------------------------------------------------------------------ public
+def simulate_linear(args: RunArgs, ctrl, control_every: int) -> SimResult:
+    """One run on the linear engine: what :func:`halfcar_mj.simulate.simulate` returns.
+
+    Parameters
+    ----------
+    args : RunArgs
+        The resolved run (:func:`halfcar_mj.simulate.resolve_args`).
+    ctrl : Controller
+        The built controller (prepared and reset here, as simulate does).
+    control_every : int
+        Physics steps per control step (>= 1).
+
+    Returns
+    -------
+    SimResult
+        Every field simulate fills; accelerations as MuJoCo's sensors report
+        them (``z_c_acc`` without gravity), ``u`` after the clip and the lag,
+        ``qpos``/``qvel`` in MuJoCo's joint coordinates.
+
+    Raises
+    ------
+    ParameterError
+        A run the engine cannot represent (the reason of :func:`linear_refusal`),
+        or what simulate refuses before its loop (road coverage, memory, an
+        unstable Euler step or closed loop).
+    SimulationError
+        The state became non-finite or left the vehicle's physical bounds.
+    """
+    res = _run([_plan(args, ctrl, control_every)])[0]
+    if isinstance(res, SimulationError):
+        raise res
+    return res
+
+
+def simulate_linear_many(items: Sequence) -> list:
+    """Many runs stepped together, vectorised over cars in numpy.
+
+    Parameters
+    ----------
+    items : sequence of (RunArgs, Controller, int)
+        ``(args, ctrl, control_every)`` per run, as :func:`simulate_linear`
+        takes them; all of one vehicle class, one number of steps, one timestep
+        and one control period. A controller instance given in several runs is
+        deep-copied for each after the first.
+
+    Returns
+    -------
+    list of SimResult or RunFailure
+        In the order of ``items``; entry i equals ``simulate_linear(*items[i])``
+        (tested to 1e-12 relative), or is a
+        :class:`halfcar_mj.batch.RunFailure` where it would raise
+        SimulationError (the other cars go on).
+
+    Raises
+    ------
+    ParameterError
+        An item that is not a (RunArgs, controller, int) triple, a run the
+        engine refuses (the message starts with ``items[i]:``), runs that do
+        not share vehicle class, steps, timestep and control period, or
+        results that together would need more than
+        :data:`halfcar_mj.simulate.MAX_RUN_BYTES` bytes.
+    """
+    if isinstance(items, (str, bytes)) or not isinstance(items, Sequence):
+        raise ParameterError(f"items must be a list of (RunArgs, controller, control_every), "
+                             f"got {type(items).__name__}")
+    if not items:
+        return []
+    cars: list[_Car] = []
+    seen: set[int] = set()
+    for i, item in enumerate(items):
+        if not (isinstance(item, (tuple, list)) and len(item) == 3
+                and isinstance(item[0], RunArgs)):
+            raise ParameterError(f"items[{i}] must be (RunArgs, controller, control_every), "
+                                 f"got {type(item).__name__}")
+        args, ctrl, every = item
+        if id(ctrl) in seen:
+            ctrl = copy.deepcopy(ctrl)
+        seen.add(id(ctrl))
+        try:
+            cars.append(_plan(args, ctrl, every))
+        except ParameterError as exc:
+            raise ParameterError(f"items[{i}]: {exc}") from None
+    first = cars[0]
+    key = (type(first.args.plant), first.n, first.dt, first.every)
+    for i, c in enumerate(cars):
+        if (type(c.args.plant), c.n, c.dt, c.every) != key:
+            raise ParameterError(
+                f"items[{i}] must match items[0] in vehicle class, steps, timestep and control "
+                f"period {key[0].__name__}, {key[1]}, {key[2]:g} s, {key[3]}; got "
+                f"{type(c.args.plant).__name__}, {c.n}, {c.dt:g} s, {c.every}")
+    need = 8 * first.n * _floats_per_step(first.lay) * len(cars)
+    if need > MAX_RUN_BYTES:
+        raise ParameterError(
+            f"the {len(cars)} runs need about {need / 2**30:.1f} GiB (limit "
+            f"{MAX_RUN_BYTES / 2**30:.0f} GiB): step fewer runs at once")
+    from halfcar_mj.batch import RunFailure
+
+    out = []
+    for i, res in enumerate(_run(cars)):
+        if isinstance(res, SimulationError):
+            name = getattr(cars[i].ctrl, "name", type(cars[i].ctrl).__name__)
+            out.append(RunFailure(i, str(res), name))
+        else:
+            out.append(res)
+    return out
+
