@@ -109,6 +109,8 @@ def _coefficients(p: VehicleParams) -> tuple[float, float, float]:
 
 
 def _layout(params) -> Layout:
+    if isinstance(params, Layout):  # already made (the linear engine plans many cars)
+        return params
     return layout(VehicleParams() if params is None else params)
 
 

@@ -227,10 +227,10 @@ def _floats_per_step(lay: Layout) -> int:
 
 def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int) -> None:
     """simulate's check_stability on the exact Euler map (same bounds and messages)."""
-    Ad, Bc, _, _ = euler_map(lay.params, dt, lag)
+    Ad, Bc, _, _ = euler_map(lay, dt, lag)
     rho = float(np.abs(np.linalg.eigvals(Ad)).max())
     if rho > 1.0 + 1e-9:
-        fastest = float(np.abs(np.linalg.eigvals(matrices(lay.params)[0])).max())
+        fastest = float(np.abs(np.linalg.eigvals(matrices(lay)[0])).max())
         good = _round_down(1.0 / fastest)
         raise ParameterError(
             f"the Euler step at timestep {dt:g} s is unstable for this vehicle (spectral radius "
@@ -281,7 +281,8 @@ def _law(lay: Layout, ctrl, n_calls: int) -> tuple[np.ndarray, ...]:
     return -K @ Ow[: K.shape[1]], *empty, -ff[:n_calls]
 
 
-def _plan(a: RunArgs, ctrl, every: int) -> _Car:
+def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
+    """Check and plan one run (no stepping); ``cache`` shares roads between runs of a call."""
     why = linear_refusal(a, ctrl)
     if why is not None:
         raise ParameterError(why)
@@ -289,11 +290,20 @@ def _plan(a: RunArgs, ctrl, every: int) -> _Car:
     if every < 1:
         raise ParameterError(f"control_every must be an integer >= 1, got {every!r}")
     lay = layout(a.plant)
-    sampler = road_sampler(a.plant, a.road)
+    cache = {} if cache is None else cache
+    key = (id(a.road), tuple(lay.corner_y), lay.corner_tracks)
+    if key not in cache:
+        cache[key] = (road_sampler(lay.params, a.road), a.road)  # keeps the road alive
+    sampler = cache[key][0]
     n = _steps(a, sampler, lay)
     dt = float(a.opts.timestep)
     lag = float(a.opts.actuator_lag)
-    _check_stability(lay, ctrl, dt, lag, every)
+    gain = getattr(ctrl, "obs_gain", None)
+    skey = ("stability", id(a.plant), dt, lag, every,
+            None if gain is None else np.asarray(gain, dtype=float).tobytes())
+    if skey not in cache:  # raises for an unstable step; a stable one is checked once
+        _check_stability(lay, ctrl, dt, lag, every)
+        cache[skey] = a.plant
     # The road of n steps, as simulate.road_arrays computes it.
     t = np.arange(n) * dt
     s_start = float(a.scenario.s_start)
@@ -304,7 +314,9 @@ def _plan(a: RunArgs, ctrl, every: int) -> _Car:
     # The initial state, as Vehicle.start / set_state compute it.
     P, V = lay.state_maps()
     R = lay.road_map()
-    x = np.asarray(a.x0, dtype=float) + equilibrium_map(a.plant) @ road_z[0]
+    x = np.asarray(a.x0, dtype=float)
+    if not lay.relative_state:  # E = 0 for the others (x + 0 z_r is x)
+        x = x + equilibrium_map(lay) @ road_z[0]
     nq = lay.nq
     q0 = np.linalg.inv(P) @ (x[:nq] + R @ road_z[0])
     v0 = np.linalg.inv(V) @ x[nq:]
@@ -312,7 +324,7 @@ def _plan(a: RunArgs, ctrl, every: int) -> _Car:
         ctrl.prepare(RunContext(dt, dt * every, float(a.speed), s_start, a.road,
                                 lay.corner_x.copy(), lay.corner_tracks, road_z, road_zdot))
     ctrl.reset()
-    Aq, Bq, Ez, Ev = joint_model(a.plant)
+    Aq, Bq, Ez, Ev = joint_model(lay)
     F = np.hstack([Aq[nq:], Bq[nq:], Ez[nq:], Ev[nq:]])
     Dw, Ak, Bw, Ck, ff = _law(lay, ctrl, -(-n // every))
     return _Car(a, ctrl, every, lay, n, dt, t, s_cg, road_z, road_zdot, q0, v0, F,
@@ -321,159 +333,180 @@ def _plan(a: RunArgs, ctrl, every: int) -> _Car:
 
 # --------------------------------------------------------------------------------- step
 def _stack(mats: list[np.ndarray]) -> np.ndarray:
-    """Stack per-car matrices, zero-padded to the largest shape."""
+    """Per-car matrices as one (rows, cols, N) array, zero-padded to the largest shape."""
     r = max(m.shape[0] for m in mats)
     c = max(m.shape[1] for m in mats)
-    out = np.zeros((len(mats), r, c))
+    out = np.zeros((r, c, len(mats)))
     for i, m in enumerate(mats):
-        out[i, : m.shape[0], : m.shape[1]] = m
+        out[: m.shape[0], : m.shape[1], i] = m
     return out
 
 
 def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Per-car matrix-vector products: (N, r, c) with (N, c) -> (N, r)."""
-    return np.matmul(A, x[:, :, None])[:, :, 0]
+    """Per-car matrix-vector products, cars last: (r, c, N) with (c, N) -> (r, N)."""
+    return np.einsum("ijn,jn->in", A, x)
 
 
 def _run(cars: list[_Car]) -> list:
-    """Step cars of one vehicle class, length, timestep and control period together."""
+    """Step cars of one vehicle class, length, timestep and control period together.
+
+    Every array holds the cars in its last axis; the step is the work vector
+    X = [q, v, z_r, z_r', f] (joint positions and velocities, road, force):
+    the command is u = Dw X[:2nq + nc] (+ Ck z_k + ff), the accelerations
+    a = F X, then v += h a, q += h v (MuJoCo's semi-implicit Euler).
+    """
     c0 = cars[0]
     lay, n, every = c0.lay, c0.n, c0.every
     N, nq, nc = len(cars), lay.nq, lay.n_corners
-    h = np.array([c.dt for c in cars])[:, None]
-    F = np.stack([c.F for c in cars])
-    Dw = np.stack([c.Dw for c in cars])
+    nw = 2 * nq + nc
+    h = np.array([c.dt for c in cars])
+    # F's columns follow [q, v, f, z, z']; the work vector puts f last.
+    F = _stack([np.hstack([c.F[:, :2 * nq], c.F[:, 2 * nq + nc:], c.F[:, 2 * nq:2 * nq + nc]])
+                for c in cars])
+    Dw = _stack([c.Dw for c in cars])
     nk = max(c.Ak.shape[0] for c in cars)
-    Ak, Bw, Ck = _stack([c.Ak for c in cars]), _stack([c.Bw for c in cars]), None
     if nk:
-        Ck = _stack([c.Ck for c in cars])
+        Ak, Bw, Ck = (_stack([getattr(c, k) for c in cars]) for k in ("Ak", "Bw", "Ck"))
     has_ff = any(c.ff is not None for c in cars)
     n_calls = -(-n // every)
-    ff = np.zeros((n_calls, N, nc))
+    ff = np.zeros((n_calls, nc, N))
     for i, c in enumerate(cars):
         if c.ff is not None:
-            ff[:, i] = c.ff
-    u_max = np.stack([c.u_max for c in cars])
-    lagged = np.array([c.lag > 0 for c in cars])[:, None]
-    tau = np.array([c.lag if c.lag > 0 else 1.0 for c in cars])[:, None]
-    gfac = np.array([1.0 - math.exp(-c.dt / c.lag) if c.lag > 0 else 0.0 for c in cars])[:, None]
+            ff[:, :, i] = c.ff
+    u_max = np.stack([c.u_max for c in cars], axis=1)
+    lagged = np.array([c.lag > 0 for c in cars])
+    tau = np.array([c.lag if c.lag > 0 else 1.0 for c in cars])
+    gfac = np.array([1.0 - math.exp(-c.dt / c.lag) if c.lag > 0 else 0.0 for c in cars])
     any_lag = bool(lagged.any())
-    road_z = np.stack([c.road_z for c in cars], axis=1)      # (n, N, nc)
-    road_zdot = np.stack([c.road_zdot for c in cars], axis=1)
+    road_z = np.stack([c.road_z for c in cars], axis=2)      # (n, nc, N)
+    road_zdot = np.stack([c.road_zdot for c in cars], axis=2)
 
-    q = np.stack([c.q0 for c in cars])
-    v = np.stack([c.v0 for c in cars])
-    act = np.zeros((N, nc))
-    zk = np.zeros((N, nk))
-    cmd = np.zeros((N, nc))
-    Q = np.empty((n, N, nq))
-    Vr = np.empty((n, N, nq))
-    U = np.empty((n, N, nc))
-    C = np.empty((n, N, nc))
-    Acc = np.empty((n, N, nq))
-    w = np.empty((N, 2 * nq + nc))
-    inp = np.empty((N, 2 * nq + 3 * nc))
+    X = np.zeros((nw + 2 * nc, N))
+    q, v, w = X[:nq], X[nq:2 * nq], X[:nw]
+    zrow, zdrow, frow = X[2 * nq:nw], X[nw:nw + nc], X[nw + nc:]
+    q[:] = np.stack([c.q0 for c in cars], axis=1)
+    v[:] = np.stack([c.v0 for c in cars], axis=1)
+    act = np.zeros((nc, N))
+    zk = np.zeros((nk, N))
+    cmd = np.zeros((nc, N))
+    Q = np.empty((n, nq, N))
+    Vr = np.empty((n, nq, N))
+    U = np.empty((n, nc, N))
+    C = np.empty((n, nc, N))
+    Acc = np.empty((n, nq, N))
     alive = np.ones(N, dtype=bool)
     errors: dict[int, str] = {}
     bounds = _BoundsCheck(lay, cars)
-    k = 0
+    lo = -u_max
     for k0 in range(0, n, CHECK_EVERY):
         k1 = min(k0 + CHECK_EVERY, n)
         for k in range(k0, k1):
-            z, zd = road_z[k], road_zdot[k]
+            zrow[:] = road_z[k]
+            zdrow[:] = road_zdot[k]
             if k % every == 0:
-                w[:, :nq], w[:, nq:2 * nq], w[:, 2 * nq:] = q, v, z
                 cmd = _mv(Dw, w)
                 if nk:
                     cmd += _mv(Ck, zk)
                     zk = _mv(Ak, zk) + _mv(Bw, w)
                 if has_ff:
                     cmd += ff[k // every]
-            c = np.clip(cmd, -u_max, u_max)
+            c = np.minimum(np.maximum(cmd, lo), u_max)
             if any_lag:
-                f = np.where(lagged, act, c)
+                frow[:] = np.where(lagged, act, c)
                 act = act + (c - act) / tau * tau * gfac   # MuJoCo: act_dot * tau * (1 - e)
             else:
-                f = c
-            inp[:, :nq], inp[:, nq:2 * nq] = q, v
-            inp[:, 2 * nq:2 * nq + nc], inp[:, 2 * nq + nc:2 * nq + 2 * nc] = f, z
-            inp[:, 2 * nq + 2 * nc:] = zd
-            a = _mv(F, inp)
-            Q[k], Vr[k], U[k], C[k], Acc[k] = q, v, f, cmd, a
-            v = v + h * a
-            q = q + h * v
-        for i in np.flatnonzero(alive):
-            message = _failure(Q[k0:k1, i], Vr[k0:k1, i], road_z[k0:k1, i], c0.t, k0, bounds, i)
-            if message is None and k1 == n and not (np.isfinite(q[i]).all()
-                                                   and np.isfinite(v[i]).all()):
-                message = "the simulation diverged (non-finite state)"
-            if message is not None:
+                frow[:] = c
+            a = _mv(F, X)
+            Q[k], Vr[k], U[k], C[k], Acc[k] = q, v, frow, cmd, a
+            v += h * a
+            q += h * v
+        for i, message in bounds.check(Q[k0:k1], Vr[k0:k1], road_z[k0:k1], c0.t, k0,
+                                       alive).items():
+            alive[i] = False
+            errors[i] = message
+        if k1 == n:
+            for i in np.flatnonzero(alive & ~np.isfinite(X[:2 * nq]).all(axis=0)):
                 alive[i] = False
-                errors[i] = message
-                # a failed car stops mattering; keep its numbers finite for the others' checks
-                q[i], v[i], act[i], zk[i] = 0.0, 0.0, 0.0, 0.0
+                errors[i] = "the simulation diverged (non-finite state)"
+        # a failed car no longer matters; keep its numbers finite for the others
+        X[:, ~alive] = 0.0
+        act[:, ~alive] = 0.0
+        zk[:, ~alive] = 0.0
         if not alive.any():
             break
+    # cars first, each car's rows contiguous (one transpose instead of N strided gathers)
+    Q, Vr, U, C, Acc = (np.ascontiguousarray(r.transpose(2, 0, 1)) for r in (Q, Vr, U, C, Acc))
     out: list = []
     for i, car in enumerate(cars):
         if i in errors:
             out.append(SimulationError(errors[i]))
         else:
-            out.append(_result(car, Q[:, i], Vr[:, i], U[:, i], C[:, i], Acc[:, i]))
+            out.append(_result(car, Q[i], Vr[i], U[i], C[i], Acc[i]))
     return out
 
 
 class _BoundsCheck:
-    """simulate's physical bounds (travel, tire deflection, angles) on joint rows, per car."""
+    """simulate's in-loop checks on recorded rows, every car at once.
+
+    A non-finite state, then the physical bounds (suspension travel, tire
+    deflection, body angles) with simulate's limits and message.
+    """
 
     def __init__(self, lay: Layout, cars: list[_Car]) -> None:
         self.lay = lay
-        self.S = [c.lay.S for c in cars]
-        self.W = [c.lay.W for c in cars]
-        self.travel_limits = [TRAVEL_LIMIT_STATIC * np.array(
-            [k.static_suspension_load / k.spring_stiffness for k in c.lay.corners]) for c in cars]
-        self.tire_limits = [TIRE_LIMIT_STATIC * c.lay.static_tire_load / np.array(
-            [k.tire_stiffness for k in c.lay.corners]) for c in cars]
+        self.S = np.stack([c.lay.S for c in cars], axis=2)   # (nc, nq, N)
+        self.travel_limit = np.stack([TRAVEL_LIMIT_STATIC * np.array(
+            [k.static_suspension_load / k.spring_stiffness for k in c.lay.corners])
+            for c in cars], axis=1)                           # (nc, N)
+        self.tire_limit = np.stack([TIRE_LIMIT_STATIC * c.lay.static_tire_load / np.array(
+            [k.tire_stiffness for k in c.lay.corners]) for c in cars], axis=1)
         self.angle_cols = [i for i, b in enumerate(lay.body_dofs) if b != "z"]
+        self.wheel_cols = list(range(lay.n_body, lay.nq))
 
-    def check(self, q: np.ndarray, road: np.ndarray, t: np.ndarray, k0: int,
-              i: int) -> str | None:
+    def check(self, q: np.ndarray, v: np.ndarray, road: np.ndarray, t: np.ndarray, k0: int,
+              alive: np.ndarray) -> dict[int, str]:
+        """Messages of the cars (alive ones only) whose rows q, v (k, nq, N) fail a check."""
+        finite = np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1)     # (k, N)
+        with np.errstate(invalid="ignore"):
+            travel = q[:, None, 0] * self.S[:, 0]             # (k, nc, N)
+            for j in range(1, q.shape[1]):
+                travel += q[:, None, j] * self.S[:, j]
+            tire = q[:, self.wheel_cols] - road
+            bad = np.abs(travel) > self.travel_limit
+            over = np.abs(tire) > self.tire_limit
+            rows = bad.any(axis=1) | over.any(axis=1)
+            if self.angle_cols:
+                angles = np.abs(q[:, self.angle_cols]) > ANGLE_LIMIT
+                rows |= angles.any(axis=1)
+        out: dict[int, str] = {}
+        failed = (~finite | rows).any(axis=0) & alive
+        for i in np.flatnonzero(failed):
+            j_nan = int(np.argmax(~finite[:, i])) if not finite[:, i].all() else len(finite)
+            j = int(np.argmax(rows[:, i])) if rows[:, i].any() else len(finite)
+            if j_nan <= j:
+                out[i] = (f"the simulation diverged (non-finite state) at t = "
+                          f"{t[k0 + j_nan]:.4g} s")
+                continue
+            out[i] = self._message(q[j, :, i], travel[j, :, i], tire[j, :, i], bad[j, :, i],
+                                   over[j, :, i], i, t[k0 + j])
+        return out
+
+    def _message(self, q, travel, tire, bad, over, i, when) -> str:
         lay = self.lay
-        travel = q @ self.S[i].T
-        tire = q @ self.W[i].T - road
-        bad = np.abs(travel) > self.travel_limits[i]
-        over = np.abs(tire) > self.tire_limits[i]
-        angles = np.abs(q[:, self.angle_cols]) > ANGLE_LIMIT if self.angle_cols else None
-        rows = bad.any(axis=1) | over.any(axis=1)
-        if angles is not None:
-            rows |= angles.any(axis=1)
-        if not rows.any():
-            return None
-        j = int(np.argmax(rows))
         corners = lay.corner_names
         what = []
-        for c in np.flatnonzero(bad[j]):
-            what.append(f"travel {corners[c] or 'suspension'} {travel[j, c]:.3g} m (limit "
-                        f"{self.travel_limits[i][c]:.3g} m = {TRAVEL_LIMIT_STATIC:g} x static)")
-        for c in np.flatnonzero(over[j]):
-            what.append(f"tire deflection {corners[c] or 'tire'} {tire[j, c]:.3g} m (limit "
-                        f"{self.tire_limits[i][c]:.3g} m = {TIRE_LIMIT_STATIC:g} x static)")
-        if angles is not None:
-            for c in np.flatnonzero(angles[j]):
-                dof = lay.body_dofs[self.angle_cols[c]]
-                what.append(f"{dof} {q[j, self.angle_cols[c]]:.3g} rad (limit {ANGLE_LIMIT:g})")
-        return (f"the run left the vehicle's physical bounds at t = {t[k0 + j]:.4g} s: "
-                f"{'; '.join(what)}; joints q = {np.array2string(q[j], precision=4)}; check the "
+        for c in np.flatnonzero(bad):
+            what.append(f"travel {corners[c] or 'suspension'} {travel[c]:.3g} m (limit "
+                        f"{self.travel_limit[c, i]:.3g} m = {TRAVEL_LIMIT_STATIC:g} x static)")
+        for c in np.flatnonzero(over):
+            what.append(f"tire deflection {corners[c] or 'tire'} {tire[c]:.3g} m (limit "
+                        f"{self.tire_limit[c, i]:.3g} m = {TIRE_LIMIT_STATIC:g} x static)")
+        for c in self.angle_cols:
+            if abs(q[c]) > ANGLE_LIMIT:
+                what.append(f"{lay.body_dofs[c]} {q[c]:.3g} rad (limit {ANGLE_LIMIT:g})")
+        return (f"the run left the vehicle's physical bounds at t = {when:.4g} s: "
+                f"{'; '.join(what)}; joints q = {np.array2string(q, precision=4)}; check the "
                 "parameters, the timestep and the controller")
-
-
-def _failure(q, v, road, t, k0, bounds: _BoundsCheck, i: int) -> str | None:
-    """simulate's in-loop checks on rows k0.. of one car: non-finite state, then bounds."""
-    bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1))
-    if bad.any():
-        when = t[k0 + int(np.argmax(bad))]
-        return f"the simulation diverged (non-finite state) at t = {when:.4g} s"
-    return bounds.check(q, road, t, k0, i)
 
 
 def _result(car: _Car, qpos, qvel, u, u_cmd, acc) -> SimResult:
@@ -589,6 +622,7 @@ def simulate_linear_many(items: Sequence) -> list:
         return []
     cars: list[_Car] = []
     seen: set[int] = set()
+    cache: dict = {}
     for i, item in enumerate(items):
         if not (isinstance(item, (tuple, list)) and len(item) == 3
                 and isinstance(item[0], RunArgs)):
@@ -599,7 +633,7 @@ def simulate_linear_many(items: Sequence) -> list:
             ctrl = copy.deepcopy(ctrl)
         seen.add(id(ctrl))
         try:
-            cars.append(_plan(args, ctrl, every))
+            cars.append(_plan(args, ctrl, every, cache))
         except ParameterError as exc:
             raise ParameterError(f"items[{i}]: {exc}") from None
     first = cars[0]
