@@ -24,6 +24,20 @@ of :mod:`halfcar_mj.params`) and returns a
    attachment positions in the compiled MjModel against the parameters.
 7. Road: heights the loop reads from the heightfield against ``mj_ray`` cast
    onto it, on every track the vehicle uses.
+8. Finite amplitude: a 5 cm bump (left track only for the roll and full cars)
+   simulated in MuJoCo (passive, the default 1 ms step) against the exact
+   Euler map of the analytic model (:func:`halfcar_mj.analytic.euler_map`)
+   fed the same road, heights and velocities from the heightfield the loop
+   reads; max |error| / peak of every joint coordinate and velocity. Checks
+   1-5 are linearisations or small-signal; this one measures what the
+   geometry does at a finite amplitude. Bounds (:data:`FINITE_BOUNDS`):
+   1e-9 for the joint geometry of the quarter, pitch and roll cars (exactly
+   linear: measured <= 1e-12); the full car's mass matrix depends on its roll
+   angle (measured ~1e-5) and the spatial tendons turn with pitch and roll
+   (measured up to ~1e-3), so those get stated looser bounds.
+
+Every check runs on either suspension geometry (``geometry``, see
+:class:`halfcar_mj.model.ModelOptions`).
 """
 
 from __future__ import annotations
@@ -36,8 +50,9 @@ import numpy as np
 import scipy.integrate
 import scipy.linalg
 
-from halfcar_mj.analytic import discretize, matrices
-from halfcar_mj.model import ModelOptions, Vehicle, build_model
+from halfcar_mj import _checks
+from halfcar_mj.analytic import discretize, euler_map, matrices
+from halfcar_mj.model import GEOMETRIES, ModelOptions, Vehicle, build_model
 from halfcar_mj.params import VehicleParams, check_params
 from halfcar_mj.vehicles import layout
 
@@ -187,7 +202,7 @@ def continuous_fd(car: Vehicle, eps: float = 1e-6):
     return A, B, Ar, Bw
 
 
-def validate(params=None, time_domain: bool = True) -> Validation:
+def validate(params=None, time_domain: bool = True, geometry: str = "spatial") -> Validation:
     """Run every check for one parameter set (see the module docstring).
 
     Parameters
@@ -195,18 +210,23 @@ def validate(params=None, time_domain: bool = True) -> Validation:
     params : vehicle parameters, optional
         Any class of :mod:`halfcar_mj.params` (the seed's pitch car when omitted).
     time_domain : bool
-        Run check 5 (a 4 s simulation at 0.1 ms plus solve_ivp), about 1 s.
+        Run checks 5 (a 4 s simulation at 0.1 ms plus solve_ivp, about 1 s)
+        and 8 (a 3 s simulation at 1 ms).
+    geometry : str
+        Suspension geometry of the MuJoCo model checked: ``"spatial"``
+        (default) or ``"joint"`` (:class:`halfcar_mj.model.ModelOptions`).
 
     Returns
     -------
     Validation
     """
     p = VehicleParams() if params is None else check_params(params)
+    geometry = _checks.choice("geometry", geometry, GEOMETRIES)
     lay = layout(p)
     nc = lay.n_corners
     checks: list[Check] = []
     A, B, B1 = matrices(p)
-    model = build_model(p)
+    model = build_model(p, options=ModelOptions(geometry=geometry))
     car = Vehicle(model, p)
 
     # 1. continuous A, B
@@ -230,7 +250,7 @@ def validate(params=None, time_domain: bool = True) -> Validation:
     # 3. discrete transition against the Euler discretisation; order against expm
     errors = {}
     for dt in (1e-3, 5e-4):
-        m = build_model(p, options=ModelOptions(timestep=dt))
+        m = build_model(p, options=ModelOptions(timestep=dt, geometry=geometry))
         c = Vehicle(m, p)
         Am = np.zeros((2 * m.nv, 2 * m.nv))
         Bm = np.zeros((2 * m.nv, m.nu))
@@ -261,14 +281,108 @@ def validate(params=None, time_domain: bool = True) -> Validation:
 
     # 5. time domain
     if time_domain:
-        err, detail = _time_domain(p)
+        err, detail = _time_domain(p, geometry)
         checks.append(Check(5, "time domain: 1 cm bump, MuJoCo vs solve_ivp", err, 1e-2, detail))
 
     # 6. read-back
     checks.append(Check(6, "read-back of params from MjModel", _readback(model, p), 1e-12))
     # 7. road heights against mj_ray
-    checks.append(Check(7, "road height: heightfield sampler vs mj_ray", _ray_check(p), 1e-6, "m"))
+    checks.append(Check(7, "road height: heightfield sampler vs mj_ray",
+                        _ray_check(p, geometry), 1e-6, "m"))
+    # 8. finite amplitude against the exact Euler map
+    if time_domain:
+        err, detail = finite_amplitude(p, geometry)
+        checks.append(Check(8, f"finite amplitude: {FINITE_BUMP * 100:g} cm bump vs Euler map",
+                            err, finite_bound(p, geometry), detail))
     return Validation(p, checks)
+
+
+#: Height of check 8's bump (m).
+FINITE_BUMP = 0.05
+#: Bounds of check 8 by (vehicle, geometry). Measured on the shipped vehicles
+#: (max |error| / peak over joint coordinates and velocities, 5 cm bump, main
+#: 2026-12-17): joint geometry quarter 8e-15, pitch 2e-14, roll 1e-13 (exactly
+#: linear), full 4.4e-5 (its mass matrix depends on the roll angle); spatial
+#: quarter 9e-15 (a vertical tendon on a slide is linear), pitch 6.0e-4, roll
+#: 4.1e-3 (worst: the right wheel, which the left-track bump barely moves), full
+#: 6.5e-4 (the suspension tendons turn with pitch and roll).
+FINITE_BOUNDS: dict[tuple[str, str], float] = {
+    ("quarter", "joint"): 1e-9, ("pitch", "joint"): 1e-9, ("roll", "joint"): 1e-9,
+    ("full", "joint"): 1e-3,
+    ("quarter", "spatial"): 1e-9, ("pitch", "spatial"): 3e-2, ("roll", "spatial"): 3e-2,
+    ("full", "spatial"): 3e-2,
+}
+
+
+def finite_bound(params, geometry: str) -> float:
+    """Bound of check 8 for a vehicle and geometry (:data:`FINITE_BOUNDS`).
+
+    Parameters
+    ----------
+    params : vehicle parameters
+        Any class of :mod:`halfcar_mj.params`.
+    geometry : str
+        ``"spatial"`` or ``"joint"``.
+    """
+    return FINITE_BOUNDS[(layout(params).vehicle, geometry)]
+
+
+def finite_amplitude(params, geometry: str = "spatial", amplitude: float = FINITE_BUMP,
+                     duration: float = 3.0) -> tuple[float, str]:
+    """Check 8: passive MuJoCo on a bump against the exact Euler map, max |error| / peak.
+
+    MuJoCo runs :func:`halfcar_mj.simulate.run` (passive, the default 1 ms
+    Euler step). The reference steps X = [q, v] with
+    :func:`halfcar_mj.analytic.euler_map` from the same initial state, fed the
+    road heights and velocities under the wheels that MuJoCo's loop places
+    (the compiled heightfield) and the forces MuJoCo's actuators report.
+
+    Parameters
+    ----------
+    params : vehicle parameters
+        Any class of :mod:`halfcar_mj.params`.
+    geometry : str
+        Suspension geometry of the MuJoCo model.
+    amplitude : float
+        Bump height, m (2 m long, met at 5 m/s; under the left track only for
+        the roll and full cars).
+    duration : float
+        Simulated time, s.
+
+    Returns
+    -------
+    error : float
+        Largest over the joint coordinates and velocities of max |error| / peak.
+    detail : str
+        The worst entry, every entry's figure and the geometry.
+    """
+    from halfcar_mj.controllers import make
+    from halfcar_mj.simulate import run
+
+    p = check_params(params)
+    lay = layout(p)
+    speed, s_start = 5.0, 5.0
+    bump = _bump_road(lay, amplitude, 2.0, 8.0, 40.0, ds=0.01)
+    opts = ModelOptions(geometry=geometry)
+    model = build_model(p, bump, opts)
+    car = Vehicle(model, p)
+    res = run(car, make("passive", p), speed, duration, np.zeros(lay.n_states), s_start, 1)
+    Ad, Bc, Bz, Bv = euler_map(p, float(model.opt.timestep))
+    nq = lay.nq
+    X = np.concatenate([res.qpos[0], res.qvel[0]])
+    ref = np.empty((len(res.t), 2 * nq))
+    for k in range(len(res.t)):
+        ref[k] = X
+        X = Ad @ X + Bc @ res.u[k] + Bz @ res.road[k] + Bv @ res.road_velocity[k]
+    got = np.hstack([res.qpos, res.qvel])
+    peak = np.abs(ref).max(axis=0)
+    moving = peak > 1e-9 * peak.max()  # entries the bump does not excite have no scale
+    rel = np.zeros(2 * nq)
+    rel[moving] = np.abs(got - ref).max(axis=0)[moving] / peak[moving]
+    names = list(lay.joints) + [f"d{j}" for j in lay.joints]
+    worst = int(np.argmax(rel))
+    each = ", ".join(f"{n} {r:.1e}" for n, r, mv in zip(names, rel, moving) if mv)
+    return float(rel.max()), f"{geometry}; worst {names[worst]}; {each}"
 
 
 #: Allowed |estimated order - 1| in check 3.
@@ -299,7 +413,7 @@ def _bump_road(lay, amplitude: float, bump_length: float, start: float, length: 
     return _Road(bump, flat)
 
 
-def _time_domain(p) -> tuple[float, str]:
+def _time_domain(p, geometry: str = "spatial") -> tuple[float, str]:
     from halfcar_mj.controllers import make
     from halfcar_mj.simulate import run
 
@@ -307,7 +421,7 @@ def _time_domain(p) -> tuple[float, str]:
     speed, duration, s_start = 5.0, 4.0, 5.0
     bump = _bump_road(lay, 0.01, 2.0, 8.0, 40.0, ds=0.01)
     # A 0.1 ms step: the check is of the model, not of Euler's O(dt) error (check 3).
-    model = build_model(p, bump, ModelOptions(timestep=TIME_DOMAIN_DT))
+    model = build_model(p, bump, ModelOptions(timestep=TIME_DOMAIN_DT, geometry=geometry))
     car = Vehicle(model, p)
     res = run(car, make("passive", p), speed, duration, np.zeros(lay.n_states), s_start, 1)
     A, _, B1 = matrices(p)
@@ -356,6 +470,14 @@ def _readback(m: mujoco.MjModel, p) -> float:
             # Wheels sit under the suspension tops.
             (m.body_pos[wheel][0], c.x), (m.body_pos[wheel][1], c.y),
         ]
+        adr, num = int(m.tendon_adr[susp]), int(m.tendon_num[susp])
+        if m.wrap_type[adr] == mujoco.mjtWrap.mjWRAP_JOINT:  # joint geometry: d = S_i q
+            row = dict(zip(lay.joints, lay.S[lay.corners.index(c)]))
+            pairs.append((num, sum(1 for v in row.values() if v != 0.0)))
+            pairs += [(m.wrap_prm[w], row[m.joint(int(m.wrap_objid[w])).name])
+                      for w in range(adr, adr + num)]
+            pairs.append((m.tendon_lengthspring[susp][0],
+                          c.static_suspension_load / c.spring_stiffness))
     rates = {(a, b): k for a, b, k in lay.antiroll}
     names = [c.element("wheel_z") for c in lay.corners]
     for tid in range(m.ntendon):
@@ -369,10 +491,10 @@ def _readback(m: mujoco.MjModel, p) -> float:
     return float(max(abs(float(got) - want) / max(abs(want), 1.0) for got, want in pairs))
 
 
-def _ray_check(p) -> float:
+def _ray_check(p, geometry: str = "spatial") -> float:
     lay = layout(p)
     profile = _bump_road(lay, 0.1, 3.0, 10.0, 30.0)
-    model = build_model(p, profile)
+    model = build_model(p, profile, ModelOptions(geometry=geometry))
     car = Vehicle(model, p)
     d = car.data
     mujoco.mj_forward(model, d)

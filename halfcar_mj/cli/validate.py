@@ -14,12 +14,15 @@ def register(sub) -> None:
     p.add_argument("--vehicle", choices=["quarter", "pitch", "roll", "full"], default="pitch",
                    help="vehicle to check (default pitch, the seed's half car)")
     p.add_argument("--params", help="TOML or JSON file of that vehicle's parameter fields")
+    p.add_argument("--geometry", choices=["spatial", "joint"], default="spatial",
+                   help="suspension geometry of the MuJoCo model (default spatial; joint: "
+                        "fixed tendons in joint coordinates, exactly linear)")
     p.add_argument("--json", help="also write the checks to this JSON file")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run checks 1-7; exit 0 when all pass, 1 when one fails, 2 on bad input or output.
+    """Run checks 1-8; exit 0 when all pass, 1 when one fails, 2 on bad input or output.
 
     Parameters
     ----------
@@ -33,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
 
     cls = params_class(args.vehicle)
     params = cls.from_file(args.params) if args.params else cls()
-    result = validate(params)
+    result = validate(params, geometry=args.geometry)
     print(result.table())
     if args.json:
         _io.write_json(prepare_file("--json", args.json), result.to_dict())
