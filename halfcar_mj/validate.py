@@ -202,7 +202,8 @@ def continuous_fd(car: Vehicle, eps: float = 1e-6):
     return A, B, Ar, Bw
 
 
-def validate(params=None, time_domain: bool = True, geometry: str = "spatial") -> Validation:
+def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
+             finite: bool = False) -> Validation:
     """Run every check for one parameter set (see the module docstring).
 
     Parameters
@@ -210,11 +211,13 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial") -
     params : vehicle parameters, optional
         Any class of :mod:`halfcar_mj.params` (the seed's pitch car when omitted).
     time_domain : bool
-        Run checks 5 (a 4 s simulation at 0.1 ms plus solve_ivp, about 1 s)
-        and 8 (a 3 s simulation at 1 ms).
+        Run check 5 (a 4 s simulation at 0.1 ms plus solve_ivp), about 1 s.
     geometry : str
         Suspension geometry of the MuJoCo model checked: ``"spatial"``
         (default) or ``"joint"`` (:class:`halfcar_mj.model.ModelOptions`).
+    finite : bool
+        Also run check 8 (finite amplitude, a 3 s simulation at 1 ms); off by
+        default so that the table keeps checks 1-7 until its callers expect 8.
 
     Returns
     -------
@@ -290,7 +293,7 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial") -
     checks.append(Check(7, "road height: heightfield sampler vs mj_ray",
                         _ray_check(p, geometry), 1e-6, "m"))
     # 8. finite amplitude against the exact Euler map
-    if time_domain:
+    if _checks.boolean("finite", finite):
         err, detail = finite_amplitude(p, geometry)
         checks.append(Check(8, f"finite amplitude: {FINITE_BUMP * 100:g} cm bump vs Euler map",
                             err, finite_bound(p, geometry), detail))
