@@ -50,7 +50,7 @@ import numpy as np
 from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model, matrices
 from halfcar_mj.controllers.base import RunContext, observation_matrices
 from halfcar_mj.errors import ParameterError, SimulationError
-from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, _heightfield
+from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, heightfield
 from halfcar_mj.simulate import (
     ANGLE_LIMIT,
     CHECK_EVERY,
@@ -150,11 +150,8 @@ def road_sampler(params, road) -> RoadSampler:
     RoadSampler
     """
     lay = layout(params)
-    hf = SimpleNamespace()
-    geom = SimpleNamespace()
-    spec = SimpleNamespace(hfield=lambda name: hf, geom=lambda name: geom)
-    _heightfield(spec, lay, road)
-    data = np.asarray(hf.userdata, dtype=np.float32)
+    hf = heightfield(lay, road)
+    data = np.asarray(hf.data, dtype=np.float32)
     lo, hi = data.min(), data.max()
     if hi > lo:
         data = (data - lo) / (hi - lo)
@@ -163,7 +160,7 @@ def road_sampler(params, road) -> RoadSampler:
         hfield_nrow=np.array([hf.nrow]), hfield_ncol=np.array([hf.ncol]),
         hfield_adr=np.array([0]), hfield_data=data.astype(np.float32),
         hfield_size=np.array([hf.size], dtype=float),
-        geom_pos=np.array([geom.pos], dtype=float))
+        geom_pos=np.array([hf.pos], dtype=float))
     return RoadSampler(model)
 
 

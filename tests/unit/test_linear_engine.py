@@ -17,11 +17,12 @@ from halfcar_mj.engine.linear import (
     simulate_linear,
     simulate_linear_many,
 )
+from halfcar_mj.engine.plan import control_every as _control_every
 from halfcar_mj.errors import ParameterError, SimulationError
 from halfcar_mj.model import ModelOptions, RoadSampler, Vehicle, build_model
 from halfcar_mj.params import FullCarParams, QuarterCarParams, RollCarParams, VehicleParams
 from halfcar_mj.road import make as make_road
-from halfcar_mj.simulate import _control_every, make_controller, resolve_args, simulate
+from halfcar_mj.simulate import make_controller, resolve_args, simulate
 from halfcar_mj.vehicles import layout
 from tests.conftest import family
 
