@@ -32,15 +32,16 @@ from __future__ import annotations
 import copy
 import inspect
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+
+import numpy as np
 
 from halfcar_mj import _checks
-from halfcar_mj.engine import cache, kernel
+from halfcar_mj.engine import cache, kernel, proof
 from halfcar_mj.engine.plan import Plan, RunArgs, control_every, make_controller, plan, resolve_args
 from halfcar_mj.engine.result import SimResult
 from halfcar_mj.errors import HalfcarError, ParameterError
 from halfcar_mj.model import Vehicle
-from halfcar_mj.simulate import simulate
 from halfcar_mj.vehicles import layout
 
 __all__ = ["MEMORY_LIMIT", "RunFailure", "simulate_many"]
@@ -48,7 +49,7 @@ __all__ = ["MEMORY_LIMIT", "RunFailure", "simulate_many"]
 #: Largest memory (bytes) simulate_many may plan for its results and work arrays.
 MEMORY_LIMIT = 8 * 2**30
 #: Keyword arguments a run may hold (those of simulate).
-RUN_KEYS: tuple[str, ...] = tuple(inspect.signature(simulate).parameters)
+RUN_KEYS: tuple[str, ...] = tuple(inspect.signature(resolve_args).parameters)
 
 
 @dataclass(frozen=True)
@@ -137,6 +138,10 @@ def simulate_many(
     *,
     threads: int | None = None,
     batch_size: int = 256,
+    engine: str = "mujoco",
+    linear_tolerance: float = proof.LINEAR_TOLERANCE,
+    recheck: float = proof.RECHECK_FRACTION,
+    recheck_seed: int = 0,
 ) -> list[SimResult | RunFailure]:
     """Run many simulations together on ``mujoco.batch``; one result per run.
 
@@ -154,6 +159,16 @@ def simulate_many(
     batch_size : int, optional
         Most cars stepped by one Batch (>= 1, default 256); larger groups are
         split. It bounds the work arrays, not the results.
+    engine : {"mujoco", "linear", "auto"}, optional
+        As :func:`halfcar_mj.simulate.simulate` (default ``"mujoco"``). With
+        ``"auto"`` the first run of each configuration not yet proven in this
+        process runs on both engines (:mod:`halfcar_mj.engine.proof`).
+    linear_tolerance : float, optional
+        Largest max |delta| / peak for ``"auto"`` to use the linear engine (1e-9).
+    recheck : float, optional
+        Fraction (0..1) of the linear runs of ``"auto"`` re-run in MuJoCo (0.01).
+    recheck_seed : int, optional
+        Seed of the draw of re-checked runs (>= 0).
 
     Returns
     -------
@@ -161,27 +176,149 @@ def simulate_many(
         In the order of ``runs``; ``result[i]`` equals ``simulate(**runs[i])``,
         or is a :class:`RunFailure` where simulate would raise SimulationError
         (divergence, physical bounds) or the controller's first command is bad.
+        ``result[i].engine`` names the engine of each run.
 
     Raises
     ------
     ParameterError
         If a run's arguments are invalid (the message starts with ``runs[i]:``),
         including those simulate refuses before its loop (road coverage, unstable
-        Euler step), or if the results would need more than :data:`MEMORY_LIMIT`
-        bytes (checked before anything is allocated).
+        Euler step), a run ``engine="linear"`` cannot represent, or if the
+        results would need more than :data:`MEMORY_LIMIT` bytes (checked before
+        anything is allocated).
+    EngineMismatch
+        If a re-checked linear run deviates from MuJoCo beyond the tolerance.
     """
     if isinstance(runs, (str, bytes, Mapping)) or not isinstance(runs, Sequence):
         raise ParameterError(f"runs must be a list of dicts of simulate's arguments, "
                              f"got {type(runs).__name__}")
     nthread = 0 if threads is None else _checks.integer("threads", threads, low=1)
     batch_size = _checks.integer("batch_size", batch_size, low=1)
+    engine, tol = proof.check_engine(engine, linear_tolerance)
+    recheck = _checks.number("recheck", recheck, "", low=0.0)
+    if recheck > 1.0:
+        raise ParameterError(f"recheck must be a fraction in [0, 1], got {recheck:g}")
+    recheck_seed = _checks.integer("recheck_seed", recheck_seed, low=0)
     resolved = [_resolve(i, run) for i, run in enumerate(runs)]
     _check_memory(resolved, batch_size)
+    everyone = list(range(len(resolved)))
+    if engine == "mujoco":
+        done = _on_mujoco(resolved, everyone, nthread, batch_size)
+        return [done[i] for i in everyone]
+    return _engine_choice(resolved, engine, tol, recheck, recheck_seed, nthread, batch_size)
 
+
+def _engine_choice(resolved: list, engine: str, tol: float, recheck: float, seed: int,
+                   nthread: int, batch_size: int) -> list[SimResult | RunFailure]:
+    """simulate_many with ``engine = "linear"`` or ``"auto"`` (see its docstring)."""
+    from halfcar_mj.engine import linear  # the linear engine, on demand
+
+    ctrls = _controllers(resolved)
+    why = [linear.linear_refusal(a, ctrls[i]) for i, (a, _, _) in enumerate(resolved)]
+    everyone = list(range(len(resolved)))
+    if engine == "linear":
+        for i, reason in enumerate(why):
+            if reason is not None:
+                raise ParameterError(f"runs[{i}]: engine='linear' refused: {reason}")
+        done = _on_linear(resolved, ctrls, everyone, batch_size)
+        return [_tagged(done[i], "linear", None) for i in everyone]
+    keys = [None if why[i] is not None else proof.configuration(a, ctrls[i], every)
+            for i, (a, _, every) in enumerate(resolved)]
+    results: dict[int, SimResult | RunFailure] = {}
+    first: dict[tuple, int] = {}
+    for i, key in enumerate(keys):
+        if key is not None and proof.proven(key) is None:
+            first.setdefault(key, i)
+    if first:  # each unproven configuration's first run goes through both engines
+        ids = sorted(first.values())
+        ref = _on_mujoco(resolved, ids, nthread, batch_size)
+        got = _on_linear(resolved, _controllers(resolved, ids), ids, batch_size)
+        for key, i in first.items():
+            bad = isinstance(ref[i], RunFailure) or isinstance(got[i], RunFailure)
+            dev = float("inf") if bad else proof.deviation(ref[i], got[i])
+            proof.record(key, dev)
+            results[i] = _tagged(ref[i], "mujoco", dev)
+    rest = [i for i in everyone if i not in results]
+    lin = [i for i in rest if keys[i] is not None and proof.proven(keys[i]) <= tol]
+    mj = [i for i in rest if i not in set(lin)]
+    for i, res in _on_linear(resolved, ctrls, lin, batch_size).items():
+        results[i] = _tagged(res, "linear", proof.proven(keys[i]))
+    for i, res in _on_mujoco(resolved, mj, nthread, batch_size).items():
+        results[i] = _tagged(res, "mujoco", None if keys[i] is None else proof.proven(keys[i]))
+    draws = np.random.default_rng(seed).random(len(resolved))
+    picked = [i for i in lin if draws[i] < recheck and isinstance(results[i], SimResult)]
+    for i, ref in _on_mujoco(resolved, picked, nthread, batch_size).items():
+        dev = float("inf") if isinstance(ref, RunFailure) else proof.deviation(ref,
+                                                                                results[i])
+        if dev > tol:
+            raise proof.recheck_failed(i, dev, tol)
+        results[i] = _tagged(results[i], "linear", dev)
+    return [results[i] for i in everyone]
+
+
+def _tagged(res, engine: str, dev: float | None):
+    """A SimResult marked with its engine and deviation (a RunFailure as it is)."""
+    return res if isinstance(res, RunFailure) else replace(res, engine=engine,
+                                                            engine_deviation=dev)
+
+
+def _controllers(resolved: list, ids: Sequence[int] | None = None) -> dict:
+    """One controller per run of ``ids`` (all runs when None), by run index: by name from
+    the design cache, an instance given in several runs deep-copied after its first."""
+    ids = range(len(resolved)) if ids is None else ids
+    out, used = {}, set()
+    for i in ids:
+        ctrl = make_controller(resolved[i][0])
+        if id(ctrl) in used:
+            ctrl = copy.deepcopy(ctrl)
+        used.add(id(ctrl))
+        out[i] = ctrl
+    return out
+
+
+def _on_linear(resolved: list, ctrls: dict, ids: Sequence[int],
+               batch_size: int) -> dict[int, SimResult | RunFailure]:
+    """Runs ``ids`` on the linear engine (``ctrls``: run index to its controller),
+    vectorised by (vehicle, steps, timestep, control period)."""
+    from halfcar_mj.engine import linear
+
+    pick = ctrls
     groups: dict[tuple, list[int]] = {}
-    for i, (a, n, every) in enumerate(resolved):
+    for i in ids:
+        a, n, every = resolved[i]
+        groups.setdefault((type(a.plant), n, float(a.opts.timestep), every), []).append(i)
+    out: dict[int, SimResult | RunFailure] = {}
+    for members in groups.values():
+        for start in range(0, len(members), batch_size):
+            chunk = members[start : start + batch_size]
+            items = [(resolved[i][0], pick[i], resolved[i][2]) for i in chunk]
+            try:
+                done = linear.simulate_linear_many(items)
+            except HalfcarError as exc:  # "items[k]: ..." names the chunk's k-th run
+                raise type(exc)(_renumber(str(exc), chunk)) from None
+            for i, res in zip(chunk, done):
+                out[i] = (RunFailure(i, res.error, res.controller)
+                          if isinstance(res, RunFailure) else res)
+    return out
+
+
+def _renumber(message: str, chunk: list[int]) -> str:
+    """'items[k]: ...' of a chunk as 'runs[i]: ...' of the call."""
+    if message.startswith("items["):
+        k, _, rest = message[len("items["):].partition("]")
+        if k.isdigit() and int(k) < len(chunk):
+            return f"runs[{chunk[int(k)]}]{rest}"
+    return message
+
+
+def _on_mujoco(resolved: list, ids: Sequence[int], nthread: int,
+               batch_size: int) -> dict[int, SimResult | RunFailure]:
+    """Runs ``ids`` on mujoco.batch, grouped by vehicle, options, length and period."""
+    groups: dict[tuple, list[int]] = {}
+    for i in ids:
+        a, n, every = resolved[i]
         groups.setdefault((type(a.plant), a.opts, n, every), []).append(i)
-    results: list[SimResult | RunFailure | None] = [None] * len(resolved)
+    results: dict[int, SimResult | RunFailure] = {}
     used: set = set()
     for members in groups.values():
         for start in range(0, len(members), batch_size):
@@ -193,7 +330,7 @@ def simulate_many(
             for chunk in by_shape.values():
                 for c, res in zip(chunk, _run_chunk(chunk, nthread)):
                     results[c.index] = res
-    return results  # type: ignore[return-value]
+    return results
 
 
 def _check_memory(resolved: list, batch_size: int) -> None:

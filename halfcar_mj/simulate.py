@@ -18,10 +18,12 @@ other engine names used by callers are re-exported here.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from halfcar_mj.controllers.base import Controller
-from halfcar_mj.engine import cache, kernel
+from halfcar_mj.engine import cache, kernel, proof
 from halfcar_mj.engine.checks import (
     ANGLE_LIMIT,
     CHECK_EVERY,
@@ -42,6 +44,7 @@ from halfcar_mj.engine.plan import (
 )
 from halfcar_mj.engine.plan import control_every as steps_per_control
 from halfcar_mj.engine.result import SimResult
+from halfcar_mj.errors import ParameterError
 from halfcar_mj.model import ModelOptions, Vehicle
 
 __all__ = [
@@ -65,6 +68,8 @@ def simulate(
     road=None,
     speed: float | None = None,
     x0=None,
+    engine: str = "mujoco",
+    linear_tolerance: float = proof.LINEAR_TOLERANCE,
 ) -> SimResult:
     """Run one controller on one scenario in MuJoCo, for any vehicle.
 
@@ -93,6 +98,15 @@ def simulate(
     road, speed, x0 : optional
         Override the scenario's road profile, speed (m/s) and initial state
         (the vehicle's state vector, error from equilibrium).
+    engine : {"mujoco", "linear", "auto"}, optional
+        ``"mujoco"`` (default) steps MuJoCo; ``"linear"`` the analytic model's
+        exact Euler map (:mod:`halfcar_mj.engine.linear`), refused in one line
+        for what it cannot represent; ``"auto"`` the linear engine only for a
+        configuration proven equal to MuJoCo within ``linear_tolerance``
+        (:mod:`halfcar_mj.engine.proof`). ``result.engine`` says which ran.
+    linear_tolerance : float, optional
+        Largest max |delta| / peak for ``"auto"`` to use the linear engine
+        (default 1e-9).
 
     Returns
     -------
@@ -109,9 +123,36 @@ def simulate(
     a = resolve_args(controller, scenario, params, duration, control_dt=control_dt,
                      controller_options=controller_options, design_params=design_params,
                      model_options=model_options, road=road, speed=speed, x0=x0)
+    engine, tol = proof.check_engine(engine, linear_tolerance)
     ctrl = make_controller(a)
-    car = Vehicle(cache.physics_model(a.plant, a.road, a.opts), a.plant)
     every = steps_per_control(a.control_dt, a.opts.timestep)
+    if engine == "mujoco":
+        return _on_mujoco(a, ctrl, every)
+    from halfcar_mj.engine import linear  # the linear engine, on demand
+
+    why = linear.linear_refusal(a, ctrl)
+    if engine == "linear":
+        if why is not None:
+            raise ParameterError(f"engine='linear' refused: {why}")
+        return replace(linear.simulate_linear(a, ctrl, every), engine="linear")
+    if why is not None:  # auto: not representable, MuJoCo
+        return _on_mujoco(a, ctrl, every)
+    key = proof.configuration(a, ctrl, every)
+    dev = proof.proven(key)
+    if dev is None:  # the configuration's first run: both engines
+        ref = _on_mujoco(a, ctrl, every)
+        dev = proof.compare_engines(ref, a, make_controller(a), every)
+        proof.record(key, dev)
+        return replace(ref, engine_deviation=dev)
+    if dev <= tol:
+        return replace(linear.simulate_linear(a, ctrl, every), engine="linear",
+                       engine_deviation=dev)
+    return replace(_on_mujoco(a, ctrl, every), engine_deviation=dev)
+
+
+def _on_mujoco(a: RunArgs, ctrl: Controller, every: int) -> SimResult:
+    """A resolved run on the cached physics model, stepped by the kernel."""
+    car = Vehicle(cache.physics_model(a.plant, a.road, a.opts), a.plant)
     return run(car, ctrl, a.speed, a.duration, a.x0, a.scenario.s_start, every,
                scenario=a.scenario.name, model_options=a.opts, road_profile=a.road)
 

@@ -39,6 +39,7 @@ MAX_DESIGNS: int = 256
 MAX_ROADS: int = 64
 MAX_SCENARIOS: int = 64
 MAX_STABILITY: int = 1024
+MAX_PROOFS: int = 1024
 
 _local = threading.local()
 
@@ -73,7 +74,7 @@ def _caches() -> dict[str, _LRU]:
     if caches is None:
         caches = {"models": _LRU(MAX_MODELS), "designs": _LRU(MAX_DESIGNS),
                   "roads": _LRU(MAX_ROADS), "scenarios": _LRU(MAX_SCENARIOS),
-                  "stability": _LRU(MAX_STABILITY)}
+                  "stability": _LRU(MAX_STABILITY), "proofs": _LRU(MAX_PROOFS)}
         _local.caches = caches
     return caches
 
@@ -135,12 +136,18 @@ def physics_model(plant, road, options) -> mujoco.MjModel:
 
 
 # ----------------------------------------------------------------------- designs
-def _freeze(value: Any) -> Hashable:
-    """A hashable, order-independent form of controller options (TypeError if impossible)."""
+def freeze(value: Any) -> Hashable:
+    """A hashable, order-independent form of controller options (TypeError if impossible).
+
+    Parameters
+    ----------
+    value : object
+        Options: dicts, lists, tuples and hashable values.
+    """
     if isinstance(value, dict):
-        return tuple(sorted((k, _freeze(v)) for k, v in value.items()))
+        return tuple(sorted((k, freeze(v)) for k, v in value.items()))
     if isinstance(value, (list, tuple)):
-        return (type(value).__name__, tuple(_freeze(v) for v in value))
+        return (type(value).__name__, tuple(freeze(v) for v in value))
     hash(value)
     return (type(value).__name__, value)
 
@@ -164,7 +171,7 @@ def controller(name: str, params, options: dict, build: Callable[[], Any]) -> An
     Controller
     """
     try:
-        key = (name, type(params).__name__, params, _freeze(options))
+        key = (name, type(params).__name__, params, freeze(options))
     except TypeError:  # an option that cannot be compared reliably: no caching
         return _design(build)
     designs = _caches()["designs"]
@@ -208,6 +215,27 @@ def stability(key: Hashable, check: Callable[[], None]) -> None:
     if verdicts.get(key) is None:
         check()
         verdicts.put(key, True)
+
+
+def proof(key: Hashable) -> float | None:
+    """The engine deviation measured for a configuration (see :mod:`~halfcar_mj.engine.proof`).
+
+    Parameters
+    ----------
+    key : hashable
+    """
+    return _caches()["proofs"].get(key)
+
+
+def set_proof(key: Hashable, value: float) -> None:
+    """Store the engine deviation measured for a configuration.
+
+    Parameters
+    ----------
+    key : hashable
+    value : float
+    """
+    _caches()["proofs"].put(key, float(value))
 
 
 # ------------------------------------------------------------ scenarios and roads

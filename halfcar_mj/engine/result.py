@@ -52,6 +52,10 @@ class SimResult:
     model_options : ModelOptions, the model the run used
     road_profile : RoadProfile, the road (rebuilds the model with build_model for replay)
     layout : Layout, the vehicle's structure
+    engine : str, the engine that produced the run: ``"mujoco"`` or ``"linear"``
+    engine_deviation : float or None, the measured max |delta| / peak between the
+        engines for this run's configuration (:mod:`halfcar_mj.engine.proof`), when
+        one was measured (``engine="auto"`` or a re-check); None otherwise
     """
 
     t: np.ndarray
@@ -87,6 +91,8 @@ class SimResult:
     tire_deflection: np.ndarray | None = None
     corner_velocity: np.ndarray | None = None
     wheel_velocity: np.ndarray | None = None
+    engine: str = "mujoco"
+    engine_deviation: float | None = None
 
     @property
     def duration(self) -> float:
