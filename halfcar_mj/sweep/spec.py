@@ -54,7 +54,8 @@ def sweepable(vehicle: str = "pitch") -> tuple[str, ...]:
     return (*fields, *aliases, "speed", *_ROAD_NAMES)
 _TOP_KEYS = (
     "name", "description", "scenario", "controllers", "duration", "x0", "design",
-    "batch_size", "grid", "monte_carlo", "road", "controller_options",
+    "batch_size", "grid", "monte_carlo", "road", "controller_options", "engine",
+    "linear_tolerance",
 )
 _EXECUTION_KEYS = ("batch_size",)  # not part of the definition
 _ROAD_KEYS = ("length", "ds", "n_min", "n_max", "start", "fade_in")
@@ -104,6 +105,12 @@ class Sweep:
         cycles/m; ``start``, ``fade_in`` in m).
     controller_options : dict
         Controller name to the options overriding the scenario's.
+    engine : str
+        ``"mujoco"`` (default), ``"linear"`` or ``"auto"``
+        (:mod:`halfcar_mj.engine.proof`); a defining key of every run when not
+        ``"mujoco"``.
+    linear_tolerance : float
+        Largest max |delta| / peak for ``"auto"`` to use the linear engine (1e-9).
     source : str
         Where the sweep came from (file path or ``"<dict>"``), used in error messages.
     definition : str
@@ -131,6 +138,8 @@ class Sweep:
     source: str = "<dict>"
     definition: str = ""
     text: str = ""
+    engine: str = "mujoco"
+    linear_tolerance: float = 1e-9
 
     @property
     def definition_hash(self) -> str:
@@ -491,6 +500,15 @@ def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None
                 raise ScenarioError(f"{src}: [controller_options.{cname}] {first}") from None
             opts[cname] = dict(o)
     kw["controller_options"] = opts
+    kw["engine"] = _checks.choice(f"{src}: engine", data.get("engine", "mujoco"),
+                                  ("mujoco", "linear", "auto"), error=ScenarioError)
+    if "linear_tolerance" in data:
+        kw["linear_tolerance"] = _number(src, "linear_tolerance", data["linear_tolerance"],
+                                         low=0.0, strict=True)
+        if kw["linear_tolerance"] >= 1.0 or kw["engine"] != "auto":
+            raise _fail(src, "linear_tolerance",
+                        "a relative tolerance in (0, 1), with engine = \"auto\"",
+                        data["linear_tolerance"])
     defining = {k: v for k, v in data.items() if k not in _EXECUTION_KEYS}
     kw["definition"] = canonical({"sweep": defining, "scenario": scenario_dict(sc),
                                   "version": __version__})
@@ -526,10 +544,12 @@ def canonical(obj) -> str:
 def run_key(spec: dict) -> str:
     """SHA-256 (hex) of the canonical JSON of what defines a run.
 
-    The scenario (without its file path), plant and design parameters,
-    controller and options, speed, road spec, duration and package version; the
-    labels (sweep name, case index, swept values) are not part of it. Stored
-    results files are keyed by it: changing it orphans every stored run.
+    The scenario (without its file path, with its model options: geometry
+    included), plant and design parameters, controller and options, speed, road
+    spec, duration, package version and, when not ``"mujoco"``, the engine (and
+    the tolerance of ``"auto"``); the labels (sweep name, case index, swept
+    values) are not part of it. Stored results files are keyed by it: changing
+    it orphans every stored run.
 
     Parameters
     ----------
@@ -541,6 +561,11 @@ def run_key(spec: dict) -> str:
     defining = {k: spec[k] for k in ("scenario", "params", "design_params", "controller",
                                      "controller_options", "speed", "road", "duration")}
     defining["version"] = spec.get("version", __version__)
+    engine = spec.get("engine", "mujoco")
+    if engine != "mujoco":  # mujoco runs keep the keys they had before engines existed
+        defining["engine"] = engine
+        if engine == "auto":
+            defining["linear_tolerance"] = spec.get("linear_tolerance", 1e-9)
     return hashlib.sha256(canonical(defining).encode()).hexdigest()
 
 
@@ -699,6 +724,8 @@ def iter_specs(sw: Sweep) -> Iterator[dict]:
                 "road": road,
                 "duration": sw.run_duration,
                 "version": __version__,
+                "engine": sw.engine,
+                "linear_tolerance": sw.linear_tolerance,
                 "sweep": sw.name,
                 "case": i,
                 "swept": swept,

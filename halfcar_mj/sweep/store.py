@@ -40,7 +40,9 @@ CREATE TABLE IF NOT EXISTS runs (
     sweep TEXT,
     case_id INTEGER,
     worker TEXT,
-    cpu_seconds REAL
+    cpu_seconds REAL,
+    engine TEXT,
+    engine_deviation REAL
 )""",
     """
 CREATE TABLE IF NOT EXISTS sweeps (
@@ -59,8 +61,10 @@ CREATE TABLE IF NOT EXISTS sweep_runs (
 ) WITHOUT ROWID""",
 )
 COLUMNS = ("key", "status", "controller", "spec", "metrics", "error", "seconds",
-           "finished_at", "sweep", "case_id", "worker", "cpu_seconds")
-_ADDED = {"sweep": "TEXT", "case_id": "INTEGER", "worker": "TEXT", "cpu_seconds": "REAL"}
+           "finished_at", "sweep", "case_id", "worker", "cpu_seconds", "engine",
+           "engine_deviation")
+_ADDED = {"sweep": "TEXT", "case_id": "INTEGER", "worker": "TEXT", "cpu_seconds": "REAL",
+          "engine": "TEXT", "engine_deviation": "REAL"}
 
 
 def _has_table(con: sqlite3.Connection, name: str) -> bool:
@@ -171,7 +175,8 @@ def store_rows(con: sqlite3.Connection, rows: list[dict],
             cur = con.execute(sql, (
                 r["key"], r["status"], r["controller"], _dump(r["spec"]), _dump(r["metrics"]),
                 r["error"], r["seconds"], r["finished_at"], r.get("sweep"), r.get("case_id"),
-                r.get("worker"), r.get("cpu_seconds")))
+                r.get("worker"), r.get("cpu_seconds"), r.get("engine"),
+                r.get("engine_deviation")))
             if cur.rowcount == 1:
                 inserted.append(r)
         if sweep_hash is not None:

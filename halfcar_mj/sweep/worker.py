@@ -104,7 +104,16 @@ def run_spec(spec: dict) -> dict[str, float]:
     from halfcar_mj.simulate import simulate
 
     run, weights = _prepare(spec)
-    return summary(simulate(**run), *weights)
+    return summary(simulate(**run, **_engine(spec)), *weights)
+
+
+def _engine(spec: dict) -> dict:
+    """The engine arguments of a spec (specs from before engines existed: MuJoCo)."""
+    engine = spec.get("engine", "mujoco")
+    out: dict = {"engine": engine}
+    if engine == "auto":
+        out["linear_tolerance"] = spec.get("linear_tolerance", 1e-9)
+    return out
 
 
 def one_line(exc: BaseException) -> str:
@@ -137,6 +146,7 @@ def run_batch(specs: list[dict]) -> list[dict]:
         Run specs (see :func:`halfcar_mj.sweep.expand`).
     """
     from halfcar_mj.batch import RunFailure, simulate_many
+    from halfcar_mj.engine.proof import EngineMismatch
     from halfcar_mj.errors import HalfcarError
     from halfcar_mj.metrics import summary
 
@@ -144,6 +154,7 @@ def run_batch(specs: list[dict]) -> list[dict]:
     outcome: dict[int, tuple] = {}  # index -> (status, metrics, error, seconds, cpu)
     prepared: list[tuple[int, dict, tuple]] = []
     spent: dict[int, tuple[float, float]] = {}
+    ran_on: dict[int, tuple[str, float | None]] = {}  # index -> (engine, deviation)
     for i, spec in enumerate(specs):
         t0, c0 = time.perf_counter(), time.process_time()
         try:
@@ -153,8 +164,14 @@ def run_batch(specs: list[dict]) -> list[dict]:
             outcome[i] = None  # type: ignore[assignment]
         spent[i] = (time.perf_counter() - t0, time.process_time() - c0)
     t0, c0 = time.perf_counter(), time.process_time()
+    engine = _engine(specs[0]) if specs else {}
+    # The re-checked runs of engine "auto" are drawn with a seed of the task's first key.
+    seed = int(specs[0]["key"][:8], 16) if specs else 0
     try:
-        results = simulate_many([run for _, run, _ in prepared], threads=1)
+        results = simulate_many([run for _, run, _ in prepared], threads=1, **engine,
+                                recheck_seed=seed)
+    except EngineMismatch:  # an unproven linear number: the sweep fails, nothing is stored
+        raise
     except HalfcarError:  # a run simulate refuses before its loop: every run alone
         results = [None] * len(prepared)
     share = ((time.perf_counter() - t0) / max(1, len(prepared)),
@@ -171,6 +188,7 @@ def run_batch(specs: list[dict]) -> list[dict]:
             continue
         outcome[i] = ("ok", metrics, None, spent[i][0] + share[0] + time.perf_counter() - t1,
                       spent[i][1] + share[1] + time.process_time() - c1)
+        ran_on[i] = (res.engine, res.engine_deviation)
     rows = []
     for i, spec in enumerate(specs):
         if outcome.get(i) is None:  # failed (or not batchable): run it alone, as before
@@ -190,6 +208,8 @@ def run_batch(specs: list[dict]) -> list[dict]:
             "seconds": seconds, "cpu_seconds": cpu,
             "finished_at": datetime.now(UTC).isoformat(timespec="milliseconds"),
             "sweep": spec.get("sweep"), "case_id": spec.get("case"), "worker": worker,
+            "engine": ran_on.get(i, (None, None))[0],
+            "engine_deviation": ran_on.get(i, (None, None))[1],
         })
     return rows
 
