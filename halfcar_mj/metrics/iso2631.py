@@ -37,11 +37,11 @@ not included.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
 import numpy as np
-from scipy import integrate, signal
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
@@ -92,12 +92,16 @@ def _zpk(params: dict[str, float], lowpass: bool) -> tuple[np.ndarray, np.ndarra
 
 
 def _analog(name: str) -> tuple[np.ndarray, np.ndarray]:
+    from scipy import signal  # scipy.signal costs ~1 s to import: loaded on first use
+
     z, p, k = _zpk(_WEIGHTINGS[name][0], lowpass=True)
     b, a = signal.zpk2tf(z, p, k)
     return np.real(b), np.real(a)
 
 
 def _gain(name: str, f: Any) -> np.ndarray | float:
+    from scipy import signal
+
     fa = _array("f", f, "Hz")
     if np.any(fa < 0.0):
         raise ParameterError("f must be >= 0 Hz, found a negative frequency")
@@ -108,11 +112,39 @@ def _gain(name: str, f: Any) -> np.ndarray | float:
 
 
 def _sos(name: str, fs: float) -> np.ndarray:
+    """The checked, cached design of weighting ``name`` at ``fs`` (read-only array)."""
     params, min_fs = _WEIGHTINGS[name]
     fs = _positive("fs", fs, "Hz")
     if fs < min_fs:
         raise ParameterError(f"fs must be >= {min_fs:g} Hz for the ISO 2631-1 {name} "
                              f"weighting, got {fs:g}")
+    return _design(name, fs)
+
+
+@functools.lru_cache(maxsize=64)
+def _design(name: str, fs: float) -> np.ndarray:
+    """Second-order sections of weighting ``name`` at ``fs`` Hz, designed once per (name, fs).
+
+    A pure function of its arguments (``fs`` already checked by :func:`_sos`),
+    so its result is cached; the array is read-only, as every caller shares it.
+    The design depends on the sampling rate alone: a sweep or league whose runs
+    share a timestep designs each weighting once per process.
+
+    Parameters
+    ----------
+    name : str
+        ``"Wk"`` or ``"We"``.
+    fs : float
+        Sampling rate, Hz (>= the weighting's minimum).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_sections, 6)
+        ``scipy.signal.sosfilt`` sections, read-only.
+    """
+    from scipy import signal
+
+    params = _WEIGHTINGS[name][0]
     lowpass = fs > WK_LOWPASS_MIN_FS
     warped = dict(params)
     for key in params:
@@ -121,7 +153,27 @@ def _sos(name: str, fs: float) -> np.ndarray:
             warped[key] = fs / math.pi * math.tan(math.pi * params[key] / fs)
     z, p, k = _zpk(warped, lowpass=lowpass)
     zd, pd, kd = signal.bilinear_zpk(z, p, k, fs)
-    return signal.zpk2sos(zd, pd, kd)
+    sos = signal.zpk2sos(zd, pd, kd)
+    sos.setflags(write=False)
+    return sos
+
+
+def _sosfilt(sos: np.ndarray, x: np.ndarray, axis: int = 0) -> np.ndarray:
+    """``scipy.signal.sosfilt`` from rest along ``axis`` (scipy.signal loaded on first use).
+
+    sosfilt's Cython kernel refuses a read-only ``sos``: it gets a copy of the
+    cached design (a few dozen numbers).
+    """
+    from scipy import signal
+
+    return signal.sosfilt(np.array(sos), x, axis=axis)
+
+
+def _vdv_of(aw: np.ndarray, fs: float) -> float:
+    """``(integral aw^4 dt) ** (1/4)`` by the trapezoidal rule, of an already weighted signal."""
+    from scipy import integrate
+
+    return float(integrate.trapezoid(aw**4, dx=1.0 / fs) ** 0.25)
 
 
 # --------------------------------------------------------------------------- Wk
@@ -184,9 +236,10 @@ def wk_sos(fs: float) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (n_sections, 6)
-        ``scipy.signal.sosfilt`` sections.
+        ``scipy.signal.sosfilt`` sections: a writable copy of the design, which
+        is computed once per sampling rate and cached.
     """
-    return _sos("Wk", fs)
+    return np.array(_sos("Wk", fs))
 
 
 def wk_filter(a: Any, fs: float) -> np.ndarray:
@@ -205,9 +258,9 @@ def wk_filter(a: Any, fs: float) -> np.ndarray:
         Weighted acceleration ``a_w`` in m/s^2. The filter starts from rest
         (zero initial state), as a vehicle starting from equilibrium does.
     """
-    sos = wk_sos(fs)
+    sos = _sos("Wk", fs)
     aa = _array("a", a, "m/s^2", shape=(None,))
-    return signal.sosfilt(sos, aa)
+    return _sosfilt(sos, aa)
 
 
 def weighted_rms(a: Any, fs: float) -> float:
@@ -249,7 +302,7 @@ def vdv(a: Any, fs: float, weighted: bool = True) -> float:
     fs = _positive("fs", fs, "Hz")
     weighted = _checks.boolean("weighted", weighted)
     aw = wk_filter(a, fs) if weighted else _array("a", a, "m/s^2", shape=(None,))
-    return float(integrate.trapezoid(aw**4, dx=1.0 / fs) ** 0.25)
+    return _vdv_of(aw, fs)
 
 
 # --------------------------------------------------------------------------- We
@@ -302,9 +355,9 @@ def we_sos(fs: float) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (n_sections, 6)
-        ``scipy.signal.sosfilt`` sections.
+        ``scipy.signal.sosfilt`` sections: a writable copy of the cached design.
     """
-    return _sos("We", fs)
+    return np.array(_sos("We", fs))
 
 
 def we_filter(a: Any, fs: float) -> np.ndarray:
@@ -322,9 +375,9 @@ def we_filter(a: Any, fs: float) -> np.ndarray:
     numpy.ndarray, shape (N,)
         Weighted angular acceleration in rad/s^2, the filter starting from rest.
     """
-    sos = we_sos(fs)
+    sos = _sos("We", fs)
     aa = _array("a", a, "rad/s^2", shape=(None,))
-    return signal.sosfilt(sos, aa)
+    return _sosfilt(sos, aa)
 
 
 def iso2631_awe_pitch(pitch_acc: Any, fs: float) -> float:

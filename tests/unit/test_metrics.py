@@ -518,3 +518,45 @@ def test_submodule_parameters_documented(module: str) -> None:
     from tests.unit.test_docs import _undocumented
 
     assert _undocumented(module) == []
+
+
+# ---------------------------------------------------------------- cached designs
+
+
+@pytest.mark.parametrize(("sos_of", "name"), [(metrics.wk_sos, "Wk"), (metrics.we_sos, "We")])
+def test_designs_are_cached_by_sampling_rate(sos_of, name: str) -> None:
+    from halfcar_mj.metrics import iso2631
+
+    cached = iso2631._sos(name, 1000.0)
+    assert iso2631._sos(name, 1000.0) is cached  # the same design, not a new one
+    assert not cached.flags.writeable  # shared: callers cannot change it
+    with pytest.raises(ValueError, match="read-only"):
+        cached[0, 0] = 1.0
+    public = sos_of(1000.0)  # the public function hands out a writable copy
+    assert public.flags.writeable and public is not cached
+    np.testing.assert_array_equal(public, cached)
+    signal.sosfilt(public, np.ones(4))  # usable with scipy directly
+    # equal to a fresh design (the uncached function) bit for bit
+    fresh = iso2631._design.__wrapped__(name, 1000.0)
+    assert fresh is not cached
+    np.testing.assert_array_equal(cached, fresh)
+    # another timestep gives another design, and its own gain at 1 Hz
+    other = iso2631._sos(name, 500.0)
+    assert other is not cached and not np.array_equal(other, cached)
+    np.testing.assert_array_equal(other, iso2631._design.__wrapped__(name, 500.0))
+    _, h = signal.sosfreqz(other, worN=[1.0], fs=500.0)
+    gain = metrics.wk_gain(1.0) if name == "Wk" else metrics.we_gain(1.0)
+    assert abs(h[0]) == pytest.approx(gain, rel=5e-3)
+    # a bad rate is refused before the cache is reached
+    with pytest.raises(ParameterError, match=r"fs must be > 0 Hz, got 0"):
+        sos_of(0.0)
+
+
+def test_filtering_with_a_cached_design_equals_a_fresh_design() -> None:
+    from halfcar_mj.metrics import iso2631
+
+    a = np.random.default_rng(3).normal(size=3000)
+    for fs in (1000.0, 400.0):
+        ref = signal.sosfilt(np.array(iso2631._design.__wrapped__("Wk", fs)), a)
+        np.testing.assert_array_equal(metrics.wk_filter(a, fs), ref)
+        np.testing.assert_array_equal(metrics.wk_filter(a, fs), ref)  # second call: cached
