@@ -6,7 +6,16 @@ x[k+1] = Phi x[k] + Gamma u[k] + E w[k], w the road velocity under each wheel
 (zero over the horizon unless preview is enabled, then as in
 :class:`~halfcar_mj.controllers.preview.PreviewLQR`).
 
-Problem solved at each control instant, over N = horizon / control_dt steps:
+MPC runs at its own control period ``control_dt`` (default 0.01 s), whatever
+the loop's: the loop calls it at its control period (``ctx.control_dt`` in
+:meth:`MPC.prepare`), of which ``control_dt`` must be an integer multiple; MPC
+re-solves on every ``control_dt / ctx.control_dt``-th call and returns the
+force it holds in between. The horizon stays in seconds, so a 1 kHz loop does
+not make the QP ten times longer than at 100 Hz. A scenario's top-level
+``control_dt`` sets the loop's period only; MPC's own is the ``control_dt`` of
+its ``[controllers.mpc]`` options.
+
+Problem solved at each re-solve, over N = horizon / control_dt steps:
 
 .. math::
     \min \sum_{k=0}^{N-1} (x_k' Q x_k + u_k' R u_k) + x_N' P x_N
@@ -64,6 +73,16 @@ def _constraint_rows(params):
     return Ct, Cl, Dl, np.asarray(p.static_tire_load, dtype=float)
 
 
+def _multiple(name: str, value: float, base_name: str, base: float) -> int:
+    """``value / base`` as an integer >= 1, else a ParameterError naming both periods."""
+    ratio = value / base
+    k = round(ratio)
+    if k < 1 or abs(ratio - k) > 1e-9 * max(1.0, ratio):
+        raise ParameterError(f"{name} ({value:g} s) must be an integer multiple of "
+                             f"{base_name} ({base:g} s)")
+    return int(k)
+
+
 class MPC:
     """Constrained linear MPC of the pitch car (OSQP, warm-started).
 
@@ -96,11 +115,14 @@ class MPC:
     lookahead : float
         Look-ahead distance in m for ``preview`` (default 0).
     dt : float
-        Physics step in s the model assumes (0.001).
-    control_every : int
-        Control period in physics steps (10: 100 Hz). :meth:`prepare`
-        re-builds for the loop's rates; until the loop calls it, run with
-        ``simulate(..., control_dt=mpc.control_dt)``.
+        Physics step in s the model assumes (0.001); :meth:`prepare` re-builds
+        for the loop's if it differs.
+    control_dt : float
+        MPC's own control period in s (default 0.01: 100 Hz), an integer
+        multiple of ``dt``: the period of its discrete model, of its QP stages
+        and of its re-solves. It is independent of the loop's control period,
+        which must divide it (:meth:`prepare`); the force is held in between.
+        Until :meth:`prepare` is called every call is a re-solve.
     eps_abs, eps_rel : float
         OSQP tolerances on the scaled problem (1e-3, 1e-3: constraint rows are
         normalised by their limit, so 0.1 % of the travel limit or static load).
@@ -118,13 +140,18 @@ class MPC:
     Attributes
     ----------
     K : numpy.ndarray, shape (2, 8)
-        The discrete LQR gain the unconstrained MPC reduces to.
+        The discrete LQR gain (at ``control_dt``, force held over the period)
+        the unconstrained MPC reduces to.
+    hold : int
+        Loop calls per re-solve, ``control_dt / ctx.control_dt`` (1 until
+        :meth:`prepare`).
     solve_times : list of float
-        OSQP solve time per step, s.
+        OSQP solve time per QP, s.
     step_times, step_cpu_times : list of float
-        Wall and thread-CPU time of one call (pre-check, bound update, solve), s.
+        Wall and thread-CPU time of one re-solve (pre-check, bound update,
+        solve), s; the calls that return the held force are not timed.
     qp_used : list of bool
-        Per call, whether OSQP was called (False: the pre-check's LQ optimum).
+        Per re-solve, whether OSQP was called (False: the pre-check's LQ optimum).
     """
 
     name = "mpc"
@@ -133,7 +160,7 @@ class MPC:
                  lift_off: bool = True, lift_margin: float = 0.0, u_max=DEFAULT_U_MAX,
                  x_max=DEFAULT_X_MAX, Q=None, R=None, soft_weight: float = 1e4,
                  preview: bool = False, lookahead: float = 0.0, dt: float = 0.001,
-                 control_every: int = 10, eps_abs: float = 1e-3, eps_rel: float = 1e-3,
+                 control_dt: float = 0.01, eps_abs: float = 1e-3, eps_rel: float = 1e-3,
                  max_iter: int = 1000, polish: bool = True, precheck: bool = True) -> None:
         from halfcar_mj.params import VehicleParams
 
@@ -164,8 +191,10 @@ class MPC:
         self.corner_x = np.array([self.params.cg_to_front, -self.params.cg_to_rear])
         self._ctx = None
         self._w = None
-        self._build(number("dt", dt, "s", low=0.0, strict=True),
-                    integer("control_every", control_every, low=1))
+        self.hold = 1
+        dt = number("dt", dt, "s", low=0.0, strict=True)
+        control_dt = number("control_dt", control_dt, "s", low=0.0, strict=True)
+        self._build(dt, _multiple("control_dt", control_dt, "dt", dt))
         self.reset()
 
     # ------------------------------------------------------------------ the QP
@@ -224,11 +253,9 @@ class MPC:
         for name, Cg, lower, upper in groups:
             r = Cg.shape[0]
             Cx = sp.kron(sel, Cg)
-            S = sp.lil_matrix((N * r, ns))
-            for k in range(N):
-                for i in range(r):
-                    S[k * r + i, k * nc + col + i] = 1.0  # stage-major slacks
-            S = S.tocsc()
+            # stage-major slacks: row k r + i is slack k nc + col + i
+            S = sp.kron(sp.eye(N), sp.hstack([sp.csc_matrix((r, col)), sp.eye(r),
+                                              sp.csc_matrix((r, nc - col - r))]), format="csc")
             low_b = np.tile(np.broadcast_to(lower, (r,)), N)
             up_b = np.tile(np.broadcast_to(upper, (r,)), N)
             if np.any(np.isfinite(low_b)):
@@ -316,23 +343,43 @@ class MPC:
         self._w, self._mask = w, np.arange(self.N + 1)[:, None] < self.n_preview[None, :]
 
     def prepare(self, ctx) -> None:
-        """Re-build for the loop's rates; read the road ahead when ``preview`` is on.
+        """Fit the loop: hold between re-solves, re-build for its physics step, read the road.
+
+        MPC keeps its own ``control_dt``; the loop calls it every
+        ``ctx.control_dt``, so it re-solves on every ``hold = control_dt /
+        ctx.control_dt``-th call and holds its force in between. The model and
+        the QP are re-built only if the loop's physics step ``ctx.dt`` differs
+        from ``dt``. With ``preview`` on, the road ahead is read from ``ctx``.
 
         Parameters
         ----------
         ctx : RunContext
-            The loop's run context (``dt``, ``control_dt``, ``speed``, ``road_z``).
+            The loop's run context (``dt``, ``control_dt`` in s, ``speed`` in
+            m/s, ``road_z`` in m).
+
+        Raises
+        ------
+        ParameterError
+            If ``control_dt`` is not an integer multiple of the loop's control
+            period ``ctx.control_dt`` (the message names both).
         """
-        every = int(round(ctx.control_dt / ctx.dt))
-        if abs(ctx.dt - self.dt) > 1e-12 or every != self.control_every:
-            self._build(float(ctx.dt), every)
+        loop_dt = number("ctx.dt", ctx.dt, "s", low=0.0, strict=True)
+        loop_cdt = number("ctx.control_dt", ctx.control_dt, "s", low=0.0, strict=True)
+        hold = _multiple("mpc control_dt", self.control_dt, "the loop's control period",
+                         loop_cdt)
+        if abs(loop_dt - self.dt) > 1e-12 * self.dt:
+            self._build(loop_dt, _multiple("mpc control_dt", self.control_dt,
+                                           "the physics timestep", loop_dt))
+        self.hold = hold
         if self.preview:
             self._preview_table(ctx)
         self._ctx = ctx
 
     def reset(self) -> None:
-        """Clear the step counter, timings and violation records (the warm start stays)."""
-        self._k = 0
+        """Clear the step counters, held force, timings and violations (the warm start stays)."""
+        self._k = 0  # re-solves so far
+        self._calls = 0  # loop calls so far
+        self._u_held = np.zeros(2)
         self.solve_times: list[float] = []
         self.step_times: list[float] = []
         self.step_cpu_times: list[float] = []
@@ -344,7 +391,10 @@ class MPC:
         self.skipped_steps = 0
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """First move of the constrained plan, in N.
+        """First move of the constrained plan, in N, re-solved every ``control_dt``.
+
+        On the calls between re-solves (``hold > 1``) the force of the last
+        re-solve is returned unchanged.
 
         Parameters
         ----------
@@ -358,6 +408,16 @@ class MPC:
             feasible, so this means a numerical failure), or ``preview`` is on
             without :meth:`prepare`.
         """
+        call = self._calls
+        self._calls += 1
+        if call % self.hold:
+            return self._u_held.copy()
+        u = self._solve(obs)
+        self._u_held = u
+        return u.copy()
+
+    def _solve(self, obs: np.ndarray) -> np.ndarray:
+        """One re-solve: the constrained plan's first move from this observation, N."""
         t0 = time.perf_counter()
         c0 = time.thread_time()
         n = 8
@@ -400,7 +460,7 @@ class MPC:
                 self.skipped_steps += 1
                 self._warm_ok = False
                 self._k += 1
-                return uu[:2]
+                return np.array(uu[:2])
         self._solver.update(l=lo, u=hi)
         if not self._warm_ok:  # previous step skipped the QP: start from the LQ rollout
             z0 = self._Zx @ x0 + (self._Zw @ wf if wf is not None else 0.0)
@@ -443,6 +503,7 @@ class MPC:
 
         return {
             "horizon": self.horizon, "steps": self.N, "control_dt": self.control_dt,
+            "hold": self.hold,
             "travel_limit": self.travel_limit, "lift_off": self.lift_off,
             "lift_margin": self.lift_margin, "u_max": self.u_max.tolist(),
             "x_max": self.x_max.tolist(), "soft_weight": self.soft_weight,

@@ -1,9 +1,13 @@
 """Constrained MPC: equals the LQ solution when nothing binds; holds constraints in MuJoCo.
 
-Today's simulate does not call prepare(ctx): these runs pass the MPC's own
-control period (``control_dt=mpc.control_dt``), and the preview run builds the
-run context itself (tests/unit/test_preview.py's helper).
+MPC runs at its own control period (``control_dt``, default 0.01 s) and holds
+its force between re-solves whatever the loop's rate; some runs here still
+pass the loop ``control_dt=mpc.control_dt`` (one call per re-solve).
 """
+
+import subprocess
+import sys
+import time
 
 import control
 import numpy as np
@@ -12,6 +16,7 @@ import pytest
 from halfcar_mj import ParameterError
 from halfcar_mj.controllers.base import OBS_SIZE, state_to_obs
 from halfcar_mj.controllers.mpc import MPC
+from halfcar_mj.controllers.preview import held_euler
 from halfcar_mj.simulate import simulate
 from tests.unit.test_preview import run_context
 
@@ -75,7 +80,117 @@ def test_preview_mpc_reads_the_run_context():
     ({"travel_limit": -0.1}, "travel_limit must be > 0"),
     ({"lift_margin": 2.0}, "lift_margin must be <= 1"),
     ({"u_max": [1.0, 2.0, 3.0]}, "u_max must be 2 numbers"),
+    ({"control_dt": 0.0}, "control_dt must be > 0"),
+    ({"control_dt": 0.0015},
+     r"control_dt \(0.0015 s\) must be an integer multiple of dt \(0.001 s\)"),
+    ({"control_dt": 0.0005}, r"control_dt \(0.0005 s\) must be an integer multiple"),
 ])
 def test_bad_options(kwargs, needle):
     with pytest.raises(ParameterError, match=needle):
         MPC(**kwargs)
+
+
+# ------------------------------------------------------------ its own control period
+
+
+def test_unconstrained_mpc_is_the_discrete_lqr_at_its_own_period():
+    # 50 Hz: the model, the QP and the pre-check's LQR are all at 0.02 s
+    rng = np.random.default_rng(7)
+    qp = MPC(control_dt=0.02, travel_limit=None, lift_off=False, precheck=False,
+             eps_abs=1e-10, eps_rel=1e-10, max_iter=20000)
+    assert qp.N == 25 and qp.control_every == 20
+    Phi, Gam, _ = held_euler(qp.A, qp.B, qp.B1, 0.001, 20)
+    np.testing.assert_allclose(qp.Phi, Phi, rtol=0, atol=0)
+    K, _, _ = control.dlqr(Phi, Gam, qp.Q, qp.R)
+    np.testing.assert_allclose(qp.K, K, rtol=1e-12)
+    K100, _, _ = control.dlqr(*held_euler(qp.A, qp.B, qp.B1, 0.001, 10)[:2], qp.Q, qp.R)
+    assert np.abs(K - K100).max() > 1e-3 * np.abs(K).max()  # another period, another gain
+    fast = MPC(control_dt=0.02)  # default constraints, far from binding here
+    for _ in range(4):
+        x = rng.normal(size=8) * SCALE * 0.3
+        obs = state_to_obs() @ x
+        ref = -K @ x
+        assert np.abs(qp(obs) - ref).max() <= 1e-6 * np.abs(ref).max()
+        np.testing.assert_allclose(fast(obs), ref, rtol=1e-12)
+    assert fast.settings()["unconstrained_steps"] == 4
+
+
+def test_held_force_is_held_between_resolves():
+    mpc = MPC(travel_limit=0.06)  # 100 Hz on a loop at every 1 kHz physics step
+    res = simulate(mpc, "seed", duration=1.0)
+    s = res.controller_settings
+    assert res.control_dt == pytest.approx(0.001) and s["control_dt"] == pytest.approx(0.01)
+    assert s["hold"] == 10
+    n = res.t.size
+    blocks = res.u_cmd[: n // 10 * 10].reshape(-1, 10, 2)
+    # every 10-step block is one constant force ...
+    np.testing.assert_array_equal(blocks, np.repeat(blocks[:, :1], 10, axis=1))
+    # ... and the force moves from block to block (it is re-solved, not frozen)
+    assert np.count_nonzero(np.abs(np.diff(blocks[:, 0], axis=0)).max(axis=1) > 1.0) > 50
+    assert len(mpc.qp_used) == -(-n // 10)  # one re-solve per 10 loop calls
+    # the same run with the loop at MPC's own period gives the same forces
+    same = simulate(MPC(travel_limit=0.06), "seed", duration=1.0, control_dt=0.01)
+    np.testing.assert_allclose(same.u_cmd, res.u_cmd, rtol=1e-9, atol=1e-6)
+
+
+def test_period_comes_from_its_options_not_the_scenario():
+    # the loop at 200 Hz (the run's control_dt) leaves MPC at its 100 Hz: hold 2
+    res = simulate("mpc", "seed", duration=0.2, control_dt=0.005)
+    assert res.controller_settings["control_dt"] == pytest.approx(0.01)
+    assert res.controller_settings["hold"] == 2
+    # its own option ([controllers.mpc] control_dt) sets it
+    res = simulate("mpc", "seed", duration=0.2, controller_options={"control_dt": 0.02})
+    s = res.controller_settings
+    assert s["control_dt"] == pytest.approx(0.02) and s["hold"] == 20 and s["steps"] == 25
+
+
+def test_loop_period_that_does_not_divide_its_own_is_refused():
+    mpc = MPC()
+    with pytest.raises(ParameterError, match=r"^mpc control_dt \(0.01 s\) must be an integer "
+                       r"multiple of the loop's control period \(0.003 s\)$"):
+        mpc.prepare(run_context(duration=0.1, control_every=3))
+    with pytest.raises(ParameterError, match=r"the loop's control period \(0.02 s\)"):
+        mpc.prepare(run_context(duration=0.1, control_every=20))  # the loop slower than MPC
+    with pytest.raises(ParameterError, match=r"mpc control_dt \(0.01 s\) must be an integer"):
+        simulate("mpc", "seed", duration=0.1, control_dt=0.004)
+    mpc.prepare(run_context(duration=0.1, control_every=5))
+    assert mpc.hold == 2
+
+
+def test_prepare_rebuilds_for_another_physics_step():
+    mpc = MPC()
+    mpc.prepare(run_context(duration=0.1, dt=0.0005, control_every=1))
+    assert mpc.dt == 0.0005 and mpc.control_every == 20 and mpc.hold == 20
+    assert mpc.control_dt == pytest.approx(0.01) and mpc.N == 50
+    Phi, _, _ = held_euler(mpc.A, mpc.B, mpc.B1, 0.0005, 20)
+    np.testing.assert_array_equal(mpc.Phi, Phi)
+
+
+@pytest.mark.slow
+def test_osqp_is_imported_on_first_use():
+    code = ("import sys, halfcar_mj, halfcar_mj.controllers.mpc as m; "
+            "assert 'osqp' not in sys.modules, 'import'; m.MPC(); "
+            "assert 'osqp' in sys.modules, 'build'")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+
+
+@pytest.mark.slow
+def test_seed_run_within_30x_of_lqr():
+    # the seed scenario's loop runs every 1 kHz physics step; MPC re-solves at 100 Hz
+    simulate("lqr", "seed", duration=0.1)
+    simulate("mpc", "seed", duration=0.1)
+
+    def best(name):
+        times = []
+        for _ in range(2):
+            t0 = time.perf_counter()
+            res = simulate(name, "seed")
+            times.append(time.perf_counter() - t0)
+        return min(times), res
+
+    t_lqr, lqr = best("lqr")
+    t_mpc, mpc = best("mpc")
+    assert mpc.t.size == lqr.t.size == 12000 and mpc.controller_settings["hold"] == 10
+    assert t_mpc <= 30.0 * t_lqr, (t_mpc, t_lqr)
