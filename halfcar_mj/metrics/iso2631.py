@@ -169,6 +169,58 @@ def _sosfilt(sos: np.ndarray, x: np.ndarray, axis: int = 0) -> np.ndarray:
     return signal.sosfilt(np.array(sos), x, axis=axis)
 
 
+#: Largest stack (signals x samples) :func:`filter_batch` filters in one call (64 MiB).
+_BATCH_ELEMENTS = 1 << 23
+
+
+def filter_batch(name: str, fs: float, signals: list) -> list[np.ndarray]:
+    """Apply one ISO 2631-1 weighting to many signals with one ``sosfilt`` call.
+
+    The signals (of any lengths) are stacked as the rows of one array,
+    zero-padded at the end to the longest, and filtered along the sample axis
+    with the cached design of ``name`` at ``fs``; row i is cut back to its
+    length. The filter is causal and starts from rest, so the padding never
+    reaches a kept sample, and each row equals :func:`wk_filter` /
+    :func:`we_filter` of that signal alone (bit for bit with scipy 1.17). The
+    stack is split into pieces of at most 2^23 elements (64 MiB).
+
+    Parameters
+    ----------
+    name : str
+        ``"Wk"`` (vertical, m/s^2) or ``"We"`` (rotational, rad/s^2).
+    fs : float
+        Common sampling rate of the signals, Hz (>= 50 for Wk, >= 4 for We).
+    signals : list of array_like, each shape (N_i,)
+        Uniformly sampled accelerations, in m/s^2 (Wk) or rad/s^2 (We).
+
+    Returns
+    -------
+    list of numpy.ndarray, each shape (N_i,)
+        The weighted signals, in the unit of the input, in input order.
+    """
+    if name not in _WEIGHTINGS:
+        raise ParameterError(f"name must be one of {sorted(_WEIGHTINGS)}, got {name!r}")
+    sos = _sos(name, fs)
+    unit = "m/s^2" if name == "Wk" else "rad/s^2"
+    arrays = [_array(f"signals[{i}]", a, unit, shape=(None,)) for i, a in enumerate(signals)]
+    out: list[np.ndarray] = []
+    start = 0
+    while start < len(arrays):
+        stop = start + 1
+        longest = arrays[start].size
+        while stop < len(arrays) and (stop - start + 1) * max(longest, arrays[stop].size) \
+                <= _BATCH_ELEMENTS:
+            longest = max(longest, arrays[stop].size)
+            stop += 1
+        stack = np.zeros((stop - start, longest))
+        for row, a in enumerate(arrays[start:stop]):
+            stack[row, :a.size] = a
+        weighted = _sosfilt(sos, stack, axis=-1)
+        out.extend(weighted[row, :a.size] for row, a in enumerate(arrays[start:stop]))
+        start = stop
+    return out
+
+
 def _vdv_of(aw: np.ndarray, fs: float) -> float:
     """``(integral aw^4 dt) ** (1/4)`` by the trapezoidal rule, of an already weighted signal."""
     from scipy import integrate

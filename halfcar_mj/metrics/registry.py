@@ -64,6 +64,12 @@ class Signals:
         Wheel off the ground, bool.
     energy : numpy.ndarray, shape (n_c,)
         Actuator energy ``integral |power| dt`` per corner, J.
+    wk_z_c_acc : numpy.ndarray or None
+        ``z_c_acc`` with the ISO 2631-1 Wk weighting, m/s^2 (None: not filtered
+        yet; the metrics then filter it themselves, see :func:`weighted`).
+    we_phi_acc, we_roll_acc : numpy.ndarray or None
+        ``phi_acc`` and ``roll_acc`` with the We weighting, rad/s^2 (None: not
+        filtered yet, or no pitch / roll).
     """
 
     t: np.ndarray
@@ -83,6 +89,9 @@ class Signals:
     dtl: np.ndarray
     off: np.ndarray
     energy: np.ndarray
+    wk_z_c_acc: np.ndarray | None = None
+    we_phi_acc: np.ndarray | None = None
+    we_roll_acc: np.ndarray | None = None
 
     @property
     def fs(self) -> float:
@@ -128,11 +137,39 @@ class _Family:
     needs: str | None = None  # "pitch" or "roll"
 
 
+#: The weighted signals of :class:`Signals`: field -> (source field, ISO 2631-1 weighting).
+WEIGHTED: dict[str, tuple[str, str]] = {"wk_z_c_acc": ("z_c_acc", "Wk"),
+                                        "we_phi_acc": ("phi_acc", "We"),
+                                        "we_roll_acc": ("roll_acc", "We")}
+
+
+def weighted(s: Signals, field: str) -> np.ndarray:
+    """A frequency-weighted signal of a run: the filtered one it carries, else filtered here.
+
+    Parameters
+    ----------
+    s : Signals
+        The run's signals.
+    field : str
+        One of :data:`WEIGHTED` (``"wk_z_c_acc"``, ``"we_phi_acc"``, ``"we_roll_acc"``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        The weighted acceleration, m/s^2 (Wk) or rad/s^2 (We).
+    """
+    given = getattr(s, field)
+    if given is not None:
+        return given
+    source, name = WEIGHTED[field]
+    return iso2631.filter_batch(name, s.fs, [getattr(s, source)])[0]
+
+
 def _awv(s: Signals) -> float:
     return iso2631.point_vibration_total(
-        iso2631.weighted_rms(s.z_c_acc, s.fs),
-        None if s.phi_acc is None else iso2631.iso2631_awe_pitch(s.phi_acc, s.fs),
-        None if s.roll_acc is None else iso2631.iso2631_awe_roll(s.roll_acc, s.fs))
+        rms(weighted(s, "wk_z_c_acc")),
+        None if s.phi_acc is None else rms(weighted(s, "we_phi_acc")),
+        None if s.roll_acc is None else rms(weighted(s, "we_roll_acc")))
 
 
 _FAMILIES: tuple[_Family, ...] = (
@@ -160,16 +197,17 @@ _FAMILIES: tuple[_Family, ...] = (
     _Family("rms_roll_acc", "rad/s^2", "RMS body roll acceleration", "RMS of ``roll_acc``",
             lambda s: rms(s.roll_acc), needs="roll"),
     _Family("iso2631_awk", "m/s^2", "ISO 2631-1 Wk-weighted RMS vertical acceleration at the CG",
-            "Wk-weighted RMS of ``z_c_acc``", lambda s: iso2631.weighted_rms(s.z_c_acc, s.fs)),
+            "Wk-weighted RMS of ``z_c_acc``", lambda s: rms(weighted(s, "wk_z_c_acc"))),
     _Family("iso2631_vdv", "m/s^1.75",
             "ISO 2631-1 vibration dose value of the Wk-weighted CG acceleration",
-            "VDV of the Wk-weighted ``z_c_acc``", lambda s: iso2631.vdv(s.z_c_acc, s.fs)),
+            "VDV of the Wk-weighted ``z_c_acc``",
+            lambda s: iso2631._vdv_of(weighted(s, "wk_z_c_acc"), s.fs)),
     _Family("iso2631_awe_pitch", "rad/s^2",
             "ISO 2631-1 We-weighted RMS pitch acceleration", "We-weighted RMS of ``phi_acc``",
-            lambda s: iso2631.iso2631_awe_pitch(s.phi_acc, s.fs), needs="pitch"),
+            lambda s: rms(weighted(s, "we_phi_acc")), needs="pitch"),
     _Family("iso2631_awe_roll", "rad/s^2",
             "ISO 2631-1 We-weighted RMS roll acceleration", "We-weighted RMS of ``roll_acc``",
-            lambda s: iso2631.iso2631_awe_roll(s.roll_acc, s.fs), needs="roll"),
+            lambda s: rms(weighted(s, "we_roll_acc")), needs="roll"),
     _Family("iso2631_av", "m/s^2",
             "ISO 2631-1 point vibration total value at the CG over z, pitch and roll "
             "(k = 1, 0.40, 0.63 m/rad)",

@@ -1,8 +1,15 @@
-"""Every scalar metric of one simulation result, for any vehicle (:func:`summary`)."""
+"""Every scalar metric of one simulation result, for any vehicle (:func:`summary`), or of many.
+
+:func:`summaries` gives :func:`summary` of every result of a batch with one
+ISO 2631-1 filter call per weighting and sampling rate over all the results'
+signals (stacked), instead of a filter design and call per signal.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -11,8 +18,15 @@ from scipy import integrate
 from halfcar_mj import _checks
 from halfcar_mj.cost import cost_vector, times
 from halfcar_mj.errors import ParameterError
+from halfcar_mj.metrics import iso2631
 from halfcar_mj.metrics._arrays import _array
-from halfcar_mj.metrics.registry import PITCH_CORNERS, Signals, metric_specs, metric_table
+from halfcar_mj.metrics.registry import (
+    PITCH_CORNERS,
+    WEIGHTED,
+    Signals,
+    metric_specs,
+    metric_table,
+)
 
 #: Corner names by corner count, for a result without a layout (see :func:`summary`).
 _DEFAULT_CORNERS = {1: ("",), 4: ("front_left", "front_right", "rear_left", "rear_right")}
@@ -212,13 +226,99 @@ def summary(result: Any, W: Any, R: Any) -> dict[str, float]:
         roll signal that contradicts ``layout.body_dofs``, or a sample rate
         below 50 Hz (the Wk weighting needs it).
     """
-    sig, corners, has_pitch, has_roll = signals(result, W, R)
+    checked = signals(result, W, R)
+    return _evaluate(_weigh([checked[0]])[0], *checked[1:])
+
+
+def _evaluate(sig: Signals, corners: tuple[str, ...], has_pitch: bool,
+              has_roll: bool) -> dict[str, float]:
+    """Every metric of one run's signals, in registry order; nan is refused."""
     out: dict[str, float] = {}
     for metric in metric_specs(corners, has_pitch, has_roll):
         value = float(metric.function(sig))
         if math.isnan(value):
             raise ParameterError(f"metric {metric.name} evaluated to nan")
         out[metric.name] = value
+    return out
+
+
+def _weigh(sigs: list[Signals]) -> list[Signals]:
+    """The signals with their ISO 2631-1 weighted accelerations filled in.
+
+    One :func:`~halfcar_mj.metrics.iso2631.filter_batch` call per (weighting,
+    sampling rate) over every run's signal: the pitch and roll accelerations
+    share the We call.
+    """
+    jobs: dict[tuple[str, float], list[tuple[int, str]]] = {}
+    for i, sig in enumerate(sigs):
+        for field, (source, name) in WEIGHTED.items():
+            if getattr(sig, source) is not None:
+                jobs.setdefault((name, sig.fs), []).append((i, field))
+    filled: list[dict[str, np.ndarray]] = [{} for _ in sigs]
+    for (name, fs), members in jobs.items():
+        src = [getattr(sigs[i], WEIGHTED[field][0]) for i, field in members]
+        for (i, field), w in zip(members, iso2631.filter_batch(name, fs, src), strict=True):
+            filled[i][field] = w
+    return [dataclasses.replace(sig, **f) for sig, f in zip(sigs, filled, strict=True)]
+
+
+def summaries(results: Sequence[Any], weights: Sequence[tuple[Any, Any]]) -> list[dict[str, float]]:
+    """:func:`summary` of every result of a batch, with the comfort filters run once for all.
+
+    Every result is checked and read as :func:`summary` does; the ISO 2631-1
+    Wk and We weightings are then applied with one ``sosfilt`` call per
+    weighting and sampling rate over all the results' accelerations, stacked
+    (:func:`~halfcar_mj.metrics.iso2631.filter_batch`), not one design and
+    call per signal. The results may be of different vehicles, lengths and
+    sampling rates. Entry i equals ``summary(results[i], *weights[i])`` (the
+    same operations on each signal: equal to the last bit with scipy 1.17).
+
+    Parameters
+    ----------
+    results : sequence of SimResult (or objects as :func:`summary` reads)
+        The runs.
+    weights : sequence of (W, R) pairs
+        One pair per result: ``W`` (4 n_c, 4 n_c) the cost-vector weight and
+        ``R`` (n_c, n_c) the force weight in 1/N^2 of that result's vehicle
+        (``Scenario.weights()``, :func:`halfcar_mj.cost.bryson_weights`).
+
+    Returns
+    -------
+    list of dict[str, float]
+        One :func:`summary` dict per result, in order.
+
+    Raises
+    ------
+    ParameterError
+        If ``weights`` does not hold one (W, R) pair per result, or for any
+        result :func:`summary` refuses (the message starts ``results[i]:``).
+    """
+    if isinstance(results, (str, bytes)) or not isinstance(results, Sequence):
+        raise ParameterError(f"results must be a sequence of simulation results, got "
+                             f"{type(results).__name__}")
+    if isinstance(weights, (str, bytes)) or not isinstance(weights, Sequence) or \
+            len(weights) != len(results):
+        got = len(weights) if isinstance(weights, Sequence) else type(weights).__name__
+        raise ParameterError(f"weights must be a sequence of {len(results)} (W, R) pairs, one "
+                             f"per result, got {got}")
+    checked = []
+    for i, (res, pair) in enumerate(zip(results, weights, strict=True)):
+        try:
+            W, R = pair
+        except (TypeError, ValueError):
+            raise ParameterError(f"weights[{i}] must be a (W, R) pair, got "
+                                 f"{_checks.show(pair)}") from None
+        try:
+            checked.append(signals(res, W, R))
+        except ParameterError as exc:
+            raise ParameterError(f"results[{i}]: {exc}") from None
+    sigs = _weigh([c[0] for c in checked])
+    out = []
+    for i, (sig, c) in enumerate(zip(sigs, checked, strict=True)):
+        try:
+            out.append(_evaluate(sig, *c[1:]))
+        except ParameterError as exc:
+            raise ParameterError(f"results[{i}]: {exc}") from None
     return out
 
 
