@@ -51,20 +51,14 @@ def _scenario(spec: dict):
                     source="<league>")
 
 
-def run_case(spec: dict) -> dict[str, float]:
-    """Run one league spec (simulate + metrics.summary); return its metrics.
+#: Samples of simulated results held for one batched summary (about 200 MB at most).
+_PENDING_SAMPLES = 250_000
 
-    Controllers are cached per process (a few), so a batch of one candidate's
-    roads designs it once.
 
-    Parameters
-    ----------
-    spec : dict
-        A league run spec.
-    """
+def _simulate(spec: dict):
+    """Run one league spec: its SimResult and its metric weights (W, R)."""
     from halfcar_mj import road
     from halfcar_mj.controllers import make
-    from halfcar_mj.metrics import summary
     from halfcar_mj.simulate import simulate
 
     sc = _scenario(spec)
@@ -82,33 +76,96 @@ def run_case(spec: dict) -> dict[str, float]:
     profile = road.make(opts.pop("kind"), **opts)
     res = simulate(ctrl, sc, road=profile, speed=spec["speed"], duration=spec["duration"],
                    control_dt=spec["control_dt"])
-    return summary(res, *sc.weights())
+    return res, sc.weights()
+
+
+def run_case(spec: dict) -> dict[str, float]:
+    """Run one league spec (simulate + metrics.summary); return its metrics.
+
+    Controllers are cached per process (a few), so a batch of one candidate's
+    roads designs it once.
+
+    Parameters
+    ----------
+    spec : dict
+        A league run spec.
+    """
+    from halfcar_mj.metrics import summary
+
+    res, weights = _simulate(spec)
+    return summary(res, *weights)
+
+
+def _summarise(pending: list, outcome: dict) -> None:
+    """Summaries of the pending (index, result, weights, seconds, cpu) runs, into ``outcome``.
+
+    One :func:`halfcar_mj.metrics.summaries` call for all (its time shared
+    among them); if it refuses, each run is summarised alone and a run whose
+    summary fails gets that one-line error.
+    """
+    from halfcar_mj.metrics import summaries, summary
+
+    if not pending:
+        return
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        found = [(m, None) for m in summaries([p[1] for p in pending], [p[2] for p in pending])]
+    except Exception:  # noqa: BLE001 - one result refuses: summarise each alone
+        found = []
+        for _, res, weights, _, _ in pending:
+            try:
+                found.append((summary(res, *weights), None))
+            except Exception as exc:  # noqa: BLE001 - every failure is data here
+                found.append((None, one_line(exc)))
+    wall = (time.perf_counter() - t0) / len(pending)
+    cpu = (time.process_time() - c0) / len(pending)
+    for (i, _, _, seconds, cpu_s), (metrics, error) in zip(pending, found, strict=True):
+        outcome[i] = ("ok" if error is None else "failed", metrics, error, seconds + wall,
+                      cpu_s + cpu)
+    pending.clear()
 
 
 def run_batch(specs: list[dict]) -> list[dict]:
-    """Run league specs one after the other; one store row per spec.
+    """Run league specs one after the other and summarise them together; one row per spec.
 
-    A run that raises is returned with ``status = "failed"`` and its one-line error.
+    Each spec is simulated alone (as :func:`run_case`); the results are
+    summarised in groups with :func:`halfcar_mj.metrics.summaries` (one ISO
+    2631 filter call per group; a group holds at most 250 000 samples of
+    results), which equals :func:`run_case`'s metrics. A run that raises is
+    returned with ``status = "failed"`` and its one-line error. ``seconds`` and
+    ``cpu_seconds`` are the run's simulation plus its share of its group's
+    summary.
 
     Parameters
     ----------
     specs : list of dict
         League run specs (with ``key``).
     """
-    rows = []
     worker = f"{socket.gethostname()}:{os.getpid()}"
-    for spec in specs:
+    outcome: dict[int, tuple] = {}  # index -> (status, metrics, error, seconds, cpu)
+    pending: list[tuple] = []
+    held = 0
+    for i, spec in enumerate(specs):
         t0, c0 = time.perf_counter(), time.process_time()
-        metrics, error = None, None
         try:
-            metrics = run_case(spec)
-            status = "ok"
+            res, weights = _simulate(spec)
         except Exception as exc:  # noqa: BLE001 - every failure is data here
-            status, error = "failed", one_line(exc)
+            outcome[i] = ("failed", None, one_line(exc), time.perf_counter() - t0,
+                          time.process_time() - c0)
+            continue
+        pending.append((i, res, weights, time.perf_counter() - t0, time.process_time() - c0))
+        held += res.t.size
+        if held >= _PENDING_SAMPLES:
+            _summarise(pending, outcome)
+            held = 0
+    _summarise(pending, outcome)
+    rows = []
+    for i, spec in enumerate(specs):
+        status, metrics, error, seconds, cpu = outcome[i]
         rows.append({
             "key": spec["key"], "status": status, "controller": spec["controller"],
             "spec": spec, "metrics": metrics, "error": error,
-            "seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0,
+            "seconds": seconds, "cpu_seconds": cpu,
             "finished_at": datetime.now(UTC).isoformat(timespec="milliseconds"),
             "sweep": spec.get("league", {}).get("name"), "case_id": None, "worker": worker,
         })

@@ -123,13 +123,15 @@ def run_batch(specs: list[dict]) -> list[dict]:
     """Run specs together on :func:`halfcar_mj.batch.simulate_many`; one row per spec.
 
     The runs of a task are stepped as one batch (a model compile per run without
-    the display textures, one Batch per group of like runs); each run's metrics
-    equal :func:`run_spec`'s (simulate_many equals simulate). A run that fails
+    the display textures, one Batch per group of like runs) and summarised as one
+    (:func:`halfcar_mj.metrics.summaries`: one ISO 2631 filter call for all);
+    each run's metrics equal :func:`run_spec`'s (simulate_many equals simulate,
+    summaries equals summary). A run that fails
     (bad input, divergence, physical bounds) is run again alone by
     :func:`run_spec` and returned with ``status = "failed"`` and simulate's
     one-line error; the others are unaffected. ``seconds`` and ``cpu_seconds``
     of a batched run are its share of the batch (its own preparation plus the
-    batch's time over its runs).
+    batch's simulation and summary time over its runs).
 
     Parameters
     ----------
@@ -138,7 +140,7 @@ def run_batch(specs: list[dict]) -> list[dict]:
     """
     from halfcar_mj.batch import RunFailure, simulate_many
     from halfcar_mj.errors import HalfcarError
-    from halfcar_mj.metrics import summary
+    from halfcar_mj.metrics import summaries, summary
 
     worker = f"{socket.gethostname()}:{os.getpid()}"
     outcome: dict[int, tuple] = {}  # index -> (status, metrics, error, seconds, cpu)
@@ -159,18 +161,30 @@ def run_batch(specs: list[dict]) -> list[dict]:
         results = [None] * len(prepared)
     share = ((time.perf_counter() - t0) / max(1, len(prepared)),
              (time.process_time() - c0) / max(1, len(prepared)))
+    done = []  # (index, result, weights) of the runs simulate_many finished
     for (i, _, weights), res in zip(prepared, results):
-        t1, c1 = time.perf_counter(), time.process_time()
         if res is None or isinstance(res, RunFailure):
             outcome[i] = None  # type: ignore[assignment]
-            continue
-        try:
-            metrics = summary(res, *weights)
-        except Exception:  # noqa: BLE001 - run alone for simulate's own error
+        else:
+            done.append((i, res, weights))
+    t1, c1 = time.perf_counter(), time.process_time()
+    try:
+        all_metrics = summaries([d[1] for d in done], [d[2] for d in done])
+    except Exception:  # noqa: BLE001 - a result summary refuses: find it below
+        all_metrics = []
+        for _, res, weights in done:
+            try:
+                all_metrics.append(summary(res, *weights))
+            except Exception:  # noqa: BLE001 - run alone for simulate's own error
+                all_metrics.append(None)
+    summed = ((time.perf_counter() - t1) / max(1, len(done)),
+              (time.process_time() - c1) / max(1, len(done)))
+    for (i, _, _), metrics in zip(done, all_metrics, strict=True):
+        if metrics is None:
             outcome[i] = None  # type: ignore[assignment]
             continue
-        outcome[i] = ("ok", metrics, None, spent[i][0] + share[0] + time.perf_counter() - t1,
-                      spent[i][1] + share[1] + time.process_time() - c1)
+        outcome[i] = ("ok", metrics, None, spent[i][0] + share[0] + summed[0],
+                      spent[i][1] + share[1] + summed[1])
     rows = []
     for i, spec in enumerate(specs):
         if outcome.get(i) is None:  # failed (or not batchable): run it alone, as before
