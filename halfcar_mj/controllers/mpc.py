@@ -53,24 +53,28 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from halfcar_mj._checks import boolean, integer, number, vector
+from halfcar_mj import cost
+from halfcar_mj._checks import boolean, integer, number
 from halfcar_mj.analytic import matrices
-from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, _check_weight, bryson_weights
+from halfcar_mj.controllers.lqr import _check_weight
 from halfcar_mj.controllers.preview import held_euler
 from halfcar_mj.errors import ParameterError, SimulationError
 
 
-def _constraint_rows(params):
-    """Travel rows Ct and tire-load rows (Cl over x, Dl over w) and the static loads."""
-    n = 8
-    e = np.eye(n)
-    p = params
-    Ct = e[[0, 1]]
-    kt = np.array([p.front_tire_stiffness, p.rear_tire_stiffness])
-    ct = np.array([p.front_tire_damping, p.rear_tire_damping])
-    Cl = -kt[:, None] * e[[2, 3]] - ct[:, None] * e[[6, 7]]
+def _constraint_rows(lay):
+    """Travel rows Ct and tire-load rows (Cl over x, Dl over w) and the static loads.
+
+    The relative state is [travel, tire deflection, corner velocity, wheel
+    velocity], one entry per corner in each block (the pitch car's Table 1).
+    """
+    nc = lay.n_corners
+    e = np.eye(lay.n_states)
+    Ct = e[:nc]
+    kt = np.array([c.tire_stiffness for c in lay.corners])
+    ct = np.array([c.tire_damping for c in lay.corners])
+    Cl = -kt[:, None] * e[nc:2 * nc] - ct[:, None] * e[3 * nc:4 * nc]
     Dl = np.diag(ct)
-    return Ct, Cl, Dl, np.asarray(p.static_tire_load, dtype=float)
+    return Ct, Cl, Dl, np.asarray(lay.static_tire_load, dtype=float)
 
 
 def _multiple(name: str, value: float, base_name: str, base: float) -> int:
@@ -84,12 +88,18 @@ def _multiple(name: str, value: float, base_name: str, base: float) -> int:
 
 
 class MPC:
-    """Constrained linear MPC of the pitch car (OSQP, warm-started).
+    """Constrained linear MPC of the quarter, pitch or roll car (OSQP, warm-started).
+
+    Sizes come from the vehicle's :class:`~halfcar_mj.vehicles.Layout`: n
+    states (its relative state [travel, tire deflection, corner velocity,
+    wheel velocity], one entry per corner in each block) and n_c actuators.
+    The full car (absolute state, 14 entries) is refused.
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Plant the controller is designed for (seed Table 2 when omitted).
+    params : vehicle parameters, optional
+        Plant the controller is designed for (the seed's pitch car, Table 2,
+        when omitted): QuarterCarParams, VehicleParams or RollCarParams.
     horizon : float
         Prediction horizon in s (default 0.5).
     travel_limit : float or None
@@ -98,11 +108,13 @@ class MPC:
         Enforce the no-lift-off constraint (default True).
     lift_margin : float
         Fraction of the static tire load kept as margin, 0..1 (default 0).
-    u_max : float or sequence of 2 floats
+    u_max : float or sequence of n_c floats
         Force limit in N (default 3000, the actuators' ctrlrange); also the
         Bryson bound of R unless ``R`` is given.
-    x_max : sequence of 8 floats
-        Bryson bounds of the states (Q) and the scaling of the QP variables.
+    x_max : sequence of 4 or n floats
+        Bryson bounds of the states (Q) and the scaling of the QP variables:
+        one per block (m, m, m/s, m/s; every corner) or one per state entry
+        (:func:`halfcar_mj.cost.bryson_weights`). Default the LQR's.
     Q, R : numpy.ndarray, optional
         Explicit weights.
     soft_weight : float
@@ -139,7 +151,7 @@ class MPC:
 
     Attributes
     ----------
-    K : numpy.ndarray, shape (2, 8)
+    K : numpy.ndarray, shape (n_c, n)
         The discrete LQR gain (at ``control_dt``, force held over the period)
         the unconstrained MPC reduces to.
     hold : int
@@ -157,28 +169,32 @@ class MPC:
     name = "mpc"
 
     def __init__(self, params=None, horizon: float = 0.5, travel_limit: float | None = 0.05,
-                 lift_off: bool = True, lift_margin: float = 0.0, u_max=DEFAULT_U_MAX,
-                 x_max=DEFAULT_X_MAX, Q=None, R=None, soft_weight: float = 1e4,
+                 lift_off: bool = True, lift_margin: float = 0.0, u_max=cost.DEFAULT_U_MAX,
+                 x_max=cost.DEFAULT_X_MAX, Q=None, R=None, soft_weight: float = 1e4,
                  preview: bool = False, lookahead: float = 0.0, dt: float = 0.001,
                  control_dt: float = 0.01, eps_abs: float = 1e-3, eps_rel: float = 1e-3,
                  max_iter: int = 1000, polish: bool = True, precheck: bool = True) -> None:
         from halfcar_mj.params import VehicleParams
+        from halfcar_mj.vehicles import layout
 
         self.params = VehicleParams() if params is None else params
-        if not isinstance(self.params, VehicleParams):
+        lay = layout(self.params)
+        if not lay.relative_state:
             raise ParameterError(
-                f"mpc supports the pitch car (VehicleParams) only, got "
-                f"{type(self.params).__name__}")
+                f"mpc supports the quarter, pitch and roll cars (relative state), got the "
+                f"{lay.vehicle} car ({type(self.params).__name__})")
+        self.layout = lay
+        self.n, self.nc = n, nc = lay.n_states, lay.n_corners
         self.horizon = number("horizon", horizon, "s", low=0.0, strict=True)
         self.travel_limit = number("travel_limit", travel_limit, "m", low=0.0, strict=True,
                                    allow_none=True)
         self.lift_off = boolean("lift_off", lift_off)
         self.lift_margin = number("lift_margin", lift_margin, low=0.0, high=1.0)
-        self.u_max = vector("u_max", u_max, 2, "N", low=0.0, strict=True, broadcast=True)
-        self.x_max = vector("x_max", x_max, 8, low=0.0, strict=True)
-        Qb, Rb = bryson_weights(self.x_max, self.u_max)
-        self.Q = _check_weight("Q", Qb if Q is None else Q, 8, definite=False)
-        self.R = _check_weight("R", Rb if R is None else R, 2, definite=True)
+        Qb, Rb = cost.bryson_weights(nc, x_max, u_max)  # e = x: Q = W
+        self.x_max = 1.0 / np.sqrt(np.diag(Qb))
+        self.u_max = 1.0 / np.sqrt(np.diag(Rb))
+        self.Q = _check_weight("Q", Qb if Q is None else Q, n, definite=False)
+        self.R = _check_weight("R", Rb if R is None else R, nc, definite=True)
         self.soft_weight = number("soft_weight", soft_weight, low=0.0, strict=True)
         self.preview = boolean("preview", preview)
         self.lookahead = number("lookahead", lookahead, "m", low=0.0)
@@ -188,7 +204,7 @@ class MPC:
         self.polish = boolean("polish", polish)
         self.precheck = boolean("precheck", precheck)
         self.A, self.B, self.B1 = matrices(self.params)
-        self.corner_x = np.array([self.params.cg_to_front, -self.params.cg_to_rear])
+        self.corner_x = np.asarray(lay.corner_x, dtype=float)
         self._ctx = None
         self._w = None
         self.hold = 1
@@ -211,13 +227,13 @@ class MPC:
         self.Phi, self.Gamma, self.E = Phi, Gam, E
         K, P, _ = control.dlqr(Phi, Gam, self.Q, self.R)
         self.K, self.P = np.asarray(K), np.asarray(P)
-        n, m = 8, 2
+        n, m = self.n, self.nc
         Dx, Du = np.diag(self.x_max), np.diag(self.u_max)
         iDx = np.diag(1.0 / self.x_max)
         Phs, Gas, Es = iDx @ Phi @ Dx, iDx @ Gam @ Du, iDx @ E
         self._Es = Es
         Qs, Rs, Ps = Dx @ self.Q @ Dx, Du @ self.R @ Du, Dx @ self.P @ Dx
-        Ct, Cl, Dl, f_static = _constraint_rows(self.params)
+        Ct, Cl, Dl, f_static = _constraint_rows(self.layout)
         self._Dl, self._f_static = Dl, f_static
         groups = []  # (row matrix over x, lower, upper) per stage, soft
         # Rows are normalised by their limit, so a slack is a violation as a fraction
@@ -285,20 +301,21 @@ class MPC:
 
         _, Kw, _ = preview_gains(Phi, Gam, E, self.Q, self.R, N)
         Tx = np.zeros((n * (N + 1), n))
-        Tw = np.zeros((n * (N + 1), 2 * N))
+        nw = E.shape[1]  # road velocities, one per corner
+        Tw = np.zeros((n * (N + 1), nw * N))
         Ux = np.zeros((m * N, n))
-        Uw = np.zeros((m * N, 2 * N))
+        Uw = np.zeros((m * N, nw * N))
         Tx[:n] = np.eye(n)
         Ac = Phi - Gam @ self.K
         for k in range(N):
-            ff = np.zeros((m, 2 * N))
+            ff = np.zeros((m, nw * N))
             for j in range(k, N):
-                ff[:, 2 * j:2 * j + 2] = Kw[j - k]
+                ff[:, nw * j:nw * (j + 1)] = Kw[j - k]
             Ux[k * m:(k + 1) * m] = -self.K @ Tx[k * n:(k + 1) * n]
             Uw[k * m:(k + 1) * m] = -self.K @ Tw[k * n:(k + 1) * n] - ff
             Tx[(k + 1) * n:(k + 2) * n] = Ac @ Tx[k * n:(k + 1) * n]
-            Ew = np.zeros((n, 2 * N))
-            Ew[:, 2 * k:2 * k + 2] = E
+            Ew = np.zeros((n, nw * N))
+            Ew[:, nw * k:nw * (k + 1)] = E
             Tw[(k + 1) * n:(k + 2) * n] = Ac @ Tw[k * n:(k + 1) * n] - Gam @ ff + Ew
         self._Ux0, self._Uw0 = Ux[:m], Uw[:m]
         # Constraint values at stages 1..N, and the force at every stage.
@@ -328,7 +345,7 @@ class MPC:
         road_z = np.asarray(ctx.road_z, dtype=float)
         zc = road_z[::every]
         n_ctrl = zc.shape[0]
-        w = np.zeros((n_ctrl + self.N, 2))
+        w = np.zeros((n_ctrl + self.N, self.nc))
         if n_ctrl > 1:
             w[: n_ctrl - 1] = np.diff(zc, axis=0) / self.control_dt
             w[n_ctrl - 1] = w[n_ctrl - 2]
@@ -337,9 +354,9 @@ class MPC:
             reach = self.lookahead + (self.corner_x.max() - self.corner_x)
             n_prev = np.floor(reach / speed / self.control_dt + 1e-9).astype(int)
         else:
-            n_prev = np.zeros(2, dtype=int)
+            n_prev = np.zeros(self.nc, dtype=int)
         self.n_preview = np.minimum(n_prev, self.N + 1)
-        w = np.vstack([w, np.zeros((1, 2))])
+        w = np.vstack([w, np.zeros((1, self.nc))])
         self._w, self._mask = w, np.arange(self.N + 1)[:, None] < self.n_preview[None, :]
 
     def prepare(self, ctx) -> None:
@@ -379,7 +396,7 @@ class MPC:
         """Clear the step counters, held force, timings and violations (the warm start stays)."""
         self._k = 0  # re-solves so far
         self._calls = 0  # loop calls so far
-        self._u_held = np.zeros(2)
+        self._u_held = np.zeros(self.nc)
         self.solve_times: list[float] = []
         self.step_times: list[float] = []
         self.step_cpu_times: list[float] = []
@@ -399,7 +416,7 @@ class MPC:
         Parameters
         ----------
         obs : numpy.ndarray
-            The observation (its first 8 entries are the state).
+            The observation (its first n entries are the state).
 
         Raises
         ------
@@ -420,7 +437,7 @@ class MPC:
         """One re-solve: the constrained plan's first move from this observation, N."""
         t0 = time.perf_counter()
         c0 = time.thread_time()
-        n = 8
+        n = self.n
         lo, hi = self._l, self._u
         w = None
         xs = obs[:n] / self.x_max
@@ -460,7 +477,7 @@ class MPC:
                 self.skipped_steps += 1
                 self._warm_ok = False
                 self._k += 1
-                return np.array(uu[:2])
+                return np.array(uu[:self.nc])
         self._solver.update(l=lo, u=hi)
         if not self._warm_ok:  # previous step skipped the QP: start from the LQ rollout
             z0 = self._Zx @ x0 + (self._Zw @ wf if wf is not None else 0.0)
@@ -489,7 +506,7 @@ class MPC:
                 self.violation_steps += 1
                 self.max_violation = max(self.max_violation, smax)
         self._k += 1
-        return np.clip(self.u_max * z[self._nx:self._nx + 2], -self.u_max, self.u_max)
+        return np.clip(self.u_max * z[self._nx:self._nx + self.nc], -self.u_max, self.u_max)
 
     def settings(self) -> dict:
         """Horizon, weights, constraints and the measured solve times."""

@@ -194,3 +194,77 @@ def test_seed_run_within_30x_of_lqr():
     t_mpc, mpc = best("mpc")
     assert mpc.t.size == lqr.t.size == 12000 and mpc.controller_settings["hold"] == 10
     assert t_mpc <= 30.0 * t_lqr, (t_mpc, t_lqr)
+
+
+# ------------------------------------------------------------ every relative-state vehicle
+
+
+def _plants():
+    from halfcar_mj.params import QuarterCarParams, RollCarParams
+
+    return {"quarter": QuarterCarParams(), "roll": RollCarParams()}
+
+
+@pytest.mark.parametrize("vehicle", ["quarter", "roll"])
+def test_sizes_come_from_the_layout_and_unconstrained_is_lqr(vehicle):
+    from halfcar_mj.analytic import matrices
+    from halfcar_mj.controllers.base import obs_layout
+    from halfcar_mj.vehicles import layout
+
+    p = _plants()[vehicle]
+    lay = layout(p)
+    n, nc = lay.n_states, lay.n_corners
+    mpc = MPC(p)
+    assert (mpc.n, mpc.nc) == (n, nc) and mpc.K.shape == (nc, n)
+    A, B, B1 = matrices(p)
+    Phi, Gam, _ = held_euler(A, B, B1, 0.001, 10)
+    K, _, _ = control.dlqr(Phi, Gam, mpc.Q, mpc.R)
+    np.testing.assert_allclose(mpc.K, K, rtol=1e-12)
+    qp = MPC(p, travel_limit=None, lift_off=False, precheck=False, eps_abs=1e-10,
+             eps_rel=1e-10, max_iter=20000)
+    rng = np.random.default_rng(9)
+    scale = np.repeat([0.01, 0.002, 0.05, 0.2], nc)
+    Ox = state_to_obs(p)
+    assert Ox.shape == (obs_layout(p).size, n)
+    for _ in range(3):
+        x = rng.normal(size=n) * scale * 0.3
+        ref = -K @ x
+        u = mpc(Ox @ x)
+        assert u.shape == (nc,)
+        np.testing.assert_allclose(u, ref, rtol=1e-12)  # the pre-check's LQ optimum
+        assert np.abs(qp(Ox @ x) - ref).max() <= 1e-6 * np.abs(ref).max()  # the QP's
+    assert qp.settings()["solves"] == 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["quarter-bump", "seed-roll"])
+def test_holds_the_travel_limit_on_other_vehicles(scenario):
+    lqr = simulate("lqr", scenario)
+    limit = 0.8 * float(np.abs(lqr.travel).max())
+    res = simulate("mpc", scenario, controller_options={"travel_limit": limit})
+    assert res.controller_settings["solves"] > 0 and res.controller_settings["hold"] == 10
+    assert np.abs(res.travel).max() <= 1.02 * limit < np.abs(lqr.travel).max()
+    assert np.all(res.tire_load >= -0.01 * res.static_tire_load)
+    assert np.abs(res.u).max() <= 3000.0
+
+
+def test_full_car_and_wrong_sizes_are_refused():
+    from halfcar_mj.params import FullCarParams
+
+    with pytest.raises(ParameterError, match=r"^mpc supports the quarter, pitch and roll cars "
+                       r"\(relative state\), got the full car"):
+        MPC(FullCarParams())
+    with pytest.raises(ParameterError, match=r"x_max must be 4 or 8 numbers .* got 3"):
+        MPC(x_max=[0.1, 0.1, 0.1])
+    with pytest.raises(ParameterError, match=r"u_max must be 1 number"):
+        MPC(_plants()["quarter"], u_max=[1.0, 2.0])
+    with pytest.raises(ParameterError, match=r"Q must have shape \(4, 4\)"):
+        MPC(_plants()["quarter"], Q=np.eye(8))
+
+
+@pytest.mark.slow
+def test_preview_on_the_quarter_car():
+    res = simulate("mpc", "quarter-bump", duration=2.0,
+                   controller_options={"preview": True, "lookahead": 1.0, "travel_limit": 0.04})
+    assert res.controller_settings["preview"] and res.controller_settings["solves"] > 0
+    assert np.abs(res.travel).max() <= 1.02 * 0.04
