@@ -8,6 +8,7 @@ pass the loop ``control_dt=mpc.control_dt`` (one call per re-solve).
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import control
 import numpy as np
@@ -268,3 +269,26 @@ def test_preview_on_the_quarter_car():
                    controller_options={"preview": True, "lookahead": 1.0, "travel_limit": 0.04})
     assert res.controller_settings["preview"] and res.controller_settings["solves"] > 0
     assert np.abs(res.travel).max() <= 1.02 * 0.04
+
+
+def test_scenario_file_sets_the_loop_and_mpc_periods_apart(tmp_path):
+    from halfcar_mj.errors import ScenarioError
+
+    seed = (Path(__file__).parents[2] / "halfcar_mj" / "scenarios" / "seed.toml").read_text()
+    text = seed.replace("duration = 12.0", "duration = 0.3\ncontrol_dt = 0.005")
+    path = tmp_path / "two-rates.toml"
+    path.write_text(text + "\n[controllers.mpc]\ncontrol_dt = 0.02\n")
+    res = simulate("mpc", path)
+    s = res.controller_settings
+    assert res.control_dt == pytest.approx(0.005)  # the loop: the top-level control_dt
+    assert s["control_dt"] == pytest.approx(0.02) and s["hold"] == 4  # MPC: its own option
+    # an MPC period the file's physics step does not divide is refused at load, in one line
+    path.write_text(text + "\n[controllers.mpc]\ncontrol_dt = 0.0125\n")
+    with pytest.raises(ScenarioError, match=r"\[controllers\.mpc\] control_dt \(0\.0125 s\) "
+                                            r"must be an integer multiple of dt \(0\.001 s\)$"):
+        simulate("mpc", path)
+    # one the file's loop period does not divide is refused when the run is planned
+    path.write_text(text + "\n[controllers.mpc]\ncontrol_dt = 0.012\n")
+    with pytest.raises(ParameterError, match=r"mpc control_dt \(0\.012 s\) must be an integer "
+                                             r"multiple of the loop's control period \(0\.005 s\)"):
+        simulate("mpc", path)
