@@ -560,3 +560,25 @@ def test_filtering_with_a_cached_design_equals_a_fresh_design() -> None:
         ref = signal.sosfilt(np.array(iso2631._design.__wrapped__("Wk", fs)), a)
         np.testing.assert_array_equal(metrics.wk_filter(a, fs), ref)
         np.testing.assert_array_equal(metrics.wk_filter(a, fs), ref)  # second call: cached
+
+
+@pytest.mark.slow
+def test_metrics_do_not_import_scipy_signal_until_used() -> None:
+    # Bypass the package's __init__ (its other modules import python-control, which
+    # loads scipy.signal itself): the metrics alone must not load it before a filter.
+    import subprocess
+    import sys
+
+    pkg = Path(metrics.__file__).parents[1]
+    code = (
+        "import sys, types\n"
+        f"pkg = types.ModuleType('halfcar_mj'); pkg.__path__ = [{str(pkg)!r}]\n"
+        "sys.modules['halfcar_mj'] = pkg\n"
+        "import numpy as np, halfcar_mj.metrics as m\n"
+        "assert 'scipy.signal' not in sys.modules, 'import'\n"
+        "m.weighted_rms(np.ones(100), 1000.0)\n"
+        "assert 'scipy.signal' in sys.modules, 'use'\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
