@@ -1,4 +1,4 @@
-r"""Constrained linear MPC solved by OSQP at every control step.
+r"""Constrained linear MPC of the quarter, pitch and roll cars, solved by OSQP every control_dt.
 
 Prediction model: MuJoCo's Euler step held over the control period
 (:func:`halfcar_mj.controllers.preview.held_euler`),
@@ -190,9 +190,10 @@ class MPC:
                                    allow_none=True)
         self.lift_off = boolean("lift_off", lift_off)
         self.lift_margin = number("lift_margin", lift_margin, low=0.0, high=1.0)
-        Qb, Rb = cost.bryson_weights(nc, x_max, u_max)  # e = x: Q = W
-        self.x_max = 1.0 / np.sqrt(np.diag(Qb))
-        self.u_max = 1.0 / np.sqrt(np.diag(Rb))
+        Qb, Rb = cost.bryson_weights(nc, x_max, u_max)  # checks both; e = x, so Q = W
+        xm = np.asarray(x_max, dtype=float).ravel()
+        self.x_max = np.repeat(xm, nc) if xm.size == len(cost.COST_BLOCKS) else xm
+        self.u_max = np.broadcast_to(np.asarray(u_max, dtype=float).ravel(), (nc,)).copy()
         self.Q = _check_weight("Q", Qb if Q is None else Q, n, definite=False)
         self.R = _check_weight("R", Rb if R is None else R, nc, definite=True)
         self.soft_weight = number("soft_weight", soft_weight, low=0.0, strict=True)
