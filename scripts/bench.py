@@ -97,7 +97,7 @@ def bench_mpc() -> dict:
 
     out = {}
     for precheck in (False, True):
-        mpc = make("mpc", dt=0.001, control_every=10, precheck=precheck)
+        mpc = make("mpc", control_dt=0.01, precheck=precheck)
         simulate(mpc, "seed", control_dt=0.01)
         st = mpc.settings()
         keys = ("solves", "solve_us_median", "solve_us_max", "step_cpu_us_median",

@@ -1,4 +1,4 @@
-r"""Constrained linear MPC solved by OSQP at every control step.
+r"""Constrained linear MPC of the quarter, pitch and roll cars, solved by OSQP every control_dt.
 
 Prediction model: MuJoCo's Euler step held over the control period
 (:func:`halfcar_mj.controllers.preview.held_euler`),
@@ -6,7 +6,16 @@ x[k+1] = Phi x[k] + Gamma u[k] + E w[k], w the road velocity under each wheel
 (zero over the horizon unless preview is enabled, then as in
 :class:`~halfcar_mj.controllers.preview.PreviewLQR`).
 
-Problem solved at each control instant, over N = horizon / control_dt steps:
+MPC runs at its own control period ``control_dt`` (default 0.01 s), whatever
+the loop's: the loop calls it at its control period (``ctx.control_dt`` in
+:meth:`MPC.prepare`), of which ``control_dt`` must be an integer multiple; MPC
+re-solves on every ``control_dt / ctx.control_dt``-th call and returns the
+force it holds in between. The horizon stays in seconds, so a 1 kHz loop does
+not make the QP ten times longer than at 100 Hz. A scenario's top-level
+``control_dt`` sets the loop's period only; MPC's own is the ``control_dt`` of
+its ``[controllers.mpc]`` options.
+
+Problem solved at each re-solve, over N = horizon / control_dt steps:
 
 .. math::
     \min \sum_{k=0}^{N-1} (x_k' Q x_k + u_k' R u_k) + x_N' P x_N
@@ -44,33 +53,53 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from halfcar_mj._checks import boolean, integer, number, vector
+from halfcar_mj import cost
+from halfcar_mj._checks import boolean, integer, number
 from halfcar_mj.analytic import matrices
-from halfcar_mj.controllers.lqr import DEFAULT_U_MAX, DEFAULT_X_MAX, bryson_weights, check_weight
+from halfcar_mj.controllers.lqr import check_weight
 from halfcar_mj.controllers.preview import held_euler
 from halfcar_mj.errors import ParameterError, SimulationError
 
 
-def _constraint_rows(params):
-    """Travel rows Ct and tire-load rows (Cl over x, Dl over w) and the static loads."""
-    n = 8
-    e = np.eye(n)
-    p = params
-    Ct = e[[0, 1]]
-    kt = np.array([p.front_tire_stiffness, p.rear_tire_stiffness])
-    ct = np.array([p.front_tire_damping, p.rear_tire_damping])
-    Cl = -kt[:, None] * e[[2, 3]] - ct[:, None] * e[[6, 7]]
+def _constraint_rows(lay):
+    """Travel rows Ct and tire-load rows (Cl over x, Dl over w) and the static loads.
+
+    The relative state is [travel, tire deflection, corner velocity, wheel
+    velocity], one entry per corner in each block (the pitch car's Table 1).
+    """
+    nc = lay.n_corners
+    e = np.eye(lay.n_states)
+    Ct = e[:nc]
+    kt = np.array([c.tire_stiffness for c in lay.corners])
+    ct = np.array([c.tire_damping for c in lay.corners])
+    Cl = -kt[:, None] * e[nc:2 * nc] - ct[:, None] * e[3 * nc:4 * nc]
     Dl = np.diag(ct)
-    return Ct, Cl, Dl, np.asarray(p.static_tire_load, dtype=float)
+    return Ct, Cl, Dl, np.asarray(lay.static_tire_load, dtype=float)
+
+
+def _multiple(name: str, value: float, base_name: str, base: float) -> int:
+    """``value / base`` as an integer >= 1, else a ParameterError naming both periods."""
+    ratio = value / base
+    k = round(ratio)
+    if k < 1 or abs(ratio - k) > 1e-9 * max(1.0, ratio):
+        raise ParameterError(f"{name} ({value:g} s) must be an integer multiple of "
+                             f"{base_name} ({base:g} s)")
+    return int(k)
 
 
 class MPC:
-    """Constrained linear MPC of the pitch car (OSQP, warm-started).
+    """Constrained linear MPC of the quarter, pitch or roll car (OSQP, warm-started).
+
+    Sizes come from the vehicle's :class:`~halfcar_mj.vehicles.Layout`: n
+    states (its relative state [travel, tire deflection, corner velocity,
+    wheel velocity], one entry per corner in each block) and n_c actuators.
+    The full car (absolute state, 14 entries) is refused.
 
     Parameters
     ----------
-    params : VehicleParams, optional
-        Plant the controller is designed for (seed Table 2 when omitted).
+    params : vehicle parameters, optional
+        Plant the controller is designed for (the seed's pitch car, Table 2,
+        when omitted): QuarterCarParams, VehicleParams or RollCarParams.
     horizon : float
         Prediction horizon in s (default 0.5).
     travel_limit : float or None
@@ -79,11 +108,13 @@ class MPC:
         Enforce the no-lift-off constraint (default True).
     lift_margin : float
         Fraction of the static tire load kept as margin, 0..1 (default 0).
-    u_max : float or sequence of 2 floats
+    u_max : float or sequence of n_c floats
         Force limit in N (default 3000, the actuators' ctrlrange); also the
         Bryson bound of R unless ``R`` is given.
-    x_max : sequence of 8 floats
-        Bryson bounds of the states (Q) and the scaling of the QP variables.
+    x_max : sequence of 4 or n floats
+        Bryson bounds of the states (Q) and the scaling of the QP variables:
+        one per block (m, m, m/s, m/s; every corner) or one per state entry
+        (:func:`halfcar_mj.cost.bryson_weights`). Default the LQR's.
     Q, R : numpy.ndarray, optional
         Explicit weights.
     soft_weight : float
@@ -96,11 +127,14 @@ class MPC:
     lookahead : float
         Look-ahead distance in m for ``preview`` (default 0).
     dt : float
-        Physics step in s the model assumes (0.001).
-    control_every : int
-        Control period in physics steps (10: 100 Hz). :meth:`prepare`
-        re-builds for the loop's rates; until the loop calls it, run with
-        ``simulate(..., control_dt=mpc.control_dt)``.
+        Physics step in s the model assumes (0.001); :meth:`prepare` re-builds
+        for the loop's if it differs.
+    control_dt : float
+        MPC's own control period in s (default 0.01: 100 Hz), an integer
+        multiple of ``dt``: the period of its discrete model, of its QP stages
+        and of its re-solves. It is independent of the loop's control period,
+        which must divide it (:meth:`prepare`); the force is held in between.
+        Until :meth:`prepare` is called every call is a re-solve.
     eps_abs, eps_rel : float
         OSQP tolerances on the scaled problem (1e-3, 1e-3: constraint rows are
         normalised by their limit, so 0.1 % of the travel limit or static load).
@@ -117,41 +151,51 @@ class MPC:
 
     Attributes
     ----------
-    K : numpy.ndarray, shape (2, 8)
-        The discrete LQR gain the unconstrained MPC reduces to.
+    K : numpy.ndarray, shape (n_c, n)
+        The discrete LQR gain (at ``control_dt``, force held over the period)
+        the unconstrained MPC reduces to.
+    hold : int
+        Loop calls per re-solve, ``control_dt / ctx.control_dt`` (1 until
+        :meth:`prepare`).
     solve_times : list of float
-        OSQP solve time per step, s.
+        OSQP solve time per QP, s.
     step_times, step_cpu_times : list of float
-        Wall and thread-CPU time of one call (pre-check, bound update, solve), s.
+        Wall and thread-CPU time of one re-solve (pre-check, bound update,
+        solve), s; the calls that return the held force are not timed.
     qp_used : list of bool
-        Per call, whether OSQP was called (False: the pre-check's LQ optimum).
+        Per re-solve, whether OSQP was called (False: the pre-check's LQ optimum).
     """
 
     name = "mpc"
 
     def __init__(self, params=None, horizon: float = 0.5, travel_limit: float | None = 0.05,
-                 lift_off: bool = True, lift_margin: float = 0.0, u_max=DEFAULT_U_MAX,
-                 x_max=DEFAULT_X_MAX, Q=None, R=None, soft_weight: float = 1e4,
+                 lift_off: bool = True, lift_margin: float = 0.0, u_max=cost.DEFAULT_U_MAX,
+                 x_max=cost.DEFAULT_X_MAX, Q=None, R=None, soft_weight: float = 1e4,
                  preview: bool = False, lookahead: float = 0.0, dt: float = 0.001,
-                 control_every: int = 10, eps_abs: float = 1e-3, eps_rel: float = 1e-3,
+                 control_dt: float = 0.01, eps_abs: float = 1e-3, eps_rel: float = 1e-3,
                  max_iter: int = 1000, polish: bool = True, precheck: bool = True) -> None:
         from halfcar_mj.params import VehicleParams
+        from halfcar_mj.vehicles import layout
 
         self.params = VehicleParams() if params is None else params
-        if not isinstance(self.params, VehicleParams):
+        lay = layout(self.params)
+        if not lay.relative_state:
             raise ParameterError(
-                f"mpc supports the pitch car (VehicleParams) only, got "
-                f"{type(self.params).__name__}")
+                f"mpc supports the quarter, pitch and roll cars (relative state), got the "
+                f"{lay.vehicle} car ({type(self.params).__name__})")
+        self.layout = lay
+        self.n, self.nc = n, nc = lay.n_states, lay.n_corners
         self.horizon = number("horizon", horizon, "s", low=0.0, strict=True)
         self.travel_limit = number("travel_limit", travel_limit, "m", low=0.0, strict=True,
                                    allow_none=True)
         self.lift_off = boolean("lift_off", lift_off)
         self.lift_margin = number("lift_margin", lift_margin, low=0.0, high=1.0)
-        self.u_max = vector("u_max", u_max, 2, "N", low=0.0, strict=True, broadcast=True)
-        self.x_max = vector("x_max", x_max, 8, low=0.0, strict=True)
-        Qb, Rb = bryson_weights(self.x_max, self.u_max)
-        self.Q = check_weight("Q", Qb if Q is None else Q, 8, definite=False)
-        self.R = check_weight("R", Rb if R is None else R, 2, definite=True)
+        Qb, Rb = cost.bryson_weights(nc, x_max, u_max)  # checks both; e = x, so Q = W
+        xm = np.asarray(x_max, dtype=float).ravel()
+        self.x_max = np.repeat(xm, nc) if xm.size == len(cost.COST_BLOCKS) else xm
+        self.u_max = np.broadcast_to(np.asarray(u_max, dtype=float).ravel(), (nc,)).copy()
+        self.Q = check_weight("Q", Qb if Q is None else Q, n, definite=False)
+        self.R = check_weight("R", Rb if R is None else R, nc, definite=True)
         self.soft_weight = number("soft_weight", soft_weight, low=0.0, strict=True)
         self.preview = boolean("preview", preview)
         self.lookahead = number("lookahead", lookahead, "m", low=0.0)
@@ -161,11 +205,13 @@ class MPC:
         self.polish = boolean("polish", polish)
         self.precheck = boolean("precheck", precheck)
         self.A, self.B, self.B1 = matrices(self.params)
-        self.corner_x = np.array([self.params.cg_to_front, -self.params.cg_to_rear])
+        self.corner_x = np.asarray(lay.corner_x, dtype=float)
         self._ctx = None
         self._w = None
-        self._build(number("dt", dt, "s", low=0.0, strict=True),
-                    integer("control_every", control_every, low=1))
+        self.hold = 1
+        dt = number("dt", dt, "s", low=0.0, strict=True)
+        control_dt = number("control_dt", control_dt, "s", low=0.0, strict=True)
+        self._build(dt, _multiple("control_dt", control_dt, "dt", dt))
         self.reset()
 
     # ------------------------------------------------------------------ the QP
@@ -182,13 +228,13 @@ class MPC:
         self.Phi, self.Gamma, self.E = Phi, Gam, E
         K, P, _ = control.dlqr(Phi, Gam, self.Q, self.R)
         self.K, self.P = np.asarray(K), np.asarray(P)
-        n, m = 8, 2
+        n, m = self.n, self.nc
         Dx, Du = np.diag(self.x_max), np.diag(self.u_max)
         iDx = np.diag(1.0 / self.x_max)
         Phs, Gas, Es = iDx @ Phi @ Dx, iDx @ Gam @ Du, iDx @ E
         self._Es = Es
         Qs, Rs, Ps = Dx @ self.Q @ Dx, Du @ self.R @ Du, Dx @ self.P @ Dx
-        Ct, Cl, Dl, f_static = _constraint_rows(self.params)
+        Ct, Cl, Dl, f_static = _constraint_rows(self.layout)
         self._Dl, self._f_static = Dl, f_static
         groups = []  # (row matrix over x, lower, upper) per stage, soft
         # Rows are normalised by their limit, so a slack is a violation as a fraction
@@ -224,11 +270,9 @@ class MPC:
         for name, Cg, lower, upper in groups:
             r = Cg.shape[0]
             Cx = sp.kron(sel, Cg)
-            S = sp.lil_matrix((N * r, ns))
-            for k in range(N):
-                for i in range(r):
-                    S[k * r + i, k * nc + col + i] = 1.0  # stage-major slacks
-            S = S.tocsc()
+            # stage-major slacks: row k r + i is slack k nc + col + i
+            S = sp.kron(sp.eye(N), sp.hstack([sp.csc_matrix((r, col)), sp.eye(r),
+                                              sp.csc_matrix((r, nc - col - r))]), format="csc")
             low_b = np.tile(np.broadcast_to(lower, (r,)), N)
             up_b = np.tile(np.broadcast_to(upper, (r,)), N)
             if np.any(np.isfinite(low_b)):
@@ -258,20 +302,21 @@ class MPC:
 
         _, Kw, _ = preview_gains(Phi, Gam, E, self.Q, self.R, N)
         Tx = np.zeros((n * (N + 1), n))
-        Tw = np.zeros((n * (N + 1), 2 * N))
+        nw = E.shape[1]  # road velocities, one per corner
+        Tw = np.zeros((n * (N + 1), nw * N))
         Ux = np.zeros((m * N, n))
-        Uw = np.zeros((m * N, 2 * N))
+        Uw = np.zeros((m * N, nw * N))
         Tx[:n] = np.eye(n)
         Ac = Phi - Gam @ self.K
         for k in range(N):
-            ff = np.zeros((m, 2 * N))
+            ff = np.zeros((m, nw * N))
             for j in range(k, N):
-                ff[:, 2 * j:2 * j + 2] = Kw[j - k]
+                ff[:, nw * j:nw * (j + 1)] = Kw[j - k]
             Ux[k * m:(k + 1) * m] = -self.K @ Tx[k * n:(k + 1) * n]
             Uw[k * m:(k + 1) * m] = -self.K @ Tw[k * n:(k + 1) * n] - ff
             Tx[(k + 1) * n:(k + 2) * n] = Ac @ Tx[k * n:(k + 1) * n]
-            Ew = np.zeros((n, 2 * N))
-            Ew[:, 2 * k:2 * k + 2] = E
+            Ew = np.zeros((n, nw * N))
+            Ew[:, nw * k:nw * (k + 1)] = E
             Tw[(k + 1) * n:(k + 2) * n] = Ac @ Tw[k * n:(k + 1) * n] - Gam @ ff + Ew
         self._Ux0, self._Uw0 = Ux[:m], Uw[:m]
         # Constraint values at stages 1..N, and the force at every stage.
@@ -301,7 +346,7 @@ class MPC:
         road_z = np.asarray(ctx.road_z, dtype=float)
         zc = road_z[::every]
         n_ctrl = zc.shape[0]
-        w = np.zeros((n_ctrl + self.N, 2))
+        w = np.zeros((n_ctrl + self.N, self.nc))
         if n_ctrl > 1:
             w[: n_ctrl - 1] = np.diff(zc, axis=0) / self.control_dt
             w[n_ctrl - 1] = w[n_ctrl - 2]
@@ -310,29 +355,49 @@ class MPC:
             reach = self.lookahead + (self.corner_x.max() - self.corner_x)
             n_prev = np.floor(reach / speed / self.control_dt + 1e-9).astype(int)
         else:
-            n_prev = np.zeros(2, dtype=int)
+            n_prev = np.zeros(self.nc, dtype=int)
         self.n_preview = np.minimum(n_prev, self.N + 1)
-        w = np.vstack([w, np.zeros((1, 2))])
+        w = np.vstack([w, np.zeros((1, self.nc))])
         self._w, self._mask = w, np.arange(self.N + 1)[:, None] < self.n_preview[None, :]
 
     def prepare(self, ctx) -> None:
-        """Re-build for the loop's rates; read the road ahead when ``preview`` is on.
+        """Fit the loop: hold between re-solves, re-build for its physics step, read the road.
+
+        MPC keeps its own ``control_dt``; the loop calls it every
+        ``ctx.control_dt``, so it re-solves on every ``hold = control_dt /
+        ctx.control_dt``-th call and holds its force in between. The model and
+        the QP are re-built only if the loop's physics step ``ctx.dt`` differs
+        from ``dt``. With ``preview`` on, the road ahead is read from ``ctx``.
 
         Parameters
         ----------
         ctx : RunContext
-            The loop's run context (``dt``, ``control_dt``, ``speed``, ``road_z``).
+            The loop's run context (``dt``, ``control_dt`` in s, ``speed`` in
+            m/s, ``road_z`` in m).
+
+        Raises
+        ------
+        ParameterError
+            If ``control_dt`` is not an integer multiple of the loop's control
+            period ``ctx.control_dt`` (the message names both).
         """
-        every = int(round(ctx.control_dt / ctx.dt))
-        if abs(ctx.dt - self.dt) > 1e-12 or every != self.control_every:
-            self._build(float(ctx.dt), every)
+        loop_dt = number("ctx.dt", ctx.dt, "s", low=0.0, strict=True)
+        loop_cdt = number("ctx.control_dt", ctx.control_dt, "s", low=0.0, strict=True)
+        hold = _multiple("mpc control_dt", self.control_dt, "the loop's control period",
+                         loop_cdt)
+        if abs(loop_dt - self.dt) > 1e-12 * self.dt:
+            self._build(loop_dt, _multiple("mpc control_dt", self.control_dt,
+                                           "the physics timestep", loop_dt))
+        self.hold = hold
         if self.preview:
             self._preview_table(ctx)
         self._ctx = ctx
 
     def reset(self) -> None:
-        """Clear the step counter, timings and violation records (the warm start stays)."""
-        self._k = 0
+        """Clear the step counters, held force, timings and violations (the warm start stays)."""
+        self._k = 0  # re-solves so far
+        self._calls = 0  # loop calls so far
+        self._u_held = np.zeros(self.nc)
         self.solve_times: list[float] = []
         self.step_times: list[float] = []
         self.step_cpu_times: list[float] = []
@@ -344,12 +409,15 @@ class MPC:
         self.skipped_steps = 0
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """First move of the constrained plan, in N.
+        """First move of the constrained plan, in N, re-solved every ``control_dt``.
+
+        On the calls between re-solves (``hold > 1``) the force of the last
+        re-solve is returned unchanged.
 
         Parameters
         ----------
         obs : numpy.ndarray
-            The observation (its first 8 entries are the state).
+            The observation (its first n entries are the state).
 
         Raises
         ------
@@ -358,9 +426,19 @@ class MPC:
             feasible, so this means a numerical failure), or ``preview`` is on
             without :meth:`prepare`.
         """
+        call = self._calls
+        self._calls += 1
+        if call % self.hold:
+            return self._u_held.copy()
+        u = self._solve(obs)
+        self._u_held = u
+        return u.copy()
+
+    def _solve(self, obs: np.ndarray) -> np.ndarray:
+        """One re-solve: the constrained plan's first move from this observation, N."""
         t0 = time.perf_counter()
         c0 = time.thread_time()
-        n = 8
+        n = self.n
         lo, hi = self._l, self._u
         w = None
         xs = obs[:n] / self.x_max
@@ -400,7 +478,7 @@ class MPC:
                 self.skipped_steps += 1
                 self._warm_ok = False
                 self._k += 1
-                return uu[:2]
+                return np.array(uu[:self.nc])
         self._solver.update(l=lo, u=hi)
         if not self._warm_ok:  # previous step skipped the QP: start from the LQ rollout
             z0 = self._Zx @ x0 + (self._Zw @ wf if wf is not None else 0.0)
@@ -429,7 +507,7 @@ class MPC:
                 self.violation_steps += 1
                 self.max_violation = max(self.max_violation, smax)
         self._k += 1
-        return np.clip(self.u_max * z[self._nx:self._nx + 2], -self.u_max, self.u_max)
+        return np.clip(self.u_max * z[self._nx:self._nx + self.nc], -self.u_max, self.u_max)
 
     def settings(self) -> dict:
         """Horizon, weights, constraints and the measured solve times."""
@@ -443,6 +521,7 @@ class MPC:
 
         return {
             "horizon": self.horizon, "steps": self.N, "control_dt": self.control_dt,
+            "hold": self.hold,
             "travel_limit": self.travel_limit, "lift_off": self.lift_off,
             "lift_margin": self.lift_margin, "u_max": self.u_max.tolist(),
             "x_max": self.x_max.tolist(), "soft_weight": self.soft_weight,

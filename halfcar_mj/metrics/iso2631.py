@@ -37,11 +37,11 @@ not included.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
 import numpy as np
-from scipy import integrate, signal
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
@@ -92,12 +92,16 @@ def _zpk(params: dict[str, float], lowpass: bool) -> tuple[np.ndarray, np.ndarra
 
 
 def _analog(name: str) -> tuple[np.ndarray, np.ndarray]:
+    from scipy import signal  # scipy.signal costs ~1 s to import: loaded on first use
+
     z, p, k = _zpk(_WEIGHTINGS[name][0], lowpass=True)
     b, a = signal.zpk2tf(z, p, k)
     return np.real(b), np.real(a)
 
 
 def _gain(name: str, f: Any) -> np.ndarray | float:
+    from scipy import signal
+
     fa = _array("f", f, "Hz")
     if np.any(fa < 0.0):
         raise ParameterError("f must be >= 0 Hz, found a negative frequency")
@@ -108,11 +112,39 @@ def _gain(name: str, f: Any) -> np.ndarray | float:
 
 
 def _sos(name: str, fs: float) -> np.ndarray:
+    """The checked, cached design of weighting ``name`` at ``fs`` (read-only array)."""
     params, min_fs = _WEIGHTINGS[name]
     fs = _positive("fs", fs, "Hz")
     if fs < min_fs:
         raise ParameterError(f"fs must be >= {min_fs:g} Hz for the ISO 2631-1 {name} "
                              f"weighting, got {fs:g}")
+    return _design(name, fs)
+
+
+@functools.lru_cache(maxsize=64)
+def _design(name: str, fs: float) -> np.ndarray:
+    """Second-order sections of weighting ``name`` at ``fs`` Hz, designed once per (name, fs).
+
+    A pure function of its arguments (``fs`` already checked by :func:`_sos`),
+    so its result is cached; the array is read-only, as every caller shares it.
+    The design depends on the sampling rate alone: a sweep or league whose runs
+    share a timestep designs each weighting once per process.
+
+    Parameters
+    ----------
+    name : str
+        ``"Wk"`` or ``"We"``.
+    fs : float
+        Sampling rate, Hz (>= the weighting's minimum).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_sections, 6)
+        ``scipy.signal.sosfilt`` sections, read-only.
+    """
+    from scipy import signal
+
+    params = _WEIGHTINGS[name][0]
     lowpass = fs > WK_LOWPASS_MIN_FS
     warped = dict(params)
     for key in params:
@@ -121,7 +153,79 @@ def _sos(name: str, fs: float) -> np.ndarray:
             warped[key] = fs / math.pi * math.tan(math.pi * params[key] / fs)
     z, p, k = _zpk(warped, lowpass=lowpass)
     zd, pd, kd = signal.bilinear_zpk(z, p, k, fs)
-    return signal.zpk2sos(zd, pd, kd)
+    sos = signal.zpk2sos(zd, pd, kd)
+    sos.setflags(write=False)
+    return sos
+
+
+def _sosfilt(sos: np.ndarray, x: np.ndarray, axis: int = 0) -> np.ndarray:
+    """``scipy.signal.sosfilt`` from rest along ``axis`` (scipy.signal loaded on first use).
+
+    sosfilt's Cython kernel refuses a read-only ``sos``: it gets a copy of the
+    cached design (a few dozen numbers).
+    """
+    from scipy import signal
+
+    return signal.sosfilt(np.array(sos), x, axis=axis)
+
+
+#: Largest stack (signals x samples) :func:`filter_batch` filters in one call (64 MiB).
+_BATCH_ELEMENTS = 1 << 23
+
+
+def filter_batch(name: str, fs: float, signals: list) -> list[np.ndarray]:
+    """Apply one ISO 2631-1 weighting to many signals with one ``sosfilt`` call.
+
+    The signals (of any lengths) are stacked as the rows of one array,
+    zero-padded at the end to the longest, and filtered along the sample axis
+    with the cached design of ``name`` at ``fs``; row i is cut back to its
+    length. The filter is causal and starts from rest, so the padding never
+    reaches a kept sample, and each row equals :func:`wk_filter` /
+    :func:`we_filter` of that signal alone (bit for bit with scipy 1.17). The
+    stack is split into pieces of at most 2^23 elements (64 MiB).
+
+    Parameters
+    ----------
+    name : str
+        ``"Wk"`` (vertical, m/s^2) or ``"We"`` (rotational, rad/s^2).
+    fs : float
+        Common sampling rate of the signals, Hz (>= 50 for Wk, >= 4 for We).
+    signals : list of array_like, each shape (N_i,)
+        Uniformly sampled accelerations, in m/s^2 (Wk) or rad/s^2 (We).
+
+    Returns
+    -------
+    list of numpy.ndarray, each shape (N_i,)
+        The weighted signals, in the unit of the input, in input order.
+    """
+    if name not in _WEIGHTINGS:
+        raise ParameterError(f"name must be one of {sorted(_WEIGHTINGS)}, got {name!r}")
+    sos = _sos(name, fs)
+    unit = "m/s^2" if name == "Wk" else "rad/s^2"
+    arrays = [_array(f"signals[{i}]", a, unit, shape=(None,)) for i, a in enumerate(signals)]
+    out: list[np.ndarray] = []
+    start = 0
+    while start < len(arrays):
+        stop = start + 1
+        longest = arrays[start].size
+        while stop < len(arrays) and (stop - start + 1) * max(longest, arrays[stop].size) \
+                <= _BATCH_ELEMENTS:
+            longest = max(longest, arrays[stop].size)
+            stop += 1
+        stack = np.zeros((stop - start, longest))
+        for row, a in enumerate(arrays[start:stop]):
+            stack[row, :a.size] = a
+        weighted = _sosfilt(sos, stack, axis=-1)
+        out.extend(weighted[row, :a.size] for row, a in enumerate(arrays[start:stop]))
+        start = stop
+    return out
+
+
+def _vdv_of(aw: np.ndarray, fs: float) -> float:
+    """``(integral aw^4 dt) ** (1/4)`` by the trapezoidal rule, of an already weighted signal."""
+    from scipy import integrate
+
+    return float(integrate.trapezoid(aw**4, dx=1.0 / fs) ** 0.25)
 
 
 # --------------------------------------------------------------------------- Wk
@@ -184,9 +288,10 @@ def wk_sos(fs: float) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (n_sections, 6)
-        ``scipy.signal.sosfilt`` sections.
+        ``scipy.signal.sosfilt`` sections: a writable copy of the design, which
+        is computed once per sampling rate and cached.
     """
-    return _sos("Wk", fs)
+    return np.array(_sos("Wk", fs))
 
 
 def wk_filter(a: Any, fs: float) -> np.ndarray:
@@ -205,9 +310,9 @@ def wk_filter(a: Any, fs: float) -> np.ndarray:
         Weighted acceleration ``a_w`` in m/s^2. The filter starts from rest
         (zero initial state), as a vehicle starting from equilibrium does.
     """
-    sos = wk_sos(fs)
+    sos = _sos("Wk", fs)
     aa = _array("a", a, "m/s^2", shape=(None,))
-    return signal.sosfilt(sos, aa)
+    return _sosfilt(sos, aa)
 
 
 def weighted_rms(a: Any, fs: float) -> float:
@@ -249,7 +354,7 @@ def vdv(a: Any, fs: float, weighted: bool = True) -> float:
     fs = _positive("fs", fs, "Hz")
     weighted = _checks.boolean("weighted", weighted)
     aw = wk_filter(a, fs) if weighted else _array("a", a, "m/s^2", shape=(None,))
-    return float(integrate.trapezoid(aw**4, dx=1.0 / fs) ** 0.25)
+    return _vdv_of(aw, fs)
 
 
 # --------------------------------------------------------------------------- We
@@ -302,9 +407,9 @@ def we_sos(fs: float) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (n_sections, 6)
-        ``scipy.signal.sosfilt`` sections.
+        ``scipy.signal.sosfilt`` sections: a writable copy of the cached design.
     """
-    return _sos("We", fs)
+    return np.array(_sos("We", fs))
 
 
 def we_filter(a: Any, fs: float) -> np.ndarray:
@@ -322,9 +427,9 @@ def we_filter(a: Any, fs: float) -> np.ndarray:
     numpy.ndarray, shape (N,)
         Weighted angular acceleration in rad/s^2, the filter starting from rest.
     """
-    sos = we_sos(fs)
+    sos = _sos("We", fs)
     aa = _array("a", a, "rad/s^2", shape=(None,))
-    return signal.sosfilt(sos, aa)
+    return _sosfilt(sos, aa)
 
 
 def iso2631_awe_pitch(pitch_acc: Any, fs: float) -> float:
