@@ -62,6 +62,13 @@ class LeagueOptions:
         Simulated time of every case, s (None: the road sets').
     sweep_points : int
         Points of the LQR and H-infinity trade-off curves (0: none; default 5).
+    geometry : str
+        Suspension geometry of the model, ``"spatial"`` (default) or ``"joint"``
+        (:class:`halfcar_mj.model.ModelOptions`).
+    engine : str
+        ``"mujoco"`` (default), ``"linear"`` or ``"auto"`` (:mod:`halfcar_mj.engine.proof`).
+    linear_tolerance : float
+        Largest max |delta| / peak for ``"auto"`` to use the linear engine (1e-9).
     """
 
     vehicle: str = "pitch"
@@ -74,6 +81,9 @@ class LeagueOptions:
     force_budget: float = 1000.0
     duration: float | None = None
     sweep_points: int = 5
+    geometry: str = "spatial"
+    engine: str = "mujoco"
+    linear_tolerance: float = 1e-9
 
     def __post_init__(self) -> None:
         from halfcar_mj.params import VEHICLES
@@ -94,6 +104,10 @@ class LeagueOptions:
         _checks.number("--force-budget", self.force_budget, "N", low=0.0, strict=True)
         _checks.number("--duration", self.duration, "s", low=0.0, strict=True, allow_none=True)
         _checks.integer("--sweep-points", self.sweep_points, low=0, high=MAX_SWEEP_POINTS)
+        _checks.choice("--geometry", self.geometry, ("spatial", "joint"))
+        from halfcar_mj.engine.proof import check_engine
+
+        check_engine(self.engine, self.linear_tolerance)
 
 
 def _vehicle(vehicle: str):
@@ -209,6 +223,12 @@ def _specs(opts, params, lay, name: str, ctrl_opts: dict, cases, role: str) -> l
                  "u_max": [DEFAULT_U_MAX] * nc},
         "version": __version__,
     }
+    if opts.geometry != "spatial":  # spatial leagues keep the keys they had before
+        base["model"]["geometry"] = opts.geometry
+    if opts.engine != "mujoco":
+        base["engine"] = opts.engine
+        if opts.engine == "auto":
+            base["linear_tolerance"] = opts.linear_tolerance
     out = []
     for c in cases:
         s = {**base, "road": dict(c.road), "speed": c.speed, "duration": c.duration,

@@ -74,8 +74,10 @@ def _simulate(spec: dict):
             _CONTROLLERS.popitem(last=False)
     opts = dict(spec["road"])
     profile = road.make(opts.pop("kind"), **opts)
+    engine = spec.get("engine", "mujoco")
+    extra = {"linear_tolerance": spec.get("linear_tolerance", 1e-9)} if engine == "auto" else {}
     res = simulate(ctrl, sc, road=profile, speed=spec["speed"], duration=spec["duration"],
-                   control_dt=spec["control_dt"])
+                   control_dt=spec["control_dt"], engine=engine, **extra)
     return res, sc.weights()
 
 
