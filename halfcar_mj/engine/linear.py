@@ -80,7 +80,7 @@ _NONLINEAR = {
 
 
 # ------------------------------------------------------------------------------- refusal
-def linear_refusal(args: RunArgs, ctrl) -> str | None:
+def linear_refusal(args: RunArgs, ctrl, exact: bool = False) -> str | None:
     """Why a run cannot be stepped by the linear engine, or None if it can.
 
     Parameters
@@ -89,13 +89,21 @@ def linear_refusal(args: RunArgs, ctrl) -> str | None:
         The resolved run (:func:`halfcar_mj.simulate.resolve_args`).
     ctrl : Controller
         The built controller (:func:`halfcar_mj.simulate.make_controller`).
+    exact : bool
+        Also refuse runs whose MuJoCo model is not exactly linear, so that the
+        engine's result equals MuJoCo's to rounding (<= 1e-9 relative): the
+        spatial geometry of the pitch, roll and full cars (its tendons turn
+        with pitch and roll) and the full car in either geometry (its mass
+        matrix depends on the roll angle). The measured difference is in the
+        message. Use it to choose an engine automatically; without it the
+        engine steps the linear model of any such run (what it was asked for).
 
     Returns
     -------
     str or None
         A one-line reason naming what cannot be represented (unilateral tires,
         an integrator other than Euler, a later model option, a controller
-        without a linear form), or None.
+        without a linear form; with ``exact`` a nonlinear geometry), or None.
     """
     o = args.opts
     if not isinstance(o, ModelOptions):
@@ -111,7 +119,18 @@ def linear_refusal(args: RunArgs, ctrl) -> str | None:
         if f.name not in LINEAR_OPTIONS and getattr(o, f.name) != getattr(default, f.name):
             return (f"the linear engine cannot represent model option {f.name}="
                     f"{getattr(o, f.name)!r}: use engine='mujoco'")
-    return _controller_refusal(ctrl)
+    why = _controller_refusal(ctrl)
+    if why is None and exact:
+        vehicle = layout(args.plant).vehicle
+        if vehicle == "full":
+            return ("the full car's MuJoCo model is not exactly linear (its mass matrix depends "
+                    "on the roll angle; the linear engine differs by ~2e-6 of peak on a 1 cm "
+                    "bump): use engine='mujoco' or accept the linear model explicitly")
+        if o.geometry == "spatial" and vehicle != "quarter":
+            return (f"geometry 'spatial' is not exactly linear for the {vehicle} car (its "
+                    "suspension tendons turn with pitch and roll; the linear engine differs by "
+                    "1e-5..4e-3 of peak): use geometry='joint' or engine='mujoco'")
+    return why
 
 
 def _controller_refusal(ctrl) -> str | None:
@@ -342,9 +361,17 @@ def _stack(mats: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Per-car matrix-vector products, cars last: (r, c, N) with (c, N) -> (r, N)."""
-    return np.einsum("ijn,jn->in", A, x)
+def _product(mats: list[np.ndarray]):
+    """x (c, N) -> (r, N): car i's matrix times column i.
+
+    One matrix product when every car has the same matrix (a sweep over roads
+    or speeds), else one einsum over the stacked, zero-padded matrices.
+    """
+    first = mats[0]
+    if all(m.shape == first.shape and np.array_equal(m, first) for m in mats[1:]):
+        return np.ascontiguousarray(first, dtype=float).dot
+    stacked = _stack(mats)
+    return lambda x: np.einsum("ijn,jn->in", stacked, x)
 
 
 def _run(cars: list[_Car]) -> list:
@@ -361,12 +388,12 @@ def _run(cars: list[_Car]) -> list:
     nw = 2 * nq + nc
     h = np.array([c.dt for c in cars])
     # F's columns follow [q, v, f, z, z']; the work vector puts f last.
-    F = _stack([np.hstack([c.F[:, :2 * nq], c.F[:, 2 * nq + nc:], c.F[:, 2 * nq:2 * nq + nc]])
-                for c in cars])
-    Dw = _stack([c.Dw for c in cars])
+    F = _product([np.hstack([c.F[:, :2 * nq], c.F[:, 2 * nq + nc:], c.F[:, 2 * nq:2 * nq + nc]])
+                  for c in cars])
+    Dw = _product([c.Dw for c in cars])
     nk = max(c.Ak.shape[0] for c in cars)
     if nk:
-        Ak, Bw, Ck = (_stack([getattr(c, k) for c in cars]) for k in ("Ak", "Bw", "Ck"))
+        Ak, Bw, Ck = (_product([getattr(c, k) for c in cars]) for k in ("Ak", "Bw", "Ck"))
     has_ff = any(c.ff is not None for c in cars)
     n_calls = -(-n // every)
     ff = np.zeros((n_calls, nc, N))
@@ -404,10 +431,10 @@ def _run(cars: list[_Car]) -> list:
             zrow[:] = road_z[k]
             zdrow[:] = road_zdot[k]
             if k % every == 0:
-                cmd = _mv(Dw, w)
+                cmd = Dw(w)
                 if nk:
-                    cmd += _mv(Ck, zk)
-                    zk = _mv(Ak, zk) + _mv(Bw, w)
+                    cmd += Ck(zk)
+                    zk = Ak(zk) + Bw(w)
                 if has_ff:
                     cmd += ff[k // every]
             c = np.minimum(np.maximum(cmd, lo), u_max)
@@ -416,7 +443,7 @@ def _run(cars: list[_Car]) -> list:
                 act = act + (c - act) / tau * tau * gfac   # MuJoCo: act_dot * tau * (1 - e)
             else:
                 frow[:] = c
-            a = _mv(F, X)
+            a = F(X)
             Q[k], Vr[k], U[k], C[k], Acc[k] = q, v, frow, cmd, a
             v += h * a
             q += h * v

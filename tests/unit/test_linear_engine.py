@@ -132,6 +132,36 @@ def test_joint_geometry_keeps_names_equilibrium_and_moment_arms(vehicle):
     assert spatial.ntendon == m.ntendon and spatial.nsensor == m.nsensor
 
 
+@pytest.mark.parametrize("vehicle", list(VEHICLES))
+@pytest.mark.parametrize("geometry", ["spatial", "joint"])
+def test_tire_tendons_are_exact(vehicle, geometry):
+    """Tire length = wheel radius + z_u - z_r and moment arms W at any pose (both geometries)."""
+    from halfcar_mj.model import WHEEL_RADIUS
+
+    p = VEHICLES[vehicle]()
+    lay = layout(p)
+    m = build_model(p, options=ModelOptions(geometry=geometry))
+    car = Vehicle(m, p)
+    rng = np.random.default_rng(1)
+    d = car.data
+    for _ in range(3):
+        q = rng.uniform(-0.05, 0.05, lay.nq)
+        z = rng.uniform(-0.05, 0.05, lay.n_corners)
+        car.place(0.0, z, np.zeros(lay.n_corners))
+        v = rng.uniform(-1.0, 1.0, lay.nq)
+        d.qpos[car.qpos_adr] = q
+        d.qvel[car.dof_adr] = v
+        mujoco.mj_forward(m, d)
+        length = d.ten_length[car.tire_tendon]
+        assert np.allclose(length, WHEEL_RADIUS + lay.W @ q - z, rtol=0, atol=1e-14)
+        # the moment arms (J = d length / dq) are W: the tendon velocity is W v
+        assert np.allclose(d.ten_velocity[car.tire_tendon], lay.W @ v, rtol=0, atol=1e-14)
+        if geometry == "joint":  # and the suspensions: length S q from equilibrium
+            sus = d.ten_length[car.susp_tendon]
+            assert np.allclose(sus, lay.S @ q, rtol=0, atol=1e-14)
+            assert np.allclose(d.ten_velocity[car.susp_tendon], lay.S @ v, rtol=0, atol=1e-14)
+
+
 def test_spatial_geometry_is_todays_model():
     """The default geometry builds the model of before the option, bit for bit."""
     p = VehicleParams()
@@ -335,6 +365,44 @@ def test_refusals_name_what_cannot_be_represented(kw, ctrl, needle):
     assert why is not None and needle in why and "\n" not in why
     with pytest.raises(ParameterError, match=needle.replace("(", r"\(").replace(")", r"\)")):
         simulate_linear(a, ctrl, 1)
+
+
+@pytest.mark.parametrize("vehicle, geometry, needle", [
+    ("pitch", "spatial", "geometry 'spatial' is not exactly linear for the pitch car"),
+    ("roll", "spatial", "geometry 'spatial' is not exactly linear for the roll car"),
+    ("full", "joint", "the full car's MuJoCo model is not exactly linear"),
+    ("full", "spatial", "the full car's MuJoCo model is not exactly linear"),
+])
+def test_exact_refuses_nonlinear_geometry(vehicle, geometry, needle):
+    p = VEHICLES[vehicle]()
+    a = resolve_args("passive", "seed", p, 0.5, model_options=ModelOptions(geometry=geometry),
+                     road=BUMP, x0=np.zeros(layout(p).n_states))
+    ctrl = make_controller(a)
+    why = linear_refusal(a, ctrl, exact=True)
+    assert why is not None and needle in why and "\n" not in why
+    assert linear_refusal(a, ctrl) is None  # asked for explicitly, the linear model runs
+
+
+@pytest.mark.parametrize("vehicle, geometry", [("quarter", "spatial"), ("quarter", "joint"),
+                                               ("pitch", "joint"), ("roll", "joint")])
+def test_exact_accepts_exactly_linear_models(vehicle, geometry):
+    p = VEHICLES[vehicle]()
+    a = resolve_args("lqr", "seed", p, 0.5, model_options=ModelOptions(geometry=geometry),
+                     road=BUMP, x0=np.zeros(layout(p).n_states))
+    assert linear_refusal(a, make_controller(a), exact=True) is None
+
+
+def test_many_with_one_shared_vehicle_equals_one_by_one():
+    """Cars with equal matrices take the one-product path; still equal to single runs."""
+    opts = ModelOptions(geometry="joint", u_max=100.0)
+    items = []
+    for speed in (3.0, 5.0, 8.0):
+        a = resolve_args("lqr", "seed", VehicleParams(), 0.5, model_options=opts, road=BUMP,
+                         x0=np.zeros(8), speed=speed)
+        items.append((a, make_controller(a), 1))
+    for (a, _ctrl, every), res in zip(items, simulate_linear_many(items)):
+        d = deviation(simulate_linear(a, make_controller(a), every), res)
+        assert max(d.values()) <= 1e-12, d
 
 
 @pytest.mark.parametrize("controller", ["passive", "lqr", "skyhook", "groundhook", "hybrid",
