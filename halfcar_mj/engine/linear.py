@@ -28,7 +28,9 @@ acceleration sensor is in the world frame, so it differs by a few 1e-6 on a
 1 cm bump; the spatial geometry's tendon directions turn with pitch and roll
 (~1e-4 on a 1 cm bump, ~4e-3 on the seed bump). The engine computes the
 linear (joint-geometry) model in every case; :func:`linear_refusal` refuses
-what it cannot represent at all.
+what it cannot represent at all, and with ``exact=True`` also every run whose
+MuJoCo model is not exactly linear (the test for choosing an engine
+automatically).
 
 Controllers represented: every static linear law (``obs_gain``: passive, LQR,
 skyhook, groundhook, hybrid), H-infinity through
@@ -47,6 +49,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from halfcar_mj import _checks
 from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model, matrices
 from halfcar_mj.controllers.base import RunContext, observation_matrices
 from halfcar_mj.errors import ParameterError, SimulationError
@@ -305,9 +308,12 @@ def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
     why = linear_refusal(a, ctrl)
     if why is not None:
         raise ParameterError(why)
-    every = int(every)
-    if every < 1:
-        raise ParameterError(f"control_every must be an integer >= 1, got {every!r}")
+    every = _checks.integer("control_every", every, low=1)
+    dt = float(a.opts.timestep)
+    if a.control_dt is not None and abs(every * dt - float(a.control_dt)) > 1e-9 * every * dt:
+        raise ParameterError(
+            f"control_every must be control_dt / timestep = {float(a.control_dt):g} / {dt:g} "
+            f"= {float(a.control_dt) / dt:g} for this run, got {every}")
     lay = layout(a.plant)
     cache = {} if cache is None else cache
     key = (id(a.road), tuple(lay.corner_y), lay.corner_tracks)
@@ -315,7 +321,6 @@ def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
         cache[key] = (road_sampler(lay.params, a.road), a.road)  # keeps the road alive
     sampler = cache[key][0]
     n = _steps(a, sampler, lay)
-    dt = float(a.opts.timestep)
     lag = float(a.opts.actuator_lag)
     gain = getattr(ctrl, "obs_gain", None)
     skey = ("stability", id(a.plant), dt, lag, every,

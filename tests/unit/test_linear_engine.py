@@ -339,6 +339,16 @@ def test_refuses_what_simulate_refuses_with_its_message(kw):
     assert str(lin.value) == str(mj.value)
 
 
+def test_control_every_is_checked_against_the_run():
+    a = _args(control_dt=0.004)
+    with pytest.raises(ParameterError, match=r"control_every must be control_dt / timestep = "
+                                             r"0.004 / 0.001 = 4 for this run, got 2"):
+        simulate_linear(a, make_controller(a), 2)
+    with pytest.raises(ParameterError, match=r"control_every must be an integer, got 2.0"):
+        simulate_linear(a, make_controller(a), 2.0)
+    assert simulate_linear(a, make_controller(a), 4).control_dt == pytest.approx(0.004)
+
+
 # --------------------------------------------------------------------------- refusals
 class _Callable:
     name = "mine"
