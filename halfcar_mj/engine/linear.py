@@ -328,13 +328,17 @@ def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
     if skey not in cache:  # raises for an unstable step; a stable one is checked once
         _check_stability(lay, ctrl, dt, lag, every)
         cache[skey] = a.plant
-    # The road of n steps, as simulate.road_arrays computes it.
-    t = np.arange(n) * dt
+    # The road of n steps, as simulate.road_arrays computes it (shared by equal runs).
     s_start = float(a.scenario.s_start)
-    s_cg = s_start + a.speed * t
-    axle_s = s_cg[:, None] + lay.corner_x[None, :]
-    road_z, slope = sampler.under(axle_s, lay.corner_tracks)
-    road_zdot = a.speed * slope
+    rkey = ("road arrays", key, s_start, float(a.speed), n, dt, lay.corner_x.tobytes())
+    if rkey not in cache:
+        t = np.arange(n) * dt
+        s_cg = s_start + a.speed * t
+        axle_s = s_cg[:, None] + lay.corner_x[None, :]
+        road_z, slope = sampler.under(axle_s, lay.corner_tracks)
+        cache[rkey] = (t, s_cg, road_z, a.speed * slope)
+    # each result owns its arrays (a caller may write into one run's result)
+    t, s_cg, road_z, road_zdot = (arr.copy() for arr in cache[rkey])
     # The initial state, as Vehicle.start / set_state compute it.
     P, V = lay.state_maps()
     R = lay.road_map()
