@@ -145,10 +145,12 @@ def _controller_refusal(ctrl) -> str | None:
         return None
     if callable(getattr(ctrl, "loop_realisation", None)):
         return None
-    if callable(getattr(ctrl, "feedforward", None)) and hasattr(ctrl, "K"):
+    from halfcar_mj.controllers.preview import PreviewLQR
+
+    if isinstance(ctrl, PreviewLQR):  # u = -K x - f_k, f_k from the road only
         return None
     return (f"the linear engine cannot represent controller {name!r}: a Python callable "
-            "without a linear form (obs_gain, loop_realisation or a preview feedforward)")
+            "without a linear form (obs_gain, loop_realisation, or PreviewLQR)")
 
 
 # --------------------------------------------------------------------------------- road
