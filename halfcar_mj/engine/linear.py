@@ -406,11 +406,11 @@ def _run(cars: list[_Car]) -> list:
     if nk:
         Ak, Bw, Ck = (_product([getattr(c, k) for c in cars]) for k in ("Ak", "Bw", "Ck"))
     has_ff = any(c.ff is not None for c in cars)
-    n_calls = -(-n // every)
-    ff = np.zeros((n_calls, nc, N))
-    for i, c in enumerate(cars):
-        if c.ff is not None:
-            ff[:, :, i] = c.ff
+    if has_ff:  # (n_calls, nc, N), zero for the cars without preview
+        ff = np.zeros((-(-n // every), nc, N))
+        for i, c in enumerate(cars):
+            if c.ff is not None:
+                ff[:, :, i] = c.ff
     u_max = np.stack([c.u_max for c in cars], axis=1)
     lagged = np.array([c.lag > 0 for c in cars])
     tau = np.array([c.lag if c.lag > 0 else 1.0 for c in cars])
