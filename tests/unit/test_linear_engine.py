@@ -204,14 +204,18 @@ def test_linear_engine_equals_mujoco(vehicle, controller):
 
 
 @pytest.mark.parametrize("vehicle", ["quarter", "pitch", "roll"])
-def test_linear_engine_equals_mujoco_saturated_lagged_held(vehicle):
+@pytest.mark.parametrize("controller", ["lqr", "skyhook", "groundhook", "hybrid"])
+@pytest.mark.parametrize("u_max, lag, control_dt", [(20.0, 0.0, None), (3000.0, 0.02, None),
+                                                    (20.0, 0.02, 0.004)])
+def test_linear_engine_equals_mujoco_saturated_lagged_held(vehicle, controller, u_max, lag,
+                                                           control_dt):
     """Clip, lag and a held command: u_cmd beyond u_max, u after the filter."""
-    ref, got = both("lqr", VEHICLES[vehicle](), u_max=60.0, actuator_lag=0.02,
-                    control_dt=0.004)
-    assert np.abs(ref.u_cmd).max() > 60.0  # the clip acted
-    assert_same(ref, got)
-    ref, got = both("skyhook", VEHICLES[vehicle](), u_max=20.0)
-    assert np.abs(ref.u_cmd).max() > 20.0
+    ref, got = both(controller, VEHICLES[vehicle](), u_max=u_max, actuator_lag=lag,
+                    control_dt=control_dt)
+    if u_max < 3000.0:
+        assert np.abs(ref.u_cmd).max() > u_max  # the clip acted
+    if lag:
+        assert np.abs(ref.u - np.clip(ref.u_cmd, -u_max, u_max)).max() > 1.0  # the lag acted
     assert_same(ref, got)
 
 
