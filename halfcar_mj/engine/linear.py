@@ -42,6 +42,7 @@ skyhook, groundhook, hybrid), H-infinity through
 from __future__ import annotations
 
 import copy
+import hashlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
@@ -53,7 +54,7 @@ from halfcar_mj import _checks
 from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model, matrices
 from halfcar_mj.controllers.base import RunContext, observation_matrices
 from halfcar_mj.errors import ParameterError, SimulationError
-from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, _heightfield
+from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, _heightfield, road_tracks
 from halfcar_mj.simulate import (
     ANGLE_LIMIT,
     CHECK_EVERY,
@@ -249,7 +250,7 @@ def _floats_per_step(lay: Layout) -> int:
     return 2 * (2 * nq + 3 * nc + lay.n_body) + 2 * nq + 16 * nc + 4
 
 
-def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int) -> None:
+def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int, obs) -> None:
     """simulate's check_stability on the exact Euler map (same bounds and messages)."""
     Ad, Bc, _, _ = euler_map(lay, dt, lag)
     rho = float(np.abs(np.linalg.eigvals(Ad)).max())
@@ -263,7 +264,7 @@ def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int) -> No
     if gain is None:
         return
     nq = lay.nq
-    Oq, Ov, _ = observation_matrices(lay.params)
+    Oq, Ov, _ = obs
     G = np.asarray(gain, dtype=float)
     K = np.zeros((lay.n_corners, Ad.shape[0]))
     K[:, :nq] = G @ Oq
@@ -284,9 +285,9 @@ def _round_down(x: float) -> float:
     return math.floor(x / 10**e) * 10**e
 
 
-def _law(lay: Layout, ctrl, n_calls: int) -> tuple[np.ndarray, ...]:
+def _law(lay: Layout, ctrl, n_calls: int, obs) -> tuple[np.ndarray, ...]:
     """The controller as u = Dw w + Ck z (+ ff), z+ = Ak z + Bw w, w = [q, v, z_r]."""
-    Oq, Ov, Or = observation_matrices(lay.params)
+    Oq, Ov, Or = obs
     Ow = np.hstack([Oq, Ov, -Or])            # obs = Ow w
     nc, nw = lay.n_corners, Ow.shape[1]
     empty = (np.zeros((0, 0)), np.zeros((0, nw)), np.zeros((nc, 0)))
@@ -305,6 +306,14 @@ def _law(lay: Layout, ctrl, n_calls: int) -> tuple[np.ndarray, ...]:
     return -K @ Ow[: K.shape[1]], *empty, -ff[:n_calls]
 
 
+def _road_key(road) -> tuple:
+    """Content of a road (both tracks, start, end): equal roads share their arrays."""
+    left, right, s0, s_end = road_tracks(road)
+    digest = hashlib.blake2b(np.ascontiguousarray(left, dtype=float).tobytes(), digest_size=16)
+    digest.update(np.ascontiguousarray(right, dtype=float).tobytes())
+    return digest.hexdigest(), len(left), s0, s_end
+
+
 def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
     """Check and plan one run (no stepping); ``cache`` shares roads between runs of a call."""
     why = linear_refusal(a, ctrl)
@@ -318,17 +327,18 @@ def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
             f"= {float(a.control_dt) / dt:g} for this run, got {every}")
     lay = layout(a.plant)
     cache = {} if cache is None else cache
-    key = (id(a.road), tuple(lay.corner_y), lay.corner_tracks)
+    key = ("road", _road_key(a.road), tuple(lay.corner_y), lay.corner_tracks)
     if key not in cache:
-        cache[key] = (road_sampler(lay.params, a.road), a.road)  # keeps the road alive
-    sampler = cache[key][0]
+        cache[key] = road_sampler(lay.params, a.road)
+    sampler = cache[key]
     n = _steps(a, sampler, lay)
     lag = float(a.opts.actuator_lag)
     gain = getattr(ctrl, "obs_gain", None)
     skey = ("stability", id(a.plant), dt, lag, every,
             None if gain is None else np.asarray(gain, dtype=float).tobytes())
+    obs = observation_matrices(lay.params)
     if skey not in cache:  # raises for an unstable step; a stable one is checked once
-        _check_stability(lay, ctrl, dt, lag, every)
+        _check_stability(lay, ctrl, dt, lag, every, obs)
         cache[skey] = a.plant
     # The road of n steps, as simulate.road_arrays computes it (shared by equal runs).
     s_start = float(a.scenario.s_start)
@@ -356,7 +366,7 @@ def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
     ctrl.reset()
     Aq, Bq, Ez, Ev = joint_model(lay)
     F = np.hstack([Aq[nq:], Bq[nq:], Ez[nq:], Ev[nq:]])
-    Dw, Ak, Bw, Ck, ff = _law(lay, ctrl, -(-n // every))
+    Dw, Ak, Bw, Ck, ff = _law(lay, ctrl, -(-n // every), obs)
     return _Car(a, ctrl, every, lay, n, dt, t, s_cg, road_z, road_zdot, q0, v0, F,
                 np.asarray(a.opts.forces(lay.n_corners), dtype=float), lag, Dw, Ak, Bw, Ck, ff)
 
