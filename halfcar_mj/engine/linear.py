@@ -668,15 +668,24 @@ def simulate_linear_many(items: Sequence) -> list:
                              f"got {type(items).__name__}")
     if not items:
         return []
-    cars: list[_Car] = []
-    seen: set[int] = set()
-    cache: dict = {}
+    # The results' memory, before any run is planned (and its road arrays allocated).
+    need = 0
     for i, item in enumerate(items):
         if not (isinstance(item, (tuple, list)) and len(item) == 3
                 and isinstance(item[0], RunArgs)):
             raise ParameterError(f"items[{i}] must be (RunArgs, controller, control_every), "
                                  f"got {type(item).__name__}")
-        args, ctrl, every = item
+        steps = item[0].duration / item[0].opts.timestep
+        if math.isfinite(steps):
+            need += 8 * int(round(steps)) * _floats_per_step(layout(item[0].plant))
+    if need > MAX_RUN_BYTES:
+        raise ParameterError(
+            f"the {len(items)} runs need about {need / 2**30:.1f} GiB (limit "
+            f"{MAX_RUN_BYTES / 2**30:.0f} GiB): step fewer runs at once")
+    cars: list[_Car] = []
+    seen: set[int] = set()
+    cache: dict = {}
+    for i, (args, ctrl, every) in enumerate(items):
         if id(ctrl) in seen:
             ctrl = copy.deepcopy(ctrl)
         seen.add(id(ctrl))
@@ -692,11 +701,6 @@ def simulate_linear_many(items: Sequence) -> list:
                 f"items[{i}] must match items[0] in vehicle class, steps, timestep and control "
                 f"period {key[0].__name__}, {key[1]}, {key[2]:g} s, {key[3]}; got "
                 f"{type(c.args.plant).__name__}, {c.n}, {c.dt:g} s, {c.every}")
-    need = 8 * first.n * _floats_per_step(first.lay) * len(cars)
-    if need > MAX_RUN_BYTES:
-        raise ParameterError(
-            f"the {len(cars)} runs need about {need / 2**30:.1f} GiB (limit "
-            f"{MAX_RUN_BYTES / 2**30:.0f} GiB): step fewer runs at once")
     from halfcar_mj.batch import RunFailure
 
     out = []

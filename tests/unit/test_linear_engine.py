@@ -426,3 +426,18 @@ def test_linear_controllers_are_not_refused(controller):
     assert linear_refusal(a, make_controller(a)) is None
     assert linear_refusal(_args(controller=controller, model_options=ModelOptions()),
                           make_controller(a)) is None  # spatial: stepped as the linear model
+
+
+def test_memory_is_checked_before_anything_is_allocated(monkeypatch):
+    import halfcar_mj.engine.linear as linear
+
+    a = _args()
+    per_run = 8 * 500 * linear._floats_per_step(layout(a.plant))
+    monkeypatch.setattr(linear, "MAX_RUN_BYTES", per_run - 1)
+    with pytest.raises(ParameterError, match=r"the run needs about .* GiB for 500 steps"):
+        simulate_linear(a, make_controller(a), 1)
+    monkeypatch.setattr(linear, "MAX_RUN_BYTES", 2 * per_run)
+    items = [(a, make_controller(a), 1) for _ in range(3)]
+    with pytest.raises(ParameterError, match=r"the 3 runs need about .* step fewer runs at once"):
+        simulate_linear_many(items)
+    assert len(simulate_linear_many(items[:2])) == 2
