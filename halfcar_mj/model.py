@@ -270,8 +270,9 @@ def _joint_suspensions(spec: mujoco.MjSpec, lay: Layout) -> None:
     + lengthens it: body up, wheel down) enter M q'' exactly as S' (..) in
     :func:`halfcar_mj.analytic.joint_model`. The rest length is load / k, so
     the spring carries the static load at d = 0 (equilibrium unchanged). The
-    tendon keeps its name, class parameters (stiffness, damping, springlength
-    already written) and so its actuator and ``tendonpos`` sensor.
+    tendon keeps its name, stiffness and damping, and so its actuator and
+    ``tendonpos`` sensor (which then reads d, m). A fixed tendon has no path
+    in space, so MuJoCo draws no line for it (the sites stay in place).
     """
     S = lay.S
     for i, c in enumerate(lay.corners):

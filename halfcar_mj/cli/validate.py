@@ -22,7 +22,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run checks 1-8; exit 0 when all pass, 1 when one fails, 2 on bad input or output.
+    """Run checks 1-7; exit 0 when all pass, 1 when one fails, 2 on bad input or output.
 
     Parameters
     ----------
