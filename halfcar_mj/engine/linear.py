@@ -28,7 +28,9 @@ acceleration sensor is in the world frame, so it differs by a few 1e-6 on a
 1 cm bump; the spatial geometry's tendon directions turn with pitch and roll
 (~1e-4 on a 1 cm bump, ~4e-3 on the seed bump). The engine computes the
 linear (joint-geometry) model in every case; :func:`linear_refusal` refuses
-what it cannot represent at all.
+what it cannot represent at all, and with ``exact=True`` also every run whose
+MuJoCo model is not exactly linear (the test for choosing an engine
+automatically).
 
 Controllers represented: every static linear law (``obs_gain``: passive, LQR,
 skyhook, groundhook, hybrid), H-infinity through
@@ -40,6 +42,7 @@ skyhook, groundhook, hybrid), H-infinity through
 from __future__ import annotations
 
 import copy
+import hashlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
@@ -47,10 +50,11 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from halfcar_mj import _checks
 from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model, matrices
 from halfcar_mj.controllers.base import RunContext, observation_matrices
 from halfcar_mj.errors import ParameterError, SimulationError
-from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, heightfield
+from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, heightfield, road_tracks
 from halfcar_mj.simulate import (
     ANGLE_LIMIT,
     CHECK_EVERY,
@@ -80,7 +84,7 @@ _NONLINEAR = {
 
 
 # ------------------------------------------------------------------------------- refusal
-def linear_refusal(args: RunArgs, ctrl) -> str | None:
+def linear_refusal(args: RunArgs, ctrl, exact: bool = False) -> str | None:
     """Why a run cannot be stepped by the linear engine, or None if it can.
 
     Parameters
@@ -89,13 +93,21 @@ def linear_refusal(args: RunArgs, ctrl) -> str | None:
         The resolved run (:func:`halfcar_mj.simulate.resolve_args`).
     ctrl : Controller
         The built controller (:func:`halfcar_mj.simulate.make_controller`).
+    exact : bool
+        Also refuse runs whose MuJoCo model is not exactly linear, so that the
+        engine's result equals MuJoCo's to rounding (<= 1e-9 relative): the
+        spatial geometry of the pitch, roll and full cars (its tendons turn
+        with pitch and roll) and the full car in either geometry (its mass
+        matrix depends on the roll angle). The measured difference is in the
+        message. Use it to choose an engine automatically; without it the
+        engine steps the linear model of any such run (what it was asked for).
 
     Returns
     -------
     str or None
         A one-line reason naming what cannot be represented (unilateral tires,
         an integrator other than Euler, a later model option, a controller
-        without a linear form), or None.
+        without a linear form; with ``exact`` a nonlinear geometry), or None.
     """
     o = args.opts
     if not isinstance(o, ModelOptions):
@@ -111,7 +123,18 @@ def linear_refusal(args: RunArgs, ctrl) -> str | None:
         if f.name not in LINEAR_OPTIONS and getattr(o, f.name) != getattr(default, f.name):
             return (f"the linear engine cannot represent model option {f.name}="
                     f"{getattr(o, f.name)!r}: use engine='mujoco'")
-    return _controller_refusal(ctrl)
+    why = _controller_refusal(ctrl)
+    if why is None and exact:
+        vehicle = layout(args.plant).vehicle
+        if vehicle == "full":
+            return ("the full car's MuJoCo model is not exactly linear (its mass matrix depends "
+                    "on the roll angle; the linear engine differs by ~2e-6 of peak on a 1 cm "
+                    "bump): use engine='mujoco' or accept the linear model explicitly")
+        if o.geometry == "spatial" and vehicle != "quarter":
+            return (f"geometry 'spatial' is not exactly linear for the {vehicle} car (its "
+                    "suspension tendons turn with pitch and roll; the linear engine differs by "
+                    "1e-5..4e-3 of peak): use geometry='joint' or engine='mujoco'")
+    return why
 
 
 def _controller_refusal(ctrl) -> str | None:
@@ -123,10 +146,12 @@ def _controller_refusal(ctrl) -> str | None:
         return None
     if callable(getattr(ctrl, "loop_realisation", None)):
         return None
-    if callable(getattr(ctrl, "feedforward", None)) and hasattr(ctrl, "K"):
+    from halfcar_mj.controllers.preview import PreviewLQR
+
+    if isinstance(ctrl, PreviewLQR):  # u = -K x - f_k, f_k from the road only
         return None
     return (f"the linear engine cannot represent controller {name!r}: a Python callable "
-            "without a linear form (obs_gain, loop_realisation or a preview feedforward)")
+            "without a linear form (obs_gain, loop_realisation, or PreviewLQR)")
 
 
 # --------------------------------------------------------------------------------- road
@@ -222,7 +247,7 @@ def _floats_per_step(lay: Layout) -> int:
     return 2 * (2 * nq + 3 * nc + lay.n_body) + 2 * nq + 16 * nc + 4
 
 
-def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int) -> None:
+def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int, obs) -> None:
     """simulate's check_stability on the exact Euler map (same bounds and messages)."""
     Ad, Bc, _, _ = euler_map(lay, dt, lag)
     rho = float(np.abs(np.linalg.eigvals(Ad)).max())
@@ -236,7 +261,7 @@ def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int) -> No
     if gain is None:
         return
     nq = lay.nq
-    Oq, Ov, _ = observation_matrices(lay.params)
+    Oq, Ov, _ = obs
     G = np.asarray(gain, dtype=float)
     K = np.zeros((lay.n_corners, Ad.shape[0]))
     K[:, :nq] = G @ Oq
@@ -257,9 +282,9 @@ def _round_down(x: float) -> float:
     return math.floor(x / 10**e) * 10**e
 
 
-def _law(lay: Layout, ctrl, n_calls: int) -> tuple[np.ndarray, ...]:
+def _law(lay: Layout, ctrl, n_calls: int, obs) -> tuple[np.ndarray, ...]:
     """The controller as u = Dw w + Ck z (+ ff), z+ = Ak z + Bw w, w = [q, v, z_r]."""
-    Oq, Ov, Or = observation_matrices(lay.params)
+    Oq, Ov, Or = obs
     Ow = np.hstack([Oq, Ov, -Or])            # obs = Ow w
     nc, nw = lay.n_corners, Ow.shape[1]
     empty = (np.zeros((0, 0)), np.zeros((0, nw)), np.zeros((nc, 0)))
@@ -278,36 +303,51 @@ def _law(lay: Layout, ctrl, n_calls: int) -> tuple[np.ndarray, ...]:
     return -K @ Ow[: K.shape[1]], *empty, -ff[:n_calls]
 
 
+def _road_key(road) -> tuple:
+    """Content of a road (both tracks, start, end): equal roads share their arrays."""
+    left, right, s0, s_end = road_tracks(road)
+    digest = hashlib.blake2b(np.ascontiguousarray(left, dtype=float).tobytes(), digest_size=16)
+    digest.update(np.ascontiguousarray(right, dtype=float).tobytes())
+    return digest.hexdigest(), len(left), s0, s_end
+
+
 def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
     """Check and plan one run (no stepping); ``cache`` shares roads between runs of a call."""
     why = linear_refusal(a, ctrl)
     if why is not None:
         raise ParameterError(why)
-    every = int(every)
-    if every < 1:
-        raise ParameterError(f"control_every must be an integer >= 1, got {every!r}")
+    every = _checks.integer("control_every", every, low=1)
+    dt = float(a.opts.timestep)
+    if a.control_dt is not None and abs(every * dt - float(a.control_dt)) > 1e-9 * every * dt:
+        raise ParameterError(
+            f"control_every must be control_dt / timestep = {float(a.control_dt):g} / {dt:g} "
+            f"= {float(a.control_dt) / dt:g} for this run, got {every}")
     lay = layout(a.plant)
     cache = {} if cache is None else cache
-    key = (id(a.road), tuple(lay.corner_y), lay.corner_tracks)
+    key = ("road", _road_key(a.road), tuple(lay.corner_y), lay.corner_tracks)
     if key not in cache:
-        cache[key] = (road_sampler(lay.params, a.road), a.road)  # keeps the road alive
-    sampler = cache[key][0]
+        cache[key] = road_sampler(lay.params, a.road)
+    sampler = cache[key]
     n = _steps(a, sampler, lay)
-    dt = float(a.opts.timestep)
     lag = float(a.opts.actuator_lag)
     gain = getattr(ctrl, "obs_gain", None)
     skey = ("stability", id(a.plant), dt, lag, every,
             None if gain is None else np.asarray(gain, dtype=float).tobytes())
+    obs = observation_matrices(lay.params)
     if skey not in cache:  # raises for an unstable step; a stable one is checked once
-        _check_stability(lay, ctrl, dt, lag, every)
+        _check_stability(lay, ctrl, dt, lag, every, obs)
         cache[skey] = a.plant
-    # The road of n steps, as simulate.road_arrays computes it.
-    t = np.arange(n) * dt
+    # The road of n steps, as simulate.road_arrays computes it (shared by equal runs).
     s_start = float(a.scenario.s_start)
-    s_cg = s_start + a.speed * t
-    axle_s = s_cg[:, None] + lay.corner_x[None, :]
-    road_z, slope = sampler.under(axle_s, lay.corner_tracks)
-    road_zdot = a.speed * slope
+    rkey = ("road arrays", key, s_start, float(a.speed), n, dt, lay.corner_x.tobytes())
+    if rkey not in cache:
+        t = np.arange(n) * dt
+        s_cg = s_start + a.speed * t
+        axle_s = s_cg[:, None] + lay.corner_x[None, :]
+        road_z, slope = sampler.under(axle_s, lay.corner_tracks)
+        cache[rkey] = (t, s_cg, road_z, a.speed * slope)
+    # each result owns its arrays (a caller may write into one run's result)
+    t, s_cg, road_z, road_zdot = (arr.copy() for arr in cache[rkey])
     # The initial state, as Vehicle.start / set_state compute it.
     P, V = lay.state_maps()
     R = lay.road_map()
@@ -323,7 +363,7 @@ def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
     ctrl.reset()
     Aq, Bq, Ez, Ev = joint_model(lay)
     F = np.hstack([Aq[nq:], Bq[nq:], Ez[nq:], Ev[nq:]])
-    Dw, Ak, Bw, Ck, ff = _law(lay, ctrl, -(-n // every))
+    Dw, Ak, Bw, Ck, ff = _law(lay, ctrl, -(-n // every), obs)
     return _Car(a, ctrl, every, lay, n, dt, t, s_cg, road_z, road_zdot, q0, v0, F,
                 np.asarray(a.opts.forces(lay.n_corners), dtype=float), lag, Dw, Ak, Bw, Ck, ff)
 
@@ -339,9 +379,17 @@ def _stack(mats: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Per-car matrix-vector products, cars last: (r, c, N) with (c, N) -> (r, N)."""
-    return np.einsum("ijn,jn->in", A, x)
+def _product(mats: list[np.ndarray]):
+    """x (c, N) -> (r, N): car i's matrix times column i.
+
+    One matrix product when every car has the same matrix (a sweep over roads
+    or speeds), else one einsum over the stacked, zero-padded matrices.
+    """
+    first = mats[0]
+    if all(m.shape == first.shape and np.array_equal(m, first) for m in mats[1:]):
+        return np.ascontiguousarray(first, dtype=float).dot
+    stacked = _stack(mats)
+    return lambda x: np.einsum("ijn,jn->in", stacked, x)
 
 
 def _run(cars: list[_Car]) -> list:
@@ -358,18 +406,18 @@ def _run(cars: list[_Car]) -> list:
     nw = 2 * nq + nc
     h = np.array([c.dt for c in cars])
     # F's columns follow [q, v, f, z, z']; the work vector puts f last.
-    F = _stack([np.hstack([c.F[:, :2 * nq], c.F[:, 2 * nq + nc:], c.F[:, 2 * nq:2 * nq + nc]])
-                for c in cars])
-    Dw = _stack([c.Dw for c in cars])
+    F = _product([np.hstack([c.F[:, :2 * nq], c.F[:, 2 * nq + nc:], c.F[:, 2 * nq:2 * nq + nc]])
+                  for c in cars])
+    Dw = _product([c.Dw for c in cars])
     nk = max(c.Ak.shape[0] for c in cars)
     if nk:
-        Ak, Bw, Ck = (_stack([getattr(c, k) for c in cars]) for k in ("Ak", "Bw", "Ck"))
+        Ak, Bw, Ck = (_product([getattr(c, k) for c in cars]) for k in ("Ak", "Bw", "Ck"))
     has_ff = any(c.ff is not None for c in cars)
-    n_calls = -(-n // every)
-    ff = np.zeros((n_calls, nc, N))
-    for i, c in enumerate(cars):
-        if c.ff is not None:
-            ff[:, :, i] = c.ff
+    if has_ff:  # (n_calls, nc, N), zero for the cars without preview
+        ff = np.zeros((-(-n // every), nc, N))
+        for i, c in enumerate(cars):
+            if c.ff is not None:
+                ff[:, :, i] = c.ff
     u_max = np.stack([c.u_max for c in cars], axis=1)
     lagged = np.array([c.lag > 0 for c in cars])
     tau = np.array([c.lag if c.lag > 0 else 1.0 for c in cars])
@@ -401,10 +449,10 @@ def _run(cars: list[_Car]) -> list:
             zrow[:] = road_z[k]
             zdrow[:] = road_zdot[k]
             if k % every == 0:
-                cmd = _mv(Dw, w)
+                cmd = Dw(w)
                 if nk:
-                    cmd += _mv(Ck, zk)
-                    zk = _mv(Ak, zk) + _mv(Bw, w)
+                    cmd += Ck(zk)
+                    zk = Ak(zk) + Bw(w)
                 if has_ff:
                     cmd += ff[k // every]
             c = np.minimum(np.maximum(cmd, lo), u_max)
@@ -413,7 +461,7 @@ def _run(cars: list[_Car]) -> list:
                 act = act + (c - act) / tau * tau * gfac   # MuJoCo: act_dot * tau * (1 - e)
             else:
                 frow[:] = c
-            a = _mv(F, X)
+            a = F(X)
             Q[k], Vr[k], U[k], C[k], Acc[k] = q, v, frow, cmd, a
             v += h * a
             q += h * v
@@ -617,15 +665,24 @@ def simulate_linear_many(items: Sequence) -> list:
                              f"got {type(items).__name__}")
     if not items:
         return []
-    cars: list[_Car] = []
-    seen: set[int] = set()
-    cache: dict = {}
+    # The results' memory, before any run is planned (and its road arrays allocated).
+    need = 0
     for i, item in enumerate(items):
         if not (isinstance(item, (tuple, list)) and len(item) == 3
                 and isinstance(item[0], RunArgs)):
             raise ParameterError(f"items[{i}] must be (RunArgs, controller, control_every), "
                                  f"got {type(item).__name__}")
-        args, ctrl, every = item
+        steps = item[0].duration / item[0].opts.timestep
+        if math.isfinite(steps):
+            need += 8 * int(round(steps)) * _floats_per_step(layout(item[0].plant))
+    if need > MAX_RUN_BYTES:
+        raise ParameterError(
+            f"the {len(items)} runs need about {need / 2**30:.1f} GiB (limit "
+            f"{MAX_RUN_BYTES / 2**30:.0f} GiB): step fewer runs at once")
+    cars: list[_Car] = []
+    seen: set[int] = set()
+    cache: dict = {}
+    for i, (args, ctrl, every) in enumerate(items):
         if id(ctrl) in seen:
             ctrl = copy.deepcopy(ctrl)
         seen.add(id(ctrl))
@@ -641,11 +698,6 @@ def simulate_linear_many(items: Sequence) -> list:
                 f"items[{i}] must match items[0] in vehicle class, steps, timestep and control "
                 f"period {key[0].__name__}, {key[1]}, {key[2]:g} s, {key[3]}; got "
                 f"{type(c.args.plant).__name__}, {c.n}, {c.dt:g} s, {c.every}")
-    need = 8 * first.n * _floats_per_step(first.lay) * len(cars)
-    if need > MAX_RUN_BYTES:
-        raise ParameterError(
-            f"the {len(cars)} runs need about {need / 2**30:.1f} GiB (limit "
-            f"{MAX_RUN_BYTES / 2**30:.0f} GiB): step fewer runs at once")
     from halfcar_mj.batch import RunFailure
 
     out = []
