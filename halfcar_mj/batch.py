@@ -39,7 +39,7 @@ import numpy as np
 from halfcar_mj import _checks
 from halfcar_mj.engine import cache, kernel, proof
 from halfcar_mj.engine.plan import Plan, RunArgs, control_every, make_controller, plan, resolve_args
-from halfcar_mj.engine.result import SimResult
+from halfcar_mj.engine.result import RunFailure, SimResult
 from halfcar_mj.errors import HalfcarError, ParameterError
 from halfcar_mj.model import Vehicle
 from halfcar_mj.vehicles import layout
@@ -50,30 +50,6 @@ __all__ = ["MEMORY_LIMIT", "RunFailure", "simulate_many"]
 MEMORY_LIMIT = 8 * 2**30
 #: Keyword arguments a run may hold (those of simulate).
 RUN_KEYS: tuple[str, ...] = tuple(inspect.signature(resolve_args).parameters)
-
-
-@dataclass(frozen=True)
-class RunFailure:
-    """A run of :func:`simulate_many` that failed; it stands in place of its SimResult.
-
-    Attributes
-    ----------
-    index : int
-        Position of the run in ``runs``.
-    error : str
-        What went wrong (the message :func:`simulate` would raise).
-    controller : str
-        Name of the run's controller.
-    """
-
-    index: int
-    error: str
-    controller: str = ""
-
-    @property
-    def failed(self) -> bool:
-        """Always True (a :class:`SimResult` has no such attribute)."""
-        return True
 
 
 # ---------------------------------------------------------------------------- prepare

@@ -53,6 +53,7 @@ import numpy as np
 from halfcar_mj import _checks
 from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model, matrices
 from halfcar_mj.controllers.base import RunContext, observation_matrices
+from halfcar_mj.engine.result import RunFailure
 from halfcar_mj.errors import ParameterError, SimulationError
 from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, heightfield, road_tracks
 from halfcar_mj.simulate import (
@@ -698,8 +699,6 @@ def simulate_linear_many(items: Sequence) -> list:
                 f"items[{i}] must match items[0] in vehicle class, steps, timestep and control "
                 f"period {key[0].__name__}, {key[1]}, {key[2]:g} s, {key[3]}; got "
                 f"{type(c.args.plant).__name__}, {c.n}, {c.dt:g} s, {c.every}")
-    from halfcar_mj.batch import RunFailure
-
     out = []
     for i, res in enumerate(_run(cars)):
         if isinstance(res, SimulationError):

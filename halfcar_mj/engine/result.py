@@ -199,3 +199,27 @@ def assemble(car, ctrl, t, s_cg, states, sensors, u_cmd, every, road_z, road_zdo
         corner_velocity=corner_velocity,
         wheel_velocity=wheel_velocity,
     )
+
+
+@dataclass(frozen=True)
+class RunFailure:
+    """A run of :func:`simulate_many` that failed; it stands in place of its SimResult.
+
+    Attributes
+    ----------
+    index : int
+        Position of the run in ``runs``.
+    error : str
+        What went wrong (the message :func:`simulate` would raise).
+    controller : str
+        Name of the run's controller.
+    """
+
+    index: int
+    error: str
+    controller: str = ""
+
+    @property
+    def failed(self) -> bool:
+        """Always True (a :class:`SimResult` has no such attribute)."""
+        return True
