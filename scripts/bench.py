@@ -12,7 +12,31 @@ import numpy as np
 
 import halfcar_mj  # noqa: F401  (GL backend before mujoco)
 
-SECTIONS = ("loop", "mpc", "fuzzy", "render", "compare", "sweep", "batch", "env")
+SECTIONS = ("simulate", "batch", "env", "import", "mpc", "league", "sweep", "fuzzy",
+            "render", "compare")
+
+#: The scenario each vehicle's single runs are timed on.
+LOOP_SCENARIOS = {"quarter": "quarter-bump", "pitch": "seed", "roll": "seed-roll",
+                  "full": "full-bump"}
+#: Every target of the engine issue: (section, key, comparison, bound, what it is).
+TARGETS = (
+    ("simulate", "pitch.lqr_ratio", "<=", 1.5,
+     'simulate("lqr", "seed") end to end / bare mj_step loop'),
+    ("simulate", "pitch.fixed_steps_0.1s", "<=", 1000.0,
+     "fixed cost of a 0.1 s run, in bare mj_step steps"),
+    ("batch", "end_to_end_ratio", "<=", 1.2,
+     "simulate_many 256 LQR cars x 4 s, 1 thread, whole call / bare, per car-step"),
+    ("env", "single_ratio", "<=", 2.0, "single env step / its bare physics steps"),
+    ("env", "vector_vs_open_loop", ">=", 0.8, "vector env (64) rate / open-loop Batch rate"),
+    ("import", "ratio", "<=", 1.5, "import halfcar_mj / import numpy, mujoco"),
+    ("import", "help_loads_numpy_or_mujoco", "==", 0.0, "halfcar --help loads numpy or mujoco"),
+    ("mpc", "ratio_to_lqr", "<=", 30.0, "MPC on the seed scenario / LQR, same run"),
+    ("league", "smoke_s", "<=", 15.0, "smoke league, all controllers, pitch car, s"),
+    ("sweep", "pitch.auto_1e4_s", "<=", 150.0,
+     "10^4 ISO runs of 10 s, 2 workers, engine auto (from 10^3), s"),
+    ("sweep", "pitch.mujoco_1e4_s", "<=", 1200.0,
+     "10^4 ISO runs of 10 s, 2 workers, engine mujoco (from 10^3), s"),
+)
 
 
 def _times(fn, repeats: int) -> list[float]:
@@ -28,84 +52,220 @@ def _median_time(fn, repeats: int) -> float:
     return statistics.median(_times(fn, repeats))
 
 
-#: The scenario each vehicle's loop is timed on.
-LOOP_SCENARIOS = {"quarter": "quarter-bump", "pitch": "seed", "roll": "seed-roll",
-                  "full": "full-bump"}
+def _min_time(fn, repeats: int) -> float:
+    return min(_times(fn, repeats))
 
 
-def _loop_times(scenario: str, names, repeats: int) -> dict:
-    """µs per physics step of a raw mj_step loop and of each controller's closed loop."""
+def _bare(scenario: str, duration: float | None = None):
+    """A bare Python loop of mj_step on the scenario's physics model, and its step count."""
     import mujoco
 
-    from halfcar_mj.controllers import make
-    from halfcar_mj.model import Vehicle, build_model
+    from halfcar_mj.engine import cache
+    from halfcar_mj.model import Vehicle
     from halfcar_mj.scenario import load_scenario
-    from halfcar_mj.simulate import run
 
     sc = load_scenario(scenario)
-    p = sc.vehicle
-    model = build_model(p, sc.road(), sc.model)
-    car = Vehicle(model, p)
-    n = int(round(sc.duration / model.opt.timestep))
-    every = 1 if sc.control_dt is None else int(round(sc.control_dt / model.opt.timestep))
+    car = Vehicle(cache.physics_model(sc.vehicle, sc.road(), sc.model), sc.vehicle)
+    n = int(round((duration or sc.duration) / sc.model.timestep))
+    m, d, step = car.model, car.data, mujoco.mj_step
 
     def raw():
-        m, d, step = car.model, car.data, mujoco.mj_step
         for _ in range(n):
             step(m, d)
 
-    ctrls = {name: make(name, p, **sc.controller_options.get(name, {})) for name in names}
     car.reset(sc.s_start)
-    raw()  # warm up
-    timings = {"raw_mj_step": []}
-    timings.update({name: [] for name in ctrls})
-    for _ in range(repeats):  # interleave so load changes hit every entry alike
-        car.reset(sc.s_start)
-        timings["raw_mj_step"].append(_median_time(raw, 1))
-        for name, ctrl in ctrls.items():
-            timings[name].append(_median_time(
-                lambda c=ctrl: run(car, c, sc.speed, sc.duration, np.array(sc.x0), sc.s_start,
-                                   every), 1))
-    raw_us = min(timings["raw_mj_step"]) / n * 1e6
-    out = {"scenario": scenario, "steps": n, "raw_mj_step_us": raw_us}
-    for name in ctrls:
-        us = min(timings[name]) / n * 1e6
-        out[f"{name}_us"] = us
-        out[f"{name}_ratio"] = us / raw_us
-    return out
+    return raw, n
 
 
-def bench_loop(repeats: int = 5) -> dict:
-    """µs per physics step, raw mj_step vs the closed loops, per vehicle (min over repeats).
+def bench_simulate(repeats: int = 5) -> dict:
+    """simulate(name, scenario) end to end against a bare mj_step loop of the same length.
 
-    The closed-loop time includes ``run``'s set-up (stability check, road plan)
-    and the result; the pitch car adds the H-infinity loop (its controller's
-    states stepped in Python) and MPC at 100 Hz on the seed scenario.
+    Per vehicle and controller, the least of ``repeats`` interleaved repeats of:
+    the bare loop (Python ``mj_step`` calls on the same physics model) and the
+    whole ``simulate`` call (arguments, cached model with its road written, the
+    design from the cache, plan, loop, result). ``*_cold_ratio`` clears the
+    engine's caches first (model compile and controller design included).
+    ``fixed_steps_0.1s``: the cost of a 0.1 s run beyond its 100 bare steps, in
+    bare steps (cold caches).
     """
-    out = {}
+    from halfcar_mj.engine import cache
+    from halfcar_mj.simulate import simulate
+
+    out: dict = {}
     for vehicle, scenario in LOOP_SCENARIOS.items():
-        out[vehicle] = _loop_times(scenario, ("passive", "lqr", "skyhook", "fuzzy"), repeats)
-    out["pitch_bank"] = _loop_times("seed", ("hinf", "groundhook"), max(1, repeats // 2))
-    out["targets"] = {"lqr_ratio": 2.0, "fuzzy_ratio": 6.0, "full_lqr_ratio": 2.0}
+        raw, n = _bare(scenario)
+        raw_short, n_short = _bare(scenario, 0.1)
+        names = ("passive", "lqr", "fuzzy", "hinf")
+        for name in names:
+            simulate(name, scenario)  # warm: imports, numba, design cache
+        t: dict = {k: [] for k in ("raw", "raw_short", "short_cold",
+                                   *names, *(f"{c}_cold" for c in names))}
+        for _ in range(repeats):
+            t["raw"].append(_min_time(raw, 1))
+            t["raw_short"].append(_min_time(raw_short, 3))
+            for name in names:
+                t[name].append(_min_time(lambda c=name, sc=scenario: simulate(c, sc), 1))
+                cache.clear()
+                t[f"{name}_cold"].append(
+                    _min_time(lambda c=name, sc=scenario: simulate(c, sc), 1))
+            cache.clear()
+            t["short_cold"].append(
+                _min_time(lambda sc=scenario: simulate("lqr", sc, duration=0.1), 1))
+        raw_s, step_s = min(t["raw"]), min(t["raw"]) / n
+        row = {"scenario": scenario, "steps": n, "bare_step_us": step_s * 1e6}
+        for name in names:
+            row[f"{name}_ratio"] = min(t[name]) / raw_s
+            row[f"{name}_cold_ratio"] = min(t[f"{name}_cold"]) / raw_s
+        row["fixed_steps_0.1s"] = (min(t["short_cold"]) - min(t["raw_short"])) / step_s
+        out[vehicle] = row
     return out
 
 
-def bench_mpc() -> dict:
-    """OSQP solve time per control step of the pitch car's MPC (0.5 s horizon, 100 Hz)."""
+def bench_batch(n_cars: int = 256, duration: float = 4.0, repeats: int = 3) -> dict:
+    """simulate_many(256 LQR cars x 4 s, threads=1), the whole call, against bare mj_step.
+
+    The bare loop makes as many ``mj_step`` calls as the batch steps cars
+    (interleaved with it, so load changes hit both); the ratio is per car-step.
+    """
+    from halfcar_mj.batch import simulate_many
+
+    raw, n = _bare("seed", duration)
+    runs = [dict(controller="lqr", duration=duration, speed=4.0 + 2.0 * i / n_cars)
+            for i in range(n_cars)]
+    simulate_many(runs[:4], threads=1)  # warm: numba, designs
+    raws, calls = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(n_cars // 8):  # an eighth of the cars' steps, scaled
+            raw()
+        raws.append((time.perf_counter() - t0) / (n * (n_cars // 8)))
+        t0 = time.perf_counter()
+        simulate_many(runs, threads=1)
+        calls.append((time.perf_counter() - t0) / (n * n_cars))
+    return {"cars": n_cars, "steps": n, "bare_step_us": min(raws) * 1e6,
+            "end_to_end_us_per_car_step": min(calls) * 1e6,
+            "end_to_end_ratio": min(calls) / min(raws)}
+
+
+def bench_env(n_steps: int = 300, n_envs: int = 64, repeats: int = 5) -> dict:
+    """The single env's step against its bare physics steps; the vector env against Batch.
+
+    ``single_ratio``: one ``step`` (10 ms control period, 10 physics steps)
+    over 10 bare ``mj_step`` calls on the episode's model. ``vector_vs_open_loop``:
+    the vector env's car-steps per second over an open-loop
+    ``mujoco.batch.Batch.step(nstep=frame_skip)`` of as many cars.
+    """
+    import mujoco
+    import mujoco.batch
+
+    from halfcar_mj.envs import ActiveSuspensionEnv, ActiveSuspensionVectorEnv
+
+    env = ActiveSuspensionEnv(control_dt=0.01, episode_length=10.0)
+    env.reset(seed=0)
+    acts = np.random.default_rng(0).uniform(-1000, 1000, (n_steps, 2))
+    car = env._car.car
+    m, d = car.model, car.data
+    fs = env.config.frame_skip
+
+    def single():
+        env.reset(seed=0)
+        t0 = time.perf_counter()
+        for a in acts:
+            env.step(a)
+        return time.perf_counter() - t0
+
+    def bare():
+        for _ in range(n_steps * fs):
+            mujoco.mj_step(m, d)
+
+    single()
+    t_env = min(single() for _ in range(repeats))
+    t_bare = _min_time(bare, repeats)
+    venv = ActiveSuspensionVectorEnv(n_envs, control_dt=0.01, episode_length=5.0)
+    venv.reset(seed=0)
+    vacts = np.random.default_rng(0).uniform(-1000, 1000, (100, n_envs, 2))
+
+    def vector():
+        for a in vacts:
+            venv.step(a)
+
+    batch = mujoco.batch.Batch(venv._fleet.model, n_envs, 1)
+
+    def open_loop():
+        for _ in range(100):
+            batch.step(nstep=fs)
+
+    vector()
+    open_loop()
+    t_vec = _min_time(vector, repeats)  # 5 x 100 steps < one 500-step episode: no resets
+    t_open = _min_time(open_loop, repeats)
+    return {"frame_skip": fs, "single_step_us": t_env / n_steps * 1e6,
+            "bare_steps_us": t_bare / n_steps * 1e6, "single_ratio": t_env / t_bare,
+            "vector_envs": n_envs, "vector_steps_per_s": 100 * n_envs / t_vec,
+            "open_loop_steps_per_s": 100 * n_envs / t_open,
+            "vector_vs_open_loop": t_open / t_vec}
+
+
+def bench_import(repeats: int = 7) -> dict:
+    """Wall time of ``import halfcar_mj`` against ``import numpy, mujoco`` (fresh processes).
+
+    Also whether ``halfcar --help`` loads numpy or mujoco (1 if it does).
+    """
+    import subprocess
+    import sys
+
+    def wall(code: str) -> float:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], check=True)
+        return time.perf_counter() - t0
+
+    base, ours = [], []
+    for _ in range(repeats):
+        base.append(wall("import numpy, mujoco"))
+        ours.append(wall("import halfcar_mj"))
+    probe = ("import sys, runpy; sys.argv = ['halfcar', '--help']\n"
+             "try:\n    runpy.run_module('halfcar_mj', run_name='__main__')\n"
+             "except SystemExit:\n    pass\n"
+             "print(int('numpy' in sys.modules or 'mujoco' in sys.modules), file=sys.stderr)")
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                          check=True)
+    return {"numpy_mujoco_s": min(base), "halfcar_mj_s": min(ours),
+            "ratio": min(ours) / min(base),
+            "help_loads_numpy_or_mujoco": float(proc.stderr.strip().splitlines()[-1])}
+
+
+def bench_mpc(repeats: int = 2) -> dict:
+    """MPC on the seed scenario (its own 0.01 s control period in the 1 kHz loop) against LQR.
+
+    Both by name through ``simulate`` (12 s), the least of ``repeats``; also the
+    OSQP statistics of MPC's run.
+    """
     from halfcar_mj.controllers import make
     from halfcar_mj.simulate import simulate
 
-    out = {}
-    for precheck in (False, True):
-        mpc = make("mpc", control_dt=0.01, precheck=precheck)
-        simulate(mpc, "seed", control_dt=0.01)
-        st = mpc.settings()
-        keys = ("solves", "solve_us_median", "solve_us_max", "step_cpu_us_median",
-                "qp_step_cpu_us_median", "iterations_median", "unconstrained_steps",
-                "qp_variables", "qp_constraints")
-        out[f"precheck_{precheck}"] = {k: st[k] for k in keys}
-    out["target_solve_us"] = 200.0
-    return out
+    simulate("lqr", "seed")
+    t_lqr = _min_time(lambda: simulate("lqr", "seed"), repeats)
+    t_mpc = _min_time(lambda: simulate("mpc", "seed"), repeats)
+    mpc = make("mpc")
+    simulate(mpc, "seed")
+    st = mpc.settings()
+    keys = ("solves", "solve_us_median", "solve_us_max", "unconstrained_steps",
+            "qp_variables", "qp_constraints")
+    return {"lqr_s": t_lqr, "mpc_s": t_mpc, "ratio_to_lqr": t_mpc / t_lqr,
+            **{k: st[k] for k in keys if k in st}}
+
+
+def bench_league() -> dict:
+    """Seconds of the smoke league (every controller, pitch car, budget 3, in process)."""
+    import tempfile
+
+    from halfcar_mj.league.run import LeagueOptions, run_league
+
+    opts = LeagueOptions(vehicle="pitch", train="smoke-train", test="smoke-test", budget=3)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        run_league(opts, Path(tmp) / "league.sqlite", workers=0)
+        return {"controllers": len(opts.controllers), "smoke_s": time.perf_counter() - t0}
 
 
 def bench_fuzzy(n_calls: int = 300, seed: int = 0) -> dict:
@@ -150,112 +310,6 @@ def bench_fuzzy(n_calls: int = 300, seed: int = 0) -> dict:
     }
 
 
-def _min_time(fn, repeats: int) -> float:
-    return min(_times(fn, repeats))
-
-
-def bench_batch(n_cars: int = 256, duration: float = 2.0, repeats: int = 5) -> dict:
-    """simulate_many: per-car-step cost of closed-loop LQR vs a bare mj_step loop (min of repeats).
-
-    ``loop_*`` times the batch's time loop alone on prepared cars (not the
-    Batch set-up nor the SimResults); the bare loop makes as many mj_step calls;
-    ``end_to_end_*`` times simulate_many itself (prepare: controller design,
-    model compile, road plan; loop; SimResults).
-    """
-    import mujoco
-
-    from halfcar_mj.batch import _build, _resolve, _run_chunk, simulate_many
-    from halfcar_mj.model import HalfCar, build_model
-    from halfcar_mj.scenario import load_scenario
-
-    sc = load_scenario("seed")
-    model = build_model(sc.vehicle, sc.road(), sc.model)
-    car = HalfCar(model, sc.vehicle)
-    n = int(round(duration / model.opt.timestep))
-
-    def raw():
-        m, d, step = car.model, car.data, mujoco.mj_step
-        for _ in range(n):
-            step(m, d)
-
-    runs = [dict(controller="lqr", duration=duration, speed=4.0 + 2.0 * i / n_cars)
-            for i in range(n_cars)]
-    cache, designs, used = {}, {}, set()
-    resolved = [_resolve(i, r, cache) for i, r in enumerate(runs)]
-    plans = [_build(i, a, every, designs, used) for i, (a, _, every) in enumerate(resolved)]
-    _run_chunk(plans[:4], 1)  # warm up
-    raw()
-    car.reset(sc.s_start)
-    def loop(threads):
-        timing: dict = {}
-        _run_chunk(plans, threads, timing)
-        return timing["loop"]
-
-    def raw_all():  # as many mj_step calls as the batch makes: same exposure to load
-        for _ in range(n_cars):
-            raw()
-
-    raws, ones, twos = [], [], []
-    for _ in range(repeats):  # interleaved, so load changes hit every entry alike
-        t0 = time.perf_counter()
-        raw_all()
-        raws.append((time.perf_counter() - t0) / (n * n_cars))
-        ones.append(loop(1) / (n * n_cars))
-        twos.append(loop(2) / (n * n_cars))
-    raw_s, one, two = min(raws), min(ones), min(twos)
-    e2e = _min_time(lambda: simulate_many(runs, threads=1), 2) / (n * n_cars)
-    return {
-        "cars": n_cars, "steps": n,
-        "raw_mj_step_us": raw_s * 1e6,
-        "loop_1thread_us_per_car_step": one * 1e6,
-        "loop_1thread_ratio": one / raw_s,
-        "loop_2thread_us_per_car_step": two * 1e6,
-        "loop_2thread_speedup": one / two,
-        "end_to_end_1thread_us_per_car_step": e2e * 1e6,
-        "end_to_end_1thread_ratio": e2e / raw_s,
-        "targets": {"loop_1thread_ratio": 1.1, "loop_2thread_speedup": 1.7},
-    }
-
-
-def bench_env(n_envs: int = 256, n_steps: int = 100, repeats: int = 3) -> dict:
-    """Vector env steps/s (10 ms control period) vs the batch's open-loop rate, min of repeats."""
-    import mujoco.batch
-
-    from halfcar_mj.envs import ActiveSuspensionVectorEnv
-
-    venv = ActiveSuspensionVectorEnv(n_envs, control_dt=0.01, episode_length=5.0)
-    venv.reset(seed=0)
-    acts = np.random.default_rng(0).uniform(-1000, 1000, (n_steps, n_envs, 2))
-
-    def env_loop():
-        for k in range(n_steps):
-            venv.step(acts[k])
-
-    frame_skip = venv.config.frame_skip
-    batch = mujoco.batch.Batch(venv._fleet.model, n_envs, 1)
-
-    def open_loop():
-        for _ in range(n_steps):
-            batch.step(nstep=frame_skip)
-
-    open_loop()
-    env_loop()  # warm up
-    env_s = _min_time(env_loop, repeats)  # 3 x 100 steps < one 500-step episode: no resets
-    open_s = _min_time(open_loop, repeats)
-    reset_s = _min_time(lambda: venv.reset(seed=1), 2) / n_envs
-    per_step = env_s / (n_envs * n_steps)
-    amortised = per_step + reset_s / venv.config.episode_steps
-    return {
-        "envs": n_envs, "env_steps": n_steps, "frame_skip": frame_skip,
-        "env_steps_per_s": 1.0 / per_step,
-        "open_loop_steps_per_s": n_envs * n_steps / open_s,
-        "ratio": open_s / env_s,
-        "reset_ms_per_env": reset_s * 1e3,
-        "ratio_with_autoreset_every_5s": open_s / (n_envs * n_steps) / amortised,
-        "targets": {"ratio": 0.8},
-    }
-
-
 def bench_compare(repeats: int = 3) -> dict:
     """Seconds of ``halfcar compare --scenario seed`` (no video), after the imports.
 
@@ -287,44 +341,40 @@ def bench_compare(repeats: int = 3) -> dict:
     return out
 
 
-def bench_sweep(n_runs: int = 200, duration: float = 10.0, workers=(1, 2),
-          controllers=("passive", "lqr"), out=None) -> dict:
-    """Throughput of :func:`halfcar_mj.sweep.run_sweep` on local clusters of 1 and 2 workers.
+_BENCH_SCENARIO = """name = "bench-iso-{vehicle}"
+speed = 20.0
+duration = 10.0
+s_start = 5.0
+{vehicle_table}
+[road]
+kind = "iso8608"
+road_class = "C"
+seed = 1
+start = 8.0
+fade_in = 10.0
+length = 240.0
+ds = 0.02
 
-    Runs ``n_runs`` Monte-Carlo runs (ISO 8608 class C roads at 20 m/s, body
-    mass +-20 %, spring and tire stiffness +-15 %, over ``controllers``) of
-    ``duration`` s on each cluster size, timed from the first submission to the
-    last stored row (the cluster's start-up is timed apart).
+[model]
+geometry = "joint"
+"""
+
+
+def bench_sweep(n_runs: int = 1000, duration: float = 10.0, workers: int = 2,
+                vehicles=("pitch", "quarter", "roll", "full"),
+                controllers=("passive", "lqr", "skyhook")) -> dict:
+    """10^3 ISO runs of 10 s on ``workers`` Dask workers, engine auto and mujoco, per vehicle.
+
+    Each run is a class C road with its own seed at 20 m/s on the vehicle with
+    ``geometry = "joint"``, for each of ``controllers``; the time from the first
+    submission to the last stored row (the cluster started before) is scaled to
+    10^4 runs (``*_1e4_s``: measured on ``n_runs``, extrapolated, not run). The
+    other vehicles run a tenth as many runs. The full car stays on MuJoCo under
+    auto at the default tolerance (its mass matrix depends on roll, 2e-6).
 
     Worker processes are spawned, so a script calling this must do so under
     ``if __name__ == "__main__":``.
-
-    Parameters
-    ----------
-    n_runs : int
-        Number of runs per cluster size (split evenly over ``controllers``).
-    duration : float
-        Simulated time of each run in s.
-    workers : tuple of int
-        The cluster sizes (worker counts) to time.
-    controllers : tuple of str
-        Names of the controllers to run.
-    out : str, os.PathLike or None
-        Folder for the temporary results files; None means the system's temp folder.
-
-    Returns
-    -------
-    dict
-        ``n_runs``, ``duration``, ``runs_per_s`` and ``startup_s`` per worker
-        count, ``speedup`` (runs/s at the largest over the smallest worker
-        count), ``projected_1e4_runs_s`` (10^4 runs of 10 s simulated time at the
-        largest worker count, start-up included), ``busy`` (fraction of the
-        workers' time spent in runs), ``cpu_per_run_s`` and
-        ``projected_1e4_runs_cpu_s`` (the projection from CPU time: what an
-        otherwise idle machine gives), ``load_average`` (of the machine after
-        the bench; other processes competing for the cores lower the rates).
     """
-    import math
     import os
     import tempfile
 
@@ -332,52 +382,43 @@ def bench_sweep(n_runs: int = 200, duration: float = 10.0, workers=(1, 2),
     from halfcar_mj.sweep import parse_sweep, read_runs, run_sweep
     from halfcar_mj.sweep.cluster import check_workers, local_cluster
 
-    per_ctrl = max(1, math.ceil(n_runs / len(controllers)))
-    data = {
-        "name": "bench", "scenario": "seed", "controllers": list(controllers),
-        "duration": float(duration),
-        "grid": {"speed": [20.0], "road_class": ["C"]},
-        "monte_carlo": {"samples": per_ctrl, "seed": 1,
-                        "body_mass": {"relative": 0.2},
-                        "spring_stiffness": {"relative": 0.15},
-                        "tire_stiffness": {"relative": 0.15}},
-    }
-    sw = parse_sweep(data, source="<bench>")
-    result: dict = {"n_runs": sw.n_runs, "duration": float(duration),
-                              "runs_per_s": {}, "startup_s": {}, "seconds": {},
-                              "busy": {}, "cpu_per_run_s": {}}
-    with tempfile.TemporaryDirectory(dir=out) as tmp:
-        for w in workers:
-            t0 = time.perf_counter()
-            cluster, client = local_cluster(w)
-            try:
-                check_workers(client)
-                result["startup_s"][w] = time.perf_counter() - t0
-                stats = run_sweep(sw, Path(tmp) / f"bench-{w}.sqlite", client=client)
-            finally:
-                client.close()
-                cluster.close()
-            if stats["failed"] or stats["lost"]:
-                raise HalfcarError(f"bench: {stats['failed']} runs failed, {stats['lost']} "
-                                   f"batches lost on {w} workers")
-            rows = read_runs(Path(tmp) / f"bench-{w}.sqlite")
-            result["seconds"][w] = stats["seconds"]
-            result["runs_per_s"][w] = len(rows) / stats["seconds"]
-            # Fraction of the workers' time spent inside runs (the rest: scheduling,
-            # transfers, storing) and the CPU time of one run (independent of load).
-            result["busy"][w] = sum(r["seconds"] for r in rows) / (w * stats["seconds"])
-            result["cpu_per_run_s"][w] = sum(r["cpu_seconds"] for r in rows) / len(rows)
-    lo, hi = min(workers), max(workers)
-    result["speedup"] = result["runs_per_s"][hi] / result["runs_per_s"][lo]
-    scale = 1e4 * (10.0 / duration)
-    result["projected_1e4_runs_s"] = scale / result["runs_per_s"][hi] + result["startup_s"][hi]
-    # The same on an otherwise idle machine: CPU time per run spread over the workers.
-    result["projected_1e4_runs_cpu_s"] = (scale * result["cpu_per_run_s"][hi] / hi
-                                          + result["startup_s"][hi])
+    result: dict = {}
+    t0 = time.perf_counter()
+    cluster, client = local_cluster(workers)
+    try:
+        check_workers(client)
+        result["startup_s"] = time.perf_counter() - t0
+        with tempfile.TemporaryDirectory() as tmp:
+            for vehicle in vehicles:
+                runs = n_runs if vehicle == vehicles[0] else max(30, n_runs // 10)
+                per_ctrl = max(1, runs // len(controllers))
+                table = "" if vehicle == "pitch" else f'[vehicle]\ntype = "{vehicle}"\n'
+                path = Path(tmp) / f"{vehicle}.toml"
+                path.write_text(_BENCH_SCENARIO.format(vehicle=vehicle, vehicle_table=table))
+                row: dict = {"runs": per_ctrl * len(controllers)}
+                for engine in ("auto", "mujoco"):
+                    data = {"name": f"bench-{vehicle}-{engine}", "scenario": str(path),
+                            "controllers": list(controllers), "duration": float(duration),
+                            "grid": {"road_class": ["C"],
+                                     "road_seed": {"range": [0, per_ctrl]}},
+                            "engine": engine}
+                    sw = parse_sweep(data, source="<bench>")
+                    db = Path(tmp) / f"{vehicle}-{engine}.sqlite"
+                    stats = run_sweep(sw, db, client=client)
+                    if stats["failed"] or stats["lost"]:
+                        raise HalfcarError(f"bench: {stats['failed']} runs failed, "
+                                           f"{stats['lost']} batches lost ({vehicle}, {engine})")
+                    stored = read_runs(db)
+                    linear = sum(r["engine"] == "linear" for r in stored)
+                    row[f"{engine}_s"] = stats["seconds"]
+                    row[f"{engine}_1e4_s"] = stats["seconds"] * 1e4 / len(stored)
+                    row[f"{engine}_linear_runs"] = linear
+                result[vehicle] = row
+    finally:
+        client.close()
+        cluster.close()
     result["load_average"] = os.getloadavg()
     return result
-
-
 
 
 def bench_render(width: int = 640, height: int = 480, n_frames: int = 240,
@@ -443,6 +484,28 @@ def _print(section: dict, indent: str = "   ") -> None:
             print(f"{indent}{key:<36} {value}")
 
 
+def _lookup(results: dict, section: str, key: str):
+    value = results.get(section, {})
+    for part in key.split("."):
+        if not isinstance(value, dict) or part not in value:
+            return None
+        value = value[part]
+    return value
+
+
+def targets(results: dict) -> list[dict]:
+    """Every target of :data:`TARGETS` whose section ran, beside its measured value."""
+    ops = {"<=": lambda a, b: a <= b, ">=": lambda a, b: a >= b, "==": lambda a, b: a == b}
+    rows = []
+    for section, key, op, bound, what in TARGETS:
+        value = _lookup(results, section, key)
+        if value is None:
+            continue
+        rows.append({"what": what, "measured": float(value), "target": f"{op} {bound:g}",
+                     "met": bool(ops[op](float(value), bound))})
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--only", default=",".join(SECTIONS), help="comma-separated sections")
@@ -452,27 +515,21 @@ def main() -> None:
     bad = sorted(set(wanted) - set(SECTIONS))
     if bad:
         raise SystemExit(f"bench: unknown section {bad[0]!r}; expected some of {SECTIONS}")
+    runners = {"simulate": bench_simulate, "batch": bench_batch, "env": bench_env,
+               "import": bench_import, "mpc": bench_mpc, "league": bench_league,
+               "sweep": bench_sweep, "fuzzy": bench_fuzzy, "compare": bench_compare,
+               "render": bench_render}  # render: 8 s at 30 fps, encoder start-up amortised
     results: dict = {}
     for section in wanted:
         t0 = time.perf_counter()
-        if section == "loop":
-            results[section] = bench_loop()
-        elif section == "mpc":
-            results[section] = bench_mpc()
-        elif section == "fuzzy":
-            results[section] = bench_fuzzy()
-        elif section == "render":
-            results[section] = bench_render()  # 8 s at 30 fps: encoder start-up amortised
-        elif section == "compare":
-            results[section] = bench_compare()
-        elif section == "batch":
-            results[section] = bench_batch()
-        elif section == "env":
-            results[section] = bench_env()
-        elif section == "sweep":
-            results[section] = bench_sweep()
+        results[section] = runners[section]()
         print(f"== {section} ({time.perf_counter() - t0:.1f} s)")
         _print(results[section])
+    results["targets"] = targets(results)
+    print("== targets (min over repeats; ratios against a bare mj_step loop in this run)")
+    for row in results["targets"]:
+        mark = "met" if row["met"] else "NOT MET"
+        print(f"   {row['what']:<78} {row['measured']:10.4g}  {row['target']:<9} {mark}")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=2) + "\n")

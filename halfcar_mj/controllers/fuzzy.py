@@ -577,9 +577,12 @@ def _controller_forces(obs, e_idx, de_idx, scales, fp, ip):  # pragma: no cover 
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _controller_forces_many(obs, e_idx, de_idx, scales, fp, ip, out):  # pragma: no cover
-    # _controller_forces for many cars sharing one rule base: row c of obs, e_idx,
-    # de_idx, scales is car c's; out[c, a] its force on actuator a (same arithmetic).
+def controller_forces_many(obs, e_idx, de_idx, scales, fp, ip, out):  # pragma: no cover
+    """The forces of many cars sharing one rule base (compiled; :class:`FuzzyBank`).
+
+    Row c of ``obs``, ``e_idx``, ``de_idx``, ``scales`` is car c's; ``out[c, a]``
+    receives its force on actuator a, N (the arithmetic of one controller's call).
+    """
     work = np.empty(_work_size(ip))
     for c in range(obs.shape[0]):
         for a in range(e_idx.shape[1]):
@@ -1106,13 +1109,13 @@ class FuzzyBank:
         out : numpy.ndarray, shape (n_cars, n_c)
             Force per car and actuator, N (written).
         """
-        _controller_forces_many(obs, self._e_idx, self._de_idx, self._scales, self._fpack,
+        controller_forces_many(obs, self._e_idx, self._de_idx, self._scales, self._fpack,
                                 self._ipack, out)
 
     @property
     def kernel(self):
         """The compiled evaluation ``kernel(obs, *args, out)`` (numba; see :attr:`args`)."""
-        return _controller_forces_many
+        return controller_forces_many
 
     @property
     def args(self) -> tuple[np.ndarray, ...]:

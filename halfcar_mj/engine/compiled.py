@@ -28,6 +28,9 @@ import mujoco
 import numba
 from numba.core import types
 
+# A compiled function reached as a global (not passed as an argument) keeps the cache valid.
+from halfcar_mj.controllers.fuzzy import controller_forces_many
+
 
 def _libmujoco() -> str:
     """Path of the MuJoCo C library the Python bindings are linked against."""
@@ -119,16 +122,16 @@ def steps_linear(mptr, dptr, k0, k1, every, mocap, qfrc, damped, G, states, sens
 
 
 @numba.njit(cache=True)
-def steps_fuzzy(mptr, dptr, k0, k1, every, mocap, qfrc, damped, obs_map, obs, u, kernel,
+def steps_fuzzy(mptr, dptr, k0, k1, every, mocap, qfrc, damped, obs_map, obs, u,
                 e_idx, de_idx, scales, fp, ip, states, sensors, qpos, qvel, act, ctrl,
                 mocap_pos, qfrc_applied, sensordata):  # pragma: no cover - compiled
-    """:func:`steps_linear` with ctrl = kernel(obs_map @ row) (a FuzzyBank of one car)."""
+    """:func:`steps_linear` with ctrl = fuzzy(obs_map @ row) (a FuzzyBank of one car)."""
     for k in range(k0, k1):
         row = states[k]
         _before(k, mocap, qfrc, damped, mocap_pos, qfrc_applied, row, qpos, qvel, act, ctrl)
         if k % every == 0:
             matvec(obs_map, row, obs[0])
-            kernel(obs, e_idx, de_idx, scales, fp, ip, u)
+            controller_forces_many(obs, e_idx, de_idx, scales, fp, ip, u)
             for i in range(ctrl.size):
                 ctrl[i] = u[0, i]
         _step(mptr, dptr, sensors[k], sensordata)
@@ -160,3 +163,45 @@ def open_steps(mptr, dptr, k0, k1, mocap, qfrc, damped, mocap_pos, qfrc_applied,
     for i in range(mocap_pos.size):
         mocap_pos[i] = mrow[i]
     return comfort
+
+
+@numba.njit(cache=True)
+def _ss_command(G, C, A, B, f, j, z, znew, row, ctrl):  # pragma: no cover - compiled
+    # u = G row + C z + f[j]; then z <- A z + B row (a linear law with its own state).
+    for i in range(ctrl.size):
+        s = 0.0
+        for c in range(G.shape[1]):
+            s += G[i, c] * row[c]
+        for c in range(C.shape[1]):
+            s += C[i, c] * z[c]
+        ctrl[i] = s + f[j, i]
+    for i in range(z.size):
+        s = 0.0
+        for c in range(A.shape[1]):
+            s += A[i, c] * z[c]
+        for c in range(B.shape[1]):
+            s += B[i, c] * row[c]
+        znew[i] = s
+    for i in range(z.size):
+        z[i] = znew[i]
+
+
+@numba.njit(cache=True)
+def steps_statespace(mptr, dptr, k0, k1, every, mocap, qfrc, damped, G, C, A, B, f, z, znew,
+                     states, sensors, qpos, qvel, act, ctrl, mocap_pos, qfrc_applied,
+                     sensordata):  # pragma: no cover - compiled
+    """:func:`steps_linear` with a linear law with state: u = G row + C z + f[k // every],
+    z <- A z + B row at every control instant (H-infinity, road preview)."""
+    for k in range(k0, k1):
+        row = states[k]
+        _before(k, mocap, qfrc, damped, mocap_pos, qfrc_applied, row, qpos, qvel, act, ctrl)
+        if k % every == 0:
+            _ss_command(G, C, A, B, f, k // every, z, znew, row, ctrl)
+        _step(mptr, dptr, sensors[k], sensordata)
+
+
+@numba.njit(cache=True)
+def statespace_many(G, C, A, B, f, j, Z, Znew, rows, out):  # pragma: no cover - compiled
+    """:func:`steps_statespace`'s command for many cars at control instant j (car first)."""
+    for c in range(G.shape[0]):
+        _ss_command(G[c], C[c], A[c], B[c], f[c], j, Z[c], Znew[c], rows[c], out[c])

@@ -130,7 +130,13 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
 
         def chunk(k0, k1):
             compiled.steps_fuzzy(m._address, d._address, k0, k1, every, mocap, qfrc, damped,
-                                 obs_map, obs2, u2, bank.kernel, *bank.args, *data)
+                                 obs_map, obs2, u2, *bank.args, *data)
+    elif (law := statespace_law(p)) is not None:
+        z, znew = np.zeros(law[1].shape[1]), np.zeros(law[1].shape[1])
+
+        def chunk(k0, k1):
+            compiled.steps_statespace(m._address, d._address, k0, k1, every, mocap, qfrc,
+                                      damped, *law, z, znew, *data)
     else:
         chunk = _python_chunk(p, states, sensors)
     bounds = Bounds(car)
@@ -143,6 +149,47 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
         mujoco.mj_getState(m, d, states[n], STATE_SPEC)
     check_diverged(d, states, t)
     return states, sensors
+
+
+def statespace_law(p: Plan) -> tuple[np.ndarray, ...] | None:
+    """A prepared controller's law on the recorded row, when it is linear with state.
+
+    H-infinity (:meth:`~halfcar_mj.controllers.hinf.HInf.loop_realisation`) and
+    road preview (:meth:`~halfcar_mj.controllers.preview.PreviewLQR.feedforward`)
+    become u = G row + C z + f[call], z <- A z + B row; any other controller
+    (or a subclass that overrides ``__call__``) gives None.
+
+    Parameters
+    ----------
+    p : Plan
+        The run's plan (its controller prepared).
+
+    Returns
+    -------
+    tuple or None
+        ``(G, C, A, B, f)``: (nu, ns), (nu, nz), (nz, nz), (nz, ns) and
+        (n_calls, nu) arrays, C-contiguous.
+    """
+    from halfcar_mj.controllers.hinf import HInf
+    from halfcar_mj.controllers.preview import PreviewLQR
+
+    ctrl, obs_map = p.ctrl, p.obs_map
+    nu = p.car.model.nu
+    n_calls = -(-p.n // p.control_every)
+    if type(ctrl).__call__ is HInf.__call__:
+        Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in ctrl.loop_realisation())
+        n = Dk.shape[1]  # the observation's first n entries are the state
+        law = (Dk @ obs_map[:n], Ck, Ak, Bk @ obs_map[:n], np.zeros((n_calls, nu)))
+    elif type(ctrl).__call__ is PreviewLQR.__call__:
+        K = np.asarray(ctrl.K, dtype=float)
+        ff = -np.asarray(ctrl.feedforward(), dtype=float)[:n_calls]
+        if ff.shape != (n_calls, nu):
+            return None
+        empty = np.zeros((0, obs_map.shape[1]))
+        law = (-K @ obs_map[: K.shape[1]], np.zeros((nu, 0)), np.zeros((0, 0)), empty, ff)
+    else:
+        return None
+    return tuple(np.ascontiguousarray(m) for m in law)
 
 
 def _python_chunk(p: Plan, states: np.ndarray, sensors: np.ndarray):
@@ -190,9 +237,10 @@ class Controls:
 
     def __init__(self, plans: Sequence[Plan], ctrl_cols: np.ndarray) -> None:
         from halfcar_mj.controllers.fuzzy import FuzzyBank, batchable
-        from halfcar_mj.engine.compiled import matvec_many  # numba: on the first run
+        from halfcar_mj.engine.compiled import matvec_many, statespace_many  # numba: on use
 
         self.matvec_many = matvec_many
+        self.statespace_many = statespace_many
         nc = len(plans)
         nu = ctrl_cols.size
         self.plans = plans
@@ -204,13 +252,18 @@ class Controls:
         self.u_lin = np.empty((lin.size, nu))
         fuzzy: dict[tuple, list[int]] = {}
         self.others: list[int] = []
+        laws: dict[int, tuple] = {}
         for c, p in enumerate(plans):
             if p.state_gain is not None:
                 continue
             if batchable(p.ctrl):
                 fuzzy.setdefault(FuzzyBank.key(p.ctrl), []).append(c)
+            elif (law := statespace_law(p)) is not None:
+                laws[c] = law
             else:
                 self.others.append(c)
+        self.statespace = _stacked_laws(laws) if laws else None
+        self.call = 0
         self.fuzzy = []
         for ids in fuzzy.values():
             ids = np.array(ids)
@@ -256,6 +309,11 @@ class Controls:
             self.matvec_many(maps, rows[ids], obs)
             bank(obs, out)
             state[ids[:, None], cols[None, :]] = out
+        if self.statespace is not None:
+            ids, law, Z, Znew, out = self.statespace
+            self.statespace_many(*law, self.call, Z, Znew, np.ascontiguousarray(rows[ids]), out)
+            state[ids[:, None], cols[None, :]] = out
+        self.call += 1
         for c in list(self.others):
             p = self.plans[c]
             p.obs_map.dot(rows[c], p.obs)
@@ -267,6 +325,23 @@ class Controls:
             else:
                 state[c, cols] = p.ctrl(p.obs)
         return bad
+
+
+def _stacked_laws(laws: dict[int, tuple]) -> tuple:
+    """Cars' state-space laws stacked car-first, zero-padded to the largest state."""
+    ids = np.array(sorted(laws))
+    nz = max(laws[c][1].shape[1] for c in ids)
+    stacked = []
+    for part in range(5):
+        mats = [laws[c][part] for c in ids]
+        rows = nz if part in (2, 3) else max(m.shape[0] for m in mats)
+        cols = nz if part in (1, 2) else max(m.shape[1] for m in mats)
+        out = np.zeros((len(ids), rows, cols))
+        for i, m in enumerate(mats):
+            out[i, : m.shape[0], : m.shape[1]] = m
+        stacked.append(out)
+    n, nu = len(ids), laws[ids[0]][0].shape[0]
+    return ids, tuple(stacked), np.zeros((n, nz)), np.zeros((n, nz)), np.zeros((n, nu))
 
 
 # ------------------------------------------------------------------------- many cars

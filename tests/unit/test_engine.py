@@ -214,3 +214,40 @@ def test_offsets_match_mujoco_state_layout():
     row = np.empty(mujoco.mj_stateSize(m, STATE_SPEC))
     mujoco.mj_getState(m, d, row, STATE_SPEC)
     assert np.array_equal(state[sel], row)
+
+
+@pytest.mark.parametrize(("controller", "scenario"), [("hinf", "seed"), ("preview", "seed"),
+                                                      ("hinf", "quarter-bump")])
+def test_compiled_statespace_law_equals_the_controllers_call(controller, scenario):
+    """H-infinity and preview in the compiled loop give what their __call__ gives.
+
+    The compiled law multiplies the products out in another order (Dk Cm on the
+    row instead of Dk (Cm x)), so the runs agree to rounding, accumulated over
+    the run by the controller's own state: measured 1.2e-11 on the seed run.
+    """
+    from halfcar_mj.controllers import make
+    from halfcar_mj.engine.plan import resolve_args
+
+    a = resolve_args(controller, scenario, duration=1.0)
+    ctrl = make(controller, a.plant, **a.options)
+
+    class Called(type(ctrl)):  # overrides __call__: the kernel calls it from Python
+        def __call__(self, obs):
+            return super().__call__(obs)
+
+    called = Called.__new__(Called)
+    called.__dict__.update(ctrl.__dict__)
+    fast = simulate(controller, scenario, duration=1.0)
+    slow = simulate(called, scenario, duration=1.0)
+    for name in ("x", "u_cmd", "u", "z_c_acc"):
+        ref = getattr(slow, name)
+        err = np.abs(getattr(fast, name) - ref).max() / np.abs(ref).max()
+        assert err <= 1e-10, (name, err)
+
+
+def test_batch_bit_identical_for_statespace_laws():
+    runs = [dict(controller=c, scenario=s, duration=0.5, control_dt=dt)
+            for c, s in (("hinf", "seed"), ("preview", "seed"), ("hinf", "quarter-bump"))
+            for dt in (None, 0.002)]
+    for r, res in zip(runs, simulate_many(runs, threads=1)):
+        _assert_identical(res, simulate(**r))
