@@ -1,28 +1,29 @@
-"""Many runs at once: :func:`simulate_many` steps them together on ``mujoco.batch``.
+"""Many runs at once: :func:`simulate_many`, a front door of the engine.
 
 Each run is a dict of :func:`halfcar_mj.simulate.simulate`'s keyword arguments,
 for any vehicle; the result of run ``i`` equals ``simulate(**runs[i])``:
-bit-identical in every case tested (mujoco.batch steps each car as mj_step does,
-and the stacked feedback products run the same BLAS gemv per car as simulate's
-``ndarray.dot``); the promise is 1e-12 relative.
+bit-identical in every case tested (the kernel's compiled loop and
+``mujoco.batch`` step each car as ``mj_step`` does, and the batch's stacked
+feedback products are the compiled loop's sums); the promise is 1e-12 relative.
 
 How it works
 ------------
 * Every run is resolved and planned by the same functions :func:`simulate` uses
-  (:func:`~halfcar_mj.simulate.resolve_args`, :func:`~halfcar_mj.simulate.plan`:
-  stability check, road arrays, initial state, ``prepare(ctx)`` then ``reset``).
-  Its model is compiled from :func:`halfcar_mj.model.build_spec` without the
-  display textures (sky, asphalt): they take most of a compile and no part of
-  the dynamics reads them.
+  (:func:`~halfcar_mj.engine.plan.resolve_args`, :func:`~halfcar_mj.engine.plan.plan`:
+  stability check, road arrays, initial state, ``prepare(ctx)`` then ``reset``),
+  on the engine's cached physics models and designs
+  (:mod:`halfcar_mj.engine.cache`).
 * Runs of one vehicle type, model options, length and control period form a
-  group; a group is stepped in chunks of up to ``batch_size`` cars by one
-  :class:`mujoco.batch.Batch` on one model, the per-car parameters through
-  ``Batch.expand``. Roads go in through the cars' mocap positions and the tire
-  damping through ``qfrc_applied``, both precomputed for every step.
-* Linear controllers (an ``obs_gain``) are one stacked product per control step
-  for all of them; the fuzzy PD controllers are one compiled call per rule base;
-  any other controller is called per car with its own observation (its first
-  command checked as simulate checks it).
+  group, stepped in chunks of up to ``batch_size`` cars. On one thread
+  (``threads=1``) each car runs in the kernel's compiled single-car loop;
+  otherwise a chunk steps on one :class:`mujoco.batch.Batch` (the per-car
+  parameters through ``Batch.expand``; linear laws one compiled product per
+  control step for all cars, fuzzy PD one compiled call per rule base, H-infinity
+  and preview one compiled state-space update, any other controller called per
+  car with its own observation).
+* ``engine = "linear"`` or ``"auto"`` sends runs to the linear engine
+  (:mod:`halfcar_mj.engine.linear`, vectorised over cars), as
+  :mod:`halfcar_mj.engine.proof` decides.
 * A car that diverges (MuJoCo's bad-value warnings, a non-finite state) or leaves
   the physical bounds comes back as a :class:`RunFailure`; the other cars go on.
 """
@@ -40,7 +41,7 @@ from halfcar_mj import _checks
 from halfcar_mj.engine import cache, kernel, proof
 from halfcar_mj.engine.plan import Plan, RunArgs, control_every, make_controller, plan, resolve_args
 from halfcar_mj.engine.result import RunFailure, SimResult
-from halfcar_mj.errors import HalfcarError, ParameterError
+from halfcar_mj.errors import HalfcarError, ParameterError, SimulationError
 from halfcar_mj.model import Vehicle
 from halfcar_mj.vehicles import layout
 
@@ -328,8 +329,25 @@ def _check_memory(resolved: list, batch_size: int) -> None:
 
 
 def _run_chunk(cars: list[_Car], nthread: int) -> list[SimResult | RunFailure]:
-    """Step one chunk of cars (same model structure, length and control period)."""
+    """Step one chunk of cars (same model structure, length and control period).
+
+    On one thread each car runs in the kernel's compiled single-car loop, one
+    after the other (its data stays in cache: faster per car-step than a Batch
+    on one thread); on more threads the chunk steps on one mujoco.batch.Batch.
+    Both give the same numbers (tested bit for bit).
+    """
     out: list[SimResult | RunFailure] = []
+    if nthread == 1:
+        for car in cars:
+            p, a = car.plan, car.args
+            try:
+                states, sensors = kernel.run_one(p)
+            except (SimulationError, ParameterError) as exc:
+                out.append(RunFailure(car.index, str(exc), getattr(p.ctrl, "name",
+                                                                   type(p.ctrl).__name__)))
+                continue
+            out.append(p.result(states, sensors, a.scenario.name, a.opts, a.road))
+        return out
     for car, res in zip(cars, kernel.run_many([c.plan for c in cars], nthread)):
         p, a = car.plan, car.args
         if isinstance(res, str):
