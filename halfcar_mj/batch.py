@@ -302,8 +302,9 @@ def _on_mujoco(resolved: list, ids: Sequence[int], nthread: int,
             cars = [_build(i, resolved[i][0], resolved[i][2], used)
                     for i in members[start : start + batch_size]]
             by_shape: dict[tuple, list[_Car]] = {}  # e.g. an anti-roll bar or not
-            for c in cars:
-                by_shape.setdefault(kernel.model_shape(c.plan.car.model), []).append(c)
+            for c in cars:  # one Batch per model structure (one thread: no Batch)
+                shape = () if nthread == 1 else kernel.model_shape(c.plan.car.model)
+                by_shape.setdefault(shape, []).append(c)
             for chunk in by_shape.values():
                 for c, res in zip(chunk, _run_chunk(chunk, nthread)):
                     results[c.index] = res
