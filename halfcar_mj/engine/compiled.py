@@ -86,6 +86,13 @@ def _record(row, qpos, qvel, act, ctrl, mocap):  # pragma: no cover - compiled
 def _before(k, mocap, qfrc, damped, mocap_pos, qfrc_applied, row, qpos, qvel, act,
             ctrl):  # pragma: no cover - compiled
     # Write the road of step k (mocap rows, tire-damping force), then record the row.
+    _road(k, mocap, qfrc, damped, mocap_pos, qfrc_applied)
+    _record(row, qpos, qvel, act, ctrl, mocap_pos)
+
+
+@numba.njit(cache=True)
+def _road(k, mocap, qfrc, damped, mocap_pos, qfrc_applied):  # pragma: no cover - compiled
+    # The road of step k: mocap row k and (damped tires) the tire-damping force row k.
     mrow = mocap[k]
     for i in range(mocap_pos.size):
         mocap_pos[i] = mrow[i]
@@ -93,7 +100,6 @@ def _before(k, mocap, qfrc, damped, mocap_pos, qfrc_applied, row, qpos, qvel, ac
         frow = qfrc[k]
         for i in range(qfrc_applied.size):
             qfrc_applied[i] = frow[i]
-    _record(row, qpos, qvel, act, ctrl, mocap_pos)
 
 
 @numba.njit(cache=True)
@@ -149,13 +155,7 @@ def open_steps(mptr, dptr, k0, k1, mocap, qfrc, damped, mocap_pos, qfrc_applied,
     """
     comfort = 0.0
     for k in range(k0, k1):
-        mrow = mocap[k]
-        for i in range(mocap_pos.size):
-            mocap_pos[i] = mrow[i]
-        if damped:
-            frow = qfrc[k]
-            for i in range(qfrc_applied.size):
-                qfrc_applied[i] = frow[i]
+        _road(k, mocap, qfrc, damped, mocap_pos, qfrc_applied)
         _mj_step(mptr, dptr)
         acc = sensordata[acc_adr] + gravity_z
         comfort += acc * acc

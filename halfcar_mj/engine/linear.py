@@ -51,8 +51,9 @@ from types import SimpleNamespace
 import numpy as np
 
 from halfcar_mj import _checks
-from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model, matrices
+from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model
 from halfcar_mj.controllers.base import RunContext, observation_matrices
+from halfcar_mj.engine.plan import check_closed_loop, check_plant_step
 from halfcar_mj.engine.result import RunFailure
 from halfcar_mj.errors import ParameterError, SimulationError
 from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, heightfield, road_tracks
@@ -251,13 +252,7 @@ def _floats_per_step(lay: Layout) -> int:
 def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int, obs) -> None:
     """simulate's check_stability on the exact Euler map (same bounds and messages)."""
     Ad, Bc, _, _ = euler_map(lay, dt, lag)
-    rho = float(np.abs(np.linalg.eigvals(Ad)).max())
-    if rho > 1.0 + 1e-9:
-        fastest = float(np.abs(np.linalg.eigvals(matrices(lay)[0])).max())
-        good = _round_down(1.0 / fastest)
-        raise ParameterError(
-            f"the Euler step at timestep {dt:g} s is unstable for this vehicle (spectral radius "
-            f"{rho:.4g} > 1; fastest mode {fastest:.3g} rad/s): use timestep <= {good:g} s")
+    rho = check_plant_step(Ad, dt, lay.params)
     gain = getattr(ctrl, "obs_gain", None)
     if gain is None:
         return
@@ -267,20 +262,7 @@ def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int, obs) 
     K = np.zeros((lay.n_corners, Ad.shape[0]))
     K[:, :nq] = G @ Oq
     K[:, nq:2 * nq] = G @ Ov
-    Ak = np.linalg.matrix_power(Ad, every)
-    Sk = sum(np.linalg.matrix_power(Ad, i) for i in range(every))
-    rho_cl = float(np.abs(np.linalg.eigvals(Ak - Sk @ Bc @ K)).max())
-    if rho_cl > 1.0 + 1e-9:
-        name = getattr(ctrl, "name", type(ctrl).__name__)
-        raise ParameterError(
-            f"the closed loop with {name!r} is unstable in discrete time at timestep {dt:g} s and "
-            f"control period {every * dt:g} s (spectral radius {rho_cl:.4g} > 1, the "
-            f"plant alone {rho:.4g}): use a smaller timestep or control period")
-
-
-def _round_down(x: float) -> float:
-    e = math.floor(math.log10(x))
-    return math.floor(x / 10**e) * 10**e
+    check_closed_loop(Ad, Bc, K, every, dt, rho, ctrl)
 
 
 def _law(lay: Layout, ctrl, n_calls: int, obs) -> tuple[np.ndarray, ...]:

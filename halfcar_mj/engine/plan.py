@@ -246,15 +246,7 @@ def check_stability(car: Vehicle, ctrl: Controller, control_every: int) -> None:
     Bd = np.zeros((nx, m.nu))
     mujoco.mjd_transitionFD(m, d, 1e-6, True, Ad, Bd, None, None)
     dt = float(m.opt.timestep)
-    rho = float(np.abs(np.linalg.eigvals(Ad)).max())
-    if rho > 1.0 + 1e-9:
-        from halfcar_mj.analytic import matrices
-
-        fastest = float(np.abs(np.linalg.eigvals(matrices(car.params)[0])).max())
-        good = round_down(1.0 / fastest)
-        raise ParameterError(
-            f"the Euler step at timestep {dt:g} s is unstable for this vehicle (spectral radius "
-            f"{rho:.4g} > 1; fastest mode {fastest:.3g} rad/s): use timestep <= {good:g} s")
+    rho = check_plant_step(Ad, dt, car.params)
     gain = getattr(ctrl, "obs_gain", None)
     if gain is None:
         return
@@ -263,15 +255,73 @@ def check_stability(car: Vehicle, ctrl: Controller, control_every: int) -> None:
     G = np.asarray(gain, dtype=float)
     K[:, car.dof_adr] = G @ Oq     # tangent position columns (slides and hinges: dq)
     K[:, m.nv + car.dof_adr] = G @ Ov
-    Ak = np.linalg.matrix_power(Ad, control_every)
-    Sk = sum(np.linalg.matrix_power(Ad, i) for i in range(control_every))
-    closed = Ak - Sk @ Bd @ K
-    rho_cl = float(np.abs(np.linalg.eigvals(closed)).max())
+    check_closed_loop(Ad, Bd, K, control_every, dt, rho, ctrl)
+
+
+def check_plant_step(Ad: np.ndarray, dt: float, params) -> float:
+    """The spectral radius of a plant's discrete step; refused above 1 (1e-9 slack).
+
+    Parameters
+    ----------
+    Ad : numpy.ndarray
+        The discrete step (n x n).
+    dt : float
+        Physics timestep, s.
+    params : vehicle parameters
+        For the fastest mode and the advised timestep.
+
+    Raises
+    ------
+    ParameterError
+        Naming the spectral radius, the fastest mode and a timestep that works.
+    """
+    rho = float(np.abs(np.linalg.eigvals(Ad)).max())
+    if rho > 1.0 + 1e-9:
+        from halfcar_mj.analytic import matrices
+
+        fastest = float(np.abs(np.linalg.eigvals(matrices(params)[0])).max())
+        good = round_down(1.0 / fastest)
+        raise ParameterError(
+            f"the Euler step at timestep {dt:g} s is unstable for this vehicle (spectral radius "
+            f"{rho:.4g} > 1; fastest mode {fastest:.3g} rad/s): use timestep <= {good:g} s")
+    return rho
+
+
+def check_closed_loop(Ad: np.ndarray, Bd: np.ndarray, K: np.ndarray, every: int, dt: float,
+                      rho: float, ctrl) -> None:
+    """Refuse a static linear law whose loop over one control period is unstable.
+
+    The state is held for ``every`` steps of x+ = Ad x + Bd u with u = -K x
+    taken at the period's start: x+ = (Ad^every - sum_i Ad^i Bd K) x.
+
+    Parameters
+    ----------
+    Ad, Bd : numpy.ndarray
+        The plant's discrete step (n x n, n x nu).
+    K : numpy.ndarray
+        The law u = -K x (nu x n).
+    every : int
+        Physics steps per control period.
+    dt : float
+        Physics timestep, s.
+    rho : float
+        The plant's own spectral radius (for the message).
+    ctrl : Controller
+        The controller (for its name).
+
+    Raises
+    ------
+    ParameterError
+        Naming the spectral radius and what to change.
+    """
+    Ak = np.linalg.matrix_power(Ad, every)
+    Sk = sum(np.linalg.matrix_power(Ad, i) for i in range(every))
+    rho_cl = float(np.abs(np.linalg.eigvals(Ak - Sk @ Bd @ K)).max())
     if rho_cl > 1.0 + 1e-9:
         name = getattr(ctrl, "name", type(ctrl).__name__)
         raise ParameterError(
             f"the closed loop with {name!r} is unstable in discrete time at timestep {dt:g} s and "
-            f"control period {control_every * dt:g} s (spectral radius {rho_cl:.4g} > 1, the "
+            f"control period {every * dt:g} s (spectral radius {rho_cl:.4g} > 1, the "
             f"plant alone {rho:.4g}): use a smaller timestep or control period")
 
 
