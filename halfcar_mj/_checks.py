@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from halfcar_mj._names import one_of_message
 from halfcar_mj.errors import ParameterError
 
 __all__ = [
@@ -152,6 +153,9 @@ def choice(
 ) -> str:
     """Return ``value`` if it is one of ``options``.
 
+    The message names the closest option when one is close
+    (``"controller must be one of passive, lqr, fuzzy, got 'fuzy'; did you mean 'fuzzy'?"``).
+
     Parameters
     ----------
     name : str
@@ -162,7 +166,7 @@ def choice(
         Exception class to raise.
     """
     if not isinstance(value, str) or value not in options:
-        raise error(f"{name} must be one of {', '.join(map(str, options))}, got {show(value)}")
+        raise error(one_of_message(name, value, options, shown=show(value)))
     return value
 
 

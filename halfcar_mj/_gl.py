@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
-import ctypes.util
 import os
 
 #: Backend chosen at import (None when the user set MUJOCO_GL or none loads).
@@ -38,14 +37,24 @@ INSTALL_HINT = (
 )
 
 
+def _find_library(name: str) -> str | None:
+    import ctypes.util  # ~25 ms (shutil, subprocess): only when the soname did not load
+
+    return ctypes.util.find_library(name)
+
+
 def _loads(names: tuple[str, ...]) -> bool:
     for name in names:
-        path = ctypes.util.find_library(name) or f"lib{name}.so.1"
-        try:
-            ctypes.CDLL(path)
-            return True
-        except OSError:
-            continue
+        # The soname first: dlopen is instant, find_library runs ldconfig (~40 ms).
+        for path in (f"lib{name}.so.1", lambda n=name: _find_library(n)):
+            path = path() if callable(path) else path
+            if not path:
+                continue
+            try:
+                ctypes.CDLL(path)
+                return True
+            except OSError:
+                continue
     return False
 
 

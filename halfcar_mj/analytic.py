@@ -63,13 +63,16 @@ finite-difference linearisation of the MuJoCo model (:mod:`halfcar_mj.validate`)
 
 from __future__ import annotations
 
-import control
+from typing import TYPE_CHECKING
+
 import numpy as np
-import scipy.linalg
 
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import VehicleParams
 from halfcar_mj.vehicles import Layout, _suffix, layout
+
+if TYPE_CHECKING:  # python-control is imported where it is used (~1 s to import)
+    import control
 
 #: Names of the Table 1 states, in order.
 STATE_NAMES: tuple[str, ...] = ("x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8")
@@ -152,6 +155,8 @@ def state_transform(params=None) -> tuple[np.ndarray, np.ndarray]:
     ----------
     params : vehicle parameters, optional
     """
+    import scipy.linalg  # lazy: scipy.linalg is heavy and few callers need it
+
     L = _layout(params)
     P, V = L.state_maps()
     T = scipy.linalg.block_diag(P, V)
@@ -376,6 +381,8 @@ def statespace(params=None) -> control.StateSpace:
     params : vehicle parameters, optional
         The seed's Table 2 when omitted.
     """
+    import control  # lazy: python-control costs ~1 s to import
+
     L = _layout(params)
     A, B, B1 = matrices(L.params)
     C, D, D1, names = output_matrices(L.params)
@@ -447,6 +454,8 @@ def discretize(
     if method == "zoh":
         big = np.zeros((n + m, n + m))
         big[:n, :n], big[:n, n:] = A, B
+        import scipy.linalg  # lazy: scipy.linalg is heavy and few callers need it
+
         e = scipy.linalg.expm(big * dt)
         return e[:n, :n], e[:n, n:]
     h = n // 2

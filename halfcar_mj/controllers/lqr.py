@@ -26,7 +26,6 @@ For the pitch car these are the Table 1 bounds (0.05, 0.05, 0.01, 0.01, 0.1,
 
 from __future__ import annotations
 
-import control
 import numpy as np
 
 from halfcar_mj import cost
@@ -110,6 +109,8 @@ class LQR(LinearFeedback):
         Qb = 0.5 * (Qb + Qb.T)  # exactly symmetric (rounding in the products)
         self.Q = _check_weight("Q", Qb if Q is None else Q, n, definite=False)
         self.R = _check_weight("R", Rb if R is None else R, nc, definite=True)
+        import control  # lazy: python-control costs ~1 s to import (only a design needs it)
+
         A, B, _ = matrices(self.params)
         self.A, self.B = A, B
         if np.linalg.matrix_rank(control.ctrb(A, B)) < n:

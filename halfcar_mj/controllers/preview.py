@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import math
 
-import control
 import numpy as np
 
 from halfcar_mj._checks import boolean, integer, number
@@ -99,6 +98,8 @@ def preview_gains(Phi, Gamma, E, Q, R, n_preview: int):
     P : numpy.ndarray, shape (n, n)
         Riccati solution.
     """
+    import control  # lazy: python-control costs ~1 s to import (only a design needs it)
+
     K, P, _ = control.dlqr(Phi, Gamma, Q, R)  # the discrete Riccati solution (SLICOT)
     K, P = np.asarray(K, dtype=float), np.asarray(P, dtype=float)
     G = np.linalg.inv(R + Gamma.T @ P @ Gamma)

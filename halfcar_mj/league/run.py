@@ -234,7 +234,7 @@ def definition(opts: LeagueOptions) -> SimpleNamespace:
                            definition_hash=hashlib.sha256(text.encode()).hexdigest())
 
 
-def _client(workers: int | None, scheduler: str | None):
+def _client(workers: int | None, scheduler: str | None, quiet: bool = True):
     """(cluster, client, description); client None runs in this process."""
     from halfcar_mj.sweep import cluster as cl
 
@@ -246,7 +246,7 @@ def _client(workers: int | None, scheduler: str | None):
     if n == 0:
         return None, None, "in-process"
     n, _warning = cl.cap_workers(n)
-    cluster, client = cl.local_cluster(n)
+    cluster, client = cl.local_cluster(n, quiet)
     try:
         cl.check_workers(client)
     except BaseException:
@@ -292,11 +292,11 @@ def run_league(opts: LeagueOptions, db, *, workers: int | None = None,
     corners = tuple(lay.corner_names)
     defn = definition(opts)
     t_start = time.perf_counter()
-    with store.writer_lock(db):
+    with store.writer_lock(db, "halfcar league"):
         con = store.connect(db)
         try:
             store.record_sweep(con, defn, add=True)
-            runner = _Runner(con, defn.definition_hash, lambda: _client(workers, scheduler),
+            runner = _Runner(con, defn.definition_hash, lambda: _client(workers, scheduler, quiet),
                              corners, quiet)
             try:
                 out = _league(opts, params, lay, train, test, runner, log or (lambda s: None))

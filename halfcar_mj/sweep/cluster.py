@@ -16,7 +16,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from types import SimpleNamespace
 
-from halfcar_mj._progress import progress
+from halfcar_mj._progress import progress, status
 from halfcar_mj.errors import HalfcarError
 from halfcar_mj.sweep import store
 from halfcar_mj.sweep.spec import COST, STEP_SECONDS, Sweep, canonical, iter_specs, load_sweep
@@ -34,15 +34,17 @@ def cap_workers(workers: int) -> tuple[int, str | None]:
     Parameters
     ----------
     workers : int
-        The requested number of local worker processes (>= 1).
+        The requested number of local worker processes (>= 0; 0 runs in this
+        process, with no Dask cluster, in both ``sweep`` and ``league``).
 
     Returns
     -------
     tuple
         The count to use and a one-line warning (None when not capped).
     """
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise HalfcarError(f"--workers must be an integer >= 1, got {workers!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+        raise HalfcarError(f"--workers must be an integer >= 0 (0: in this process), "
+                           f"got {workers!r}")
     cores = os.cpu_count() or 1
     cap = WORKERS_PER_CORE * cores
     if workers <= cap:
@@ -114,13 +116,17 @@ def dask_setup(worker=None) -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def local_cluster(workers: int):
+def local_cluster(workers: int, quiet: bool = False):
     """A LocalCluster of ``workers`` single-threaded processes that ignore Ctrl-C.
+
+    Its start-up (seconds) shows a status line on a terminal.
 
     Parameters
     ----------
     workers : int
         Number of worker processes.
+    quiet : bool
+        No status line.
 
     Returns
     -------
@@ -129,7 +135,8 @@ def local_cluster(workers: int):
     """
     from distributed import Client, LocalCluster
 
-    with sigint_ignored():  # the worker processes are spawned now and inherit it
+    with status(f"starting {workers} local Dask worker{'s' if workers != 1 else ''}", quiet), \
+            sigint_ignored():  # the worker processes are spawned now and inherit it
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None,
                                silence_logs=logging.CRITICAL, preload=[__name__],
@@ -239,7 +246,8 @@ def run_sweep(sweep, db, *, workers: int | None = None, scheduler: str | None = 
     workers : int or None
         Local worker processes (default: the CPU count; capped at
         :data:`WORKERS_PER_CORE` x the cores, with a warning), when neither
-        ``scheduler`` nor ``client`` is given.
+        ``scheduler`` nor ``client`` is given; 0 runs every batch in this
+        process, without Dask.
     scheduler : str or None
         Address ``tcp://HOST:PORT`` of a running Dask scheduler.
     client : distributed.Client or None
@@ -301,15 +309,19 @@ def run_sweep(sweep, db, *, workers: int | None = None, scheduler: str | None = 
             if not head:
                 store.link(con, h, skipped)
                 return stats
+            if client is None and not scheduler and workers == 0:
+                return _run_in_process(stats, con, h, skipped, head, todo, hint, desc, quiet,
+                                       batch)
             if client is None:
                 if scheduler:
-                    client = owned = _remote_client(scheduler)
+                    with status(f"connecting to the Dask scheduler at {scheduler}", quiet):
+                        client = owned = _remote_client(scheduler)
                 else:
                     n = workers if workers is not None else (os.cpu_count() or 2)
                     n, warning = cap_workers(n)
                     if warning:
                         warnings.warn(warning, stacklevel=2)
-                    cluster, client = local_cluster(n)
+                    cluster, client = local_cluster(n, quiet)
                     owned = client
             check_workers(client)
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
@@ -344,3 +356,20 @@ def run_sweep(sweep, db, *, workers: int | None = None, scheduler: str | None = 
         finally:
             con.close()
             close_quietly(owned, cluster)
+
+
+def _run_in_process(stats, con, h, skipped, head, todo, hint, desc, quiet, batch) -> dict:
+    """The rest of :func:`run_sweep` for ``workers = 0``: every batch in this process."""
+    stats["workers"] = 0
+    size = batch_size(head, 1, batch, total=hint)
+    t0 = time.perf_counter()
+    with progress(max(hint - stats["skipped"], len(head)), desc, "run", quiet) as bar:
+        for b in _batches(itertools.chain(head, todo), size):
+            rows = run_batch(b)
+            for r in store.store_rows(con, rows, h):
+                stats[r["status"]] += 1
+            bar.update(len(rows))
+            bar.set_postfix(failed=stats["failed"], refresh=False)
+    store.link(con, h, skipped)
+    stats["seconds"] = time.perf_counter() - t0
+    return stats

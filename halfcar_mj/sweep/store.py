@@ -20,6 +20,7 @@ import fcntl
 import json
 import os
 import sqlite3
+import sys
 from collections.abc import Iterable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
@@ -110,39 +111,95 @@ def connect(path, create: bool = True) -> sqlite3.Connection:
     return con
 
 
-@contextlib.contextmanager
-def writer_lock(path) -> Iterator[Path]:
-    """Hold the one-writer lock of a results file (``PATH.lock``, an ``flock``).
+def _pid_running(pid: int) -> bool:
+    """True when a process of that id exists (ours or another user's)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it exists, owned by someone else
+        return True
+    return True
 
-    The lock is released when the block ends or the process dies (SIGKILL too).
+
+def _read_pid(fd: int) -> int | None:
+    os.lseek(fd, 0, os.SEEK_SET)
+    text = os.read(fd, 64).decode(errors="replace").strip()
+    return int(text) if text.isdigit() else None
+
+
+def _note(text: str) -> None:
+    print(f"halfcar: note: {text}", file=sys.stderr)
+
+
+@contextlib.contextmanager
+def writer_lock(path, what: str = "halfcar sweep", note=_note) -> Iterator[Path]:
+    """Hold the one-writer lock of a results file (``PATH.lock``: an ``flock`` and a PID).
+
+    The lock file holds the writer's PID. It is removed when the block ends
+    (normally or by an exception, Ctrl-C and SIGTERM included). A process that
+    dies without cleaning up (SIGKILL, a crash) leaves it behind as a stale
+    lock; its ``flock`` is gone with the process, so the next writer takes it
+    over, after one ``note`` that names the dead PID.
 
     Parameters
     ----------
     path : str or os.PathLike
         The SQLite results file.
+    what : str
+        Who writes such files, for the message (``"halfcar league"``).
+    note : callable
+        Called with one line when a stale lock is taken over (default: printed
+        on stderr as ``halfcar: note: ...``).
 
     Raises
     ------
     HalfcarError
-        When another process holds the lock: another sweep writes to the file.
+        When another live process holds the lock.
     """
     path = Path(path)
     lock = path.with_name(path.name + ".lock")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError as exc:
         raise HalfcarError(f"cannot write {lock}: {exc.strerror or exc}") from None
-    try:
+    while True:
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise HalfcarError(f"cannot write {lock}: {exc.strerror or exc}") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise HalfcarError(f"{path} is being written by another halfcar sweep; wait for "
+            pid = _read_pid(fd)
+            os.close(fd)
+            by = f" (PID {pid})" if pid else ""
+            raise HalfcarError(f"{path} is being written by another {what}{by}; wait for "
                                f"it to finish or use another --out") from None
+        # The holder before us may have removed the file between our open and our
+        # flock: then we hold a lock on a deleted file, and must open the new one.
+        try:
+            same = os.path.samestat(os.fstat(fd), os.stat(lock))
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    try:
+        stale = _read_pid(fd)
+        if stale is not None and stale != os.getpid():
+            why = ("is not running" if not _pid_running(stale)
+                   else "is running but does not hold the lock (its PID was reused)")
+            note(f"{lock} was left by process {stale}, which {why}: taking it over")
         os.ftruncate(fd, 0)
+        os.lseek(fd, 0, os.SEEK_SET)
         os.write(fd, f"{os.getpid()}\n".encode())
         yield lock
     finally:
+        # Removed while still locked, so no other writer can take the old file.
+        # It stays only when the process dies here (SIGKILL): a stale lock.
+        with contextlib.suppress(OSError):
+            os.unlink(lock)
         os.close(fd)  # releases the lock
 
 

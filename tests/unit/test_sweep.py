@@ -506,7 +506,7 @@ def test_workers_cap() -> None:
     n, warning = sweep.cap_workers(100 * cores)
     assert n == sweep.WORKERS_PER_CORE * cores and str(100 * cores) in warning
     with pytest.raises(HalfcarError, match="--workers"):
-        sweep.cap_workers(0)
+        sweep.cap_workers(-1)
 
 
 def test_a_roll_car_sweep_varies_its_own_fields_on_two_coherent_tracks(tmp_path: Path,
