@@ -101,8 +101,91 @@ def _problem() -> str | None:
     return None
 
 
+#: Code run in a child process to see whether a backend makes a context here.
+_PROBE = ("from mujoco.rendering.classic.gl_context import GLContext as G\n"
+          "c = G(16, 16)\nc.make_current()\nc.free()\n")
+
+
+def probe(backend: str, timeout: float = 60.0) -> bool:
+    """True when ``MUJOCO_GL=backend`` makes an offscreen context on this machine.
+
+    MuJoCo reads ``MUJOCO_GL`` once per process, so the probe runs in a child
+    process (about 1 s; only called after a failure, to say what works).
+
+    Parameters
+    ----------
+    backend : str
+        ``"egl"``, ``"osmesa"`` or ``"glfw"``.
+    timeout : float
+        Seconds before the probe counts as failed.
+    """
+    import subprocess
+    import sys
+
+    env = {**os.environ, "MUJOCO_GL": backend}
+    if backend in ("egl", "osmesa"):
+        env["PYOPENGL_PLATFORM"] = backend
+    else:
+        env.pop("PYOPENGL_PLATFORM", None)
+    try:
+        proc = subprocess.run([sys.executable, "-c", _PROBE], env=env, timeout=timeout,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return proc.returncode == 0
+
+
+def _detail(caught: list, exc: BaseException | None) -> str:
+    """The first line the backend gave: a GLFW warning's text, else the exception's."""
+    import re
+
+    for w in caught:
+        text = str(w.message)
+        m = re.search(r"b'([^']*)'", text)
+        return m.group(1) if m else text.splitlines()[0]
+    if exc is not None and str(exc).strip():
+        return str(exc).strip().splitlines()[0]
+    return ""
+
+
+def failure_message(detail: str = "") -> str:
+    """One line: which backend failed (and why), and which one works here instead.
+
+    Parameters
+    ----------
+    detail : str
+        What the backend said (a GLFW warning, an exception's first line).
+    """
+    value = os.environ.get("MUJOCO_GL", "").lower().strip()
+    if not value:
+        return INSTALL_HINT
+    how = " (chosen automatically)" if CHOSEN == value else ""
+    what = f"the OpenGL backend MUJOCO_GL={value}{how} failed" + (f": {detail}" if detail
+                                                                   else "")
+    gl_name = "glfw" if value == "glx" else value  # MuJoCo's glx is its glfw backend
+    for other in ("egl", "osmesa"):
+        if other != gl_name and probe(other):
+            return f"{what}; {other} works on this machine: set MUJOCO_GL={other}"
+    return (f"{what}, and neither egl nor osmesa works on this machine: install EGL "
+            f"(Debian/Ubuntu: apt-get install libegl1 libgl1-mesa-dri) or OSMesa "
+            f"(apt-get install libosmesa6)")
+
+
+@contextlib.contextmanager
+def _captured():
+    """Collect the backend's Python warnings (GLFW's) instead of printing them."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield caught
+
+
 def gl_context(width: int, height: int):
     """Make and activate an offscreen GL context of the chosen backend.
+
+    A backend that fails raises one line that names it, what it said (GLFW's
+    warnings are captured, not printed) and which backend works here instead.
 
     Parameters
     ----------
@@ -119,13 +202,14 @@ def gl_context(width: int, height: int):
     problem = _problem()
     if problem:
         raise RenderError(problem)
-    try:
-        from mujoco.rendering.classic import gl_context as glc
-    except Exception:
-        raise RenderError(INSTALL_HINT) from None
+    with _captured() as caught:
+        try:
+            from mujoco.rendering.classic import gl_context as glc
+        except Exception as exc:
+            raise RenderError(failure_message(_detail(caught, exc))) from None
     base = getattr(glc, "GLContext", None)
     if base is None:
-        raise RenderError(INSTALL_HINT)
+        raise RenderError(failure_message(_detail(caught, None)))
 
     class _Context(base):
         # A backend whose __init__ failed half-way (OSMesa without libOSMesa) is
@@ -134,11 +218,18 @@ def gl_context(width: int, height: int):
             with contextlib.suppress(Exception):
                 super().__del__()
 
-    try:
-        ctx = _Context(width, height)
-        ctx.make_current()
-    except Exception:  # the backend's own errors vary (EGL, OSMesa, GLFW)
-        raise RenderError(INSTALL_HINT) from None
+    with _captured() as caught:
+        try:
+            ctx = _Context(width, height)
+            ctx.make_current()
+        except Exception as exc:  # the backend's own errors vary (EGL, OSMesa, GLFW)
+            raise RenderError(failure_message(_detail(caught, exc))) from None
+        glfw_errors = [w for w in caught if w.category.__name__ == "GLFWError"]
+        if glfw_errors:  # GLFW only warns (no display) and hands back a dead context
+            with contextlib.suppress(Exception):
+                ctx.free()
+            del ctx
+            raise RenderError(failure_message(_detail(glfw_errors, None)))
     return ctx
 
 
@@ -156,7 +247,8 @@ def mjr_context(model, font_scale: int):
 
     from halfcar_mj.errors import RenderError
 
-    try:
-        return mujoco.MjrContext(model, font_scale)
-    except Exception:  # e.g. "gladLoadGL error" when no usable GL was chosen
-        raise RenderError(INSTALL_HINT) from None
+    with _captured() as caught:
+        try:
+            return mujoco.MjrContext(model, font_scale)
+        except Exception as exc:  # e.g. "gladLoadGL error" when no usable GL was chosen
+            raise RenderError(failure_message(_detail(caught, exc))) from None

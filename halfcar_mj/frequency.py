@@ -55,6 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from halfcar_mj import _checks, _figure, _io, _table, analytic
+from halfcar_mj._progress import progress
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import VehicleParams
 
@@ -233,7 +234,8 @@ def sine_point(params: VehicleParams, controller, freq_hz: float, *, amplitude: 
 
 def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
          sine_hz=DEFAULT_SINE_HZ, *, amplitude: float = 1e-3, speed: float = 20.0,
-         curve_hz=None, mujoco: bool = True, steps_per_period: int = 1000) -> dict:
+         curve_hz=None, mujoco: bool = True, steps_per_period: int = 1000,
+         timestep: float = 1e-3) -> dict:
     """Analytic frequency responses and (optionally) the MuJoCo sine-run points.
 
     Parameters
@@ -254,6 +256,9 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
         Run the MuJoCo sine runs (False: analytic curves only).
     steps_per_period : int
         Least number of MuJoCo time steps per sine period of a sine point.
+    timestep : float
+        Largest physics step of a sine run, s (smaller at high frequency, see
+        :func:`sine_point`).
 
     Returns
     -------
@@ -272,23 +277,38 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
     out: dict = {"params": p.to_dict(), "speed": speed, "amplitude": amplitude,
                  "outputs": list(BODE_OUTPUTS), "units": BODE_UNITS, "curve_hz": curve_hz,
                  "sine_hz": sine, "controllers": {}}
+    timestep = _checks.number("timestep", timestep, "s", low=0.0, strict=True)
     worst = 0.0
-    for name in controllers:
-        ctrl = make(name, p)
-        K = getattr(ctrl, "K", None)
-        entry: dict = {"curves": analytic_response(p, K, curve_hz, speed)}
-        entry["analytic_at_sine"] = analytic_response(p, K, sine, speed)["road"]
-        if mujoco:
-            pts = [sine_point(p, ctrl, f, amplitude=amplitude, speed=speed,
-                               steps_per_period=steps_per_period) for f in sine]
-            meas = np.array([pt["response"] for pt in pts])
-            rel = np.abs(meas) / np.abs(entry["analytic_at_sine"]) - 1.0
-            entry.update(mujoco=meas, rel_error=rel, timestep=[pt["timestep"] for pt in pts],
-                         peak_u=max(pt["peak_u"] for pt in pts))
-            worst = max(worst, float(np.max(np.abs(rel))))
-        out["controllers"][name] = entry
+    controllers = list(controllers)
+    n_runs = len(controllers) * len(sine) if mujoco else 0
+    with progress(n_runs or None, "bode sine runs", "run", quiet=not n_runs) as bar:
+        for name in controllers:
+            entry = _bode_entry(p, make(name, p), curve_hz, sine, amplitude, speed,
+                                steps_per_period, timestep, mujoco, bar)
+            if mujoco:
+                worst = max(worst, float(np.max(np.abs(entry["rel_error"]))))
+            out["controllers"][name] = entry
     out["max_rel_error"] = worst if mujoco else None
     return out
+
+
+def _bode_entry(p, ctrl, curve_hz, sine, amplitude, speed, steps_per_period, timestep, mujoco,
+                bar) -> dict:
+    """One controller's curves and (with ``mujoco``) its sine points; ``bar`` counts runs."""
+    K = getattr(ctrl, "K", None)
+    entry: dict = {"curves": analytic_response(p, K, curve_hz, speed)}
+    entry["analytic_at_sine"] = analytic_response(p, K, sine, speed)["road"]
+    if mujoco:
+        pts = []
+        for f in sine:
+            pts.append(sine_point(p, ctrl, f, amplitude=amplitude, speed=speed,
+                                  timestep=timestep, steps_per_period=steps_per_period))
+            bar.update(1)
+        meas = np.array([pt["response"] for pt in pts])
+        rel = np.abs(meas) / np.abs(entry["analytic_at_sine"]) - 1.0
+        entry.update(mujoco=meas, rel_error=rel, timestep=[pt["timestep"] for pt in pts],
+                     peak_u=max(pt["peak_u"] for pt in pts))
+    return entry
 
 
 def _mag_phase(z: np.ndarray) -> dict:

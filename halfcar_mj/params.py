@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
-from halfcar_mj import _checks
+from halfcar_mj import _checks, _names
 from halfcar_mj.errors import ParameterError
 
 #: Standard gravity used by the models and the static loads (m/s^2).
@@ -456,8 +456,11 @@ PARAMS: dict[str, type] = {
     "roll": RollCarParams,
     "full": FullCarParams,
 }
-#: Vehicle names, in order of size.
-VEHICLES: tuple[str, ...] = tuple(PARAMS)
+#: Vehicle names, in order of size (one list with the command line's, in
+#: :mod:`halfcar_mj._names`, which imports nothing).
+VEHICLES: tuple[str, ...] = _names.VEHICLES
+if tuple(PARAMS) != VEHICLES:  # pragma: no cover (a programming error, caught at import)
+    raise ImportError(f"params.PARAMS {tuple(PARAMS)} and _names.VEHICLES {VEHICLES} differ")
 #: Any vehicle's parameters.
 AnyParams = QuarterCarParams | VehicleParams | RollCarParams | FullCarParams
 

@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 from halfcar_mj import _checks
+from halfcar_mj._progress import progress
 from halfcar_mj.errors import ParameterError, SimulationError
 
 #: Searched gains and their bounds (low, high); force_scale's high end is min(u_max).
@@ -112,8 +113,6 @@ def tune_fuzzy(scenario="seed", maxiter: int = 40, seed: int = 0,
         ``n_runs``, ``seconds`` and ``history`` (one ``[e_scale, de_scale,
         force_scale, J]`` per run, in order).
     """
-    from scipy import optimize
-
     from halfcar_mj.scenario import load_scenario
 
     maxiter = _checks.integer("maxiter", maxiter, low=1)
@@ -127,36 +126,23 @@ def tune_fuzzy(scenario="seed", maxiter: int = 40, seed: int = 0,
     logb = np.log(bounds)
     history: list[list[float]] = []
     cache: dict[tuple, float] = {}
-
-    def objective(z: np.ndarray) -> float:
-        gains = np.exp(np.clip(z, logb[:, 0], logb[:, 1]))
-        key = tuple(np.round(gains, 12))
-        if key not in cache:
-            cache[key] = fuzzy_cost(sc, dict(zip(_NAMES, gains.tolist())), base)
-            history.append([*gains.tolist(), cache[key]])
-        return cache[key]
-
+    # At most this many runs: the start, then the optimiser's evaluations.
+    most = 2 * maxiter + 5 if method == "nelder-mead" else 1 + 15 * 3 * (maxiter + 1)
     t0 = time.perf_counter()
-    z0 = np.log(start)
-    j_default = objective(z0)
-    if method == "nelder-mead":
-        simplex = [z0]
-        for i in range(3):
-            z = z0.copy()
-            up = z0[i] + math.log(2.0)
-            z[i] = up if up <= logb[i, 1] else z0[i] - math.log(2.0)
-            z[i] = float(np.clip(z[i], logb[i, 0], logb[i, 1]))
-            simplex.append(z)
-        res = optimize.minimize(
-            objective, z0, method="Nelder-Mead", bounds=logb.tolist(),
-            options={"maxiter": maxiter, "maxfev": 2 * maxiter + 4,
-                     "initial_simplex": np.array(simplex), "xatol": 1e-3, "fatol": 1e-6},
-        )
-    else:
-        res = optimize.differential_evolution(
-            objective, logb.tolist(), maxiter=maxiter, popsize=15, seed=seed, polish=False,
-            x0=z0, tol=1e-6,
-        )
+    with progress(most, f"tune fuzzy on {sc.name}", "run") as bar:
+
+        def objective(z: np.ndarray) -> float:
+            gains = np.exp(np.clip(z, logb[:, 0], logb[:, 1]))
+            key = tuple(np.round(gains, 12))
+            if key not in cache:
+                cache[key] = fuzzy_cost(sc, dict(zip(_NAMES, gains.tolist())), base)
+                history.append([*gains.tolist(), cache[key]])
+                bar.update(1)
+                bar.set_postfix(J=f"{min(r[3] for r in history):.4g}", refresh=False)
+            return cache[key]
+
+        res = _search(objective, method, maxiter, seed, start, logb)
+    j_default = history[0][3]
     # The best run seen (the optimiser's answer is the best vertex, but be explicit).
     best = min(history, key=lambda row: row[3])
     if best[3] > j_default:  # pragma: no cover - the start is always evaluated
@@ -176,6 +162,32 @@ def tune_fuzzy(scenario="seed", maxiter: int = 40, seed: int = 0,
         "optimizer_message": str(getattr(res, "message", "")),
         "history": history,
     }
+
+
+def _search(objective, method: str, maxiter: int, seed: int, start: np.ndarray,
+            logb: np.ndarray):
+    """Run the optimiser on log-gains from ``start``; the start is evaluated first."""
+    from scipy import optimize  # lazy: scipy.optimize is heavy and only tuning needs it
+
+    z0 = np.log(start)
+    objective(z0)
+    if method == "nelder-mead":
+        simplex = [z0]
+        for i in range(3):
+            z = z0.copy()
+            up = z0[i] + math.log(2.0)
+            z[i] = up if up <= logb[i, 1] else z0[i] - math.log(2.0)
+            z[i] = float(np.clip(z[i], logb[i, 0], logb[i, 1]))
+            simplex.append(z)
+        return optimize.minimize(
+            objective, z0, method="Nelder-Mead", bounds=logb.tolist(),
+            options={"maxiter": maxiter, "maxfev": 2 * maxiter + 4,
+                     "initial_simplex": np.array(simplex), "xatol": 1e-3, "fatol": 1e-6},
+        )
+    return optimize.differential_evolution(
+        objective, logb.tolist(), maxiter=maxiter, popsize=15, seed=seed, polish=False,
+        x0=z0, tol=1e-6,
+    )
 
 
 def describe(result: dict) -> str:

@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-from halfcar_mj.render.options import CAMERAS, LAYOUTS, QUALITIES, VideoOptions
+from halfcar_mj._names import CAMERAS, LAYOUTS, QUALITIES, VIDEO_FORMATS
+from halfcar_mj.cli._common import add_quiet
+
+if TYPE_CHECKING:  # imports numpy: the parser must not
+    from halfcar_mj.render.options import VideoOptions
 
 
 def add_video_args(p: argparse.ArgumentParser, formats: bool = False) -> None:
@@ -17,26 +22,30 @@ def add_video_args(p: argparse.ArgumentParser, formats: bool = False) -> None:
     formats : bool
         Also add ``--format`` and ``--poster`` (``render`` only).
     """
-    p.add_argument("--width", type=int, default=640)
-    p.add_argument("--height", type=int, default=480)
-    p.add_argument("--fps", type=float, default=30.0)
-    p.add_argument("--seconds", type=float, help="length of video (default: whole run)")
+    p.add_argument("--width", type=int, default=640, help="video width, pixels")
+    p.add_argument("--height", type=int, default=480, help="video height, pixels")
+    p.add_argument("--fps", type=float, default=30.0, help="video frame rate, frames/s")
+    p.add_argument("--seconds", type=float, metavar="S",
+                   help="length of the video in simulated seconds, at most the run's "
+                        "duration (default: the whole run)")
     p.add_argument("--camera", choices=CAMERAS,
-                   help="default: front for the roll car, chase for the full car, else side "
-                        "(front only on the roll and full cars)")
-    p.add_argument("--quality", choices=QUALITIES, default="fast")
+                   help="camera (default: front for the roll car, chase for the full car, "
+                        "else side; front only on the roll and full cars)")
+    p.add_argument("--quality", choices=QUALITIES, default="fast",
+                   help="fast: no shadows or anti-aliasing (about 3 ms/frame on CPU); "
+                        "high: both (about 50 ms/frame)")
     p.add_argument("--layout", choices=LAYOUTS, default="below",
                    help="strip charts below or beside the 3D view, or none")
     p.add_argument("--exaggerate", type=float, default=1.0, metavar="K",
-                   help="scale the displayed vertical motion by K (default 1)")
+                   help="scale the displayed vertical motion by K (dimensionless)")
     p.add_argument("--slowmo", action="store_true",
                    help="0.25x playback from 0.5 s before to 2 s after each road event")
     if formats:
-        p.add_argument("--format", choices=("mp4", "gif", "webp"),
+        p.add_argument("--format", choices=VIDEO_FORMATS,
                        help="file format (default: from the --out suffix, else mp4)")
         p.add_argument("--poster", metavar="PNG",
-                       help="also write a PNG of the first road event")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+                       help="also write a PNG of the first road event (default: none)")
+    add_quiet(p)
 
 
 def _vehicle(args: argparse.Namespace) -> str | None:
@@ -68,6 +77,8 @@ def video_options(args: argparse.Namespace) -> VideoOptions:
             from halfcar_mj.render.display import check_camera
 
             check_camera(args.camera, vehicle)
+    from halfcar_mj.render.options import VideoOptions
+
     fields = dict(width=args.width, height=args.height, fps=args.fps, seconds=args.seconds,
                   camera=args.camera, quality=args.quality, layout=args.layout,
                   exaggerate=args.exaggerate, slowmo=args.slowmo, quiet=args.quiet)

@@ -4,14 +4,25 @@ from __future__ import annotations
 
 import argparse
 
+from halfcar_mj.cli._common import add_quiet, add_timestep
 from halfcar_mj.cli._output import check_folder
 
 
 def register(sub) -> None:
-    """Add the ``bode`` sub-command."""
+    """Add the ``bode`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-command collection of the ``halfcar`` parser.
+    """
     p = sub.add_parser("bode", help="frequency responses, analytic and MuJoCo sine sweeps")
     p.add_argument("--out", default="out/bode", help="output folder")
-    p.add_argument("--params", help="TOML or JSON file of VehicleParams fields")
+    p.add_argument("--params", metavar="FILE",
+                   help="TOML or JSON file of VehicleParams fields (default: the seed's Table 2)")
+    add_timestep(p, "largest physics step of the MuJoCo sine runs (default: 0.001, smaller "
+                    "at high frequency)")
+    add_quiet(p)
     p.set_defaults(func=run)
 
 
@@ -28,7 +39,8 @@ def run(args: argparse.Namespace) -> int:
     from halfcar_mj.params import VehicleParams
 
     params = VehicleParams.from_file(args.params) if args.params else None
-    result = frequency.bode(params)
+    extra = {} if args.timestep is None else {"timestep": args.timestep}
+    result = frequency.bode(params, **extra)
     paths = frequency.write_bode(result, out)
     print(frequency.table_md(result))
     print(f"wrote {paths['png']}, {paths['json']}, {paths['md']}")

@@ -5,21 +5,30 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from halfcar_mj.cli._common import CONTROLLER_LIST, add_scenario, add_timestep, add_vehicle
 from halfcar_mj.cli._output import check_folder
 from halfcar_mj.cli._video import add_video_args, video_options
 
 
 def register(sub) -> None:
-    """Add the ``compare`` sub-command."""
+    """Add the ``compare`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-command collection of the ``halfcar`` parser.
+    """
     p = sub.add_parser("compare", help="run controllers on a scenario and write a report")
-    p.add_argument("--scenario", default="seed", help="shipped name or TOML path (default seed)")
-    p.add_argument("--vehicle", choices=["quarter", "pitch", "roll", "full"],
-                   help="run the scenario on this vehicle's defaults instead of its own "
-                        "(the initial error must fit the vehicle, or be zero)")
-    p.add_argument("--controllers", default="passive,fuzzy,lqr,skyhook",
-                   help="comma-separated controller names")
+    add_scenario(p)
+    add_vehicle(p, "run the scenario on this vehicle's defaults instead of its own (the "
+                   "initial error must fit the vehicle, or be zero; default: the scenario's)")
+    p.add_argument("--controllers", type=CONTROLLER_LIST, default="passive,fuzzy,lqr,skyhook",
+                   metavar="NAMES", help="comma-separated controller names")
+    add_timestep(p, "physics step, replacing the scenario's [model] timestep (default: the "
+                    "scenario's)")
     p.add_argument("--out", default="out/compare", help="output folder")
-    p.add_argument("--tuned", action="store_true", help="also tune the fuzzy gains and show them")
+    p.add_argument("--tuned", action="store_true",
+                   help="also tune the fuzzy gains and show them (about 45 s)")
     p.add_argument("--video", action="store_true",
                    help="also render a side-by-side video (without it, an earlier compare.mp4 "
                         "in the folder is kept)")
@@ -36,13 +45,10 @@ def run(args: argparse.Namespace) -> int:
         The parsed command-line flags.
     """
     out = check_folder("--out", args.out)
+    from halfcar_mj.cli._common import with_timestep
     from halfcar_mj.compare import compare
 
-    scenario = args.scenario
-    if args.vehicle:
-        from halfcar_mj.scenario import with_vehicle
-
-        scenario = with_vehicle(scenario, args.vehicle)
+    scenario = with_timestep(args.scenario, args.timestep, args.vehicle)
     data = compare(scenario, args.controllers, out=out, tuned=args.tuned,
                    video=video_options(args) if args.video else None)
     print(f"{'run':<12} {'J':>12}")

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from halfcar_mj._names import CONTROLLERS
+from halfcar_mj.cli._common import CONTROLLER_LIST, add_quiet, add_vehicle, add_workers
 from halfcar_mj.cli._output import check_folder
 
 
@@ -16,12 +18,11 @@ def register(sub) -> None:
     sub : argparse._SubParsersAction
         The sub-command collection of the ``halfcar`` parser.
     """
-    from halfcar_mj.league.space import LEAGUE_CONTROLLERS
-
     p = sub.add_parser("league", help="tune controllers with one budget, rank on held-out roads")
-    p.add_argument("--vehicle", default="pitch", help="quarter, pitch, roll or full")
-    p.add_argument("--controllers", default=",".join(LEAGUE_CONTROLLERS),
-                   help="comma-separated controller names")
+    add_vehicle(p, "vehicle of the league", default="pitch")
+    # The league's controllers are all of make()'s (a test checks league.space against it).
+    p.add_argument("--controllers", type=CONTROLLER_LIST, default=",".join(CONTROLLERS),
+                   metavar="NAMES", help="comma-separated controller names")
     p.add_argument("--train", default="iso-train", help="training road set")
     p.add_argument("--test", default="iso-test", help="test road set (held-out seeds)")
     p.add_argument("--budget", type=int, default=10,
@@ -29,16 +30,15 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="optimiser seed")
     p.add_argument("--travel-limit", type=float, default=0.1, help="peak travel limit, m")
     p.add_argument("--force-budget", type=float, default=1000.0, help="RMS force budget, N")
-    p.add_argument("--duration", type=float, help="simulated time of every road, s")
+    p.add_argument("--duration", type=float, metavar="S",
+                   help="simulated time of every road, s (default: the road set's)")
     p.add_argument("--sweep-points", type=int, default=5,
                    help="points of the LQR / H-inf trade-off curves (0: none)")
     p.add_argument("--out", default="out/league", help="output folder")
-    p.add_argument("--db", help="SQLite results file (default: OUT/league.sqlite)")
-    grp = p.add_mutually_exclusive_group()
-    grp.add_argument("--workers", type=int,
-                     help="local Dask workers (default: cores; 0: run in this process)")
-    grp.add_argument("--scheduler", help="address of a running Dask scheduler, tcp://HOST:PORT")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--db", metavar="FILE",
+                   help="SQLite results file (default: OUT/league.sqlite)")
+    add_workers(p, "league's runs")
+    add_quiet(p)
     p.set_defaults(func=run)
 
 
@@ -52,17 +52,20 @@ def run(args: argparse.Namespace) -> int:
     """
     from pathlib import Path
 
+    from halfcar_mj._progress import shown
     from halfcar_mj.league import LeagueOptions, report, run_league
 
-    names = tuple(c.strip() for c in args.controllers.split(",") if c.strip())
+    names = tuple(args.controllers.split(","))
     opts = LeagueOptions(vehicle=args.vehicle, controllers=names, train=args.train,
                          test=args.test, budget=args.budget, seed=args.seed,
                          travel_limit=args.travel_limit, force_budget=args.force_budget,
                          duration=args.duration, sweep_points=args.sweep_points)
     out = check_folder("--out", args.out)
     db = Path(args.db) if args.db else out / "league.sqlite"
-    log = None if args.quiet else (lambda s: print(f"halfcar league: {s}", file=sys.stderr))
-    res = run_league(opts, db, workers=args.workers, scheduler=args.scheduler, log=log)
+    # Progress lines follow the package's rule: on a terminal, and not under --quiet.
+    log = (lambda s: print(f"halfcar league: {s}", file=sys.stderr)) if shown() else None
+    res = run_league(opts, db, workers=args.workers, scheduler=args.scheduler, log=log,
+                     quiet=args.quiet)
     files = report.write(res, out)
     print("\n".join(report.ranking_lines(res)))
     r = res["runs"]

@@ -6,7 +6,13 @@ import argparse
 
 
 def register(sub) -> None:
-    """Add the ``mathworks`` sub-command."""
+    """Add the ``mathworks`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-command collection of the ``halfcar`` parser.
+    """
     p = sub.add_parser("mathworks", help="reproduce the MathWorks H-infinity active-suspension "
                                          "example (three designs beside passive) in MuJoCo")
     p.add_argument("--out", default="out/mathworks", help="output folder")

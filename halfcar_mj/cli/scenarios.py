@@ -6,7 +6,13 @@ import argparse
 
 
 def register(sub) -> None:
-    """Add the ``scenarios`` sub-command."""
+    """Add the ``scenarios`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-command collection of the ``halfcar`` parser.
+    """
     p = sub.add_parser("scenarios", help="list the shipped scenarios")
     p.set_defaults(func=run)
 

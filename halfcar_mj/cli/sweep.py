@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import sys
 
+from halfcar_mj.cli._common import add_quiet, add_workers
+
 _ACTIONS = ("run", "report")
 
 
@@ -27,21 +29,19 @@ def default_action(argv: list[str]) -> list[str]:
 def _add_run(p) -> None:
     p.add_argument("sweep_file", help="sweep TOML file, or a shipped sweep's name")
     p.add_argument("--out", default="out/sweep.sqlite", help="SQLite results file")
-    grp = p.add_mutually_exclusive_group()
-    grp.add_argument("--workers", type=int,
-                     help="local worker processes (default: cores; at most 2 x cores)")
-    grp.add_argument("--scheduler", help="address of a running Dask scheduler, tcp://HOST:PORT")
+    add_workers(p, "sweep's batches")
     p.add_argument("--add", action="store_true",
                    help="store a sweep whose definition differs from the file's as a "
                         "separate sweep")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(p)
     p.set_defaults(func=run)
 
 
 def _add_report(p) -> None:
     p.add_argument("db", help="SQLite results file")
     p.add_argument("--out", default="out/sweep-report", help="output folder")
-    p.add_argument("--csv", help="also export every run to this CSV file")
+    p.add_argument("--csv", metavar="FILE",
+                   help="also export every run to this CSV file (default: none)")
     p.set_defaults(func=run_report)
 
 
@@ -86,9 +86,10 @@ def run(args) -> int:
         print(f"sweep {sw.name}: all {stats['total']} runs already stored in {args.out}{added}")
         return 0
     rate = f", {new / stats['seconds']:.1f} runs/s" if stats["seconds"] > 0 and new else ""
+    where = f"on {stats['workers']} workers" if stats["workers"] else "in this process"
     print(f"sweep {sw.name}: {stats['total']} runs, {stats['skipped']} already stored, "
           f"{new} new ({stats['ok']} ok, {stats['failed']} failed) in "
-          f"{stats['seconds']:.1f} s{rate} on {stats['workers']} workers -> {args.out}{added}")
+          f"{stats['seconds']:.1f} s{rate} {where} -> {args.out}{added}")
     if stats["lost"]:
         print(f"sweep {sw.name}: {stats['lost']} batches lost; run the same command again to "
               f"finish", file=sys.stderr)

@@ -4,17 +4,27 @@ from __future__ import annotations
 
 import argparse
 
-from halfcar_mj import _io
+from halfcar_mj.cli._common import add_timestep, add_vehicle
 from halfcar_mj.cli._output import check_file, prepare_file
 
 
 def register(sub) -> None:
-    """Add the ``validate`` sub-command."""
+    """Add the ``validate`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-command collection of the ``halfcar`` parser.
+    """
     p = sub.add_parser("validate", help="prove the MuJoCo model equals the analytic model")
-    p.add_argument("--vehicle", choices=["quarter", "pitch", "roll", "full"], default="pitch",
-                   help="vehicle to check (default pitch, the seed's half car)")
-    p.add_argument("--params", help="TOML or JSON file of that vehicle's parameter fields")
-    p.add_argument("--json", help="also write the checks to this JSON file")
+    add_vehicle(p, "vehicle to check (pitch: the seed's half car)", default="pitch")
+    p.add_argument("--params", metavar="FILE",
+                   help="TOML or JSON file of that vehicle's parameter fields (default: the "
+                        "vehicle's defaults)")
+    add_timestep(p, "physics step of check 5, the time-domain run (default: 0.0001); a stiff "
+                    "vehicle needs a smaller one")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the checks to this JSON file (default: none)")
     p.set_defaults(func=run)
 
 
@@ -28,12 +38,23 @@ def run(args: argparse.Namespace) -> int:
     """
     if args.json:
         check_file("--json", args.json)
+    from halfcar_mj import _io
+    from halfcar_mj import validate as checks
     from halfcar_mj.params import params_class
-    from halfcar_mj.validate import validate
 
     cls = params_class(args.vehicle)
     params = cls.from_file(args.params) if args.params else cls()
-    result = validate(params)
+    if args.timestep is None:
+        result = checks.validate(params)
+    else:
+        # validate() has no timestep parameter yet: check 5 reads the module's
+        # TIME_DOMAIN_DT when it runs (set for this one call, then restored).
+        default = checks.TIME_DOMAIN_DT
+        checks.TIME_DOMAIN_DT = args.timestep
+        try:
+            result = checks.validate(params)
+        finally:
+            checks.TIME_DOMAIN_DT = default
     print(result.table())
     if args.json:
         _io.write_json(prepare_file("--json", args.json), result.to_dict())

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import inspect
 
+from halfcar_mj import _names
+from halfcar_mj._progress import status
 from halfcar_mj.controllers.base import OBS_FIELDS, OBS_INDEX, OBS_SIZE, Controller
 from halfcar_mj.controllers.groundhook import Groundhook, Hybrid
 from halfcar_mj.controllers.lqr import LQR, bryson_weights
@@ -24,9 +26,9 @@ def _fuzzy_cls():
     return FuzzyPDController
 
 
-#: Controller names known to :func:`make`.
-CONTROLLERS: tuple[str, ...] = ("passive", "lqr", "fuzzy", "skyhook", "groundhook", "hybrid",
-                                 "semi_active", "hinf", "preview", "mpc")
+#: Controller names known to :func:`make` (one list with the command line's, in
+#: :mod:`halfcar_mj._names`, which imports nothing).
+CONTROLLERS: tuple[str, ...] = _names.CONTROLLERS
 
 
 def _registry(name: str):
@@ -44,6 +46,11 @@ def _registry(name: str):
         return MPC
     return {"passive": Passive, "lqr": LQR, "skyhook": Skyhook, "groundhook": Groundhook,
             "hybrid": Hybrid, "semi_active": SemiActive}.get(name) or _fuzzy_cls()
+
+
+#: Designs that take more than 2 s, by vehicle: they show a status line on a
+#: terminal (H-infinity on the full car: about 2.5 s, 0.1 s on the quarter car).
+_SLOW_DESIGNS: dict[str, tuple[str, ...]] = {"full": ("hinf",), "roll": ("hinf",)}
 
 
 def make(name: str, params=None, **options) -> Controller:
@@ -64,14 +71,20 @@ def make(name: str, params=None, **options) -> Controller:
         Unknown name (the message lists the valid ones) or unknown option.
     """
     if name not in CONTROLLERS:
-        raise ParameterError(f"unknown controller {name!r}; expected one of {list(CONTROLLERS)}")
+        raise ParameterError(f"unknown controller {name!r}; expected one of {list(CONTROLLERS)}"
+                             f"{_names.did_you_mean(name, CONTROLLERS)}")
     cls = _registry(name)
     valid = [p for p in inspect.signature(cls.__init__).parameters if p not in ("self", "params")]
     unknown = sorted(set(options) - set(valid))
     if unknown:
         raise ParameterError(
             f"unknown option {unknown[0]!r} for controller {name!r}; expected one of {valid}"
+            f"{_names.did_you_mean(unknown[0], valid)}"
         )
+    vehicle = getattr(params, "vehicle", "pitch")
+    if name in _SLOW_DESIGNS.get(vehicle, ()):
+        with status(f"designing {name} for the {vehicle} car"):
+            return cls(params=params, **options)
     return cls(params=params, **options)
 
 

@@ -235,7 +235,12 @@ def plan(results, options: VideoOptions, labels=None, *, in_memory: bool = False
             f"labels must give one label per result ({len(results)}), got {len(labels)}"
         )
     span = min(r.duration for r in results)
-    length = span if options.seconds is None else min(options.seconds, span)
+    if options.seconds is not None and options.seconds > span * (1 + 1e-9):
+        # Refused, not cut short: a video of 12 s asked to be 1e6 s long would be
+        # a silent wrong answer.
+        raise ParameterError(f"seconds must be <= {span:g} s, the length of the run, got "
+                             f"{options.seconds:g}")
+    length = span if options.seconds is None else options.seconds
     times, rates = frame_times(length, options.fps, events if options.slowmo else None)
     check_budget(len(times), options, in_memory)
     return Plan(results, labels, options, times, rates, length)

@@ -55,8 +55,10 @@ def test_small_league_runs_ranks_and_resumes(tmp_path):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (("--controllers", "lqr,pid"), "unknown controller 'pid'"),
-    (("--vehicle", "bus"), "--vehicle must be one of"),
+    (("--controllers", "lqr,pid"), "--controllers must be one of passive, lqr"),
+    (("--controllers", "lqr,fuzy"), "got 'fuzy'; did you mean 'fuzzy'?"),
+    (("--vehicle", "bus"), "--vehicle must be one of quarter, pitch, roll, full, got 'bus'"),
+    (("--vehicle", "ful"), "got 'ful'; did you mean 'full'?"),
     (("--train", "iso-nope"), "--train must be one of"),
     (("--test", "smoke-train", "--train", "smoke-train"), "shares ISO seeds"),
     (("--budget", "0"), "--budget must be an integer >= 1, got 0"),
