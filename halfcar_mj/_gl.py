@@ -163,10 +163,12 @@ def failure_message(detail: str = "") -> str:
     what = f"the OpenGL backend MUJOCO_GL={value}{how} failed" + (f": {detail}" if detail
                                                                    else "")
     gl_name = "glfw" if value == "glx" else value  # MuJoCo's glx is its glfw backend
-    for other in ("egl", "osmesa"):
-        if other != gl_name and probe(other):
+    others = [b for b in ("egl", "osmesa") if b != gl_name]
+    for other in others:
+        if probe(other):
             return f"{what}; {other} works on this machine: set MUJOCO_GL={other}"
-    return (f"{what}, and neither egl nor osmesa works on this machine: install EGL "
+    return (f"no offscreen OpenGL found: {what}, and {' and '.join(others)} "
+            f"{'does' if len(others) == 1 else 'do'} not work here either: install EGL "
             f"(Debian/Ubuntu: apt-get install libegl1 libgl1-mesa-dri) or OSMesa "
             f"(apt-get install libosmesa6)")
 

@@ -27,6 +27,8 @@ from typing import Any, TextIO
 #: Set by :func:`quiet_scope` (the command line's ``--quiet``) for everything
 #: that runs inside it, designs deep in the library included.
 _QUIET: contextvars.ContextVar[bool] = contextvars.ContextVar("halfcar_quiet", default=False)
+#: True inside a shown :func:`status` (a nested one stays silent: one line at a time).
+_OPEN: contextvars.ContextVar[bool] = contextvars.ContextVar("halfcar_status", default=False)
 
 
 @contextlib.contextmanager
@@ -103,24 +105,27 @@ def status(text: str, quiet: bool = False, stream: TextIO | None = None) -> Iter
     Parameters
     ----------
     text : str
-        What is being waited for (``"designing H-infinity for the full car"``).
+        What is being waited for (``"designing hinf for the full car"``). Inside
+        another shown status nothing more is printed.
     quiet : bool
         Show nothing.
     stream : file-like, optional
         Where the line goes (default: ``sys.stderr``).
     """
     stream = sys.stderr if stream is None else stream
-    if not shown(quiet, stream):
+    if not shown(quiet, stream) or _OPEN.get():
         yield
         return
     stream.write(f"halfcar: {text} ...")
     stream.flush()
     t0 = time.perf_counter()
     ok = False
+    token = _OPEN.set(True)
     try:
         yield
         ok = True
     finally:
+        _OPEN.reset(token)
         end = f" done ({time.perf_counter() - t0:.1f} s)" if ok else " failed"
         stream.write(end + "\n")
         stream.flush()

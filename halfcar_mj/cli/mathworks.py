@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from halfcar_mj.cli._common import add_quiet
+
 
 def register(sub) -> None:
     """Add the ``mathworks`` sub-command.
@@ -16,6 +18,7 @@ def register(sub) -> None:
     p = sub.add_parser("mathworks", help="reproduce the MathWorks H-infinity active-suspension "
                                          "example (three designs beside passive) in MuJoCo")
     p.add_argument("--out", default="out/mathworks", help="output folder")
+    add_quiet(p)
     p.set_defaults(func=run)
 
 
@@ -30,9 +33,11 @@ def run(args: argparse.Namespace) -> int:
     from halfcar_mj.cli._output import check_folder
 
     out = check_folder("--out", args.out)
+    from halfcar_mj._progress import status
     from halfcar_mj.compare import mathworks
 
-    rows = mathworks.reproduce()
+    with status("designing the three H-infinity controllers and running them"):
+        rows = mathworks.reproduce()
     paths = mathworks.write(rows, out)
     print(paths[0].read_text(), end="")
     return 0

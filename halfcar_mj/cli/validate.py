@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from halfcar_mj.cli._common import add_timestep, add_vehicle
+from halfcar_mj.cli._common import add_quiet, add_timestep, add_vehicle
 from halfcar_mj.cli._output import check_file, prepare_file
 
 
@@ -25,6 +25,7 @@ def register(sub) -> None:
                     "vehicle needs a smaller one")
     p.add_argument("--json", metavar="FILE",
                    help="also write the checks to this JSON file (default: none)")
+    add_quiet(p)
     p.set_defaults(func=run)
 
 
@@ -40,21 +41,23 @@ def run(args: argparse.Namespace) -> int:
         check_file("--json", args.json)
     from halfcar_mj import _io
     from halfcar_mj import validate as checks
+    from halfcar_mj._progress import status
     from halfcar_mj.params import params_class
 
     cls = params_class(args.vehicle)
     params = cls.from_file(args.params) if args.params else cls()
-    if args.timestep is None:
-        result = checks.validate(params)
-    else:
-        # validate() has no timestep parameter yet: check 5 reads the module's
-        # TIME_DOMAIN_DT when it runs (set for this one call, then restored).
-        default = checks.TIME_DOMAIN_DT
-        checks.TIME_DOMAIN_DT = args.timestep
-        try:
+    with status(f"checking the {args.vehicle} car (checks 1-7)"):
+        if args.timestep is None:
             result = checks.validate(params)
-        finally:
-            checks.TIME_DOMAIN_DT = default
+        else:
+            # validate() has no timestep parameter yet: check 5 reads the module's
+            # TIME_DOMAIN_DT when it runs (set for this one call, then restored).
+            default = checks.TIME_DOMAIN_DT
+            checks.TIME_DOMAIN_DT = args.timestep
+            try:
+                result = checks.validate(params)
+            finally:
+                checks.TIME_DOMAIN_DT = default
     print(result.table())
     if args.json:
         _io.write_json(prepare_file("--json", args.json), result.to_dict())

@@ -118,8 +118,11 @@ TOML text); see :mod:`halfcar_mj.sweep.store`. Running a sweep whose definition
 differs from those stored is refused unless ``add`` (``--add``) is given; it is
 then a separate sweep of the file, and the report gives each sweep its own
 section. Runs shared by two sweeps are stored once and never run twice. One
-process writes a file at a time (an ``flock`` on ``DB.lock``); a second one is
-refused with a one-line error.
+process writes a file at a time (an ``flock`` on ``DB.lock``, which holds the
+writer's PID); a second one is refused with a one-line error naming that PID.
+``DB.lock`` is removed when the writer ends; one left by a writer that was
+killed is a stale lock, taken over by the next run with a one-line note.
+``workers = 0`` (``--workers 0``) runs every batch in this process, without Dask.
 
 API
 ---

@@ -91,3 +91,11 @@ def test_tune_counts_its_runs_on_a_terminal(monkeypatch) -> None:
     res = tune.tune_fuzzy("seed", maxiter=2)
     assert calls == [(2 * 2 + 5, "tune fuzzy on seed", "run")]
     assert res["n_runs"] <= 2 * 2 + 5
+
+
+def test_a_nested_status_keeps_to_one_line() -> None:
+    tty = Terminal()
+    with _progress.status("checking", stream=tty), _progress.status("designing", stream=tty):
+        pass
+    assert tty.getvalue().startswith("halfcar: checking ... done (")
+    assert "designing" not in tty.getvalue() and tty.getvalue().count("\n") == 1
