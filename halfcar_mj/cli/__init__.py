@@ -49,13 +49,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _advice(args: argparse.Namespace, message: str) -> str:
-    """Point the stability check's "use timestep <= DT s" at the flag or key that sets it."""
+    """Point the stability check's timestep advice at the flag or key that sets it.
+
+    ``"... use timestep <= 1e-05 s"`` gains ``": rerun with --timestep 1e-05"``
+    (or the scenario key, for a command without ``--timestep``); ``"... use a
+    smaller timestep or control period"`` gains the flag's name.
+    """
     m = re.search(r"use timestep <= (\S+) s", message)
-    if m is None:
-        return message
-    if hasattr(args, "timestep"):
-        return f"{message}: rerun with --timestep {m.group(1)}"
-    return f"{message}: set timestep = {m.group(1)} in the [model] table of the scenario file"
+    if m is not None:
+        if hasattr(args, "timestep"):
+            return f"{message}: rerun with --timestep {m.group(1)}"
+        return f"{message}: set timestep = {m.group(1)} in the [model] table of the scenario file"
+    if "use a smaller timestep" in message:
+        where = ("--timestep" if hasattr(args, "timestep")
+                 else "timestep in the [model] table of the scenario file")
+        return f"{message} ({where})"
+    return message
 
 
 def main(argv: list[str] | None = None) -> int:

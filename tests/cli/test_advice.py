@@ -102,3 +102,25 @@ def test_sweep_takes_over_a_stale_lock_with_one_note(tmp_path: Path) -> None:
     assert len(lines) == 1 and lines[0].startswith("halfcar: note: ")
     assert "999999999" in lines[0] and "not running" in lines[0]
     assert not db.with_name("r.sqlite.lock").exists()
+
+
+def test_closed_loop_advice_names_the_flag(tmp_path: Path) -> None:
+    out = tmp_path / "x.mp4"
+    proc = halfcar("render", "--timestep", "0.05", "--seconds", "0.5", "--out", out,
+                   cwd=tmp_path, timeout=180)
+    assert_usage_error(proc, "unstable in discrete time at timestep 0.05 s",
+                       "use a smaller timestep or control period (--timestep)")
+    assert os.listdir(tmp_path) == []
+
+
+def test_advice_without_the_flag_names_the_scenario_key() -> None:
+    import argparse
+
+    from halfcar_mj.cli import _advice
+
+    msg = "the Euler step at timestep 0.001 s is unstable ...: use timestep <= 1e-05 s"
+    assert _advice(argparse.Namespace(timestep=None), msg).endswith(
+        "use timestep <= 1e-05 s: rerun with --timestep 1e-05")
+    assert _advice(argparse.Namespace(), msg).endswith(
+        "set timestep = 1e-05 in the [model] table of the scenario file")
+    assert _advice(argparse.Namespace(), "other") == "other"
