@@ -253,7 +253,7 @@ def add_workers(p, what: str) -> None:
                      help="address of a running Dask scheduler (default: none, local workers)")
 
 
-def add_timestep(p: argparse.ArgumentParser, help: str) -> None:
+def add_timestep(p: argparse.ArgumentParser, help: str, default: str) -> None:
     """Add ``--timestep DT`` (s), the physics step that the stability check advises.
 
     Parameters
@@ -261,9 +261,12 @@ def add_timestep(p: argparse.ArgumentParser, help: str) -> None:
     p : argparse.ArgumentParser
         The sub-command's parser.
     help : str
-        Which step it sets, and its default.
+        Which step it sets.
+    default : str
+        What applies without the flag (``"the scenario's"``, ``"0.0001"``).
     """
-    p.add_argument("--timestep", type=TIMESTEP, metavar="DT", help=f"{help}, s")
+    p.add_argument("--timestep", type=TIMESTEP, metavar="DT",
+                   help=f"{help}, s (default: {default})")
 
 
 def with_timestep(scenario, timestep: float | None, vehicle: str | None = None):

@@ -20,8 +20,8 @@ def register(sub) -> None:
     p.add_argument("--out", default="out/bode", help="output folder")
     p.add_argument("--params", metavar="FILE",
                    help="TOML or JSON file of VehicleParams fields (default: the seed's Table 2)")
-    add_timestep(p, "largest physics step of the MuJoCo sine runs (default: 0.001, smaller "
-                    "at high frequency)")
+    add_timestep(p, "largest physics step of the MuJoCo sine runs (smaller at high "
+                    "frequency)", "0.001")
     add_quiet(p)
     p.set_defaults(func=run)
 

@@ -24,8 +24,7 @@ def register(sub) -> None:
                    "initial error must fit the vehicle, or be zero; default: the scenario's)")
     p.add_argument("--controllers", type=CONTROLLER_LIST, default="passive,fuzzy,lqr,skyhook",
                    metavar="NAMES", help="comma-separated controller names")
-    add_timestep(p, "physics step, replacing the scenario's [model] timestep (default: the "
-                    "scenario's)")
+    add_timestep(p, "physics step, replacing the scenario's [model] timestep", "the scenario's")
     p.add_argument("--out", default="out/compare", help="output folder")
     p.add_argument("--tuned", action="store_true",
                    help="also tune the fuzzy gains and show them (about 45 s)")

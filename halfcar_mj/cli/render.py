@@ -21,8 +21,7 @@ def register(sub) -> None:
     add_vehicle(p, "run the scenario on this vehicle's defaults instead of its own "
                    "(default: the scenario's)")
     add_controller(p, "lqr", "controller of the run")
-    add_timestep(p, "physics step, replacing the scenario's [model] timestep (default: the "
-                    "scenario's)")
+    add_timestep(p, "physics step, replacing the scenario's [model] timestep", "the scenario's")
     p.add_argument("--out", default="out/run.mp4", help="video file to write")
     add_video_args(p, formats=True)
     p.set_defaults(func=run)

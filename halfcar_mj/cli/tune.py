@@ -21,8 +21,7 @@ def register(sub) -> None:
     add_scenario(p)
     p.add_argument("--maxiter", type=int, default=40,
                    help="optimiser iterations (Nelder-Mead: at most 2 x maxiter + 4 runs)")
-    add_timestep(p, "physics step, replacing the scenario's [model] timestep (default: the "
-                    "scenario's)")
+    add_timestep(p, "physics step, replacing the scenario's [model] timestep", "the scenario's")
     p.add_argument("--out",
                    help="write the tuned options to this JSON file (default: none)")
     add_quiet(p)

@@ -21,8 +21,8 @@ def register(sub) -> None:
     p.add_argument("--params", metavar="FILE",
                    help="TOML or JSON file of that vehicle's parameter fields (default: the "
                         "vehicle's defaults)")
-    add_timestep(p, "physics step of check 5, the time-domain run (default: 0.0001); a stiff "
-                    "vehicle needs a smaller one")
+    add_timestep(p, "physics step of check 5, the time-domain run (a stiff vehicle needs a "
+                    "smaller one)", "0.0001")
     p.add_argument("--json", metavar="FILE",
                    help="also write the checks to this JSON file (default: none)")
     add_quiet(p)

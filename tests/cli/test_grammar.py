@@ -173,3 +173,14 @@ def test_help_imports_neither_numpy_nor_mujoco(args) -> None:
     code, loaded = json.loads(proc.stdout.strip().splitlines()[-1])
     assert code in (0, None)
     assert loaded == []
+
+
+def test_timestep_defaults_in_help_are_the_library_s() -> None:
+    import inspect
+
+    from halfcar_mj import frequency, validate
+
+    helps = {cmd: action.help for cmd, flag, action in _options() if flag == "--timestep"}
+    assert helps["halfcar validate"].endswith(f"(default: {validate.TIME_DOMAIN_DT:g})")
+    bode_default = inspect.signature(frequency.bode).parameters["timestep"].default
+    assert helps["halfcar bode"].endswith(f"(default: {bode_default:g})")
