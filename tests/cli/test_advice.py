@@ -59,8 +59,10 @@ def test_render_video_plan_refuses_more_seconds_than_the_run() -> None:
     assert video.plan(run, VideoOptions(seconds=0.2, quiet=True)).span == pytest.approx(0.2)
 
 
-@pytest.mark.skipif(not _gl.probe("egl"), reason="EGL does not make a context here")
+@pytest.mark.slow
 def test_a_failing_gl_backend_is_named_in_one_line_with_one_that_works(tmp_path: Path) -> None:
+    if not _gl.probe("egl"):  # probed here, not at collection (it starts a process)
+        pytest.skip("EGL does not make a context on this machine")
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     import subprocess
     import sys
@@ -74,13 +76,19 @@ def test_a_failing_gl_backend_is_named_in_one_line_with_one_that_works(tmp_path:
     assert os.listdir(tmp_path) == []
 
 
-def test_sweep_workers_0_runs_in_process_and_leaves_no_lock(tmp_path: Path) -> None:
+@pytest.mark.slow
+def test_sweep_workers_0_runs_in_process_takes_over_a_stale_lock_and_leaves_none(
+        tmp_path: Path) -> None:
     path = tmp_path / "tiny.toml"
     path.write_text(TINY)
     db = tmp_path / "r.sqlite"
+    db.with_name("r.sqlite.lock").write_text("999999999\n")  # a writer that was killed
     proc = halfcar("sweep", path, "--out", db, "--workers", "0", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert proc.stderr == ""  # no Dask start-up, no progress off a terminal
+    # One note, no Dask start-up, no progress off a terminal.
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("halfcar: note: ")
+    assert "999999999" in lines[0] and "not running" in lines[0]
     assert "6 new (6 ok, 0 failed)" in proc.stdout and "in this process" in proc.stdout
     con = sqlite3.connect(str(db))
     try:
@@ -89,21 +97,11 @@ def test_sweep_workers_0_runs_in_process_and_leaves_no_lock(tmp_path: Path) -> N
         con.close()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.sqlite", "tiny.toml"]
     assert part_files(tmp_path) == []
-
-
-def test_sweep_takes_over_a_stale_lock_with_one_note(tmp_path: Path) -> None:
-    path = tmp_path / "tiny.toml"
-    path.write_text(TINY)
-    db = tmp_path / "r.sqlite"
-    db.with_name("r.sqlite.lock").write_text("999999999\n")  # a writer that died
-    proc = halfcar("sweep", path, "--out", db, "--workers", "0", "--quiet", cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("halfcar: note: ")
-    assert "999999999" in lines[0] and "not running" in lines[0]
+    again = halfcar("sweep", path, "--out", db, "--workers", "0", cwd=tmp_path)
+    assert again.returncode == 0 and again.stderr == ""
     assert not db.with_name("r.sqlite.lock").exists()
 
-
+@pytest.mark.slow
 def test_closed_loop_advice_names_the_flag(tmp_path: Path) -> None:
     out = tmp_path / "x.mp4"
     proc = halfcar("render", "--timestep", "0.05", "--seconds", "0.5", "--out", out,
