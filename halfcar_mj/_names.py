@@ -8,7 +8,6 @@ modules read their name lists from here: :mod:`halfcar_mj.params` takes
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Sequence
 
 __all__ = ["VEHICLES", "CONTROLLERS", "CAMERAS", "LAYOUTS", "QUALITIES", "VIDEO_FORMATS",
@@ -39,6 +38,8 @@ def did_you_mean(value: object, options: Sequence[str]) -> str:
     """
     if not isinstance(value, str):
         return ""
+    import difflib  # lazy: ~8 ms to import, and only a mistyped name needs it
+
     close = difflib.get_close_matches(value, [str(o) for o in options], n=1, cutoff=0.6)
     if not close:  # a different case ('LQR') is still a near miss
         lower = {str(o).lower(): str(o) for o in options}
