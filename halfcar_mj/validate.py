@@ -203,7 +203,7 @@ def continuous_fd(car: Vehicle, eps: float = 1e-6):
 
 
 def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
-             finite: bool = False) -> Validation:
+             finite: bool = False, timestep: float | None = None) -> Validation:
     """Run every check for one parameter set (see the module docstring).
 
     Parameters
@@ -218,6 +218,9 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
     finite : bool
         Also run check 8 (finite amplitude, a 3 s simulation at 1 ms); off by
         default so that the table keeps checks 1-7 until its callers expect 8.
+    timestep : float, optional
+        Physics timestep of check 5, s (default :data:`TIME_DOMAIN_DT`, 0.1 ms; a
+        very stiff vehicle needs a smaller one).
 
     Returns
     -------
@@ -284,7 +287,9 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
 
     # 5. time domain
     if time_domain:
-        err, detail = _time_domain(p, geometry)
+        dt = TIME_DOMAIN_DT if timestep is None else _checks.number("timestep", timestep, "s",
+                                                                       low=0.0, strict=True)
+        err, detail = _time_domain(p, geometry, dt)
         checks.append(Check(5, "time domain: 1 cm bump, MuJoCo vs solve_ivp", err, 1e-2, detail))
 
     # 6. read-back
@@ -416,7 +421,7 @@ def _bump_road(lay, amplitude: float, bump_length: float, start: float, length: 
     return _Road(bump, flat)
 
 
-def _time_domain(p, geometry: str = "spatial") -> tuple[float, str]:
+def _time_domain(p, geometry: str = "spatial", dt: float = 1e-4) -> tuple[float, str]:
     from halfcar_mj.controllers import make
     from halfcar_mj.simulate import run
 
@@ -424,7 +429,7 @@ def _time_domain(p, geometry: str = "spatial") -> tuple[float, str]:
     speed, duration, s_start = 5.0, 4.0, 5.0
     bump = _bump_road(lay, 0.01, 2.0, 8.0, 40.0, ds=0.01)
     # A 0.1 ms step: the check is of the model, not of Euler's O(dt) error (check 3).
-    model = build_model(p, bump, ModelOptions(timestep=TIME_DOMAIN_DT, geometry=geometry))
+    model = build_model(p, bump, ModelOptions(timestep=dt, geometry=geometry))
     car = Vehicle(model, p)
     res = run(car, make("passive", p), speed, duration, np.zeros(lay.n_states), s_start, 1)
     A, _, B1 = matrices(p)
@@ -439,9 +444,10 @@ def _time_domain(p, geometry: str = "spatial") -> tuple[float, str]:
         return A @ x + B1 @ w
 
     # w is piecewise constant (one value per heightfield cell): cap the step at one cell.
+    # LSODA switches to a stiff method where a stiff vehicle (a very hard tire) needs one.
     cell_time = float(car.road.s[1] - car.road.s[0]) / speed
     sol = scipy.integrate.solve_ivp(rhs, (t[0], t[-1]), np.zeros(lay.n_states), t_eval=t,
-                                    method="RK45", rtol=1e-8, atol=1e-12, max_step=cell_time)
+                                    method="LSODA", rtol=1e-8, atol=1e-12, max_step=cell_time)
     x_ref = sol.y.T
     peak = np.abs(x_ref).max(axis=0)
     moving = peak > 1e-9 * peak.max()  # states the bump does not excite have no scale
