@@ -45,7 +45,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy import integrate
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
@@ -190,7 +189,8 @@ def cost_integrand(e: Any, u: Any, W: Any, R: Any) -> np.ndarray:
     ua = _signal("u", u, "N", ea.shape[0])
     w = _checks.matrix("W", W, (ea.shape[1], ea.shape[1]))
     r = _checks.matrix("R", R, (ua.shape[1], ua.shape[1]))
-    return np.einsum("ni,ij,nj->n", ea, w, ea) + np.einsum("ni,ij,nj->n", ua, r, ua)
+    # Two-operand products: the three-operand einsum is ~15x slower (no BLAS path).
+    return np.einsum("ni,ni->n", ea @ w, ea) + np.einsum("ni,ni->n", ua @ r, ua)
 
 
 def cost(t: Any, e: Any, u: Any, W: Any, R: Any) -> float:
@@ -215,6 +215,7 @@ def cost(t: Any, e: Any, u: Any, W: Any, R: Any) -> float:
         The cost over ``[t[0], t[-1]]`` in cost units (integrand units x s);
         the seed paper's eq. (16) value is half of this.
     """
+    from scipy import integrate  # lazy: scipy.integrate costs ~0.5 s to import
     ta = times(t)
     ea = _signal("e", e, "m, m/s", ta.size)
     return float(integrate.trapezoid(cost_integrand(ea, u, W, R), ta))

@@ -13,7 +13,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from scipy import integrate
 
 from halfcar_mj import _checks
 from halfcar_mj.cost import cost_vector, times
@@ -124,6 +123,7 @@ def signals(result: Any, W: Any, R: Any) -> tuple[Signals, tuple[str, ...], bool
     has_pitch, has_roll : bool
         Whether the body pitches / rolls.
     """
+    from scipy import integrate  # lazy: scipy.integrate costs ~0.5 s to import
     t = times(_field(result, "t"))
     n = t.size
     h = float(t[-1] - t[0]) / (n - 1)
