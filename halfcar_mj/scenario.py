@@ -21,7 +21,8 @@ s_start                m, distance of the CG along the road at t = 0
 control_dt             s, control period (integer multiple of the timestep), optional
 x0                     the vehicle's initial state (error from equilibrium): 4
                        numbers (quarter), 8 (pitch: seed Table 1; roll), 14 (full)
-[road]                 ``kind`` plus the options of :func:`halfcar_mj.road.make`
+[road]                 ``kind`` plus the options of :func:`halfcar_mj.road.make`;
+                       required (a flat road only by ``kind = "flat"``)
 [vehicle]              ``type = "quarter" | "pitch" | "roll" | "full"`` (default
                        ``"pitch"``) plus fields of that vehicle's parameter class
                        overriding its defaults
@@ -43,6 +44,17 @@ For the roll and full cars an ISO 8608 road without ``track_width`` gets the
 vehicle's track width (``track_width`` of the roll car, ``front_track`` of the
 full car), so both tracks carry the left/right coherence of
 :func:`halfcar_mj.road.iso8608_coherence`.
+
+No silent road: a file without a ``[road]`` table (an empty file included) is
+refused, and so is a file whose wheels never meet a change of their road height
+within ``duration`` (``speed = 0`` before a bump, a bump beyond the end of the
+run); the message gives the time the first wheel would need
+(:func:`first_event`). A flat road is written ``kind = "flat"``.
+
+:func:`with_vehicle` moves a scenario onto another vehicle; its initial error
+is mapped by meaning (:func:`map_initial_state`: body bounce, pitch and roll and
+the wheels' displacements through the two layouts) and the mapping is stated
+in :attr:`Scenario.notes`.
 
 The cost vector (the block order of the vehicle-family interface) is
 ``e = [travel, tire deflection, corner velocity, wheel velocity]``, each block
@@ -133,6 +145,10 @@ class Scenario:
         used in error messages.
     vehicle_name : str
         ``"quarter"``, ``"pitch"``, ``"roll"`` or ``"full"``.
+    notes : tuple of str
+        What was changed on the way to this scenario that a report must state
+        (e.g. how :func:`with_vehicle` mapped the initial error); empty for a
+        scenario read from its file as written.
     """
 
     name: str
@@ -150,6 +166,7 @@ class Scenario:
     controller_options: dict = field(default_factory=dict)
     source: str = "<builtin>"
     vehicle_name: str = DEFAULT_VEHICLE
+    notes: tuple[str, ...] = ()
 
     def road(self):
         """Build the road profile (:class:`halfcar_mj.road.RoadProfile`)."""
@@ -344,7 +361,100 @@ def _check_road_covers(src: str, sc: Scenario, profile, corner_x: tuple[float, .
         )
 
 
-def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
+#: A change of the road height under a wheel larger than this marks a road event, m
+#: (the threshold of :func:`halfcar_mj.compare.extra.event_time`).
+EVENT_HEIGHT: float = 1e-6
+
+
+@dataclass(frozen=True)
+class RoadEvent:
+    """Where and when the first wheel meets the first change of its road height.
+
+    Attributes
+    ----------
+    corner : str
+        Name of the corner whose wheel meets it first (``""`` for the quarter car).
+    distance : float
+        Distance from that wheel's position at t = 0 to the change, m
+        (``inf`` when the road ahead of every wheel stays at its height).
+    time : float
+        ``distance / speed``, s (``inf`` at ``speed = 0`` or without a change ahead).
+    """
+
+    corner: str
+    distance: float
+    time: float
+
+
+def first_event(sc: Scenario, profile=None) -> RoadEvent:
+    """The first change of road height any wheel meets, driving at the scenario's speed.
+
+    Each wheel starts at ``s_start + x_corner`` on its own track (the left one for
+    the quarter and pitch cars). The event is the last grid sample before the
+    height ahead first differs from the height under the wheel at t = 0 by more
+    than :data:`EVENT_HEIGHT`, as :func:`halfcar_mj.compare.extra.event_time` reads
+    it from a run.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    profile : RoadProfile, optional
+        ``sc.road()``, when already built.
+
+    Returns
+    -------
+    RoadEvent
+        The wheel, the distance in m and the time in s (``inf`` when never).
+    """
+    profile = sc.road() if profile is None else profile
+    lay = layout(sc.vehicle)
+    s_grid = profile.s
+    best = RoadEvent("", math.inf, math.inf)
+    for corner in lay.corners:
+        s0 = sc.s_start + corner.x
+        z = profile.track_z(corner.track)
+        z0 = float(np.interp(s0, s_grid, z))
+        ahead = np.flatnonzero((s_grid > s0) & (np.abs(z - z0) > EVENT_HEIGHT))
+        if not ahead.size:
+            continue
+        distance = max(float(s_grid[max(int(ahead[0]) - 1, 0)]) - s0, 0.0)
+        if distance < best.distance:
+            if sc.speed > 0.0:
+                t = distance / sc.speed
+            else:
+                t = 0.0 if distance == 0.0 else math.inf
+            best = RoadEvent(corner.name, distance, t)
+    return best
+
+
+def _check_event_reached(src: str, sc: Scenario, profile) -> None:
+    """Refuse a non-flat road whose first event no wheel meets within the run."""
+    if sc.road_spec.get("kind") == "flat":
+        return
+    ev = first_event(sc, profile)
+    if ev.time <= sc.duration:
+        return
+    kind = sc.road_spec.get("kind")
+    wheel = f"the {ev.corner} wheel" if ev.corner else "the wheel"
+    if not math.isfinite(ev.distance):
+        raise ScenarioError(
+            f"{src}: the [road] ({kind!r}) never changes height ahead of the wheels from "
+            f"s_start = {sc.s_start:g} m on, so the run would see a flat road; move the event "
+            "ahead of the wheels, or write kind = \"flat\" for a flat road")
+    if sc.speed <= 0.0:
+        raise ScenarioError(
+            f"{src}: at speed = {sc.speed:g} m/s the car never reaches the first road event "
+            f"({kind!r}, {ev.distance:g} m ahead of {wheel}); set speed > 0 (at 1 m/s it needs "
+            f"{ev.distance:g} s), or write kind = \"flat\" for a flat road")
+    raise ScenarioError(
+        f"{src}: {wheel} meets the first road event ({kind!r}, {ev.distance:g} m ahead) at "
+        f"t = {ev.time:.4g} s, after the run ends at duration = {sc.duration:g} s; use "
+        f"duration > {ev.time:.4g} s, or move the event closer")
+
+
+def parse_scenario(data: dict, source: str = "<dict>", *,
+                   require_event: bool = False) -> Scenario:
     """Check a scenario mapping (a parsed TOML document) and build the Scenario.
 
     Parameters
@@ -353,6 +463,12 @@ def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
         The scenario mapping (keys as in the module docstring).
     source : str
         Name of where ``data`` came from (e.g. the file path), used in error messages.
+    require_event : bool
+        Also refuse a road other than ``kind = "flat"`` whose first event no
+        wheel meets within ``duration`` (:func:`first_event`). :func:`load_scenario`
+        sets it for every file; programmatic callers (a sweep shortening the
+        seed to its initial-error response) may leave it off, and the compare
+        report then says that the run ends before the event.
 
     Returns
     -------
@@ -362,8 +478,10 @@ def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
     Raises
     ------
     ScenarioError
-        On an unknown key or a bad value, an x0 or list of the wrong length for
-        the vehicle, a run too large to store, or a road shorter than the run.
+        On an unknown key or a bad value, a missing ``[road]`` (an empty
+        mapping included), an x0 or list of the wrong length for the vehicle, a
+        run too large to store, a road shorter than the run, or (with
+        ``require_event``) a road event no wheel meets within the run.
     """
     src = source
     if not isinstance(data, dict):
@@ -404,9 +522,15 @@ def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
         kw["x0"] = tuple(_number(src, f"x0[{i}]", v) for i, v in enumerate(x0))
     else:
         kw["x0"] = (0.0,) * n_states
-    road = dict(_table(src, "road", data["road"])) if "road" in data else {"kind": "flat"}
+    if not data:
+        raise ScenarioError(f"{src}: the scenario is empty; it needs at least a [road] table "
+                            "(write kind = \"flat\" for a flat road)")
+    if "road" not in data:
+        raise ScenarioError(f"{src}: [road] is missing; write kind = \"flat\" for a flat road")
+    road = dict(_table(src, "road", data["road"]))
     if "kind" not in road:
-        raise ScenarioError(f"{src}: [road] needs a 'kind' key")
+        raise ScenarioError(f"{src}: [road] needs a 'kind' key (write kind = \"flat\" for a "
+                            "flat road)")
     kw["road_spec"] = _road_spec(src, road, vname, params)
     cost = _table(src, "cost", data["cost"]) if "cost" in data else {}
     bad = sorted(set(cost) - {"x_max", "u_max"})
@@ -435,6 +559,8 @@ def parse_scenario(data: dict, source: str = "<dict>") -> Scenario:
     sc = Scenario(**kw)
     profile = sc.road()  # validate the road options now, with the file's name in the message
     _check_road_covers(src, sc, profile, corner_x)
+    if require_event:
+        _check_event_reached(src, sc, profile)
     for cname, opts in sc.controller_options.items():
         from halfcar_mj.controllers import make
 
@@ -462,7 +588,9 @@ def load_scenario(scenario) -> Scenario:
     Raises
     ------
     ScenarioError
-        If the name/path is unknown or unreadable, or the file is invalid.
+        If the name/path is unknown or unreadable, or the file is invalid
+        (including a missing ``[road]`` and a road event that no wheel meets
+        within the run: a file says what it runs, nothing is filled in silently).
     """
     if isinstance(scenario, Scenario):
         return scenario
@@ -486,16 +614,95 @@ def load_scenario(scenario) -> Scenario:
         raise ScenarioError(f"{path}: not valid TOML: {str(exc).splitlines()[0]}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: cannot read ({exc})") from None
-    return parse_scenario(data, source=str(path))
+    return parse_scenario(data, source=str(path), require_event=True)
+
+
+def _signs(values: np.ndarray) -> np.ndarray:
+    return np.sign(np.round(values, 9))
+
+
+def map_initial_state(x0, source, target) -> tuple[tuple[float, ...], str]:
+    """Carry an initial error from one vehicle to another by its meaning.
+
+    The state is turned into joint coordinates through the source layout
+    (``x[:nq] = P q``, ``x[nq:] = V q'`` on a road at zero height, see
+    :meth:`halfcar_mj.vehicles.Layout.state_maps`): body bounce, pitch and roll
+    and each wheel's displacement, with their rates. The target keeps the body
+    dofs it has; each target wheel takes the mean of the source wheels on its
+    side of the CG (the same sign of x where both vehicles have a wheelbase,
+    of y where both have a track), all of them for the quarter car. The
+    result is mapped back through the target layout. The seed's x0 (body 5 cm
+    above equilibrium, level, at rest) becomes the same offset on every vehicle.
+
+    Parameters
+    ----------
+    x0 : sequence of float
+        Initial state of the source vehicle (its state size; m, rad, m/s, rad/s).
+    source, target : vehicle parameter objects
+        Parameters of the source and target vehicle (any of the four classes).
+
+    Returns
+    -------
+    x0 : tuple of float
+        The target's initial state (its state size).
+    note : str
+        One sentence saying what was mapped and what the target cannot hold
+        (a body angle it lacks, wheel displacements that differ and were averaged).
+    """
+    src, dst = layout(source), layout(target)
+    x = np.asarray(x0, dtype=float)
+    if x.shape != (src.n_states,):
+        raise ParameterError(f"x0 must be {src.n_states} numbers for the {src.vehicle} car, "
+                             f"got {x.size}")
+    P, V = src.state_maps()
+    q, qd = np.linalg.solve(P, x[:src.nq]), np.linalg.solve(V, x[src.nq:])
+    q, qd = (np.where(np.abs(v) < 1e-15, 0.0, v) + 0.0 for v in (q, qd))
+    lost: list[str] = []
+    units = {"z": "m", "pitch": "rad", "roll": "rad"}
+    qb, qbd = np.zeros(dst.n_body), np.zeros(dst.n_body)
+    for i, dof in enumerate(src.body_dofs):
+        if dof in dst.body_dofs:
+            j = dst.body_dofs.index(dof)
+            qb[j], qbd[j] = q[i], qd[i]
+        elif abs(q[i]) > 0.0 or abs(qd[i]) > 0.0:
+            lost.append(f"{dof} {q[i]:.3g} {units[dof]} (rate {qd[i]:.3g}) dropped: the "
+                        f"{dst.vehicle} car has no {dof}")
+    zu_src, zud_src = q[src.n_body:], qd[src.n_body:]
+    sx, sy = _signs(src.corner_x), _signs(src.corner_y)
+    zu, zud = np.zeros(dst.n_corners), np.zeros(dst.n_corners)
+    averaged = False
+    for j, corner in enumerate(dst.corners):
+        pick = np.ones(src.n_corners, dtype=bool)
+        tx, ty = _signs(np.array([corner.x, corner.y]))
+        if tx and sx.any():
+            pick &= sx == tx
+        if ty and sy.any():
+            pick &= sy == ty
+        if not pick.any():
+            pick[:] = True
+        zu[j], zud[j] = zu_src[pick].mean(), zud_src[pick].mean()
+        spread = max(np.ptp(zu_src[pick]), np.ptp(zud_src[pick]))
+        averaged |= bool(pick.sum() > 1 and spread > 0.0)
+    if averaged:
+        lost.append("wheels that differ were averaged per side")
+    P2, V2 = dst.state_maps()
+    y = np.concatenate([P2 @ np.concatenate([qb, zu]), V2 @ np.concatenate([qbd, zud])])
+    y[np.abs(y) < 1e-15] = 0.0
+    kept = ", ".join(f"{dof} {qb[j]:.3g} {units[dof]}" for j, dof in enumerate(dst.body_dofs))
+    note = (f"x0 mapped from the {src.vehicle} car to the {dst.vehicle} car by meaning "
+            f"(body {kept}; wheels {np.round(zu, 6).tolist()} m from equilibrium")
+    note += "; " + "; ".join(lost) + ")" if lost else ")"
+    return tuple(float(v) for v in y), note
 
 
 def with_vehicle(scenario, vehicle: str) -> Scenario:
     """The scenario on another vehicle's default parameters.
 
     The scenario's road, speed, duration and options stay; an initial error of
-    all zeros becomes the new vehicle's zero state, any other must already have
-    its length. Controller options and cost bounds written for one vehicle may
-    not fit another and are checked like a scenario file's.
+    all zeros becomes the new vehicle's zero state, any other is mapped by its
+    meaning (:func:`map_initial_state`) and the mapping is stated in the
+    returned scenario's ``notes``. Controller options and cost bounds written
+    for one vehicle may not fit another and are checked like a scenario file's.
 
     Parameters
     ----------
@@ -503,6 +710,11 @@ def with_vehicle(scenario, vehicle: str) -> Scenario:
         The scenario.
     vehicle : str
         ``"quarter"``, ``"pitch"``, ``"roll"`` or ``"full"``.
+
+    Returns
+    -------
+    Scenario
+        The scenario on the vehicle's defaults (the same object when it already is).
     """
     sc = load_scenario(scenario)
     _checks.choice("vehicle", vehicle, VEHICLES, error=ScenarioError)
@@ -510,8 +722,14 @@ def with_vehicle(scenario, vehicle: str) -> Scenario:
         return sc
     data = {k: v for k, v in sc.to_dict().items() if v is not None and k != "source"}
     data["vehicle"] = {"type": vehicle}
+    notes = list(sc.notes)
     if not any(data["x0"]):
         data.pop("x0")
+    else:
+        from halfcar_mj.params import params_class
+
+        data["x0"], note = map_initial_state(sc.x0, sc.vehicle, params_class(vehicle)())
+        notes.append(note)
     # Bounds given per corner fit only their vehicle: keep per-block x_max (4 numbers)
     # and a force limit that is the same for every actuator.
     cost_table = data.get("cost", {})
@@ -525,4 +743,5 @@ def with_vehicle(scenario, vehicle: str) -> Scenario:
             else:
                 table.pop("u_max")
     data["name"] = f"{sc.name} ({vehicle} car)"
-    return parse_scenario(data, source=f"{sc.source or sc.name} with vehicle {vehicle!r}")
+    out = parse_scenario(data, source=f"{sc.source or sc.name} with vehicle {vehicle!r}")
+    return dataclasses.replace(out, notes=tuple(notes))

@@ -12,6 +12,7 @@ writes the report folder (:func:`halfcar_mj.compare.write.write_report`).
 from __future__ import annotations
 
 import dataclasses
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -181,6 +182,8 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: b
     names = _names(controllers)
     tuned = _checks.boolean("tuned", tuned)
     sc = load_scenario(scenario)
+    for note in sc.notes:  # e.g. how with_vehicle mapped x0; also in the report
+        print(f"note: {note}", file=sys.stderr)
     Q, R = sc.weights()
     results = {name: simulate(name, sc) for name in names}
     tuning = None

@@ -227,19 +227,33 @@ def assumptions(sc, results: dict) -> list[tuple[str, str]]:
     road = dict(sc.road_spec)
     kind = road.pop("kind")
     t_ev = event_time(next(iter(results.values())))
+    meets = f"the front wheel meets it at t = {t_ev:.2f} s"
+    first = f"first feature under the front wheel at t = {t_ev:.2f} s"
+    if kind == "flat":
+        meets = first = "no road event (a flat road, as the scenario asks)"
+    else:
+        from halfcar_mj.scenario import first_event
+
+        ev = first_event(sc)
+        if not ev.time <= sc.duration:
+            when = (f"at t = {ev.time:.2f} s" if math.isfinite(ev.time) else
+                    "never (speed 0)" if math.isfinite(ev.distance) else "never")
+            meets = first = (f"the run ends at {sc.duration:g} s before any wheel meets it "
+                             f"(the first would {when}): this run shows no road response")
     if kind == "bump":
         rows.append(("speed bump", (
             f"{road.get('shape', 'cosine')} bump, height {road.get('amplitude', 0.1):g} m, "
             f"length {road.get('bump_length', 3.0):g} m, starting {road.get('start', 20.0):g} m "
-            f"along the road; the front wheel meets it at t = {t_ev:.2f} s"
+            f"along the road; {meets}"
         )))
     else:
         opts = ", ".join(f"{k} = {v}" for k, v in road.items())
-        rows.append(("road", f"{kind} ({opts}); first feature under the front wheel at "
-                             f"t = {t_ev:.2f} s"))
+        rows.append(("road", f"{kind} ({opts}); {first}" if opts else f"{kind}; {first}"))
     rows.append(("speed", f"{sc.speed:g} m/s ({3.6 * sc.speed:g} km/h), constant"))
     rows.append(("vehicle type", f"{sc.vehicle_name} car ({type(sc.vehicle).__name__})"))
     rows.append(("initial error", _initial_error(sc)))
+    for note in getattr(sc, "notes", ()):
+        rows.append(("note", note))
     rows.append(("duration", f"{sc.duration:g} s from t = 0"))
     rows.append(("cost weights Q, R", (
         f"Q = diag(1 / x_max^2), x_max = {list(sc.x_max)}; R = diag(1 / u_max^2), "

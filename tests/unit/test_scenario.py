@@ -17,6 +17,8 @@ from halfcar_mj.scenario import (
 
 N_STATES = {"quarter": 4, "pitch": 8, "roll": 8, "full": 14}
 N_CORNERS = {"quarter": 1, "pitch": 2, "roll": 2, "full": 4}
+#: The one way to ask for a flat road (there is no silent default).
+FLAT = {"kind": "flat"}
 SHIPPED_VEHICLE = {"seed-roll": "roll", "quarter-bump": "quarter", "full-bump": "full",
                    "iso-c-full": "full"}
 
@@ -94,6 +96,8 @@ def test_seed_scenario_values():
 )
 def test_malformed_scenarios_name_file_and_key(tmp_path, text, needles):
     path = tmp_path / "bad.toml"
+    if "[road]" not in text and "not valid TOML" not in needles:
+        text += "\n[road]\nkind = 'flat'\n"  # a road is required; the fault is elsewhere
     path.write_text(text)
     with pytest.raises(ScenarioError) as exc:
         load_scenario(str(path))
@@ -120,7 +124,8 @@ def test_cost_bounds_expand_per_block_and_match_the_seed():
     seed = load_scenario("seed")
     assert seed.x_max == (0.05, 0.05, 0.01, 0.01, 0.1, 0.1, 1.0, 1.0)
     assert seed.u_max == (3000.0, 3000.0)
-    blocks = parse_scenario({"cost": {"x_max": [0.05, 0.01, 0.1, 1.0], "u_max": 3000.0}})
+    blocks = parse_scenario({"road": FLAT,
+                             "cost": {"x_max": [0.05, 0.01, 0.1, 1.0], "u_max": 3000.0}})
     assert blocks.x_max == seed.x_max and blocks.u_max == seed.u_max
     Q, R = blocks.weights()
     Qs, Rs = seed.weights()
@@ -128,13 +133,13 @@ def test_cost_bounds_expand_per_block_and_match_the_seed():
     np.testing.assert_array_equal(R, Rs)
     np.testing.assert_allclose(np.diag(Q), 1.0 / np.array(seed.x_max) ** 2)
     # the defaults are the same bounds
-    plain = parse_scenario({})
+    plain = parse_scenario({"road": FLAT})
     assert plain.x_max == seed.x_max and plain.vehicle_name == "pitch"
     assert plain.x0 == (0.0,) * 8
 
 
 def test_numpy_scalars_accepted_in_a_mapping():
-    sc = parse_scenario({"speed": np.float32(4.0), "duration": np.int64(3),
+    sc = parse_scenario({"road": FLAT, "speed": np.float32(4.0), "duration": np.int64(3),
                          "x0": np.zeros(8), "model": {"u_max": np.float64(2000.0)},
                          "cost": {"u_max": [np.float32(1000.0), 2000]}})
     assert sc.speed == 4.0 and isinstance(sc.speed, float) and sc.duration == 3.0
@@ -154,7 +159,7 @@ def test_huge_duration_is_refused_before_allocation():
     assert peak < 5e6  # bytes
     # the limit is what it says: just below it passes the size check (then the road one)
     with pytest.raises(ScenarioError, match=r"the road covers"):
-        parse_scenario({"duration": MAX_RUN_VALUES / 46 * 1e-3 * 0.999})
+        parse_scenario({"road": FLAT, "duration": MAX_RUN_VALUES / 46 * 1e-3 * 0.999})
 
 
 def test_scenario_keeps_public_attributes():
@@ -174,23 +179,25 @@ def test_scenario_keeps_public_attributes():
 def test_vehicle_by_name_or_table(vehicle):
     from halfcar_mj.params import params_class
 
-    by_name = parse_scenario({"vehicle": vehicle})
-    by_table = parse_scenario({"vehicle": {"type": vehicle}})
+    by_name = parse_scenario({"vehicle": vehicle, "road": FLAT})
+    by_table = parse_scenario({"vehicle": {"type": vehicle}, "road": FLAT})
     assert by_name.vehicle == by_table.vehicle == params_class(vehicle)()
     assert by_name.vehicle_name == vehicle and len(by_name.x0) == N_STATES[vehicle]
     n = N_STATES[vehicle]
     with pytest.raises(ScenarioError, match=rf"x0 must be {n} numbers for the {vehicle} car"):
-        parse_scenario({"vehicle": vehicle, "x0": [0.0] * (n + 1)})
+        parse_scenario({"vehicle": vehicle, "road": FLAT, "x0": [0.0] * (n + 1)})
     n_c = N_CORNERS[vehicle]
-    sc = parse_scenario({"vehicle": vehicle, "cost": {"x_max": [0.05, 0.01, 0.1, 1.0]}})
+    sc = parse_scenario({"vehicle": vehicle, "road": FLAT,
+                         "cost": {"x_max": [0.05, 0.01, 0.1, 1.0]}})
     assert len(sc.x_max) == 4 * n_c and len(sc.u_max) == n_c
     assert sc.x_max[:n_c] == (0.05,) * n_c and sc.x_max[-n_c:] == (1.0,) * n_c
 
 
 def test_field_of_another_vehicle_is_refused():
     with pytest.raises(ScenarioError, match=r"\[vehicle\].*'pitch_inertia'"):
-        parse_scenario({"vehicle": {"type": "roll", "pitch_inertia": 2000.0}}, source="r.toml")
-    sc = parse_scenario({"vehicle": {"type": "roll", "body_mass": 900.0}})
+        parse_scenario({"vehicle": {"type": "roll", "pitch_inertia": 2000.0}, "road": FLAT},
+                       source="r.toml")
+    sc = parse_scenario({"vehicle": {"type": "roll", "body_mass": 900.0}, "road": FLAT})
     assert sc.vehicle.body_mass == 900.0
 
 
