@@ -13,6 +13,7 @@ from pathlib import Path
 
 from halfcar_mj import _figure, _io
 from halfcar_mj._table import num, table
+from halfcar_mj.league import ranking
 
 #: Files :func:`write` makes in the output folder.
 FILES: tuple[str, ...] = ("report.md", "league.json", "pareto.png", "tuning.png", "tuning.csv")
@@ -36,17 +37,40 @@ def ranking_lines(res: dict) -> list[str]:
         League results from :func:`halfcar_mj.league.run_league`.
     """
     rows = []
+    first = next((r for r in res["ranking"] if r["status"] == "ok"), None)
     for r in res["ranking"]:
         if r["status"] != "ok":
             rows.append(["-", r["controller"], f"failed: {r['error']}", "", "", "", "", "", ""])
             continue
         bad = [k for k, ok in r["test_constraints"].items() if not ok]
-        tied = "leader" if r["rank"] == 1 else ("yes" if r["tied_with_leader"] else "no")
-        rows.append([r["rank"], r["controller"], _ci(r["comfort"]),
+        unresolved = [k["name"] for k in r.get("constraints", ()) if k["status"] == "unresolved"]
+        met = "no: " + ", ".join(bad) if bad else (
+            "yes (" + ", ".join(unresolved) + " unresolved)" if unresolved else "yes")
+        tied = "leader" if r is first else ("yes" if r["tied_with_leader"] else "no")
+        rows.append([r.get("rank_text", r["rank"]), r["controller"], _ci(r["comfort"]),
                      num(r["comfort_vs_passive"], 3), _ci(r["dtl"]), num(r["travel_max"], 3),
-                     num(r["force_max"]), "yes" if not bad else "no: " + ", ".join(bad), tied])
+                     num(r["force_max"]), met, tied])
     return table(["rank", "controller", "a_wk m/s² (95 % CI)", "vs passive", "RMS dtl / static",
                   "peak travel m", "RMS force N", "constraints met", "≈ leader"], rows)
+
+
+def decided_by_lines(res: dict) -> list[str]:
+    """Per controller, the constraint or comparison that put it where it stands (markdown).
+
+    Parameters
+    ----------
+    res : dict
+        League results from :func:`halfcar_mj.league.run_league`.
+    """
+    rows = []
+    for r in res["ranking"]:
+        if r["status"] != "ok":
+            rows.append(["-", r["controller"], f"failed on the test set: {r['error']}"])
+            continue
+        cons = "; ".join(f"{k['name']}: {k['text']}" for k in r.get("constraints", ()))
+        rows.append([r.get("rank_text", r["rank"]), r["controller"],
+                     r.get("decided_by", "") + (f". Constraints: {cons}" if cons else "")])
+    return table(["rank", "controller", "why it stands there"], rows)
 
 
 def _tuning_csv(res: dict) -> str:
@@ -126,16 +150,26 @@ def markdown(res: dict) -> str:
              f"Every controller tuned by the same seeded (1+1)-ES (seed {o['seed']}) with "
              f"{o['budget']} evaluations, each one run per training road.", "",
              f"Objective: mean ISO 2631-1 Wk-weighted RMS CG acceleration a_wk. Constraints: "
-             f"mean RMS dynamic tire load ≤ passive's ({num(ref['dtl'])}), peak travel ≤ "
-             f"{num(o['travel_limit'])} m, RMS force ≤ {num(o['force_budget'])} N (worst "
-             f"corner; largest over the roads for travel and force).", "",
+             f"mean RMS dynamic tire load ≤ passive's ({num(ref['dtl'])} on the training "
+             f"set), peak travel ≤ {num(o['travel_limit'])} m, RMS force ≤ "
+             f"{num(o['force_budget'])} N (worst corner; largest over the roads for travel "
+             f"and force).", "",
+             f"On the test set the tire-load bound has a stated tolerance of "
+             f"{100 * ranking.DTL_TOLERANCE:g} %: a controller exceeds it only when the "
+             f"{100 * ranking.LEVEL:g} % t-interval of its paired per-seed margin against "
+             f"passive lies above the tolerance; an interval that contains it is "
+             f"\"unresolved\" and counted as met. Travel and force are compared with the "
+             f"fixed limits (worst road). Ranks: by a_wk among the controllers that meet "
+             f"every constraint, then the others; neighbours whose paired a_wk difference has "
+             f"an interval containing 0 are tied (\"2=\"). "
+             f"(`halfcar_mj.league.ranking`.)", "",
              "## Ranking on the test set", "",
              "a_wk and dtl: mean over the ISO seeds of each seed's mean over the (class, speed) "
-             "cells, ± the 95 % Student-t half-width over seeds. Controllers that meet the "
-             "constraints on the test set are ranked first (by a_wk), then the others. "
+             "cells, ± the 95 % Student-t half-width over seeds. "
              "\"≈ leader\": the paired per-seed difference in a_wk to rank 1 has a 95 % CI "
              "that contains 0.", "",
-             *ranking_lines(res), "", "## Tuned parameters", ""]
+             *ranking_lines(res), "", "## Why each controller stands where it does", "",
+             *decided_by_lines(res), "", "## Tuned parameters", ""]
     rows = []
     for c, t in res["tuned"].items():
         vals = ", ".join(f"{k} = {num(v)}" for k, v in t["values"].items()) or "-"

@@ -414,8 +414,11 @@ def _test_result(runner, specs, test) -> dict:
 
 
 def _rank(opts, tests, names) -> list[dict]:
+    """The test ranking by the league rule (:mod:`halfcar_mj.league.ranking`)."""
+    from halfcar_mj.league import ranking
+
     ref = tests["passive"]["score"]["iso"]
-    rows = []
+    rows, entries = [], []
     for c in names:
         t = tests[c]
         if t["status"] != "ok":
@@ -424,24 +427,33 @@ def _rank(opts, tests, names) -> list[dict]:
         iso = t["score"]["iso"]
         travel = max(x["travel"] for x in t["cases"])
         force = max(x["force"] for x in t["cases"])
-        checks = {"dtl": iso["dtl"]["mean"] <= ref["dtl"]["mean"] * (1 + 1e-12) or c == "passive",
-                  "travel": travel <= opts.travel_limit,
-                  "force": force <= opts.force_budget or c == "passive"}
+        cons = [ranking.limit_constraint("travel", travel, opts.travel_limit, "m")]
+        if c != "passive":  # the reference meets its own tire-load bound; it has no force
+            cons.insert(0, ranking.relative_constraint("dtl", iso["dtl"]["per_seed"],
+                                                       ref["dtl"]["per_seed"]))
+            cons.append(ranking.limit_constraint("force", force, opts.force_budget, "N"))
+        entries.append({"controller": c, "comfort_per_seed": iso["comfort"]["per_seed"],
+                        "constraints": cons})
         rows.append({"controller": c, "status": "ok", "comfort": iso["comfort"],
                      "dtl": iso["dtl"], "travel_max": travel, "force_max": force,
-                     "comfort_vs_passive": iso["comfort"]["mean"] / ref["comfort"]["mean"],
-                     "test_constraints": checks, "feasible": all(checks.values())})
-    ok = [r for r in rows if r["status"] == "ok"]
-    ok.sort(key=lambda r: (not r["feasible"], r["comfort"]["mean"]))
-    if ok:
-        lead = tests[ok[0]["controller"]]["score"]["iso"]["comfort"]["per_seed"]
-        for i, r in enumerate(ok):
-            r["rank"] = i + 1
-            d = evaluate.paired_difference(
-                tests[r["controller"]]["score"]["iso"]["comfort"]["per_seed"], lead)
-            r["vs_leader"] = d
-            r["tied_with_leader"] = i == 0 or (d["half_width"] is not None
-                                               and d["low"] <= 0.0 <= d["high"])
+                     "comfort_vs_passive": iso["comfort"]["mean"] / ref["comfort"]["mean"]})
+    by_name = {r["controller"]: r for r in rows}
+    ok = []
+    ranked = ranking.rank(entries) if entries else []
+    lead = ranked[0]["comfort_per_seed"] if ranked else None
+    for e in ranked:
+        r = by_name[e["controller"]]
+        checks = {k.name: k.ok for k in e["constraints"]}
+        r.update({"test_constraints": {k: checks.get(k, True) for k in ("dtl", "travel", "force")},
+                  "constraints": [k.to_dict() for k in e["constraints"]],
+                  "feasible": e["feasible"], "rank": e["rank"], "rank_text": e["rank_text"],
+                  "tied_with_previous": e["tied_with_previous"],
+                  "vs_previous": e["vs_previous"], "decided_by": e["decided_by"]})
+        d = evaluate.paired_difference(e["comfort_per_seed"], lead)
+        r["vs_leader"] = d
+        r["tied_with_leader"] = e is ranked[0] or (d["half_width"] is not None
+                                                   and d["low"] <= 0.0 <= d["high"])
+        ok.append(r)
     return ok + [r for r in rows if r["status"] != "ok"]
 
 
