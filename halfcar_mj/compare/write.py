@@ -231,15 +231,14 @@ def assumptions(sc, results: dict) -> list[tuple[str, str]]:
     first = f"first feature under the front wheel at t = {t_ev:.2f} s"
     if kind == "flat":
         meets = first = "no road event (a flat road, as the scenario asks)"
-    else:
+    elif not _event_in_run(sc):
         from halfcar_mj.scenario import first_event
 
         ev = first_event(sc)
-        if not ev.time <= sc.duration:
-            when = (f"at t = {ev.time:.2f} s" if math.isfinite(ev.time) else
-                    "never (speed 0)" if math.isfinite(ev.distance) else "never")
-            meets = first = (f"the run ends at {sc.duration:g} s before any wheel meets it "
-                             f"(the first would {when}): this run shows no road response")
+        when = (f"at t = {ev.time:.2f} s" if math.isfinite(ev.time) else
+                "never (speed 0)" if math.isfinite(ev.distance) else "never")
+        meets = first = (f"the run ends at {sc.duration:g} s before any wheel meets it "
+                         f"(the first would {when}): this run shows no road response")
     if kind == "bump":
         rows.append(("speed bump", (
             f"{road.get('shape', 'cosine')} bump, height {road.get('amplitude', 0.1):g} m, "
@@ -372,6 +371,15 @@ def _claims_section(data) -> list[str]:
     return L
 
 
+def _event_in_run(sc) -> bool:
+    """True when a wheel meets a road event within the run (never on a flat road)."""
+    if sc.road_spec.get("kind") == "flat":
+        return False
+    from halfcar_mj.scenario import first_event
+
+    return first_event(sc).time <= sc.duration
+
+
 def _modes_section(data) -> list[str]:
     body = [md for md in data.modes if md["kind"] in ("bounce", "pitch")]
     why = ""
@@ -382,7 +390,10 @@ def _modes_section(data) -> list[str]:
             for md in body) + f" of critical, so the slowest decays to 2 % in ln(50) / sigma = "
             f"{slow['settling_2pct_s']:.1f} s. ")
         ts = data.extra.get("passive", {}).get("settling_time_z_c_after", math.nan)
-        if math.isfinite(ts):
+        if math.isfinite(ts) and not _event_in_run(data.scenario):
+            why += (f"The passive run settles {ts:.1f} s after t = 0 (no road event in this "
+                    "run; paper: about 50 s). ")
+        elif math.isfinite(ts):
             why += (f"The passive run settles {ts:.1f} s after the first road event "
                     "(paper: about 50 s). ")
         elif "passive" in data.extra:

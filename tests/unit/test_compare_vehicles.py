@@ -33,9 +33,10 @@ def _body(sc) -> np.ndarray:
     return np.linalg.solve(P, np.asarray(sc.x0)[:lay.nq])[:lay.n_body]
 
 
-# About 1 s a case (runs, plots, report): the seed on every vehicle in the fast loop,
-# the other scenarios under the slow marker.
-CASES = [pytest.param(name, vehicle, marks=() if name == "seed" else pytest.mark.slow)
+# 1-5 s a case (runs, plots, report): the case (the seed on the quarter car) in
+# the fast loop, the others under the slow marker.
+CASES = [pytest.param(name, vehicle,
+                      marks=() if (name, vehicle) == ("seed", "quarter") else pytest.mark.slow)
          for name in sorted(shipped_scenarios()) for vehicle in VEHICLES]
 
 

@@ -165,6 +165,7 @@ def test_numba_matches_numpy_path(fis):
     np.testing.assert_allclose(fis.evaluate(e, de), fis.evaluate_numpy(e, de), rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow  # compiles the generic scan kernel
 def test_linear_scan_fallback_matches_fast_crossings(fis):
     # Kernels use the unimodality of the sampled Gaussians; the generic scan must agree.
     ip = fis._ip.copy()

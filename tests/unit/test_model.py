@@ -116,6 +116,7 @@ def test_equilibrium_keyframe_is_static_equilibrium():
         assert np.abs(car.data.qacc).max() < 1e-9
 
 
+@pytest.mark.slow  # builds a wheel with pip
 def test_wheel_ships_the_models(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",

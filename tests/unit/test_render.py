@@ -241,6 +241,7 @@ def test_chase_view_sky_has_no_seam(lqr):
         assert sky.std(axis=(0, 1)).max() < 2.0, quality
 
 
+@pytest.mark.slow  # two validate runs; the fast loop has test_render_family's per-vehicle check
 def test_rendering_leaves_the_physics_model_unchanged(lqr, tmp_path):
     import mujoco
 

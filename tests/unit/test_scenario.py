@@ -112,6 +112,7 @@ def test_unknown_scenario_name_lists_the_shipped_ones():
         load_scenario("no-such-scenario")
 
 
+@pytest.mark.slow  # a subprocess (package import)
 def test_cli_lists_scenarios():
     proc = subprocess.run([sys.executable, "-m", "halfcar_mj", "scenarios"], capture_output=True,
                           text=True, timeout=120)

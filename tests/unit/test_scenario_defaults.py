@@ -90,6 +90,7 @@ def test_first_event_matches_the_files_comments():
     assert first_event(load_scenario("seed-roll")).corner == "left"
 
 
+@pytest.mark.slow  # a subprocess (package import)
 def test_the_refusal_is_one_line_on_the_cli(tmp_path):
     path = tmp_path / "empty.toml"
     path.write_text("")
