@@ -509,10 +509,7 @@ def test_workers_cap() -> None:
         sweep.cap_workers(0)
 
 
-def test_a_roll_car_sweep_varies_its_own_fields_on_two_coherent_tracks(tmp_path: Path,
-                                                                        client) -> None:
-    """Issue 11: the sweep takes the base scenario's vehicle and its fields."""
-    text = """
+ROLL_SWEEP = """
 scenario = "seed-roll"
 controllers = ["passive", "lqr"]
 duration = 2.0
@@ -521,6 +518,27 @@ x0 = [0, 0, 0, 0, 0, 0, 0, 0]
 road_class = ["B"]
 antiroll_stiffness = [0.0, 20000.0]
 """
+
+
+def test_a_roll_car_sweep_in_process_varies_its_own_fields(tmp_path: Path) -> None:
+    """The fast twin of the Dask test below: the same runs through run_batch, no cluster."""
+    sw = sweep.load_sweep(_write(tmp_path, ROLL_SWEEP))
+    specs = sweep.expand(sw)
+    assert {s["params"]["antiroll_stiffness"] for s in specs} == {0.0, 20000.0}
+    assert all(s["road"]["track_width"] == 1.5 for s in specs)
+    rows = sweep.run_batch(specs)
+    assert [r["status"] for r in rows] == ["ok"] * 4
+    bars = {r["spec"]["params"]["antiroll_stiffness"]: r["metrics"]["rms_roll"]
+            for r in rows if r["spec"]["controller"] == "passive"}
+    assert bars[20000.0] > 1.05 * bars[0.0]
+    assert all("peak_travel_left" in r["metrics"] for r in rows)
+
+
+@pytest.mark.slow  # starts a two-process Dask cluster (the fast twin is above)
+def test_a_roll_car_sweep_varies_its_own_fields_on_two_coherent_tracks(tmp_path: Path,
+                                                                        client) -> None:
+    """Issue 11: the sweep takes the base scenario's vehicle and its fields."""
+    text = ROLL_SWEEP
     sw = sweep.load_sweep(_write(tmp_path, text))
     specs = sweep.expand(sw)
     assert {s["params"]["antiroll_stiffness"] for s in specs} == {0.0, 20000.0}
