@@ -21,7 +21,8 @@ def register(sub) -> None:
     p = sub.add_parser("compare", help="run controllers on a scenario and write a report")
     add_scenario(p)
     add_vehicle(p, "run the scenario on this vehicle's defaults instead of its own (the "
-                   "initial error must fit the vehicle, or be zero; default: the scenario's)")
+                   "initial error is mapped by meaning and the mapping printed; default: the "
+                   "scenario's)")
     p.add_argument("--controllers", type=CONTROLLER_LIST, default="passive,fuzzy,lqr,skyhook",
                    metavar="NAMES", help="comma-separated controller names")
     add_timestep(p, "physics step, replacing the scenario's [model] timestep", "the scenario's")

@@ -60,6 +60,7 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path, text: str, needles: list[s
 
 
 def test_short_good_scenario_exits_0(tmp_path) -> None:
-    proc, _ = _compare(tmp_path, "duration = 0.5\nx0 = [0.01, 0.01, 0, 0, 0, 0, 0, 0]\n")
+    proc, _ = _compare(tmp_path, "duration = 0.5\nx0 = [0.01, 0.01, 0, 0, 0, 0, 0, 0]\n"
+                                 "[road]\nkind = \"flat\"\n")
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "out" / "report.md").exists()
