@@ -58,7 +58,8 @@ def training_score(cases: list[dict], reference_dtl: float | None, travel_limit:
         mean a failed run.
     reference_dtl : float or None
         Passive mean dtl on the training set (None: no tire-load constraint,
-        for the passive reference itself).
+        for the passive reference itself); a candidate may exceed it by
+        :data:`halfcar_mj.league.ranking.DTL_TOLERANCE`, the ranking's tolerance.
     travel_limit : float
         Largest peak travel, m.
     force_budget : float
@@ -72,8 +73,10 @@ def training_score(cases: list[dict], reference_dtl: float | None, travel_limit:
     travel = float(max(c["travel"] for c in cases))
     force = float(max(c["force"] for c in cases))
     excess = [max(0.0, travel / travel_limit - 1.0), max(0.0, force / force_budget - 1.0)]
-    if reference_dtl is not None:
-        excess.append(max(0.0, dtl / reference_dtl - 1.0))
+    if reference_dtl is not None:  # the ranking's rule: passive's tire load plus its tolerance
+        from halfcar_mj.league.ranking import DTL_TOLERANCE
+
+        excess.append(max(0.0, dtl / (reference_dtl * (1.0 + DTL_TOLERANCE)) - 1.0))
     violation = float(sum(excess))
     return {"status": "ok", "feasible": violation == 0.0, "objective": comfort,
             "violation": violation, "dtl": dtl, "travel": travel, "force": force}

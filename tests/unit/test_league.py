@@ -186,7 +186,11 @@ def test_training_score_constraints():
     s = evaluate.training_score([case, {**case, "comfort": 0.5}], 0.12, 0.1, 1000.0)
     assert s["feasible"] and s["objective"] == pytest.approx(0.4) and s["violation"] == 0.0
     s = evaluate.training_score([{**case, "travel": 0.15, "dtl": 0.18}], 0.12, 0.1, 1000.0)
-    assert not s["feasible"] and s["violation"] == pytest.approx(0.5 + 0.5)
+    assert not s["feasible"] and s["violation"] == pytest.approx(0.5 + 0.18 / (0.12 * 1.01) - 1)
+    # Tuning uses the ranking's tolerance on passive's tire load (1 %): inside, feasible.
+    assert evaluate.training_score([{**case, "dtl": 0.12 * 1.005}], 0.12, 0.1, 1000.0)["feasible"]
+    assert not evaluate.training_score([{**case, "dtl": 0.12 * 1.02}], 0.12, 0.1,
+                                       1000.0)["feasible"]
     assert evaluate.training_score([case, None], 0.12, 0.1, 1000.0)["status"] == "failed"
 
 
