@@ -223,11 +223,13 @@ def _specs(opts, params, lay, name: str, ctrl_opts: dict, cases, role: str) -> l
                  "u_max": [DEFAULT_U_MAX] * nc},
         "version": __version__,
     }
-    if opts.geometry != "spatial":  # spatial leagues keep the keys they had before
-        base["model"]["geometry"] = opts.geometry
-    if opts.engine != "mujoco":
-        base["engine"] = opts.engine
-        if opts.engine == "auto":
+    geometry = getattr(opts, "geometry", "spatial")
+    engine = getattr(opts, "engine", "mujoco")
+    if geometry != "spatial":  # spatial leagues keep the keys they had before
+        base["model"]["geometry"] = geometry
+    if engine != "mujoco":
+        base["engine"] = engine
+        if engine == "auto":
             base["linear_tolerance"] = opts.linear_tolerance
     out = []
     for c in cases:

@@ -275,7 +275,9 @@ def test_scenario_file_sets_the_loop_and_mpc_periods_apart(tmp_path):
     from halfcar_mj.errors import ScenarioError
 
     seed = (Path(__file__).parents[2] / "halfcar_mj" / "scenarios" / "seed.toml").read_text()
-    text = seed.replace("duration = 12.0", "duration = 0.3\ncontrol_dt = 0.005")
+    # 5 s: the front wheel meets the seed's bump at 4.8 s (a file whose car never meets its
+    # road's event is refused).
+    text = seed.replace("duration = 12.0", "duration = 5.0\ncontrol_dt = 0.005")
     path = tmp_path / "two-rates.toml"
     path.write_text(text + "\n[controllers.mpc]\ncontrol_dt = 0.02\n")
     res = simulate("mpc", path)
