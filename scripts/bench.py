@@ -77,16 +77,33 @@ def _bare(scenario: str, duration: float | None = None):
     return raw, n
 
 
-def bench_simulate(repeats: int = 5) -> dict:
+def _paired(fn, raw, repeats: int) -> tuple[float, float, float]:
+    """(min, median) of fn's time over raw's time, each pair timed back to back, and fn's
+    least time: on a shared machine whose speed drifts, a ratio of two minima taken at
+    different moments measures the drift; a pair sees the same machine."""
+    ratios, times = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        raw()
+        t1 = time.perf_counter()
+        fn()
+        t2 = time.perf_counter()
+        ratios.append((t2 - t1) / (t1 - t0))
+        times.append(t2 - t1)
+    return min(ratios), statistics.median(ratios), min(times)
+
+
+def bench_simulate(repeats: int = 7) -> dict:
     """simulate(name, scenario) end to end against a bare mj_step loop of the same length.
 
-    Per vehicle and controller, the least of ``repeats`` interleaved repeats of:
-    the bare loop (Python ``mj_step`` calls on the same physics model) and the
-    whole ``simulate`` call (arguments, cached model with its road written, the
-    design from the cache, plan, loop, result). ``*_cold_ratio`` clears the
-    engine's caches first (model compile and controller design included).
-    ``fixed_steps_0.1s``: the cost of a 0.1 s run beyond its 100 bare steps, in
-    bare steps (cold caches).
+    Per vehicle and controller: the whole ``simulate`` call (arguments, the
+    cached model with its road written, the design from the cache, plan, loop,
+    result), each timed right after a bare loop of Python ``mj_step`` calls of
+    the same length on the same physics model; ``*_ratio`` is the least ratio of
+    ``repeats`` such pairs, ``*_median`` their median. ``*_cold_ratio`` clears
+    the engine's caches before each call (model compile and controller design
+    included). ``fixed_steps_0.1s``: what a 0.1 s run costs beyond its 100 bare
+    steps, in bare steps, with warm caches (``..._cold``: cleared caches).
     """
     from halfcar_mj.engine import cache
     from halfcar_mj.simulate import simulate
@@ -94,29 +111,33 @@ def bench_simulate(repeats: int = 5) -> dict:
     out: dict = {}
     for vehicle, scenario in LOOP_SCENARIOS.items():
         raw, n = _bare(scenario)
-        raw_short, n_short = _bare(scenario, 0.1)
-        names = ("passive", "lqr", "fuzzy", "hinf")
-        for name in names:
-            simulate(name, scenario)  # warm: imports, numba, design cache
-        t: dict = {k: [] for k in ("raw", "raw_short", "short_cold",
-                                   *names, *(f"{c}_cold" for c in names))}
-        for _ in range(repeats):
-            t["raw"].append(_min_time(raw, 1))
-            t["raw_short"].append(_min_time(raw_short, 3))
-            for name in names:
-                t[name].append(_min_time(lambda c=name, sc=scenario: simulate(c, sc), 1))
+        raw_short, _ = _bare(scenario, 0.1)
+        row: dict = {"scenario": scenario, "steps": n,
+                     "bare_step_us": _min_time(raw, 3) / n * 1e6}
+        for name in ("passive", "lqr", "fuzzy", "hinf"):
+            simulate(name, scenario)  # warm: imports, numba, the design cache
+
+            def warm(c=name, sc=scenario):
+                simulate(c, sc)
+
+            def cold(c=name, sc=scenario):
                 cache.clear()
-                t[f"{name}_cold"].append(
-                    _min_time(lambda c=name, sc=scenario: simulate(c, sc), 1))
+                simulate(c, sc)
+
+            row[f"{name}_ratio"], row[f"{name}_median"], _ = _paired(warm, raw, repeats)
+            row[f"{name}_cold_ratio"], _, _ = _paired(cold, raw, max(3, repeats // 2))
+        step = row["bare_step_us"] * 1e-6
+
+        def short(sc=scenario):
+            simulate("lqr", sc, duration=0.1)
+
+        def short_cold(sc=scenario):
             cache.clear()
-            t["short_cold"].append(
-                _min_time(lambda sc=scenario: simulate("lqr", sc, duration=0.1), 1))
-        raw_s, step_s = min(t["raw"]), min(t["raw"]) / n
-        row = {"scenario": scenario, "steps": n, "bare_step_us": step_s * 1e6}
-        for name in names:
-            row[f"{name}_ratio"] = min(t[name]) / raw_s
-            row[f"{name}_cold_ratio"] = min(t[f"{name}_cold"]) / raw_s
-        row["fixed_steps_0.1s"] = (min(t["short_cold"]) - min(t["raw_short"])) / step_s
+            simulate("lqr", sc, duration=0.1)
+
+        t_raw = _min_time(raw_short, repeats)
+        row["fixed_steps_0.1s"] = (_min_time(short, repeats) - t_raw) / step
+        row["fixed_steps_0.1s_cold"] = (_min_time(short_cold, repeats) - t_raw) / step
         out[vehicle] = row
     return out
 
@@ -124,8 +145,9 @@ def bench_simulate(repeats: int = 5) -> dict:
 def bench_batch(n_cars: int = 256, duration: float = 4.0, repeats: int = 3) -> dict:
     """simulate_many(256 LQR cars x 4 s, threads=1), the whole call, against bare mj_step.
 
-    The bare loop makes as many ``mj_step`` calls as the batch steps cars
-    (interleaved with it, so load changes hit both); the ratio is per car-step.
+    Each repeat times a bare loop of as many ``mj_step`` calls as the call steps
+    cars (one car, ``n_cars`` times) and then the call; the ratio per
+    car-step is the least of the repeats' paired ratios.
     """
     from halfcar_mj.batch import simulate_many
 
@@ -133,18 +155,14 @@ def bench_batch(n_cars: int = 256, duration: float = 4.0, repeats: int = 3) -> d
     runs = [dict(controller="lqr", duration=duration, speed=4.0 + 2.0 * i / n_cars)
             for i in range(n_cars)]
     simulate_many(runs[:4], threads=1)  # warm: numba, designs
-    raws, calls = [], []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(n_cars // 8):  # an eighth of the cars' steps, scaled
+
+    def raw_all():
+        for _ in range(n_cars):
             raw()
-        raws.append((time.perf_counter() - t0) / (n * (n_cars // 8)))
-        t0 = time.perf_counter()
-        simulate_many(runs, threads=1)
-        calls.append((time.perf_counter() - t0) / (n * n_cars))
-    return {"cars": n_cars, "steps": n, "bare_step_us": min(raws) * 1e6,
-            "end_to_end_us_per_car_step": min(calls) * 1e6,
-            "end_to_end_ratio": min(calls) / min(raws)}
+
+    best, median, t_call = _paired(lambda: simulate_many(runs, threads=1), raw_all, repeats)
+    return {"cars": n_cars, "steps": n, "end_to_end_us_per_car_step": t_call / (n * n_cars) * 1e6,
+            "end_to_end_ratio": best, "end_to_end_median": median}
 
 
 def bench_env(n_steps: int = 300, n_envs: int = 64, repeats: int = 5) -> dict:
@@ -179,8 +197,15 @@ def bench_env(n_steps: int = 300, n_envs: int = 64, repeats: int = 5) -> dict:
             mujoco.mj_step(m, d)
 
     single()
-    t_env = min(single() for _ in range(repeats))
-    t_bare = _min_time(bare, repeats)
+    pairs = []
+    for _ in range(repeats):  # each env run right after its bare loop (see _paired)
+        t0 = time.perf_counter()
+        bare()
+        t_b = time.perf_counter() - t0
+        pairs.append((single() / t_b, t_b))
+    t_env = min(r * t_b for r, t_b in pairs)
+    t_bare = min(t_b for _, t_b in pairs)
+    single_ratio = min(r for r, _ in pairs)
     venv = ActiveSuspensionVectorEnv(n_envs, control_dt=0.01, episode_length=5.0)
     venv.reset(seed=0)
     vacts = np.random.default_rng(0).uniform(-1000, 1000, (100, n_envs, 2))
@@ -197,13 +222,14 @@ def bench_env(n_steps: int = 300, n_envs: int = 64, repeats: int = 5) -> dict:
 
     vector()
     open_loop()
-    t_vec = _min_time(vector, repeats)  # 5 x 100 steps < one 500-step episode: no resets
-    t_open = _min_time(open_loop, repeats)
+    # 3 x 100 steps < one 500-step episode: no resets; each pair back to back
+    best, _, t_vec = _paired(vector, open_loop, 3)
+    t_open = t_vec / best
     return {"frame_skip": fs, "single_step_us": t_env / n_steps * 1e6,
-            "bare_steps_us": t_bare / n_steps * 1e6, "single_ratio": t_env / t_bare,
+            "bare_steps_us": t_bare / n_steps * 1e6, "single_ratio": single_ratio,
             "vector_envs": n_envs, "vector_steps_per_s": 100 * n_envs / t_vec,
             "open_loop_steps_per_s": 100 * n_envs / t_open,
-            "vector_vs_open_loop": t_open / t_vec}
+            "vector_vs_open_loop": 1.0 / best}
 
 
 def bench_import(repeats: int = 7) -> dict:
@@ -486,7 +512,7 @@ def _print(section: dict, indent: str = "   ") -> None:
 
 def _lookup(results: dict, section: str, key: str):
     value = results.get(section, {})
-    for part in key.split("."):
+    for part in key.split(".", 1):
         if not isinstance(value, dict) or part not in value:
             return None
         value = value[part]

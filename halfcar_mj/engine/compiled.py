@@ -26,6 +26,7 @@ import os
 import llvmlite.binding as llvm
 import mujoco
 import numba
+import numpy as np
 from numba.core import types
 
 # A compiled function reached as a global (not passed as an argument) keeps the cache valid.
@@ -205,3 +206,72 @@ def statespace_many(G, C, A, B, f, j, Z, Znew, rows, out):  # pragma: no cover -
     """:func:`steps_statespace`'s command for many cars at control instant j (car first)."""
     for c in range(G.shape[0]):
         _ss_command(G[c], C[c], A[c], B[c], f[c], j, Z[c], Znew[c], rows[c], out[c])
+
+
+@numba.njit(cache=True)
+def linear_steps(k0, k1, every, nq, nc, road_z, road_zdot, X, F, Dw, Ak, Bw, Ck, ff, has_ff,
+                 u_max, lagged, tau, gfac, act, zk, cmd, alive, Q, Vr, U, C, Acc,
+                 h):  # pragma: no cover - compiled
+    """Steps k0..k1 of the linear engine, car by car (see :mod:`halfcar_mj.engine.linear`).
+
+    Cars are the last axis of every array. X = [q, v, z_r, z_r', f] per car; at a
+    control instant cmd = Dw w + Ck z (+ ff), z <- Ak z + Bw w (w = X[:2nq + nc]);
+    the force is cmd clipped to +-u_max, through MuJoCo's ``filterexact`` lag
+    where ``lagged``; the accelerations a = F X; then v += h a, q += h v.
+    Dead cars (``alive`` False) are skipped.
+    """
+    nw = 2 * nq + nc
+    nk = zk.shape[0]
+    znew = np.empty(nk)
+    for car in range(X.shape[1]):
+        if not alive[car]:
+            continue
+        for k in range(k0, k1):
+            for j in range(nc):
+                X[2 * nq + j, car] = road_z[k, j, car]
+                X[nw + j, car] = road_zdot[k, j, car]
+            if k % every == 0:
+                for i in range(nc):
+                    s = 0.0
+                    for j in range(nw):
+                        s += Dw[i, j, car] * X[j, car]
+                    cmd[i, car] = s
+                if nk:
+                    for i in range(nc):
+                        s = 0.0
+                        for j in range(nk):
+                            s += Ck[i, j, car] * zk[j, car]
+                        cmd[i, car] += s
+                    for i in range(nk):
+                        s = 0.0
+                        for j in range(nk):
+                            s += Ak[i, j, car] * zk[j, car]
+                        s2 = 0.0
+                        for j in range(nw):
+                            s2 += Bw[i, j, car] * X[j, car]
+                        znew[i] = s + s2
+                    for i in range(nk):
+                        zk[i, car] = znew[i]
+                if has_ff:
+                    for i in range(nc):
+                        cmd[i, car] += ff[k // every, i, car]
+            for i in range(nc):
+                c = min(max(cmd[i, car], -u_max[i, car]), u_max[i, car])
+                if lagged[car]:
+                    X[nw + nc + i, car] = act[i, car]
+                    act[i, car] = act[i, car] + (c - act[i, car]) / tau[car] * tau[car] * gfac[car]
+                else:
+                    X[nw + nc + i, car] = c
+                U[k, i, car] = X[nw + nc + i, car]
+                C[k, i, car] = cmd[i, car]
+            for i in range(nq):
+                s = 0.0
+                for j in range(X.shape[0]):
+                    s += F[i, j, car] * X[j, car]
+                Acc[k, i, car] = s
+                Q[k, i, car] = X[i, car]
+                Vr[k, i, car] = X[nq + i, car]
+            for i in range(nq):
+                X[nq + i, car] += h[car] * Acc[k, i, car]
+            for i in range(nq):
+                X[i, car] += h[car] * X[nq + i, car]

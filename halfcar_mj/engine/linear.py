@@ -53,6 +53,7 @@ import numpy as np
 from halfcar_mj import _checks
 from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model
 from halfcar_mj.controllers.base import RunContext, observation_matrices
+from halfcar_mj.engine import cache as engine_cache
 from halfcar_mj.engine.plan import check_closed_loop, check_plant_step
 from halfcar_mj.engine.result import RunFailure
 from halfcar_mj.errors import ParameterError, SimulationError
@@ -314,12 +315,11 @@ def _plan(a: RunArgs, ctrl, every: int, cache: dict | None = None) -> _Car:
     n = _steps(a, sampler, lay)
     lag = float(a.opts.actuator_lag)
     gain = getattr(ctrl, "obs_gain", None)
-    skey = ("stability", id(a.plant), dt, lag, every,
+    skey = ("linear", type(a.plant).__name__, a.plant, dt, lag, every,
             None if gain is None else np.asarray(gain, dtype=float).tobytes())
     obs = observation_matrices(lay.params)
-    if skey not in cache:  # raises for an unstable step; a stable one is checked once
-        _check_stability(lay, ctrl, dt, lag, every, obs)
-        cache[skey] = a.plant
+    # raises for an unstable step; a stable one is checked once per process (engine cache)
+    engine_cache.stability(skey, lambda: _check_stability(lay, ctrl, dt, lag, every, obs))
     # The road of n steps, as simulate.road_arrays computes it (shared by equal runs).
     s_start = float(a.scenario.s_start)
     rkey = ("road arrays", key, s_start, float(a.speed), n, dt, lay.corner_x.tobytes())
@@ -362,26 +362,14 @@ def _stack(mats: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-def _product(mats: list[np.ndarray]):
-    """x (c, N) -> (r, N): car i's matrix times column i.
-
-    One matrix product when every car has the same matrix (a sweep over roads
-    or speeds), else one einsum over the stacked, zero-padded matrices.
-    """
-    first = mats[0]
-    if all(m.shape == first.shape and np.array_equal(m, first) for m in mats[1:]):
-        return np.ascontiguousarray(first, dtype=float).dot
-    stacked = _stack(mats)
-    return lambda x: np.einsum("ijn,jn->in", stacked, x)
-
-
 def _run(cars: list[_Car]) -> list:
     """Step cars of one vehicle class, length, timestep and control period together.
 
     Every array holds the cars in its last axis; the step is the work vector
     X = [q, v, z_r, z_r', f] (joint positions and velocities, road, force):
     the command is u = Dw X[:2nq + nc] (+ Ck z_k + ff), the accelerations
-    a = F X, then v += h a, q += h v (MuJoCo's semi-implicit Euler).
+    a = F X, then v += h a, q += h v (MuJoCo's semi-implicit Euler), stepped
+    car by car in :func:`halfcar_mj.engine.compiled.linear_steps`.
     """
     c0 = cars[0]
     lay, n, every = c0.lay, c0.n, c0.every
@@ -389,65 +377,45 @@ def _run(cars: list[_Car]) -> list:
     nw = 2 * nq + nc
     h = np.array([c.dt for c in cars])
     # F's columns follow [q, v, f, z, z']; the work vector puts f last.
-    F = _product([np.hstack([c.F[:, :2 * nq], c.F[:, 2 * nq + nc:], c.F[:, 2 * nq:2 * nq + nc]])
-                  for c in cars])
-    Dw = _product([c.Dw for c in cars])
+    F = _stack([np.hstack([c.F[:, :2 * nq], c.F[:, 2 * nq + nc:], c.F[:, 2 * nq:2 * nq + nc]])
+                for c in cars])
+    Dw = _stack([c.Dw for c in cars])
     nk = max(c.Ak.shape[0] for c in cars)
-    if nk:
-        Ak, Bw, Ck = (_product([getattr(c, k) for c in cars]) for k in ("Ak", "Bw", "Ck"))
+    Ak, Bw, Ck = (_stack([getattr(c, k) for c in cars]) for k in ("Ak", "Bw", "Ck"))
+    if not nk:  # no controller state: empty, rightly shaped
+        Ak, Bw, Ck = np.zeros((0, 0, N)), np.zeros((0, nw, N)), np.zeros((nc, 0, N))
     has_ff = any(c.ff is not None for c in cars)
-    if has_ff:  # (n_calls, nc, N), zero for the cars without preview
-        ff = np.zeros((-(-n // every), nc, N))
-        for i, c in enumerate(cars):
-            if c.ff is not None:
-                ff[:, :, i] = c.ff
+    ff = np.zeros((-(-n // every) if has_ff else 1, nc, N))  # zero for cars without preview
+    for i, c in enumerate(cars):
+        if c.ff is not None:
+            ff[:, :, i] = c.ff
     u_max = np.stack([c.u_max for c in cars], axis=1)
     lagged = np.array([c.lag > 0 for c in cars])
     tau = np.array([c.lag if c.lag > 0 else 1.0 for c in cars])
     gfac = np.array([1.0 - math.exp(-c.dt / c.lag) if c.lag > 0 else 0.0 for c in cars])
-    any_lag = bool(lagged.any())
-    road_z = np.stack([c.road_z for c in cars], axis=2)      # (n, nc, N)
-    road_zdot = np.stack([c.road_zdot for c in cars], axis=2)
+    road_z = np.ascontiguousarray(np.stack([c.road_z for c in cars], axis=2))  # (n, nc, N)
+    road_zdot = np.ascontiguousarray(np.stack([c.road_zdot for c in cars], axis=2))
 
     X = np.zeros((nw + 2 * nc, N))
-    q, v, w = X[:nq], X[nq:2 * nq], X[:nw]
-    zrow, zdrow, frow = X[2 * nq:nw], X[nw:nw + nc], X[nw + nc:]
-    q[:] = np.stack([c.q0 for c in cars], axis=1)
-    v[:] = np.stack([c.v0 for c in cars], axis=1)
+    X[:nq] = np.stack([c.q0 for c in cars], axis=1)
+    X[nq:2 * nq] = np.stack([c.v0 for c in cars], axis=1)
     act = np.zeros((nc, N))
     zk = np.zeros((nk, N))
     cmd = np.zeros((nc, N))
-    Q = np.empty((n, nq, N))
-    Vr = np.empty((n, nq, N))
-    U = np.empty((n, nc, N))
-    C = np.empty((n, nc, N))
-    Acc = np.empty((n, nq, N))
+    Q = np.zeros((n, nq, N))  # zeros: a dead car's rows stay finite (it is skipped)
+    Vr = np.zeros((n, nq, N))
+    U = np.zeros((n, nc, N))
+    C = np.zeros((n, nc, N))
+    Acc = np.zeros((n, nq, N))
     alive = np.ones(N, dtype=bool)
     errors: dict[int, str] = {}
     bounds = _BoundsCheck(lay, cars)
-    lo = -u_max
+    from halfcar_mj.engine.compiled import linear_steps  # numba: on the first run
+
     for k0 in range(0, n, CHECK_EVERY):
         k1 = min(k0 + CHECK_EVERY, n)
-        for k in range(k0, k1):
-            zrow[:] = road_z[k]
-            zdrow[:] = road_zdot[k]
-            if k % every == 0:
-                cmd = Dw(w)
-                if nk:
-                    cmd += Ck(zk)
-                    zk = Ak(zk) + Bw(w)
-                if has_ff:
-                    cmd += ff[k // every]
-            c = np.minimum(np.maximum(cmd, lo), u_max)
-            if any_lag:
-                frow[:] = np.where(lagged, act, c)
-                act = act + (c - act) / tau * tau * gfac   # MuJoCo: act_dot * tau * (1 - e)
-            else:
-                frow[:] = c
-            a = F(X)
-            Q[k], Vr[k], U[k], C[k], Acc[k] = q, v, frow, cmd, a
-            v += h * a
-            q += h * v
+        linear_steps(k0, k1, every, nq, nc, road_z, road_zdot, X, F, Dw, Ak, Bw, Ck, ff,
+                     has_ff, u_max, lagged, tau, gfac, act, zk, cmd, alive, Q, Vr, U, C, Acc, h)
         for i, message in bounds.check(Q[k0:k1], Vr[k0:k1], road_z[k0:k1], c0.t, k0,
                                        alive).items():
             alive[i] = False

@@ -211,14 +211,16 @@ class _Fleet:
         # base model: the road enters only through the mocap rows, so no compile.
         self.shared_model = not cfg.param_scale and not render
         self.acc_adr = self.stepper.acc_adr
-        self._weights = np.array([cfg.w_comfort, cfg.w_travel, cfg.w_tire_load, cfg.w_force,
-                                  cfg.travel_limit, cfg.frame_skip], dtype=float)
+        self.weights = np.array([cfg.w_comfort, cfg.w_travel, cfg.w_tire_load, cfg.w_force,
+                                 cfg.travel_limit, cfg.frame_skip], dtype=float)
+        self.frame_skip = cfg.frame_skip
         ang = int(base.sensor_adr[base.sensor("body_angacc").id])
         # body_angacc is (roll, pitch, yaw) about x, y, z
         self.ang_adr = np.array([ang + 1] * lay.has_pitch + [ang] * lay.has_roll, dtype=int)
         self.gravity_z = float(base.opt.gravity[2])
         self.u_max = np.array([base.actuator_ctrlrange[base.actuator(a).id, 1]
                                for a in lay.actuator_names])
+        self.u_min = -self.u_max
         n_phys = cfg.episode_steps * cfg.frame_skip + 1
         self.mocap_vals = np.zeros((n, n_phys, self.stepper.mocap_cols.size))
         self.qfrc_vals = np.zeros((n, n_phys, base.nv))
@@ -334,7 +336,7 @@ class _Fleet:
                                                "force")}
         terminated = np.empty(n, dtype=np.bool_)
         _reward_terms(obs, u, comfort, ol.travel.start, ol.corner_z.start, ol.road_z.start,
-                      self.k_tire[sel], self.static[sel], self.u_max, self._weights,
+                      self.k_tire[sel], self.static[sel], self.u_max, self.weights,
                       out["reward"], out["comfort"], out["travel"], out["tire_load"],
                       out["force"], terminated)
         out["terminated"] = terminated
@@ -596,6 +598,9 @@ class ActiveSuspensionEnv(gym.Env):
         self._renderer: list = []
         self._started = False
         self._zero = np.array([0])
+        self._u = np.zeros((1, self._fleet.u_max.size))
+        # reward, comfort, travel, tire_load, force, comfort sum, terminated (one car each)
+        self._terms = tuple(np.zeros(1) for _ in range(6)) + (np.zeros(1, dtype=np.bool_),)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode (new road, speed and parameters drawn from the seeded generator).
@@ -621,13 +626,29 @@ class ActiveSuspensionEnv(gym.Env):
                                       fleet.qfrc_vals[0] if fleet.damped else None)
         self._started = True
         self._x = np.zeros((1, fleet.obs_maps.shape[1]))
+        self._obs = np.zeros(self.observation_space.shape[0])
         return self._observe(), self._info()
 
     def _observe(self) -> np.ndarray:
-        fleet, zero = self._fleet, self._zero
-        x = self._x
+        """The observation, as :meth:`_Fleet.observe` stacks it, for the one car."""
+        fleet, x = self._fleet, self._x
         fleet.obs_maps[0].dot(self._car.state_row(), x[0])
-        return fleet.observe(zero, x, self._car.car.data.sensordata[None])[0]
+        cfg, ol, out = fleet.cfg, fleet.ol, self._obs
+        col = 0
+        if "state" in cfg.observation:
+            out[:ol.n_states] = x[0, ol.x]
+            col = ol.n_states
+        if "sensors" in cfg.observation:
+            sd = self._car.car.data.sensordata
+            out[col] = sd[fleet.acc_adr] + fleet.gravity_z
+            na = fleet.ang_adr.size
+            out[col + 1:col + 1 + na] = sd[fleet.ang_adr]
+            col += 1 + na
+            out[col:col + ol.n_corners] = x[0, ol.travel_rate]
+            col += ol.n_corners
+        if cfg.preview_points:
+            out[col:] = fleet.preview[0, fleet.steps[0]]
+        return out.copy()
 
     def _info(self, out: dict | None = None) -> dict:
         ep = self._fleet.episodes[0]
@@ -651,16 +672,25 @@ class ActiveSuspensionEnv(gym.Env):
         """
         if not self._started:
             raise gym.error.ResetNeeded("call reset() before step()")
-        fleet, zero = self._fleet, self._zero
-        u = np.clip(np.asarray(action, dtype=float).reshape(1, -1), -fleet.u_max, fleet.u_max)
-        comfort = self._car.advance(u[0], fleet.cfg.frame_skip)
-        fleet.k[0] += fleet.cfg.frame_skip
+        fleet, u, terms = self._fleet, self._u, self._terms
+        np.minimum(np.maximum(np.asarray(action, dtype=float).reshape(1, -1), fleet.u_min,
+                              out=u), fleet.u_max, out=u)  # np.clip's wrapper costs more
+        comfort = self._car.advance(u[0], fleet.frame_skip)
+        fleet.k[0] += fleet.frame_skip
         fleet.steps[0] += 1
         _check_data(self._car.car.data)
         obs = self._observe()
-        out = fleet.rewards(self._x, u, np.array([comfort]), zero)
-        return (obs, float(out["reward"][0]), bool(out["terminated"][0]),
-                bool(out["truncated"][0]), self._info(out))
+        terms[5][0] = comfort
+        ol = fleet.ol
+        _reward_terms(self._x, u, terms[5], ol.travel.start, ol.corner_z.start,
+                      ol.road_z.start, fleet.k_tire, fleet.static, fleet.u_max,
+                      fleet.weights, *terms[:5], terms[6])
+        ep = fleet.episodes[0]
+        info = {"speed": ep.speed, "road_class": ep.road_class, "event": ep.event,
+                "comfort": float(terms[1][0]), "travel": float(terms[2][0]),
+                "tire_load": float(terms[3][0]), "force": float(terms[4][0])}
+        return (obs, float(terms[0][0]), bool(terms[6][0]),
+                bool(fleet.steps[0] >= fleet.cfg.episode_steps), info)
 
     def render(self):
         """The side-camera view of the current state, (480, 640, 3) uint8, or None."""
