@@ -201,7 +201,7 @@ batch_size = 3
 [grid]
 road_class = ["B"]
 [monte_carlo]
-samples = 20
+samples = 80  # enough work that the sweep is still running when the SIGINT comes
 body_mass = { relative = 0.2 }
 """
     path = _write(tmp_path, text)
