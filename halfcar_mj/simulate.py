@@ -153,8 +153,11 @@ def simulate(
 def _on_mujoco(a: RunArgs, ctrl: Controller, every: int) -> SimResult:
     """A resolved run on the cached physics model, stepped by the kernel."""
     car = Vehicle(cache.physics_model(a.plant, a.road, a.opts), a.plant)
-    return run(car, ctrl, a.speed, a.duration, a.x0, a.scenario.s_start, every,
-               scenario=a.scenario.name, model_options=a.opts, road_profile=a.road)
+    # The model is the options' own: its stability verdict may be cached under them.
+    p = plan(car, ctrl, a.speed, a.duration, a.x0, a.scenario.s_start, every, a.road,
+             options=a.opts)
+    states, sensors = kernel.run_one(p)
+    return p.result(states, sensors, a.scenario.name, a.opts, a.road)
 
 
 def run(
@@ -208,8 +211,8 @@ def run(
         If MuJoCo reports bad accelerations, the state becomes non-finite, or the
         motion leaves the vehicle's physical bounds (with the time and state).
     """
-    p = plan(car, ctrl, speed, duration, x0, s_start, control_every, road_profile,
-             options=model_options)
+    # A model built elsewhere: checked afresh (model_options only label the result).
+    p = plan(car, ctrl, speed, duration, x0, s_start, control_every, road_profile)
     states, sensors = kernel.run_one(p)
     return p.result(states, sensors, scenario, model_options, road_profile)
 
