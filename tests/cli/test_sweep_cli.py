@@ -196,12 +196,12 @@ def test_ctrl_c_mid_sweep_prints_one_line_and_resumes(tmp_path: Path) -> None:
     text = """
 scenario = "seed"
 controllers = ["passive", "lqr"]
-duration = 2.0
+duration = 8.0  # runs long enough that the sweep is still at work when the SIGINT comes
 batch_size = 3
 [grid]
 road_class = ["B"]
 [monte_carlo]
-samples = 80  # enough work that the sweep is still running when the SIGINT comes
+samples = 40
 body_mass = { relative = 0.2 }
 """
     path = _write(tmp_path, text)
@@ -228,7 +228,7 @@ body_mass = { relative = 0.2 }
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(timeout=30)
-    assert proc.returncode == 130, err
+    assert proc.returncode == 130, (proc.returncode, err, _count(db))
     lines = err.strip().splitlines()
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
     assert len(lines) <= 2 and lines[-1] == "halfcar sweep: interrupted", err
