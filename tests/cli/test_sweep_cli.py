@@ -201,7 +201,7 @@ batch_size = 3
 [grid]
 road_class = ["B"]
 [monte_carlo]
-samples = 40
+samples = 120
 body_mass = { relative = 0.2 }
 """
     path = _write(tmp_path, text)
