@@ -1,0 +1,144 @@
+"""The code-shape limits of the maintainability issue, measured with ``ast``.
+
+- No function has more than 80 lines of code (docstring, blank and comment lines excluded).
+- None takes more than 8 parameters (``self``/``cls`` not counted), except the entry points
+  listed in ``MANY_PARAMETERS``, each with the reason.
+- No module is over 800 lines.
+
+``PENDING`` lists the functions that still break a limit while the refactor is in progress.
+The test fails when a function not listed breaks a limit, and when a listed one no longer
+does (so the list can only shrink).
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[2] / "halfcar_mj"
+MAX_LINES = 80
+MAX_PARAMETERS = 8
+MAX_MODULE_LINES = 800
+
+#: Functions allowed more than ``MAX_PARAMETERS`` parameters, with the reason.
+MANY_PARAMETERS: dict[str, str] = {
+    # Public entry points whose keyword-only options mirror a file format (the scenario's
+    # [run] table, the env's keyword arguments); their docstrings say so.
+    "simulate.py:simulate": "keyword options mirror a scenario's [run] table",
+    "envs/suspension.py:make_config": "keyword options mirror the env's keyword arguments",
+    # numba kernels: njit functions take arrays one by one (numba takes no dataclass), and
+    # the compiled loop must not box or unbox a container per call.
+    **{
+        f"engine/compiled.py:{name}": "numba kernel"
+        for name in (
+            "_before", "steps_linear", "steps_fuzzy", "open_steps", "_ss_command",
+            "steps_statespace", "statespace_many", "linear_steps",
+        )
+    },
+}
+
+#: Work in progress: functions that still break a limit (the list may only shrink).
+PENDING: set[str] = {
+    "compare/write.py:assumptions",  # line 212: 87 lines of code (limit 80)
+    "controllers/fuzzy.py",  # module has 1123 lines (limit 800)
+    "controllers/fuzzy.py:_pack",  # line 282: 9 parameters (limit 8)
+    "controllers/fuzzy.py:_infer",  # line 381: 151 lines of code (limit 80)
+    "controllers/hinf.py:_generalised_plant",  # line 137: 15 parameters (limit 8)
+    "controllers/hinf.py:mixed_sensitivity",  # line 221: 11 parameters (limit 8)
+    "controllers/hinf.py:HInf.__init__",  # line 529: 11 parameters (limit 8)
+    "controllers/mpc.py:MPC.__init__",  # line 171: 19 parameters (limit 8)
+    "controllers/mpc.py:MPC._build",  # line 218: 111 lines of code (limit 80)
+    "controllers/preview.py:PreviewLQR.__init__",  # line 149: 10 parameters (limit 8)
+    "engine/plan.py:resolve_args",  # line 91: 11 parameters (limit 8)
+    "engine/plan.py:plan",  # line 433: 9 parameters (limit 8)
+    "engine/result.py:assemble",  # line 109: 14 parameters (limit 8)
+    "envs/suspension.py",  # module has 837 lines (limit 800)
+    "envs/suspension.py:_reward_terms",  # line 388: 16 parameters (limit 8)
+    "frequency.py:sine_point",  # line 162: 9 parameters (limit 8)
+    "frequency.py:bode",  # line 235: 9 parameters (limit 8)
+    "frequency.py:_bode_entry",  # line 295: 10 parameters (limit 8)
+    "road.py",  # module has 1189 lines (limit 800)
+    "road.py:chirp",  # line 803: 9 parameters (limit 8)
+    "road.py:iso8608",  # line 989: 10 parameters (limit 8)
+    "scenario.py:parse_scenario",  # line 465: 85 lines of code (limit 80)
+    "simulate.py:run",  # line 163: 10 parameters (limit 8)
+    "sweep/cluster.py:run_sweep",  # line 230: 84 lines of code (limit 80)
+    "sweep/cluster.py:_run_in_process",  # line 361: 10 parameters (limit 8)
+    "sweep/spec.py:parse_sweep",  # line 388: 109 lines of code (limit 80)
+}
+
+
+def _code_lines(node: ast.FunctionDef | ast.AsyncFunctionDef, source: list[str]) -> int:
+    body = node.body
+    first = body[0] if body else None
+    if (
+        isinstance(first, ast.Expr)
+        and isinstance(first.value, ast.Constant)
+        and isinstance(first.value.value, str)
+    ):
+        body = body[1:]
+    lines: set[int] = set()
+    for statement in body:
+        lines.update(range(statement.lineno, (statement.end_lineno or statement.lineno) + 1))
+    return sum(
+        1 for n in lines if source[n - 1].strip() and not source[n - 1].strip().startswith("#")
+    )
+
+
+def _parameters(node: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
+    a = node.args
+    names = [*a.posonlyargs, *a.args, *a.kwonlyargs]
+    count = len(names) + (a.vararg is not None) + (a.kwarg is not None)
+    if names and names[0].arg in ("self", "cls"):
+        count -= 1
+    return count
+
+
+def _functions(tree: ast.AST, prefix: str = ""):
+    """Yield ``(qualified name, node)`` for every function, methods as ``Class.name``."""
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            yield prefix + node.name, node
+            yield from _functions(node, prefix + node.name + ".")
+        elif isinstance(node, ast.ClassDef):
+            yield from _functions(node, prefix + node.name + ".")
+        else:
+            yield from _functions(node, prefix)
+
+
+def _violations() -> dict[str, str]:
+    found: dict[str, str] = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE).as_posix()
+        text = path.read_text(encoding="utf-8")
+        source = text.splitlines()
+        if len(source) > MAX_MODULE_LINES:
+            found[rel] = f"module has {len(source)} lines (limit {MAX_MODULE_LINES})"
+        for qualname, node in _functions(ast.parse(text)):
+            key = f"{rel}:{qualname}"
+            lines, params = _code_lines(node, source), _parameters(node)
+            problems = []
+            if lines > MAX_LINES:
+                problems.append(f"{lines} lines of code (limit {MAX_LINES})")
+            if params > MAX_PARAMETERS and key not in MANY_PARAMETERS:
+                problems.append(f"{params} parameters (limit {MAX_PARAMETERS})")
+            if problems:
+                found[key] = f"line {node.lineno}: " + ", ".join(problems)
+    return found
+
+
+def test_functions_and_modules_keep_their_size_limits() -> None:
+    found = _violations()
+    new = {k: v for k, v in found.items() if k not in PENDING}
+    assert not new, "over the limits:\n" + "\n".join(f"  {k} {v}" for k, v in new.items())
+    fixed = sorted(PENDING - set(found))
+    assert not fixed, f"now within the limits, remove from PENDING: {fixed}"
+
+
+def test_allowed_exceptions_still_exist() -> None:
+    found = {}
+    for key in MANY_PARAMETERS:
+        rel, name = key.split(":")
+        tree = ast.parse((PACKAGE / rel).read_text(encoding="utf-8"))
+        found[key] = any(q == name for q, _ in _functions(tree))
+    assert all(found.values()), f"stale MANY_PARAMETERS entries: {found}"
