@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -58,6 +58,18 @@ def is_number(value: Any) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
+@overload
+def number(
+    name: str, value: Any, unit: str = "", *, low: float | None = None,
+    high: float | None = None, strict: bool = False, allow_none: Literal[False] = False,
+    error: type[Exception] = ParameterError,
+) -> float: ...
+@overload
+def number(
+    name: str, value: Any, unit: str = "", *, low: float | None = None,
+    high: float | None = None, strict: bool = False, allow_none: bool,
+    error: type[Exception] = ParameterError,
+) -> float | None: ...
 def number(
     name: str,
     value: Any,

@@ -215,18 +215,21 @@ def _engine_choice(resolved: list, engine: str, tol: float, recheck: float, seed
             dev = float("inf") if bad else proof.deviation(ref[i], got[i])
             proof.record(key, dev)
             results[i] = _tagged(ref[i], "mujoco", dev)
+    proven = {i: proof.proven(key) for i, key in enumerate(keys) if key is not None}
     rest = [i for i in everyone if i not in results]
-    lin = [i for i in rest if keys[i] is not None and proof.proven(keys[i]) <= tol]
+    lin = [i for i in rest if (d := proven.get(i)) is not None and d <= tol]
     mj = [i for i in rest if i not in set(lin)]
     for i, res in _on_linear(resolved, ctrls, lin, batch_size).items():
-        results[i] = _tagged(res, "linear", proof.proven(keys[i]))
+        results[i] = _tagged(res, "linear", proven[i])
     for i, res in _on_mujoco(resolved, mj, nthread, batch_size).items():
-        results[i] = _tagged(res, "mujoco", None if keys[i] is None else proof.proven(keys[i]))
+        results[i] = _tagged(res, "mujoco", proven.get(i))
     draws = np.random.default_rng(seed).random(len(resolved))
     picked = [i for i in lin if draws[i] < recheck and isinstance(results[i], SimResult)]
-    for i, ref in _on_mujoco(resolved, picked, nthread, batch_size).items():
-        dev = float("inf") if isinstance(ref, RunFailure) else proof.deviation(ref,
-                                                                                results[i])
+    for i, mujoco_run in _on_mujoco(resolved, picked, nthread, batch_size).items():
+        linear_run = results[i]
+        dev = (float("inf") if isinstance(mujoco_run, RunFailure)
+               or isinstance(linear_run, RunFailure)
+               else proof.deviation(mujoco_run, linear_run))
         if dev > tol:
             raise proof.recheck_failed(i, dev, tol)
         results[i] = _tagged(results[i], "linear", dev)

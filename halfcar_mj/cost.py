@@ -282,7 +282,7 @@ def cost_vector(result: Any) -> np.ndarray:
             raise ParameterError(f"result.x of a result without 'travel' must be the pitch "
                                  f"car's Table 1 state, shape (N, 8), found {x.shape}")
         return x
-    blocks = []
+    blocks: list[np.ndarray] = []
     for name in COST_BLOCKS:
         try:
             value = getattr(result, name)

@@ -221,6 +221,8 @@ def sine_point(params: VehicleParams, controller, freq_hz: float, *, amplitude: 
     t = r.t
     window = (t >= t_settle) & (t < t_settle + n_per * period - 0.5 * dt)
     dyn = r.tire_load - r.static_tire_load
+    if r.phi_acc is None:
+        raise ParameterError(f"sine_point needs a car with pitch, got the {r.vehicle} car")
     ys = np.column_stack([r.z_c_acc, r.phi_acc, r.x[:, 0], r.x[:, 1], dyn[:, 0], dyn[:, 1]])
     tw = t[window]
     z_in = _fit(tw, r.road[window, 0], 2 * np.pi * f)

@@ -10,6 +10,7 @@ that holds the most of it.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -46,7 +47,7 @@ def modal_analysis(params) -> list[dict]:
     mass = np.diag(lay.mass_matrix())
     dof_names = ["bounce" if d == "z" else d for d in lay.body_dofs]
     dof_names += [f"{c.name.replace('_', ' ')} wheel hop".strip() for c in lay.corners]
-    modes = []
+    modes: list[dict[str, Any]] = []
     for i, ev in enumerate(lam):
         if ev.imag < -1e-12:
             continue

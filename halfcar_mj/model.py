@@ -120,14 +120,16 @@ class ModelOptions:
         n : int
             Number of actuators of the vehicle.
         """
-        if len(set(self.u_max)) == 1:
-            return (self.u_max[0],) * n
-        if len(self.u_max) != n:
+        # __post_init__ stores a tuple; the field's type also admits the number given.
+        u_max = self.u_max if isinstance(self.u_max, tuple) else (float(self.u_max),)
+        if len(set(u_max)) == 1:
+            return (u_max[0],) * n
+        if len(u_max) != n:
             raise ParameterError(
-                f"u_max must be one number or {n} (one per actuator), got {len(self.u_max)}: "
-                f"{list(self.u_max)}"
+                f"u_max must be one number or {n} (one per actuator), got {len(u_max)}: "
+                f"{list(u_max)}"
             )
-        return self.u_max
+        return u_max
 
 
 #: Suspension geometries of :class:`ModelOptions` (``geometry``).

@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -412,7 +413,7 @@ def _bump_road(lay, amplitude: float, bump_length: float, start: float, length: 
     """A bump under the left track; under both for one-track vehicles (quarter, pitch)."""
     from halfcar_mj import road as roads
 
-    kw = {} if ds is None else {"ds": ds}
+    kw: dict[str, Any] = {} if ds is None else {"ds": ds}
     bump = roads.speed_bump(amplitude=amplitude, bump_length=bump_length, start=start,
                             length=length, **kw)
     if all(c.track == "left" for c in lay.corners):

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from halfcar_mj.params import (
+    AnyParams,
     FullCarParams,
     QuarterCarParams,
     RollCarParams,
@@ -119,7 +120,7 @@ class Layout:
     """
 
     vehicle: str
-    params: object
+    params: AnyParams
     body_dofs: tuple[str, ...]
     body_mass: float
     body_inertia: tuple[float, ...]
@@ -322,24 +323,25 @@ def _layout(p) -> Layout:
             Corner(side, 0.0, y, p.unsprung_mass, p.spring_stiffness, p.damping,
                    p.tire_stiffness, p.tire_damping, load, side)
             for side, y, load in (("left", half, loads[0]), ("right", -half, loads[1])))
-        bars = ((0, 1, p.antiroll_stiffness),) if p.antiroll_stiffness > 0 else ()
+        bars: tuple[tuple[int, int, float], ...] = (
+            ((0, 1, p.antiroll_stiffness),) if p.antiroll_stiffness > 0 else ())
         return Layout("roll", p, ("z", "roll"), p.body_mass, (p.roll_inertia,), corners, bars,
                       True, "roll_car.xml")
     if isinstance(p, FullCarParams):
-        loads = p.static_suspension_load
-        corners = []
+        loads4 = p.static_suspension_load
+        corner_list: list[Corner] = []
         for i, (axle, side) in enumerate((("front", "left"), ("front", "right"),
                                           ("rear", "left"), ("rear", "right"))):
             x = p.cg_to_front if axle == "front" else -p.cg_to_rear
             half = getattr(p, f"{axle}_track") / 2.0
-            corners.append(Corner(
+            corner_list.append(Corner(
                 f"{axle}_{side}", x, half if side == "left" else -half,
                 getattr(p, f"{axle}_unsprung_mass"), getattr(p, f"{axle}_spring_stiffness"),
                 getattr(p, f"{axle}_damping"), getattr(p, f"{axle}_tire_stiffness"),
-                getattr(p, f"{axle}_tire_damping"), loads[i], side))
-        bars = tuple((left, right, rate) for left, right, rate in (
+                getattr(p, f"{axle}_tire_damping"), loads4[i], side))
+        full_bars = tuple((left, right, rate) for left, right, rate in (
             (0, 1, p.front_antiroll_stiffness), (2, 3, p.rear_antiroll_stiffness)) if rate > 0)
         return Layout("full", p, ("z", "pitch", "roll"), p.body_mass,
-                      (p.pitch_inertia, p.roll_inertia), tuple(corners), bars, False,
+                      (p.pitch_inertia, p.roll_inertia), tuple(corner_list), full_bars, False,
                       "full_car.xml")
     raise AssertionError("unreachable")  # pragma: no cover (check_params refused it)

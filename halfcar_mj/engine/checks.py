@@ -8,11 +8,13 @@ fails is reported with the time and the state, never returned as a result.
 from __future__ import annotations
 
 import contextlib
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from halfcar_mj.errors import SimulationError
+from halfcar_mj.vehicles import Layout
 
 #: Sanity bounds of a run, as multiples of the vehicle's static deflections: a
 #: suspension beyond this many static deflections, or a tire compressed (or, for
@@ -120,8 +122,73 @@ def check_diverged(d: mujoco.MjData, states: np.ndarray, t: np.ndarray) -> None:
         raise SimulationError(f"the simulation diverged (non-finite state){when}")
 
 
+@dataclass(frozen=True)
+class Limits:
+    """The physical sanity bounds of one vehicle, from its static deflections.
+
+    Attributes
+    ----------
+    layout : Layout
+    travel : numpy.ndarray, shape (n_c,)
+        Largest |suspension travel| per corner, m (:data:`TRAVEL_LIMIT_STATIC` x static).
+    tire : numpy.ndarray, shape (n_c,)
+        Largest tire deflection per corner, m (:data:`TIRE_LIMIT_STATIC` x static).
+    angle_cols : tuple of int
+        Body joints that are angles (checked against :data:`ANGLE_LIMIT`).
+    """
+
+    layout: Layout
+    travel: np.ndarray
+    tire: np.ndarray
+    angle_cols: tuple[int, ...]
+
+    @classmethod
+    def of(cls, lay: Layout) -> Limits:
+        """The limits of a vehicle structure.
+
+        Parameters
+        ----------
+        lay : Layout
+        """
+        static_travel = np.array([c.static_suspension_load / c.spring_stiffness
+                                  for c in lay.corners])
+        static_tire = lay.static_tire_load / np.array([c.tire_stiffness for c in lay.corners])
+        return cls(lay, TRAVEL_LIMIT_STATIC * static_travel, TIRE_LIMIT_STATIC * static_tire,
+                   tuple(i for i, b in enumerate(lay.body_dofs) if b != "z"))
+
+    def message(self, q: np.ndarray, travel: np.ndarray, tire: np.ndarray,
+                when: float) -> str:
+        """What left the bounds in one row, as a SimulationError message.
+
+        Parameters
+        ----------
+        q : numpy.ndarray, shape (nq,)
+            The joints, m or rad.
+        travel, tire : numpy.ndarray, shape (n_c,)
+            Suspension travel and tire deflection, m (the tire's sign as checked:
+            compression positive for unilateral tires).
+        when : float
+            Time of the row, s.
+        """
+        corners = self.layout.corner_names
+        what = []
+        for j in np.flatnonzero(np.abs(travel) > self.travel):
+            what.append(f"travel {corners[j] or 'suspension'} {travel[j]:.3g} m (limit "
+                        f"{self.travel[j]:.3g} m = {TRAVEL_LIMIT_STATIC:g} x static)")
+        for j in np.flatnonzero(tire > self.tire):
+            what.append(f"tire deflection {corners[j] or 'tire'} {tire[j]:.3g} m (limit "
+                        f"{self.tire[j]:.3g} m = {TIRE_LIMIT_STATIC:g} x static)")
+        for col in self.angle_cols:
+            if abs(q[col]) > ANGLE_LIMIT:
+                what.append(f"{self.layout.body_dofs[col]} {q[col]:.3g} rad (limit "
+                            f"{ANGLE_LIMIT:g})")
+        return (f"the run left the vehicle's physical bounds at t = {when:.4g} s: "
+                f"{'; '.join(what)}; joints q = {np.array2string(q, precision=4)}; check the "
+                "parameters, the timestep and the controller")
+
+
 class Bounds:
-    """Physical sanity bounds of a run, derived from the vehicle's static deflections.
+    """Physical sanity bounds of a MuJoCo run, checked on its recorded rows.
 
     Parameters
     ----------
@@ -131,19 +198,12 @@ class Bounds:
 
     def __init__(self, car) -> None:
         m = car.model
-        lay = car.layout
-        self.lay = lay
+        self.limits = Limits.of(car.layout)
         self.qcols = car.qpos_adr
         mocap_col = m.nq + m.nv + m.na + m.nu
         self.road_cols = mocap_col + 3 * car.road_mocap + 2
-        static_travel = np.array([c.static_suspension_load / c.spring_stiffness
-                                  for c in lay.corners])
-        static_tire = lay.static_tire_load / np.array([c.tire_stiffness for c in lay.corners])
-        self.travel_limit = TRAVEL_LIMIT_STATIC * static_travel
-        self.tire_limit = TIRE_LIMIT_STATIC * static_tire
         free = m.tendon_lengthspring[car.tire_tendon]
         self.unilateral = free[:, 1] > free[:, 0]
-        self.angle_cols = [i for i, b in enumerate(lay.body_dofs) if b != "z"]
 
     def check(self, states: np.ndarray, k0: int, k1: int, t: np.ndarray) -> None:
         """Raise SimulationError if rows k0..k1 of ``states`` leave the bounds.
@@ -162,32 +222,14 @@ class Bounds:
         SimulationError
             Naming the time, the quantity, its limit and the joints.
         """
+        lim = self.limits
         q = states[k0:k1, self.qcols]
-        travel = q @ self.lay.S.T
-        tire = q @ self.lay.W.T - states[k0:k1, self.road_cols]
-        bad = np.abs(travel) > self.travel_limit
-        over = np.where(self.unilateral, -tire, np.abs(tire)) > self.tire_limit
-        angles = np.abs(q[:, self.angle_cols]) > ANGLE_LIMIT if self.angle_cols else None
-        rows = bad.any(axis=1) | over.any(axis=1)
-        if angles is not None:
-            rows |= angles.any(axis=1)
-        if not rows.any():
-            return
-        i = int(np.argmax(rows))
-        k = k0 + i
-        corners = self.lay.corner_names
-        what = []
-        for j in np.flatnonzero(bad[i]):
-            what.append(f"travel {corners[j] or 'suspension'} {travel[i, j]:.3g} m (limit "
-                        f"{self.travel_limit[j]:.3g} m = {TRAVEL_LIMIT_STATIC:g} x static)")
-        for j in np.flatnonzero(over[i]):
-            what.append(f"tire deflection {corners[j] or 'tire'} {tire[i, j]:.3g} m (limit "
-                        f"{self.tire_limit[j]:.3g} m = {TIRE_LIMIT_STATIC:g} x static)")
-        if angles is not None:
-            for j in np.flatnonzero(angles[i]):
-                dof = self.lay.body_dofs[self.angle_cols[j]]
-                what.append(f"{dof} {q[i, self.angle_cols[j]]:.3g} rad (limit {ANGLE_LIMIT:g})")
-        raise SimulationError(
-            f"the run left the vehicle's physical bounds at t = {t[k]:.4g} s: "
-            f"{'; '.join(what)}; joints q = {np.array2string(q[i], precision=4)}; check the "
-            "parameters, the timestep and the controller")
+        travel = q @ lim.layout.S.T
+        tire = q @ lim.layout.W.T - states[k0:k1, self.road_cols]
+        tire = np.where(self.unilateral, -tire, np.abs(tire))
+        rows = (np.abs(travel) > lim.travel).any(axis=1) | (tire > lim.tire).any(axis=1)
+        if lim.angle_cols:
+            rows |= (np.abs(q[:, list(lim.angle_cols)]) > ANGLE_LIMIT).any(axis=1)
+        if rows.any():
+            i = int(np.argmax(rows))
+            raise SimulationError(lim.message(q[i], travel[i], tire[i], float(t[k0 + i])))

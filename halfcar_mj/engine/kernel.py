@@ -20,6 +20,7 @@ A single car steps on MjData because a one-car Batch costs about 2.5x an
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, cast
 
 import mujoco
 import mujoco.batch
@@ -34,6 +35,9 @@ from halfcar_mj.engine.checks import (
 )
 from halfcar_mj.engine.plan import STATE_SPEC, Plan, check_command
 from halfcar_mj.errors import ParameterError, SimulationError
+
+if TYPE_CHECKING:
+    from halfcar_mj.controllers.fuzzy import FuzzyPDController
 
 #: MuJoCo's state components in the order of a state row (mjtState's bit order).
 STATE_FIELDS: tuple[tuple[str, int], ...] = tuple(
@@ -104,8 +108,10 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
         If MuJoCo reports bad values, the state becomes non-finite, or the motion
         leaves the vehicle's physical bounds (with the time and state).
     """
+    # Lazy: the fuzzy kernels and the compiled loops import numba (kept out of the
+    # import of halfcar_mj.simulate for start-up time).
     from halfcar_mj.controllers.fuzzy import FuzzyBank, batchable
-    from halfcar_mj.engine import compiled  # numba: loaded on the first run
+    from halfcar_mj.engine import compiled
 
     car, ctrl = p.car, p.ctrl
     m, d = car.model, car.data
@@ -170,19 +176,20 @@ def statespace_law(p: Plan) -> tuple[np.ndarray, ...] | None:
         ``(G, C, A, B, f)``: (nu, ns), (nu, nz), (nz, nz), (nz, ns) and
         (n_calls, nu) arrays, C-contiguous.
     """
+    # Lazy: both controllers' modules import python-control and scipy.signal.
     from halfcar_mj.controllers.hinf import HInf
     from halfcar_mj.controllers.preview import PreviewLQR
 
     ctrl, obs_map = p.ctrl, p.obs_map
     nu = p.car.model.nu
     n_calls = -(-p.n // p.control_every)
-    if type(ctrl).__call__ is HInf.__call__:
-        Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in ctrl.loop_realisation())
+    if isinstance(ctrl, HInf) and type(ctrl).__call__ is HInf.__call__:
+        Ak, Bk, Ck, Dk = (np.asarray(m, dtype=np.float64) for m in ctrl.loop_realisation())
         n = Dk.shape[1]  # the observation's first n entries are the state
         law = (Dk @ obs_map[:n], Ck, Ak, Bk @ obs_map[:n], np.zeros((n_calls, nu)))
-    elif type(ctrl).__call__ is PreviewLQR.__call__:
-        K = np.asarray(ctrl.K, dtype=float)
-        ff = -np.asarray(ctrl.feedforward(), dtype=float)[:n_calls]
+    elif isinstance(ctrl, PreviewLQR) and type(ctrl).__call__ is PreviewLQR.__call__:
+        K = np.asarray(ctrl.K, dtype=np.float64)
+        ff = -np.asarray(ctrl.feedforward(), dtype=np.float64)[:n_calls]
         if ff.shape != (n_calls, nu):
             return None
         empty = np.zeros((0, obs_map.shape[1]))
@@ -236,8 +243,9 @@ class Controls:
     """
 
     def __init__(self, plans: Sequence[Plan], ctrl_cols: np.ndarray) -> None:
+        # Lazy, as in run_one: numba.
         from halfcar_mj.controllers.fuzzy import FuzzyBank, batchable
-        from halfcar_mj.engine.compiled import matvec_many, statespace_many  # numba: on use
+        from halfcar_mj.engine.compiled import matvec_many, statespace_many
 
         self.matvec_many = matvec_many
         self.statespace_many = statespace_many
@@ -257,7 +265,7 @@ class Controls:
             if p.state_gain is not None:
                 continue
             if batchable(p.ctrl):
-                fuzzy.setdefault(FuzzyBank.key(p.ctrl), []).append(c)
+                fuzzy.setdefault(FuzzyBank.key(cast("FuzzyPDController", p.ctrl)), []).append(c)
             elif (law := statespace_law(p)) is not None:
                 laws[c] = law
             else:
@@ -265,8 +273,8 @@ class Controls:
         self.statespace = _stacked_laws(laws) if laws else None
         self.call = 0
         self.fuzzy = []
-        for ids in fuzzy.values():
-            ids = np.array(ids)
+        for members in fuzzy.values():
+            ids = np.array(members)
             self.fuzzy.append((ids, np.stack([plans[c].obs_map for c in ids]),
                                FuzzyBank([plans[c].ctrl for c in ids]),
                                np.empty((ids.size, nu)),
@@ -327,7 +335,8 @@ class Controls:
         return bad
 
 
-def _stacked_laws(laws: dict[int, tuple]) -> tuple:
+def _stacked_laws(laws: dict[int, tuple]) -> tuple[np.ndarray, tuple, np.ndarray, np.ndarray,
+                                                   np.ndarray]:
     """Cars' state-space laws stacked car-first, zero-padded to the largest state."""
     ids = np.array(sorted(laws))
     nz = max(laws[c][1].shape[1] for c in ids)
@@ -493,9 +502,9 @@ def run_many(plans: Sequence[Plan], nthread: int
                         fail(int(c), "the simulation diverged: MuJoCo error "
                              f"{batch.error(int(c))}")
                 sensors[k] = sensordata
-            k1 = k + 1
+            k1 = int(k) + 1
             warning = batch.warning
-            for c in np.flatnonzero(alive):
+            for c in np.flatnonzero(alive).tolist():
                 message = diverged(warning[c], rows[k0:k1, c])
                 if not message:
                     try:

@@ -54,19 +54,18 @@ from halfcar_mj import _checks
 from halfcar_mj.analytic import equilibrium_map, euler_map, joint_model
 from halfcar_mj.controllers.base import RunContext, observation_matrices
 from halfcar_mj.engine import cache as engine_cache
-from halfcar_mj.engine.plan import check_closed_loop, check_plant_step
-from halfcar_mj.engine.result import RunFailure
+from halfcar_mj.engine.checks import ANGLE_LIMIT, CHECK_EVERY, Limits
+from halfcar_mj.engine.plan import MAX_RUN_BYTES, RunArgs, check_closed_loop, check_plant_step
+from halfcar_mj.engine.result import (
+    RunFailure,
+    RunLabel,
+    RunRecord,
+    Signals,
+    SimResult,
+    build_result,
+)
 from halfcar_mj.errors import ParameterError, SimulationError
 from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, heightfield, road_tracks
-from halfcar_mj.simulate import (
-    ANGLE_LIMIT,
-    CHECK_EVERY,
-    MAX_RUN_BYTES,
-    TIRE_LIMIT_STATIC,
-    TRAVEL_LIMIT_STATIC,
-    RunArgs,
-    SimResult,
-)
 from halfcar_mj.vehicles import Layout, layout
 
 __all__ = ["LINEAR_OPTIONS", "linear_refusal", "road_sampler", "simulate_linear",
@@ -266,7 +265,8 @@ def _check_stability(lay: Layout, ctrl, dt: float, lag: float, every: int, obs) 
     check_closed_loop(Ad, Bc, K, every, dt, rho, ctrl)
 
 
-def _law(lay: Layout, ctrl, n_calls: int, obs) -> tuple[np.ndarray, ...]:
+def _law(lay: Layout, ctrl, n_calls: int,
+         obs) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The controller as u = Dw w + Ck z (+ ff), z+ = Ak z + Bw w, w = [q, v, z_r]."""
     Oq, Ov, Or = obs
     Ow = np.hstack([Oq, Ov, -Or])            # obs = Ow w
@@ -421,7 +421,7 @@ def _run(cars: list[_Car]) -> list:
             alive[i] = False
             errors[i] = message
         if k1 == n:
-            for i in np.flatnonzero(alive & ~np.isfinite(X[:2 * nq]).all(axis=0)):
+            for i in np.flatnonzero(alive & ~np.isfinite(X[:2 * nq]).all(axis=0)).tolist():
                 alive[i] = False
                 errors[i] = "the simulation diverged (non-finite state)"
         # a failed car no longer matters; keep its numbers finite for the others
@@ -445,18 +445,15 @@ class _BoundsCheck:
     """simulate's in-loop checks on recorded rows, every car at once.
 
     A non-finite state, then the physical bounds (suspension travel, tire
-    deflection, body angles) with simulate's limits and message.
+    deflection, body angles) with simulate's limits (:class:`Limits`) and message.
     """
 
     def __init__(self, lay: Layout, cars: list[_Car]) -> None:
-        self.lay = lay
+        self.limits = [Limits.of(c.lay) for c in cars]
         self.S = np.stack([c.lay.S for c in cars], axis=2)   # (nc, nq, N)
-        self.travel_limit = np.stack([TRAVEL_LIMIT_STATIC * np.array(
-            [k.static_suspension_load / k.spring_stiffness for k in c.lay.corners])
-            for c in cars], axis=1)                           # (nc, N)
-        self.tire_limit = np.stack([TIRE_LIMIT_STATIC * c.lay.static_tire_load / np.array(
-            [k.tire_stiffness for k in c.lay.corners]) for c in cars], axis=1)
-        self.angle_cols = [i for i, b in enumerate(lay.body_dofs) if b != "z"]
+        self.travel_limit = np.stack([lim.travel for lim in self.limits], axis=1)  # (nc, N)
+        self.tire_limit = np.stack([lim.tire for lim in self.limits], axis=1)
+        self.angle_cols = list(self.limits[0].angle_cols)
         self.wheel_cols = list(range(lay.n_body, lay.nq))
 
     def check(self, q: np.ndarray, v: np.ndarray, road: np.ndarray, t: np.ndarray, k0: int,
@@ -467,85 +464,43 @@ class _BoundsCheck:
             travel = q[:, None, 0] * self.S[:, 0]             # (k, nc, N)
             for j in range(1, q.shape[1]):
                 travel += q[:, None, j] * self.S[:, j]
-            tire = q[:, self.wheel_cols] - road
-            bad = np.abs(travel) > self.travel_limit
-            over = np.abs(tire) > self.tire_limit
-            rows = bad.any(axis=1) | over.any(axis=1)
+            tire = np.abs(q[:, self.wheel_cols] - road)      # bilateral tires
+            rows = ((np.abs(travel) > self.travel_limit).any(axis=1)
+                    | (tire > self.tire_limit).any(axis=1))
             if self.angle_cols:
-                angles = np.abs(q[:, self.angle_cols]) > ANGLE_LIMIT
-                rows |= angles.any(axis=1)
+                rows |= (np.abs(q[:, self.angle_cols]) > ANGLE_LIMIT).any(axis=1)
         out: dict[int, str] = {}
         failed = (~finite | rows).any(axis=0) & alive
         for i in np.flatnonzero(failed):
             j_nan = int(np.argmax(~finite[:, i])) if not finite[:, i].all() else len(finite)
             j = int(np.argmax(rows[:, i])) if rows[:, i].any() else len(finite)
             if j_nan <= j:
-                out[i] = (f"the simulation diverged (non-finite state) at t = "
-                          f"{t[k0 + j_nan]:.4g} s")
-                continue
-            out[i] = self._message(q[j, :, i], travel[j, :, i], tire[j, :, i], bad[j, :, i],
-                                   over[j, :, i], i, t[k0 + j])
+                out[int(i)] = (f"the simulation diverged (non-finite state) at t = "
+                               f"{t[k0 + j_nan]:.4g} s")
+            else:
+                out[int(i)] = self.limits[i].message(q[j, :, i], travel[j, :, i],
+                                                     tire[j, :, i], float(t[k0 + j]))
         return out
-
-    def _message(self, q, travel, tire, bad, over, i, when) -> str:
-        lay = self.lay
-        corners = lay.corner_names
-        what = []
-        for c in np.flatnonzero(bad):
-            what.append(f"travel {corners[c] or 'suspension'} {travel[c]:.3g} m (limit "
-                        f"{self.travel_limit[c, i]:.3g} m = {TRAVEL_LIMIT_STATIC:g} x static)")
-        for c in np.flatnonzero(over):
-            what.append(f"tire deflection {corners[c] or 'tire'} {tire[c]:.3g} m (limit "
-                        f"{self.tire_limit[c, i]:.3g} m = {TIRE_LIMIT_STATIC:g} x static)")
-        for c in self.angle_cols:
-            if abs(q[c]) > ANGLE_LIMIT:
-                what.append(f"{lay.body_dofs[c]} {q[c]:.3g} rad (limit {ANGLE_LIMIT:g})")
-        return (f"the run left the vehicle's physical bounds at t = {when:.4g} s: "
-                f"{'; '.join(what)}; joints q = {np.array2string(q, precision=4)}; check the "
-                "parameters, the timestep and the controller")
 
 
 def _result(car: _Car, qpos, qvel, u, u_cmd, acc) -> SimResult:
     """The SimResult of one car, every field as simulate fills it."""
     a, lay = car.args, car.lay
-    nq, nb = lay.nq, lay.n_body
     qpos, qvel = np.ascontiguousarray(qpos), np.ascontiguousarray(qvel)
-    P, V = lay.state_maps()
-    R = lay.road_map()
-    x = np.empty((car.n, lay.n_states))
-    x[:, :nq] = qpos @ P.T - car.road_z @ R.T
-    x[:, nq:] = qvel @ V.T
-    travel = qpos @ lay.S.T
-    wheel_velocity = qvel @ lay.W.T
-    corner_velocity = qvel[:, :nb] @ lay.G.T
     k_t = np.array([c.tire_stiffness for c in lay.corners])
     c_t = np.array([c.tire_damping for c in lay.corners])
     free = WHEEL_RADIUS + lay.static_tire_load / k_t
     tire_len = WHEEL_RADIUS + qpos @ lay.W.T - car.road_z
-    tire_load = k_t * (free - tire_len) - c_t * (wheel_velocity - car.road_zdot)
-    angle = {b: i for i, b in enumerate(lay.body_dofs)}
-    u = np.ascontiguousarray(u)
-    ctrl = car.ctrl
-    return SimResult(
-        t=car.t, x=x, u=u, u_cmd=np.ascontiguousarray(u_cmd),
-        road=car.road_z, road_velocity=car.road_zdot,
-        z_c=qpos[:, 0].copy(),
-        phi=qpos[:, angle["pitch"]].copy() if "pitch" in angle else None,
-        z_c_acc=acc[:, 0].copy(),
-        phi_acc=acc[:, angle["pitch"]].copy() if "pitch" in angle else None,
-        tire_load=tire_load, static_tire_load=lay.static_tire_load.copy(),
-        wheel_off_ground=np.zeros((car.n, lay.n_corners), dtype=bool),
-        actuator_power=u * (corner_velocity - wheel_velocity),
-        s_cg=car.s_cg, qpos=qpos, qvel=qvel,
-        controller=getattr(ctrl, "name", type(ctrl).__name__),
-        controller_settings=ctrl.settings() if hasattr(ctrl, "settings") else {},
-        params=a.plant, speed=float(a.speed), dt=car.dt, control_dt=car.dt * car.every,
-        scenario=a.scenario.name, model_options=a.opts, road_profile=a.road, layout=lay,
-        roll=qpos[:, angle["roll"]].copy() if "roll" in angle else None,
-        roll_acc=acc[:, angle["roll"]].copy() if "roll" in angle else None,
-        travel=travel, tire_deflection=qpos @ lay.W.T - car.road_z,
-        corner_velocity=corner_velocity, wheel_velocity=wheel_velocity,
+    tire_load = k_t * (free - tire_len) - c_t * (qvel @ lay.W.T - car.road_zdot)
+    sig = Signals(
+        t=car.t, s_cg=car.s_cg, qpos=qpos, qvel=qvel, road_z=car.road_z,
+        road_zdot=car.road_zdot, u=np.ascontiguousarray(u), u_cmd=np.ascontiguousarray(u_cmd),
+        body_acc={b: acc[:, i].copy() for i, b in enumerate(lay.body_dofs)},
+        tire_load=tire_load, wheel_off_ground=np.zeros((car.n, lay.n_corners), dtype=bool),
     )
+    rec = RunRecord(lay, (*lay.state_maps(), lay.road_map()), car.ctrl, a.plant, a.speed,
+                    car.dt, car.every, RunLabel(a.scenario.name, a.opts, a.road))
+    return build_result(sig, rec)
 
 
 # ------------------------------------------------------------------------------ public

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -18,10 +19,14 @@ import numpy as np
 from halfcar_mj import _checks
 from halfcar_mj.controllers.base import Controller, RunContext, observation_matrices
 from halfcar_mj.engine import cache
-from halfcar_mj.engine.result import SimResult, assemble
+from halfcar_mj.engine.result import RunLabel, SimResult, assemble
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.model import ModelOptions, Vehicle
-from halfcar_mj.params import check_params
+from halfcar_mj.params import AnyParams, check_params
+
+if TYPE_CHECKING:
+    from halfcar_mj.road import RoadProfile
+    from halfcar_mj.scenario import Scenario
 
 #: Largest memory one run may allocate for its records (bytes); refused above.
 MAX_RUN_BYTES: int = 4 * 2**30
@@ -75,16 +80,16 @@ class RunArgs:
     control_dt : float or None, s
     """
 
-    scenario: object
-    plant: object
+    scenario: Scenario
+    plant: AnyParams
     opts: ModelOptions
-    road: object
+    road: RoadProfile
     speed: float
     duration: float
     x0: np.ndarray
-    controller: object
+    controller: str | Controller
     options: dict
-    design: object
+    design: AnyParams | None
     control_dt: float | None
 
 
@@ -166,8 +171,9 @@ def make_controller(a: RunArgs) -> Controller:
     if isinstance(a.controller, str):
         from halfcar_mj.controllers import make
 
-        return cache.controller(a.controller, a.design, a.options,
-                                lambda: make(a.controller, a.design, **a.options))
+        name = a.controller
+        return cache.controller(name, a.design, a.options,
+                                lambda: make(name, a.design, **a.options))
     return a.controller
 
 
@@ -422,12 +428,8 @@ class Plan:
         -------
         SimResult
         """
-        m = self.car.model
-        col = m.nq + m.nv + m.na
-        u_cmd = states[1:, col : col + m.nu]
-        return assemble(self.car, self.ctrl, self.t, self.s_cg, states[: self.n], sensors, u_cmd,
-                       self.control_every, self.road_z, self.road_zdot, self.speed, scenario,
-                       model_options or ModelOptions(), road_profile)
+        label = RunLabel(scenario, model_options or ModelOptions(), road_profile)
+        return assemble(self, states, sensors, label)
 
 
 def plan(car: Vehicle, ctrl: Controller, speed: float, duration: float, x0: np.ndarray,

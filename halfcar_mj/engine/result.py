@@ -1,19 +1,24 @@
 """The result of a run, :class:`SimResult`, and its assembly from the recorded rows.
 
 Every engine (one MjData, a :class:`mujoco.batch.Batch`, the linear map)
-records the same rows (:data:`halfcar_mj.engine.plan.STATE_SPEC`) and sensors,
-and :func:`assemble` turns them into a SimResult, so a result does not depend
-on the path that produced it.
+records the same signals (:class:`Signals`), and :func:`build_result` turns them
+into a SimResult, so a result does not depend on the path that produced it. The
+MuJoCo loops read them from the recorded rows (:data:`halfcar_mj.engine.plan.STATE_SPEC`)
+and sensors (:func:`assemble`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from halfcar_mj.model import ModelOptions
 from halfcar_mj.vehicles import Layout
+
+if TYPE_CHECKING:
+    from halfcar_mj.engine.plan import Plan
 
 
 @dataclass(frozen=True)
@@ -102,103 +107,192 @@ class SimResult:
     @property
     def vehicle(self) -> str:
         """Vehicle name (``"quarter"``, ``"pitch"``, ``"roll"``, ``"full"``)."""
+        if self.layout is None:
+            raise AttributeError("this SimResult was made without a layout: no vehicle name")
         return self.layout.vehicle
 
 
 
-def assemble(car, ctrl, t, s_cg, states, sensors, u_cmd, every, road_z, road_zdot, speed,
-            scenario, model_options, road_profile) -> SimResult:
-    """The SimResult of one run from its recorded rows and sensors (any engine).
+@dataclass(frozen=True)
+class RunLabel:
+    """What a result records about its run besides its signals.
+
+    Attributes
+    ----------
+    scenario : str
+        Scenario name.
+    model_options : ModelOptions
+        The options the model was built with.
+    road_profile : RoadProfile or None
+        The road (the video rebuilds the model from it).
+    """
+
+    scenario: str = ""
+    model_options: ModelOptions = field(default_factory=ModelOptions)
+    road_profile: object = None
+
+
+@dataclass(frozen=True)
+class Signals:
+    """The recorded signals of one run, in joint coordinates (any engine).
+
+    Attributes
+    ----------
+    t, s_cg : (N,) s, m
+    qpos, qvel : (N, nq) the joints in ``layout.joints`` order, m or rad, m/s or rad/s
+    road_z, road_zdot : (N, n_c) m, m/s under each wheel
+    u, u_cmd : (N, n_c) N, applied and commanded forces
+    body_acc : dict of (N,) arrays, the body's accelerations by degree of freedom
+        (``"z"`` m/s^2 without gravity; ``"pitch"``, ``"roll"`` rad/s^2)
+    tire_load : (N, n_c) N
+    wheel_off_ground : (N, n_c) bool
+    """
+
+    t: np.ndarray
+    s_cg: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    road_z: np.ndarray
+    road_zdot: np.ndarray
+    u: np.ndarray
+    u_cmd: np.ndarray
+    body_acc: dict[str, np.ndarray]
+    tire_load: np.ndarray
+    wheel_off_ground: np.ndarray
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """The run a result belongs to: vehicle structure, controller, rates and label.
+
+    Attributes
+    ----------
+    layout : Layout
+    maps : tuple of numpy.ndarray
+        ``(P, V, R)``: state = [P qpos - R road_z, V qvel] (:meth:`Layout.state_maps`).
+    ctrl : Controller
+        The run's controller (its name and settings are recorded).
+    params : vehicle parameters
+        The plant simulated.
+    speed : float
+        m/s.
+    dt : float
+        Physics timestep, s.
+    every : int
+        Physics steps per control period.
+    label : RunLabel
+    """
+
+    layout: Layout
+    maps: tuple[np.ndarray, np.ndarray, np.ndarray]
+    ctrl: Any
+    params: object
+    speed: float
+    dt: float
+    every: int
+    label: RunLabel
+
+
+def build_result(sig: Signals, rec: RunRecord) -> SimResult:
+    """The SimResult of one run from its signals: states and derived channels.
 
     Parameters
     ----------
-    car : Vehicle
-        The compiled vehicle (sensor addresses, tendon parameters, maps).
-    ctrl : Controller
-        The run's controller (its name and settings are recorded).
-    t, s_cg : numpy.ndarray, shape (N,)
-        Times (s) and CG distances (m) of the samples.
-    states : numpy.ndarray, shape (N, ns)
-        STATE_SPEC rows before each step.
-    sensors : numpy.ndarray, shape (N, nsensordata)
-        MuJoCo's sensors after each step.
-    u_cmd : numpy.ndarray, shape (N, n_c)
-        Commanded forces, N.
-    every : int
-        Physics steps per control period.
-    road_z, road_zdot : numpy.ndarray, shape (N, n_c)
-        Road height (m) and velocity (m/s) under each wheel.
-    speed : float
-        m/s.
-    scenario : str
-        Scenario name recorded.
-    model_options : ModelOptions
-    road_profile : RoadProfile or None
+    sig : Signals
+    rec : RunRecord
+
+    Returns
+    -------
+    SimResult
     """
-    m, p, lay = car.model, car.params, car.layout
+    lay = rec.layout
     nq, nb = lay.nq, lay.n_body
+    P, V, R = rec.maps
+    qpos, qvel = sig.qpos, sig.qvel
+    x = np.empty((len(sig.t), lay.n_states))
+    x[:, :nq] = qpos @ P.T - sig.road_z @ R.T
+    x[:, nq:] = qvel @ V.T
+    wheel_velocity = qvel @ lay.W.T
+    corner_velocity = qvel[:, :nb] @ lay.G.T
+    angle = {b: i for i, b in enumerate(lay.body_dofs)}
+
+    def dof(series: np.ndarray, name: str) -> np.ndarray | None:
+        return series[:, angle[name]].copy() if name in angle else None
+
+    ctrl = rec.ctrl
+    return SimResult(
+        t=sig.t, x=x, u=sig.u, u_cmd=sig.u_cmd, road=sig.road_z,
+        road_velocity=sig.road_zdot, z_c=qpos[:, 0].copy(), phi=dof(qpos, "pitch"),
+        z_c_acc=sig.body_acc["z"], phi_acc=sig.body_acc.get("pitch"),
+        tire_load=sig.tire_load, static_tire_load=lay.static_tire_load.copy(),
+        wheel_off_ground=sig.wheel_off_ground,
+        actuator_power=sig.u * (corner_velocity - wheel_velocity),
+        s_cg=sig.s_cg, qpos=qpos, qvel=qvel,
+        controller=getattr(ctrl, "name", type(ctrl).__name__),
+        controller_settings=ctrl.settings() if hasattr(ctrl, "settings") else {},
+        params=rec.params, speed=float(rec.speed), dt=float(rec.dt),
+        control_dt=float(rec.dt) * rec.every, scenario=rec.label.scenario,
+        model_options=rec.label.model_options, road_profile=rec.label.road_profile,
+        layout=lay, roll=dof(qpos, "roll"), roll_acc=sig.body_acc.get("roll"),
+        travel=qpos @ lay.S.T, tire_deflection=qpos @ lay.W.T - sig.road_z,
+        corner_velocity=corner_velocity, wheel_velocity=wheel_velocity,
+    )
+
+
+def assemble(p: Plan, states: np.ndarray, sensors: np.ndarray, label: RunLabel) -> SimResult:
+    """The SimResult of one MuJoCo run from its recorded rows and sensors.
+
+    Parameters
+    ----------
+    p : Plan
+        The run's plan (vehicle, controller, road under the wheels).
+    states : numpy.ndarray, shape (n + 1, ns)
+        STATE_SPEC rows before each step, and the last row after the run.
+    sensors : numpy.ndarray, shape (n, nsensordata)
+        MuJoCo's sensors after each step.
+    label : RunLabel
+
+    Returns
+    -------
+    SimResult
+    """
+    car, lay = p.car, p.car.layout
+    m = car.model
+    ctrl_col = m.nq + m.nv + m.na
+    u_cmd = states[1:, ctrl_col : ctrl_col + m.nu]
+    states = states[: p.n]
     qpos = states[:, car.qpos_adr]
     qvel = states[:, m.nq + car.dof_adr]
-    x = np.empty((len(t), lay.n_states))
-    x[:, :nq] = qpos @ car.P.T - road_z @ car.R.T
-    x[:, nq:] = qvel @ car.V.T
 
     def sensor(name: str) -> np.ndarray:
         sid = m.sensor(name).id
         adr, dim = m.sensor_adr[sid], m.sensor_dim[sid]
         return sensors[:, adr : adr + dim]
 
-    u = np.hstack([sensor(f"{a}_force") for a in lay.actuator_names])
     tire_len = np.hstack([sensor(c.element("tire_length")) for c in lay.corners])
-    travel = qpos @ lay.S.T
-    wheel_velocity = qvel @ lay.W.T
-    corner_velocity = qvel[:, :nb] @ lay.G.T
     ids = car.tire_tendon
     k_t = m.tendon_stiffness[ids]
     free = m.tendon_lengthspring[ids, 0]
-    spring = k_t * np.maximum(free - tire_len, 0.0)
     bilateral = m.tendon_lengthspring[ids, 1] <= free
-    spring = np.where(bilateral, k_t * (free - tire_len), spring)
-    tire_load = spring - car.tire_damping * (wheel_velocity - road_zdot)
-    off = (free - tire_len <= 0.0) & ~bilateral
-    angle = {b: i for i, b in enumerate(lay.body_dofs)}
+    spring = np.where(bilateral, k_t * (free - tire_len),
+                      k_t * np.maximum(free - tire_len, 0.0))
+    wheel_velocity = qvel @ lay.W.T
     angacc = sensor("body_angacc")
-    return SimResult(
-        t=t,
-        x=x,
-        u=u,
-        u_cmd=u_cmd.copy(),
-        road=road_z,
-        road_velocity=road_zdot,
-        z_c=qpos[:, 0].copy(),
-        phi=qpos[:, angle["pitch"]].copy() if "pitch" in angle else None,
-        # framelinacc reports the acceleration MuJoCo's RNE uses, which carries -gravity.
-        z_c_acc=sensor("body_acc")[:, 2] + m.opt.gravity[2],
-        phi_acc=angacc[:, 1].copy() if "pitch" in angle else None,
-        tire_load=tire_load,
-        static_tire_load=lay.static_tire_load.copy(),
-        wheel_off_ground=off,
-        actuator_power=u * (corner_velocity - wheel_velocity),
-        s_cg=s_cg,
-        qpos=qpos,
-        qvel=qvel,
-        controller=getattr(ctrl, "name", type(ctrl).__name__),
-        controller_settings=ctrl.settings() if hasattr(ctrl, "settings") else {},
-        params=p,
-        speed=float(speed),
-        dt=float(m.opt.timestep),
-        control_dt=float(m.opt.timestep) * every,
-        scenario=scenario,
-        model_options=model_options,
-        road_profile=road_profile,
-        layout=lay,
-        roll=qpos[:, angle["roll"]].copy() if "roll" in angle else None,
-        roll_acc=angacc[:, 0].copy() if "roll" in angle else None,
-        travel=travel,
-        tire_deflection=qpos @ lay.W.T - road_z,
-        corner_velocity=corner_velocity,
-        wheel_velocity=wheel_velocity,
+    acc = {"z": sensor("body_acc")[:, 2] + m.opt.gravity[2]}  # framelinacc carries -gravity
+    if "pitch" in lay.body_dofs:
+        acc["pitch"] = angacc[:, 1].copy()
+    if "roll" in lay.body_dofs:
+        acc["roll"] = angacc[:, 0].copy()
+    sig = Signals(
+        t=p.t, s_cg=p.s_cg, qpos=qpos, qvel=qvel, road_z=p.road_z, road_zdot=p.road_zdot,
+        u=np.hstack([sensor(f"{a}_force") for a in lay.actuator_names]), u_cmd=u_cmd.copy(),
+        body_acc=acc,
+        tire_load=spring - car.tire_damping * (wheel_velocity - p.road_zdot),
+        wheel_off_ground=(free - tire_len <= 0.0) & ~bilateral,
     )
+    rec = RunRecord(lay, (car.P, car.V, car.R), p.ctrl, car.params, p.speed,
+                    float(m.opt.timestep), p.control_every, label)
+    return build_result(sig, rec)
 
 
 @dataclass(frozen=True)

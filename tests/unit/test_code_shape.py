@@ -51,7 +51,6 @@ PENDING: set[str] = {
     "controllers/preview.py:PreviewLQR.__init__",  # line 149: 10 parameters (limit 8)
     "engine/plan.py:resolve_args",  # line 91: 11 parameters (limit 8)
     "engine/plan.py:plan",  # line 433: 9 parameters (limit 8)
-    "engine/result.py:assemble",  # line 109: 14 parameters (limit 8)
     "envs/suspension.py",  # module has 837 lines (limit 800)
     "envs/suspension.py:_reward_terms",  # line 388: 16 parameters (limit 8)
     "frequency.py:sine_point",  # line 162: 9 parameters (limit 8)
