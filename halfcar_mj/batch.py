@@ -102,8 +102,7 @@ def _build(index: int, a: RunArgs, every: int, used: set) -> _Car:
             ctrl = copy.deepcopy(ctrl)
         used.add(id(ctrl))
         car = Vehicle(cache.physics_model(a.plant, a.road, a.opts), a.plant)
-        p = plan(car, ctrl, a.speed, a.duration, a.x0, a.scenario.s_start, every, a.road,
-                 options=a.opts)
+        p = plan(car, ctrl, a.drive(every), a.road, options=a.opts)
         return _Car(index, a, every, p)
     except HalfcarError as exc:
         raise type(exc)(f"runs[{index}]: {exc}") from None

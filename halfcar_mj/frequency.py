@@ -50,6 +50,7 @@ point within 1 % (0.9 % worst, that same point).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -159,9 +160,36 @@ def _fit(t: np.ndarray, y: np.ndarray, omega: float) -> np.ndarray:
     return coef[0] + 1j * coef[1]
 
 
-def sine_point(params: VehicleParams, controller, freq_hz: float, *, amplitude: float = 1e-3,
-                speed: float = 20.0, timestep: float = 1e-3, steps_per_period: int = 1000,
-                transient_tol: float = 1e-3, fit_seconds: float = 1.0) -> dict:
+@dataclass(frozen=True)
+class SineRun:
+    """How a sine run of :func:`sine_point` is driven and fitted.
+
+    Attributes
+    ----------
+    amplitude : float
+        Road sine amplitude, m.
+    speed : float
+        Forward speed, m/s.
+    timestep : float
+        Largest simulation time step, s.
+    steps_per_period : int
+        Least number of time steps per sine period (sets a smaller time step if needed).
+    transient_tol : float
+        Fraction the slowest closed-loop transient must decay to before fitting.
+    fit_seconds : float
+        Least length of the steady-state window fitted, s (at least 4 periods).
+    """
+
+    amplitude: float = 1e-3
+    speed: float = 20.0
+    timestep: float = 1e-3
+    steps_per_period: int = 1000
+    transient_tol: float = 1e-3
+    fit_seconds: float = 1.0
+
+
+def sine_point(params: VehicleParams, controller, freq_hz: float,
+               run: SineRun | None = None) -> dict:
     """Measure G_road at one frequency in MuJoCo (see the module notes).
 
     Parameters
@@ -172,18 +200,8 @@ def sine_point(params: VehicleParams, controller, freq_hz: float, *, amplitude: 
         Controller name or instance (a linear state feedback for a valid Bode point).
     freq_hz : float
         Sine frequency in Hz, > 0.
-    amplitude : float
-        Road sine amplitude in m.
-    speed : float
-        Forward speed in m/s.
-    timestep : float
-        Largest simulation time step in s.
-    steps_per_period : int
-        Least number of time steps per sine period (sets a smaller time step if needed).
-    transient_tol : float
-        Fraction the slowest closed-loop transient must decay to before fitting.
-    fit_seconds : float
-        Least length in s of the steady-state window fitted (at least 4 periods).
+    run : SineRun, optional
+        Amplitude, speed, time step and fit window (the defaults of :class:`SineRun`).
 
     Returns
     -------
@@ -204,11 +222,13 @@ def sine_point(params: VehicleParams, controller, freq_hz: float, *, amplitude: 
     sigma = float(np.min(-np.linalg.eigvals(A_cl).real))
     if sigma <= 0:
         raise ParameterError(f"the {controller} closed loop is not stable; no steady state")
+    run = SineRun() if run is None else run
+    speed, amplitude = run.speed, run.amplitude
     f = float(freq_hz)
     period = 1.0 / f
-    dt = min(timestep, period / steps_per_period)
-    t_settle = params.wheelbase / speed + math.log(1.0 / transient_tol) / sigma
-    n_per = max(4, math.ceil(fit_seconds / period))
+    dt = min(run.timestep, period / run.steps_per_period)
+    t_settle = params.wheelbase / speed + math.log(1.0 / run.transient_tol) / sigma
+    n_per = max(4, math.ceil(run.fit_seconds / period))
     duration = t_settle + n_per * period + 2 * dt
     s_start = 5.0 + params.cg_to_rear
     front0 = s_start + params.cg_to_front  # the sine starts under the front wheel at t = 0
@@ -239,6 +259,10 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
          curve_hz=None, mujoco: bool = True, steps_per_period: int = 1000,
          timestep: float = 1e-3) -> dict:
     """Analytic frequency responses and (optionally) the MuJoCo sine-run points.
+
+    Its keyword options are those of ``halfcar bode``, one to one (the CLI passes
+    them through), so they stay separate keywords; :class:`SineRun` groups them
+    for each sine run.
 
     Parameters
     ----------
@@ -280,13 +304,14 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
                  "outputs": list(BODE_OUTPUTS), "units": BODE_UNITS, "curve_hz": curve_hz,
                  "sine_hz": sine, "controllers": {}}
     timestep = _checks.number("timestep", timestep, "s", low=0.0, strict=True)
+    run = SineRun(amplitude=amplitude, speed=speed, timestep=timestep,
+                  steps_per_period=steps_per_period)
     worst = 0.0
     controllers = list(controllers)
     n_runs = len(controllers) * len(sine) if mujoco else 0
     with progress(n_runs or None, "bode sine runs", "run", quiet=not n_runs) as bar:
         for name in controllers:
-            entry = _bode_entry(p, make(name, p), curve_hz, sine, amplitude, speed,
-                                steps_per_period, timestep, mujoco, bar)
+            entry = _bode_entry(p, make(name, p), curve_hz, sine, run, mujoco, bar)
             if mujoco:
                 worst = max(worst, float(np.max(np.abs(entry["rel_error"]))))
             out["controllers"][name] = entry
@@ -294,17 +319,15 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
     return out
 
 
-def _bode_entry(p, ctrl, curve_hz, sine, amplitude, speed, steps_per_period, timestep, mujoco,
-                bar) -> dict:
+def _bode_entry(p, ctrl, curve_hz, sine, run: SineRun, mujoco: bool, bar) -> dict:
     """One controller's curves and (with ``mujoco``) its sine points; ``bar`` counts runs."""
     K = getattr(ctrl, "K", None)
-    entry: dict = {"curves": analytic_response(p, K, curve_hz, speed)}
-    entry["analytic_at_sine"] = analytic_response(p, K, sine, speed)["road"]
+    entry: dict = {"curves": analytic_response(p, K, curve_hz, run.speed)}
+    entry["analytic_at_sine"] = analytic_response(p, K, sine, run.speed)["road"]
     if mujoco:
         pts = []
         for f in sine:
-            pts.append(sine_point(p, ctrl, f, amplitude=amplitude, speed=speed,
-                                  timestep=timestep, steps_per_period=steps_per_period))
+            pts.append(sine_point(p, ctrl, f, run))
             bar.update(1)
         meas = np.array([pt["response"] for pt in pts])
         rel = np.abs(meas) / np.abs(entry["analytic_at_sine"]) - 1.0

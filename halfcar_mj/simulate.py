@@ -20,8 +20,6 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import numpy as np
-
 from halfcar_mj.controllers.base import Controller
 from halfcar_mj.engine import cache, kernel, proof
 from halfcar_mj.engine.checks import (
@@ -33,6 +31,7 @@ from halfcar_mj.engine.checks import (
 from halfcar_mj.engine.plan import (
     MAX_RUN_BYTES,
     STATE_SPEC,
+    Drive,
     Plan,
     RunArgs,
     check_stability,
@@ -49,7 +48,7 @@ from halfcar_mj.model import ModelOptions, Vehicle
 
 __all__ = [
     "ANGLE_LIMIT", "CHECK_EVERY", "MAX_RUN_BYTES", "STATE_SPEC", "TIRE_LIMIT_STATIC",
-    "TRAVEL_LIMIT_STATIC", "Plan", "RunArgs", "SimResult", "check_stability",
+    "TRAVEL_LIMIT_STATIC", "Drive", "Plan", "RunArgs", "SimResult", "check_stability",
     "make_controller", "observation_map", "plan", "resolve_args", "road_arrays", "run",
     "simulate",
 ]
@@ -154,8 +153,7 @@ def _on_mujoco(a: RunArgs, ctrl: Controller, every: int) -> SimResult:
     """A resolved run on the cached physics model, stepped by the kernel."""
     car = Vehicle(cache.physics_model(a.plant, a.road, a.opts), a.plant)
     # The model is the options' own: its stability verdict may be cached under them.
-    p = plan(car, ctrl, a.speed, a.duration, a.x0, a.scenario.s_start, every, a.road,
-             options=a.opts)
+    p = plan(car, ctrl, a.drive(every), a.road, options=a.opts)
     states, sensors = kernel.run_one(p)
     return p.result(states, sensors, a.scenario.name, a.opts, a.road)
 
@@ -163,11 +161,8 @@ def _on_mujoco(a: RunArgs, ctrl: Controller, every: int) -> SimResult:
 def run(
     car: Vehicle,
     ctrl: Controller,
-    speed: float,
-    duration: float,
-    x0: np.ndarray,
-    s_start: float,
-    control_every: int,
+    drive: Drive,
+    *,
     scenario: str = "",
     model_options: ModelOptions | None = None,
     road_profile=None,
@@ -181,19 +176,10 @@ def run(
     car : Vehicle
         The compiled model with its data; it is reset to equilibrium first.
     ctrl : Controller
-        Called every ``control_every`` steps (or served by its ``obs_gain``).
-    speed : float
-        Forward speed in m/s.
-    duration : float
-        Simulated time in s (rounded to whole timesteps).
-    x0 : numpy.ndarray, shape (n,)
-        Initial error from the static equilibrium on the road under the wheels
-        at t = 0 (for the full car, whose state is absolute, the run starts at
-        that equilibrium plus x0).
-    s_start : float
-        Distance of the CG along the road at t = 0, in m.
-    control_every : int
-        Control period in physics steps (>= 1).
+        Called every ``drive.control_every`` steps (or served by its ``obs_gain``).
+    drive : Drive
+        Speed (m/s), duration (s), initial state error, start distance (m) and
+        control period (physics steps).
     scenario : str
         Name recorded in the result.
     model_options : ModelOptions, optional
@@ -212,7 +198,7 @@ def run(
         motion leaves the vehicle's physical bounds (with the time and state).
     """
     # A model built elsewhere: checked afresh (model_options only label the result).
-    p = plan(car, ctrl, speed, duration, x0, s_start, control_every, road_profile)
+    p = plan(car, ctrl, drive, road_profile)
     states, sensors = kernel.run_one(p)
     return p.result(states, sensors, scenario, model_options, road_profile)
 

@@ -366,7 +366,7 @@ def finite_amplitude(params, geometry: str = "spatial", amplitude: float = FINIT
         The worst entry, every entry's figure and the geometry.
     """
     from halfcar_mj.controllers import make
-    from halfcar_mj.simulate import run
+    from halfcar_mj.simulate import Drive, run
 
     p = check_params(params)
     lay = layout(p)
@@ -375,7 +375,7 @@ def finite_amplitude(params, geometry: str = "spatial", amplitude: float = FINIT
     opts = ModelOptions(geometry=geometry)
     model = build_model(p, bump, opts)
     car = Vehicle(model, p)
-    res = run(car, make("passive", p), speed, duration, np.zeros(lay.n_states), s_start, 1)
+    res = run(car, make("passive", p), Drive(speed, duration, np.zeros(lay.n_states), s_start))
     Ad, Bc, Bz, Bv = euler_map(p, float(model.opt.timestep))
     nq = lay.nq
     X = np.concatenate([res.qpos[0], res.qvel[0]])
@@ -424,7 +424,7 @@ def _bump_road(lay, amplitude: float, bump_length: float, start: float, length: 
 
 def _time_domain(p, geometry: str = "spatial", dt: float = 1e-4) -> tuple[float, str]:
     from halfcar_mj.controllers import make
-    from halfcar_mj.simulate import run
+    from halfcar_mj.simulate import Drive, run
 
     lay = layout(p)
     speed, duration, s_start = 5.0, 4.0, 5.0
@@ -432,7 +432,7 @@ def _time_domain(p, geometry: str = "spatial", dt: float = 1e-4) -> tuple[float,
     # A 0.1 ms step: the check is of the model, not of Euler's O(dt) error (check 3).
     model = build_model(p, bump, ModelOptions(timestep=dt, geometry=geometry))
     car = Vehicle(model, p)
-    res = run(car, make("passive", p), speed, duration, np.zeros(lay.n_states), s_start, 1)
+    res = run(car, make("passive", p), Drive(speed, duration, np.zeros(lay.n_states), s_start))
     A, _, B1 = matrices(p)
     t = res.t
 

@@ -62,6 +62,33 @@ def control_every(control_dt: float | None, dt: float) -> int:
 
 
 @dataclass(frozen=True)
+class Drive:
+    """How the car is driven in one run.
+
+    Attributes
+    ----------
+    speed : float
+        Forward speed, m/s.
+    duration : float
+        Simulated time, s (rounded to whole timesteps).
+    x0 : numpy.ndarray, shape (n,)
+        Initial error from the static equilibrium on the road under the wheels at
+        t = 0 (for the full car, whose state is absolute, the run starts at that
+        equilibrium plus x0).
+    s_start : float
+        Distance of the CG along the road at t = 0, m.
+    control_every : int
+        Control period in physics steps (>= 1).
+    """
+
+    speed: float
+    duration: float
+    x0: np.ndarray
+    s_start: float = 0.0
+    control_every: int = 1
+
+
+@dataclass(frozen=True)
 class RunArgs:
     """:func:`simulate`'s arguments, checked and resolved against the scenario.
 
@@ -92,11 +119,24 @@ class RunArgs:
     design: AnyParams | None
     control_dt: float | None
 
+    def drive(self, control_every: int) -> Drive:
+        """The run's :class:`Drive` at ``control_every`` physics steps per control period.
+
+        Parameters
+        ----------
+        control_every : int
+        """
+        return Drive(self.speed, self.duration, self.x0, self.scenario.s_start, control_every)
+
 
 def resolve_args(controller="lqr", scenario="seed", params=None, duration=None, *,
                  control_dt=None, controller_options=None, design_params=None,
                  model_options=None, road=None, speed=None, x0=None) -> RunArgs:
     """Check :func:`simulate`'s arguments and resolve them against the scenario (no compile).
+
+    Its options are :func:`~halfcar_mj.simulate.simulate`'s, one to one: they are the
+    keys of a run dict of :func:`~halfcar_mj.batch.simulate_many` (``RUN_KEYS``), so
+    they stay separate keywords rather than an options object.
 
     Parameters
     ----------
@@ -432,20 +472,24 @@ class Plan:
         return assemble(self, states, sensors, label)
 
 
-def plan(car: Vehicle, ctrl: Controller, speed: float, duration: float, x0: np.ndarray,
-         s_start: float, control_every: int, road_profile=None,
+def plan(car: Vehicle, ctrl: Controller, drive: Drive, road_profile=None, *,
          options: ModelOptions | None = None) -> Plan:
     """The part of a run before its loop: checks, road arrays, initial state, controller.
 
     Checks the road coverage and memory (:func:`plan_size`) and the Euler step
     (:func:`check_stability`), precomputes the road under the wheels, places the
-    car at equilibrium plus ``x0`` (``car.data``, after ``mj_forward``), calls the
-    controller's ``prepare(ctx)`` if it has one, then ``reset()``.
+    car at equilibrium plus ``drive.x0`` (``car.data``, after ``mj_forward``), calls
+    the controller's ``prepare(ctx)`` if it has one, then ``reset()``.
 
     Parameters
     ----------
-    car, ctrl, speed, duration, x0, s_start, control_every, road_profile : see
-        :func:`halfcar_mj.simulate.run`
+    car : Vehicle
+        The compiled model with its data.
+    ctrl : Controller
+    drive : Drive
+        Speed, duration, initial state, start and control period.
+    road_profile : RoadProfile, optional
+        Handed to the controller's ``prepare`` (preview reads the road ahead).
     options : ModelOptions, optional
         The options ``car`` was built with: when given, the stability verdict is
         cached for (parameters, options, gain, control period).
@@ -457,11 +501,12 @@ def plan(car: Vehicle, ctrl: Controller, speed: float, duration: float, x0: np.n
     Raises
     ------
     ParameterError
-        As :func:`run`, before anything is stepped.
+        As :func:`halfcar_mj.simulate.run`, before anything is stepped.
     """
+    speed, s_start, control_every = drive.speed, drive.s_start, drive.control_every
     m = car.model
     dt = float(m.opt.timestep)
-    n = plan_size(car, speed, duration, s_start)
+    n = plan_size(car, speed, drive.duration, s_start)
     gain = getattr(ctrl, "obs_gain", None)
     if options is None:
         check_stability(car, ctrl, control_every)
@@ -471,7 +516,7 @@ def plan(car: Vehicle, ctrl: Controller, speed: float, duration: float, x0: np.n
                         lambda: check_stability(car, ctrl, control_every))
     t, s_cg, road_z, road_zdot, mocap, qfrc = road_arrays(car, speed, n, s_start)
 
-    car.start(s_start, road_z[0], road_zdot[0], x0)
+    car.start(s_start, road_z[0], road_zdot[0], drive.x0)
     if hasattr(ctrl, "prepare"):
         ctrl.prepare(RunContext(dt, dt * control_every, float(speed), float(s_start),
                                 road_profile, car.axle_x.copy(), car.tracks, road_z,

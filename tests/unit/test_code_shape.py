@@ -26,6 +26,8 @@ MANY_PARAMETERS: dict[str, str] = {
     # [run] table, the env's keyword arguments); their docstrings say so.
     "simulate.py:simulate": "keyword options mirror a scenario's [run] table",
     "envs/suspension.py:make_config": "keyword options mirror the env's keyword arguments",
+    "frequency.py:bode": "keyword options mirror `halfcar bode`'s (tested in test_grammar)",
+    "engine/plan.py:resolve_args": "simulate's options one to one (simulate_many's run keys)",
     # numba kernels: njit functions take arrays one by one (numba takes no dataclass), and
     # the compiled loop must not box or unbox a container per call.
     **{
@@ -49,18 +51,12 @@ PENDING: set[str] = {
     "controllers/mpc.py:MPC.__init__",  # line 171: 19 parameters (limit 8)
     "controllers/mpc.py:MPC._build",  # line 218: 111 lines of code (limit 80)
     "controllers/preview.py:PreviewLQR.__init__",  # line 149: 10 parameters (limit 8)
-    "engine/plan.py:resolve_args",  # line 91: 11 parameters (limit 8)
-    "engine/plan.py:plan",  # line 433: 9 parameters (limit 8)
     "envs/suspension.py",  # module has 837 lines (limit 800)
     "envs/suspension.py:_reward_terms",  # line 388: 16 parameters (limit 8)
-    "frequency.py:sine_point",  # line 162: 9 parameters (limit 8)
-    "frequency.py:bode",  # line 235: 9 parameters (limit 8)
-    "frequency.py:_bode_entry",  # line 295: 10 parameters (limit 8)
     "road.py",  # module has 1189 lines (limit 800)
     "road.py:chirp",  # line 803: 9 parameters (limit 8)
     "road.py:iso8608",  # line 989: 10 parameters (limit 8)
     "scenario.py:parse_scenario",  # line 465: 85 lines of code (limit 80)
-    "simulate.py:run",  # line 163: 10 parameters (limit 8)
     "sweep/cluster.py:run_sweep",  # line 230: 84 lines of code (limit 80)
     "sweep/cluster.py:_run_in_process",  # line 361: 10 parameters (limit 8)
     "sweep/spec.py:parse_sweep",  # line 388: 109 lines of code (limit 80)

@@ -16,7 +16,7 @@ from halfcar_mj.engine import cache, kernel
 from halfcar_mj.engine.plan import STATE_SPEC
 from halfcar_mj.model import ModelOptions, Vehicle, build_model
 from halfcar_mj.params import QuarterCarParams, VehicleParams
-from halfcar_mj.simulate import run, simulate
+from halfcar_mj.simulate import Drive, run, simulate
 
 PACKAGE = Path(__file__).resolve().parents[2] / "halfcar_mj"
 
@@ -47,7 +47,7 @@ def test_cached_physics_model_equals_full_compile(controller):
     from halfcar_mj.controllers import make
     from halfcar_mj.scenario import load_scenario
 
-    fresh = run(car, make(controller, p), 20.0, 0.6, np.array(load_scenario("seed").x0), 5.0, 1,
+    fresh = run(car, make(controller, p), Drive(20.0, 0.6, np.array(load_scenario("seed").x0), 5.0),
                 scenario="seed", model_options=ModelOptions(), road_profile=bump)
     _assert_identical(cached, fresh)
 
