@@ -167,22 +167,23 @@ def open_steps(mptr, dptr, k0, k1, mocap, qfrc, damped, mocap_pos, qfrc_applied,
 
 
 @numba.njit(cache=True)
+def _two_sums(M, x, N, y, i):  # pragma: no cover - compiled
+    # (M x)[i] + (N y)[i], summed in this order (the laws' results depend on it).
+    s = 0.0
+    for c in range(M.shape[1]):
+        s += M[i, c] * x[c]
+    for c in range(N.shape[1]):
+        s += N[i, c] * y[c]
+    return s
+
+
+@numba.njit(cache=True)
 def _ss_command(G, C, A, B, f, j, z, znew, row, ctrl):  # pragma: no cover - compiled
     # u = G row + C z + f[j]; then z <- A z + B row (a linear law with its own state).
     for i in range(ctrl.size):
-        s = 0.0
-        for c in range(G.shape[1]):
-            s += G[i, c] * row[c]
-        for c in range(C.shape[1]):
-            s += C[i, c] * z[c]
-        ctrl[i] = s + f[j, i]
+        ctrl[i] = _two_sums(G, row, C, z, i) + f[j, i]
     for i in range(z.size):
-        s = 0.0
-        for c in range(A.shape[1]):
-            s += A[i, c] * z[c]
-        for c in range(B.shape[1]):
-            s += B[i, c] * row[c]
-        znew[i] = s
+        znew[i] = _two_sums(A, z, B, row, i)
     for i in range(z.size):
         z[i] = znew[i]
 
