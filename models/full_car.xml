@@ -131,35 +131,35 @@
   </worldbody>
 
   <tendon>
-    <spatial name="front_left_suspension" class="suspension" stiffness="10000" damping="750" springlength="0.6">
+    <spatial name="front_left_suspension" class="suspension" stiffness="10000" damping="750" springlength="0.8826">
       <site site="front_left_suspension_top"/>
       <site site="front_left_wheel_center"/>
     </spatial>
-    <spatial name="front_left_tire" class="tire" stiffness="75000" springlength="0.35">
+    <spatial name="front_left_tire" class="tire" stiffness="75000" springlength="0.3608">
       <site site="front_left_wheel_center"/>
       <site site="front_left_road_point"/>
     </spatial>
-    <spatial name="front_right_suspension" class="suspension" stiffness="10000" damping="750" springlength="0.6">
+    <spatial name="front_right_suspension" class="suspension" stiffness="10000" damping="750" springlength="0.8826">
       <site site="front_right_suspension_top"/>
       <site site="front_right_wheel_center"/>
     </spatial>
-    <spatial name="front_right_tire" class="tire" stiffness="75000" springlength="0.35">
+    <spatial name="front_right_tire" class="tire" stiffness="75000" springlength="0.3608">
       <site site="front_right_wheel_center"/>
       <site site="front_right_road_point"/>
     </spatial>
-    <spatial name="rear_left_suspension" class="suspension" stiffness="10000" damping="750" springlength="0.6">
+    <spatial name="rear_left_suspension" class="suspension" stiffness="10000" damping="750" springlength="0.7551">
       <site site="rear_left_suspension_top"/>
       <site site="rear_left_wheel_center"/>
     </spatial>
-    <spatial name="rear_left_tire" class="tire" stiffness="75000" springlength="0.35">
+    <spatial name="rear_left_tire" class="tire" stiffness="75000" springlength="0.3438">
       <site site="rear_left_wheel_center"/>
       <site site="rear_left_road_point"/>
     </spatial>
-    <spatial name="rear_right_suspension" class="suspension" stiffness="10000" damping="750" springlength="0.6">
+    <spatial name="rear_right_suspension" class="suspension" stiffness="10000" damping="750" springlength="0.7551">
       <site site="rear_right_suspension_top"/>
       <site site="rear_right_wheel_center"/>
     </spatial>
-    <spatial name="rear_right_tire" class="tire" stiffness="75000" springlength="0.35">
+    <spatial name="rear_right_tire" class="tire" stiffness="75000" springlength="0.3438">
       <site site="rear_right_wheel_center"/>
       <site site="rear_right_road_point"/>
     </spatial>

@@ -87,11 +87,11 @@
   </worldbody>
 
   <tendon>
-    <spatial name="suspension" class="suspension" stiffness="16000" damping="1000" springlength="0.6">
+    <spatial name="suspension" class="suspension" stiffness="16000" damping="1000" springlength="0.6839">
       <site site="suspension_top"/>
       <site site="wheel_center"/>
     </spatial>
-    <spatial name="tire" class="tire" stiffness="190000" springlength="0.35">
+    <spatial name="tire" class="tire" stiffness="190000" springlength="0.3186">
       <site site="wheel_center"/>
       <site site="road_point"/>
     </spatial>

@@ -104,19 +104,19 @@
   </worldbody>
 
   <tendon>
-    <spatial name="left_suspension" class="suspension" stiffness="20000" damping="1500" springlength="0.6">
+    <spatial name="left_suspension" class="suspension" stiffness="20000" damping="1500" springlength="0.8188">
       <site site="left_suspension_top"/>
       <site site="left_wheel_center"/>
     </spatial>
-    <spatial name="left_tire" class="tire" stiffness="150000" springlength="0.35">
+    <spatial name="left_tire" class="tire" stiffness="150000" springlength="0.3523">
       <site site="left_wheel_center"/>
       <site site="left_road_point"/>
     </spatial>
-    <spatial name="right_suspension" class="suspension" stiffness="20000" damping="1500" springlength="0.6">
+    <spatial name="right_suspension" class="suspension" stiffness="20000" damping="1500" springlength="0.8188">
       <site site="right_suspension_top"/>
       <site site="right_wheel_center"/>
     </spatial>
-    <spatial name="right_tire" class="tire" stiffness="150000" springlength="0.35">
+    <spatial name="right_tire" class="tire" stiffness="150000" springlength="0.3523">
       <site site="right_wheel_center"/>
       <site site="right_road_point"/>
     </spatial>

@@ -134,3 +134,38 @@ def test_wheel_ships_the_models(tmp_path):
     assert "halfcar_mj/models/halfcar.xml" in names
     assert "halfcar_mj/models/scene.xml" in names
     assert "halfcar_mj/scenarios/seed.toml" in names
+
+
+@pytest.mark.parametrize("vehicle", ["quarter", "pitch", "roll", "full"])
+def test_mjcf_literals_equal_the_default_parameters(vehicle):
+    """Every physical number in a vehicle's MJCF file equals what build_model writes for
+    the default parameters, so a file opened on its own (the viewer) is the default car.
+
+    build_model overwrites them from VehicleParams (the one source); this test is what
+    keeps the literals from drifting. Spring lengths are written to 4 decimals (m).
+    """
+    from halfcar_mj.params import default_params
+    from halfcar_mj.vehicles import layout
+
+    p = default_params(vehicle)
+    raw = mujoco.MjModel.from_xml_path(str(model_dir() / layout(p).model_file))
+    built = build_model(p, roads.flat(length=200.0))
+    assert raw.opt.timestep == built.opt.timestep
+    pairs = [("body", raw.nbody, ("body_mass", "body_inertia", "body_pos")),
+             ("site", raw.nsite, ("site_pos",)),
+             ("tendon", raw.ntendon, ("tendon_stiffness", "tendon_damping")),
+             ("actuator", raw.nu, ("actuator_ctrlrange", "actuator_forcerange",
+                                   "actuator_gainprm", "actuator_biasprm",
+                                   "actuator_dynprm"))]
+    for kind, count, fields in pairs:
+        for i in range(count):
+            name = getattr(raw, kind)(i).name
+            j = getattr(built, kind)(name).id
+            for field in fields:
+                np.testing.assert_array_equal(getattr(raw, field)[i], getattr(built, field)[j],
+                                              err_msg=f"{vehicle}: {kind} {name!r} {field}")
+    for i in range(raw.ntendon):
+        name = raw.tendon(i).name
+        j = built.tendon(name).id
+        np.testing.assert_allclose(raw.tendon_lengthspring[i], built.tendon_lengthspring[j],
+                                   atol=5e-5, err_msg=f"{vehicle}: tendon {name!r} springlength")
