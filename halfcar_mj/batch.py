@@ -38,7 +38,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from halfcar_mj import _checks
-from halfcar_mj.engine import cache, kernel, proof
+from halfcar_mj.engine import cache, kernel, linear, proof
 from halfcar_mj.engine.plan import Plan, RunArgs, control_every, make_controller, plan, resolve_args
 from halfcar_mj.engine.result import RunFailure, SimResult
 from halfcar_mj.errors import HalfcarError, ParameterError, SimulationError
@@ -259,7 +259,6 @@ def _on_linear(resolved: list, ctrls: dict, ids: Sequence[int],
                batch_size: int) -> dict[int, SimResult | RunFailure]:
     """Runs ``ids`` on the linear engine (``ctrls``: run index to its controller),
     vectorised by (vehicle, steps, timestep, control period)."""
-    from halfcar_mj.engine import linear
 
     pick = ctrls
     groups: dict[tuple, list[int]] = {}

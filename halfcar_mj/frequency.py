@@ -49,6 +49,7 @@ point within 1 % (0.9 % worst, that same point).
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -56,9 +57,14 @@ from pathlib import Path
 import numpy as np
 
 from halfcar_mj import _checks, _figure, _io, _table, analytic
+from halfcar_mj import road as roadmod
 from halfcar_mj._progress import progress
+from halfcar_mj.controllers import make
 from halfcar_mj.errors import ParameterError
+from halfcar_mj.model import ModelOptions
 from halfcar_mj.params import VehicleParams
+from halfcar_mj.scenario import Scenario
+from halfcar_mj.simulate import simulate
 
 #: Outputs of the Bode plots (pitch car).
 BODE_OUTPUTS: tuple[str, ...] = (
@@ -210,11 +216,6 @@ def sine_point(params: VehicleParams, controller, freq_hz: float,
         ``duration`` (s), ``peak_u`` (N, largest commanded force: the run is
         linear only if it stays below the actuator limit).
     """
-    from halfcar_mj import road as roadmod
-    from halfcar_mj.controllers import make
-    from halfcar_mj.model import ModelOptions
-    from halfcar_mj.scenario import Scenario
-    from halfcar_mj.simulate import simulate
 
     ctrl = make(controller, params) if isinstance(controller, str) else controller
     K = np.asarray(getattr(ctrl, "K", np.zeros((2, 8))), dtype=float)
@@ -293,7 +294,6 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
         (see :func:`to_json`). ``max_rel_error`` is the largest
         ``| |G_mujoco| / |G_analytic| - 1 |`` over every point and output.
     """
-    from halfcar_mj.controllers import make
 
     p = VehicleParams() if params is None else params
     speed = _checks.number("speed", speed, "m/s", low=0.0, strict=True)
@@ -451,7 +451,6 @@ def write_bode(result: dict, out: Path) -> dict[str, Path]:
     dict of str to Path
         ``png``, ``json`` and ``md`` paths.
     """
-    import json
 
     out = Path(out)
     names = {"png": "bode.png", "json": "bode.json", "md": "bode.md"}

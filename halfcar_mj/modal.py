@@ -14,6 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from halfcar_mj.analytic import matrices, state_transform
+from halfcar_mj.vehicles import layout
+
 __all__ = ["modal_analysis"]
 
 
@@ -36,8 +39,6 @@ def modal_analysis(params) -> list[dict]:
         ``decay_rate`` (1/s) and ``settling_2pct_s`` = ln(50) / decay rate, the
         2 % settling time of that mode alone (s).
     """
-    from halfcar_mj.analytic import matrices, state_transform
-    from halfcar_mj.vehicles import layout
 
     lay = layout(params)
     A, _, _ = matrices(params)

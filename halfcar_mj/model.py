@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 
 from halfcar_mj import _checks
+from halfcar_mj.analytic import equilibrium_map
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import GRAVITY, VehicleParams
 from halfcar_mj.vehicles import Layout, layout
@@ -593,7 +594,6 @@ class Vehicle:
             full car's state is absolute, so its equilibrium pose on the road is
             added (:func:`halfcar_mj.analytic.equilibrium_map`; zero for the others).
         """
-        from halfcar_mj.analytic import equilibrium_map
 
         x = np.zeros(self.layout.n_states) if x0 is None else np.asarray(x0, dtype=float)
         self.reset(s_cg)

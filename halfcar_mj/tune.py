@@ -31,6 +31,9 @@ import numpy as np
 from halfcar_mj import _checks
 from halfcar_mj._progress import progress
 from halfcar_mj.errors import ParameterError, SimulationError
+from halfcar_mj.metrics import cost
+from halfcar_mj.scenario import load_scenario
+from halfcar_mj.simulate import simulate
 
 #: Searched gains and their bounds (low, high); force_scale's high end is min(u_max).
 BOUNDS: dict[str, tuple[float, float]] = {
@@ -75,8 +78,6 @@ def fuzzy_cost(scenario, gains: dict, base_options: dict | None = None) -> float
     float
         J = integral (x'Qx + u'Ru) dt of the run.
     """
-    from halfcar_mj.metrics import cost
-    from halfcar_mj.simulate import simulate
 
     Q, R = scenario.weights()
     opts = dict(base_options or {})
@@ -113,7 +114,6 @@ def tune_fuzzy(scenario="seed", maxiter: int = 40, seed: int = 0,
         ``n_runs``, ``seconds`` and ``history`` (one ``[e_scale, de_scale,
         force_scale, J]`` per run, in order).
     """
-    from halfcar_mj.scenario import load_scenario
 
     maxiter = _checks.integer("maxiter", maxiter, low=1)
     seed = _checks.integer("seed", seed, low=0)

@@ -52,9 +52,12 @@ import scipy.integrate
 import scipy.linalg
 
 from halfcar_mj import _checks
+from halfcar_mj import road as roads
 from halfcar_mj.analytic import discretize, euler_map, matrices
+from halfcar_mj.controllers import make
 from halfcar_mj.model import GEOMETRIES, ModelOptions, Vehicle, build_model
 from halfcar_mj.params import VehicleParams, check_params
+from halfcar_mj.simulate import Drive, run
 from halfcar_mj.vehicles import layout
 
 
@@ -365,8 +368,6 @@ def finite_amplitude(params, geometry: str = "spatial", amplitude: float = FINIT
     detail : str
         The worst entry, every entry's figure and the geometry.
     """
-    from halfcar_mj.controllers import make
-    from halfcar_mj.simulate import Drive, run
 
     p = check_params(params)
     lay = layout(p)
@@ -411,7 +412,6 @@ class _Road:
 def _bump_road(lay, amplitude: float, bump_length: float, start: float, length: float,
                ds: float | None = None):
     """A bump under the left track; under both for one-track vehicles (quarter, pitch)."""
-    from halfcar_mj import road as roads
 
     kw: dict[str, Any] = {} if ds is None else {"ds": ds}
     bump = roads.speed_bump(amplitude=amplitude, bump_length=bump_length, start=start,
@@ -423,8 +423,6 @@ def _bump_road(lay, amplitude: float, bump_length: float, start: float, length: 
 
 
 def _time_domain(p, geometry: str = "spatial", dt: float = 1e-4) -> tuple[float, str]:
-    from halfcar_mj.controllers import make
-    from halfcar_mj.simulate import Drive, run
 
     lay = layout(p)
     speed, duration, s_start = 5.0, 4.0, 5.0

@@ -33,6 +33,10 @@ from typing import Any
 
 import mujoco
 
+from halfcar_mj.model import heightfield, physics_spec, write_heightfield
+from halfcar_mj.scenario import Scenario, load_scenario, shipped_scenarios
+from halfcar_mj.vehicles import layout
+
 #: Most entries each cache keeps (least recently used go first).
 MAX_MODELS: int = 64
 MAX_DESIGNS: int = 256
@@ -120,8 +124,6 @@ def physics_model(plant, road, options) -> mujoco.MjModel:
     -------
     mujoco.MjModel
     """
-    from halfcar_mj.model import heightfield, physics_spec, write_heightfield
-    from halfcar_mj.vehicles import layout
 
     h = heightfield(layout(plant), road)
     key = (*model_key(plant, options), h.nrow, h.ncol)
@@ -249,7 +251,6 @@ def scenario(name):
     ----------
     name : str, os.PathLike or Scenario
     """
-    from halfcar_mj.scenario import Scenario, load_scenario, shipped_scenarios
 
     if isinstance(name, Scenario):
         return name

@@ -17,16 +17,19 @@ import mujoco
 import numpy as np
 
 from halfcar_mj import _checks
+from halfcar_mj.analytic import matrices
+from halfcar_mj.controllers import make
 from halfcar_mj.controllers.base import Controller, RunContext, observation_matrices
 from halfcar_mj.engine import cache
 from halfcar_mj.engine.result import RunLabel, SimResult, assemble
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.model import ModelOptions, Vehicle
 from halfcar_mj.params import AnyParams, check_params
+from halfcar_mj.scenario import Scenario
+from halfcar_mj.vehicles import layout
 
 if TYPE_CHECKING:
     from halfcar_mj.road import RoadProfile
-    from halfcar_mj.scenario import Scenario
 
 #: Largest memory one run may allocate for its records (bytes); refused above.
 MAX_RUN_BYTES: int = 4 * 2**30
@@ -152,8 +155,6 @@ def resolve_args(controller="lqr", scenario="seed", params=None, duration=None, 
     ParameterError
         Bad input, named.
     """
-    from halfcar_mj.scenario import Scenario
-    from halfcar_mj.vehicles import layout
 
     if not isinstance(scenario, (str, Scenario)) and not hasattr(scenario, "__fspath__"):
         raise ParameterError(
@@ -209,7 +210,6 @@ def make_controller(a: RunArgs) -> Controller:
     Controller
     """
     if isinstance(a.controller, str):
-        from halfcar_mj.controllers import make
 
         name = a.controller
         return cache.controller(name, a.design, a.options,
@@ -323,7 +323,6 @@ def check_plant_step(Ad: np.ndarray, dt: float, params) -> float:
     """
     rho = float(np.abs(np.linalg.eigvals(Ad)).max())
     if rho > 1.0 + 1e-9:
-        from halfcar_mj.analytic import matrices
 
         fastest = float(np.abs(np.linalg.eigvals(matrices(params)[0])).max())
         good = round_down(1.0 / fastest)

@@ -25,8 +25,8 @@ from __future__ import annotations
 import numpy as np
 
 from halfcar_mj import _checks
-from halfcar_mj.engine import cache
-from halfcar_mj.errors import HalfcarError, ParameterError
+from halfcar_mj.engine import cache, linear
+from halfcar_mj.errors import HalfcarError, ParameterError, SimulationError
 
 #: The engines a run may ask for.
 ENGINES: tuple[str, ...] = ("mujoco", "linear", "auto")
@@ -117,8 +117,6 @@ def compare_engines(ref, args, ctrl, every: int) -> float:
     every : int
         Physics steps per control period.
     """
-    from halfcar_mj.engine import linear
-    from halfcar_mj.errors import SimulationError
 
     try:
         got = linear.simulate_linear(args, ctrl, every)
