@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from halfcar_mj.controllers.base import Controller
-from halfcar_mj.engine import cache, kernel, proof
+from halfcar_mj.engine import cache, kernel, linear, proof
 from halfcar_mj.engine.checks import (
     ANGLE_LIMIT,
     CHECK_EVERY,
@@ -127,7 +127,6 @@ def simulate(
     every = steps_per_control(a.control_dt, a.opts.timestep)
     if engine == "mujoco":
         return _on_mujoco(a, ctrl, every)
-    from halfcar_mj.engine import linear  # the linear engine, on demand
 
     why = linear.linear_refusal(a, ctrl)
     if engine == "linear":

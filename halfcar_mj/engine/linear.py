@@ -148,7 +148,7 @@ def _controller_refusal(ctrl) -> str | None:
         return None
     if callable(getattr(ctrl, "loop_realisation", None)):
         return None
-    from halfcar_mj.controllers.preview import PreviewLQR
+    from halfcar_mj.controllers.preview import PreviewLQR  # lazy: imports python-control
 
     if isinstance(ctrl, PreviewLQR):  # u = -K x - f_k, f_k from the road only
         return None
