@@ -215,7 +215,15 @@ def test_bump_velocity_integrates_to_height() -> None:
 # ---------------------------------------------------------------- make / info
 
 
-@pytest.mark.parametrize("kind", road.ROAD_KINDS)
+#: The kinds built from options alone (the road files have their own tests, test_road_files).
+GENERATED_KINDS = tuple(k for k in road.ROAD_KINDS if k not in ("crg", "profile"))
+
+
+def test_road_kinds_include_the_file_kinds() -> None:
+    assert road.ROAD_KINDS == (*GENERATED_KINDS, "crg", "profile")
+
+
+@pytest.mark.parametrize("kind", GENERATED_KINDS)
 def test_make_by_name_round_trips_info(kind: str) -> None:
     options = {"road_class": "B", "seed": 4} if kind == "iso8608" else {}
     profile = road.make(kind, **options)
@@ -250,8 +258,8 @@ def test_make_options_and_unknown_names() -> None:
         (lambda: road.iso8608("C", 0, n_min=20.0), r"n_min must be < n_max"),
         (lambda: road.flat(length=-1.0), r"length must be > 0 m, got -1"),
         (lambda: road.flat(ds=0.0), r"ds must be > 0 m, got 0"),
-        (lambda: road.flat(ds=float("nan")), r"ds must be a finite number in m, got nan"),
-        (lambda: road.flat(length="long"), r"length must be a finite number in m, got 'long'"),
+        (lambda: road.flat(ds=float("nan")), r"ds must be a finite number > 0 m, got nan"),
+        (lambda: road.flat(length="long"), r"length must be a finite number > 0 m, got 'long'"),
         (lambda: road.speed_bump(amplitude=-0.1), r"amplitude must be >= 0 m, got -0\.1"),
         (lambda: road.speed_bump(shape="square"), r"shape must be one of cosine, .*'square'"),
         (lambda: road.speed_bump(start=99.0), r"the bump must lie inside the road"),
@@ -414,7 +422,7 @@ def test_oversized_grid_is_refused_before_allocation() -> None:
 def test_numpy_scalars_accepted_bools_refused() -> None:
     bump = road.speed_bump(amplitude=np.float32(0.05), bump_length=np.int64(2), ds=np.float64(0.02))
     assert np.max(bump.z) == pytest.approx(0.05, rel=1e-6)
-    with pytest.raises(ParameterError, match=r"amplitude must be a finite number in m, got True"):
+    with pytest.raises(ParameterError, match=r"amplitude must be a finite number >= 0 m, got True"):
         road.speed_bump(amplitude=True)
-    with pytest.raises(ParameterError, match=r"length must be a finite number in m, got '100'"):
+    with pytest.raises(ParameterError, match=r"length must be a finite number > 0 m, got '100'"):
         road.flat(length="100")
