@@ -239,7 +239,7 @@ def write_profile(profile: RoadProfile, path: str | os.PathLike[str]) -> Path:
     p = Path(path)
     if p.suffix.lower() not in (".csv", ".npz"):
         raise ParameterError(f"path must end in .csv or .npz, got {str(p)!r}")
-    columns = {"s": profile.s}
+    columns: dict[str, Any] = {"s": profile.s}  # Any: savez's **kwds are typed as its flags
     if profile.is_two_track:
         columns.update(z_left=profile.z_left, z_right=profile.track_z("right"))
     else:

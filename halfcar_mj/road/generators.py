@@ -265,6 +265,9 @@ def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
     At constant speed ``v`` the temporal frequency is ``v * n(s)``. Zero outside
     ``[start, end]``; the sweep begins at height 0.
 
+    Its keyword options mirror the scenario's ``[road]`` table (``kind =
+    "chirp"``), which is why it takes more than eight parameters.
+
     Parameters
     ----------
     amplitude : float, optional

@@ -142,6 +142,9 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
     to 1 at ``start + fade_in`` and is zero before ``start``, so a car starting
     at rest on a flat section is not kicked by a height or velocity jump.
 
+    Its keyword options mirror the scenario's ``[road]`` table (``kind =
+    "iso8608"``), which is why it takes more than eight parameters.
+
     Parameters
     ----------
     road_class : str

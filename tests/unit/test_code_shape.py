@@ -26,6 +26,8 @@ MANY_PARAMETERS: dict[str, str] = {
     # [run] table, the env's keyword arguments); their docstrings say so.
     "simulate.py:simulate": "keyword options mirror a scenario's [run] table",
     "envs/suspension.py:make_config": "keyword options mirror the env's keyword arguments",
+    "road/generators.py:chirp": "keyword options mirror a scenario's [road] table",
+    "road/iso.py:iso8608": "keyword options mirror a scenario's [road] table",
     # numba kernels: njit functions take arrays one by one (numba takes no dataclass), and
     # the compiled loop must not box or unbox a container per call.
     **{
@@ -57,9 +59,6 @@ PENDING: set[str] = {
     "frequency.py:sine_point",  # line 162: 9 parameters (limit 8)
     "frequency.py:bode",  # line 235: 9 parameters (limit 8)
     "frequency.py:_bode_entry",  # line 295: 10 parameters (limit 8)
-    "road.py",  # module has 1189 lines (limit 800)
-    "road.py:chirp",  # line 803: 9 parameters (limit 8)
-    "road.py:iso8608",  # line 989: 10 parameters (limit 8)
     "scenario.py:parse_scenario",  # line 465: 85 lines of code (limit 80)
     "simulate.py:run",  # line 163: 10 parameters (limit 8)
     "sweep/cluster.py:run_sweep",  # line 230: 84 lines of code (limit 80)
