@@ -54,6 +54,7 @@ import numpy as np
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.road.grid import MAX_SAMPLES, _check_samples, _finite
+from halfcar_mj.road.iso import iso8608
 from halfcar_mj.road.profile import RoadProfile
 
 #: Largest distance of a sample from the uniform grid, as a fraction of a cell,
@@ -62,9 +63,24 @@ SPACING_TOLERANCE: float = 1e-3
 #: Accepted column sets of a profile file: one track, or left and right tracks.
 PROFILE_COLUMNS: tuple[tuple[str, ...], ...] = (("s", "z"), ("s", "z_left", "z_right"))
 #: Significant digits of the numbers :func:`write_profile` puts in a CSV file.
-CSV_DIGITS: int = 12
+CSV_DIGITS: int = 9
 
 _EXPECTED = " or ".join(",".join(c) for c in PROFILE_COLUMNS)
+
+#: Folder of the example road files shipped in the wheel (``scripts/make_road_files``).
+EXAMPLE_DIR: Path = Path(__file__).resolve().parent.parent / "data" / "roads"
+#: The ISO 8608 road the example files hold: class C, seed 8608, 200 m at 5 cm, two
+#: tracks 1.5 m apart (the roll car's and the full car's default track).
+EXAMPLE_ROAD: dict[str, Any] = {"road_class": "C", "seed": 8608, "length": 200.0, "ds": 0.05,
+                                "track_width": 1.5}
+#: The example files in :data:`EXAMPLE_DIR`: a profile table and an OpenCRG file
+#: (KDBI, float64) of :data:`EXAMPLE_ROAD`.
+EXAMPLE_FILES: dict[str, str] = {"profile": "iso8608-C-8608.csv", "crg": "iso8608-C-8608.crg"}
+
+
+def example_road() -> RoadProfile:
+    """The ISO 8608 road of the example files (:data:`EXAMPLE_ROAD`), built afresh."""
+    return iso8608(**EXAMPLE_ROAD)
 
 
 def _existing(path: Any, suffixes: tuple[str, ...] | None = None) -> Path:
@@ -248,9 +264,11 @@ def write_profile(profile: RoadProfile, path: str | os.PathLike[str]) -> Path:
         with p.open("wb") as f:  # a file object: savez adds no second suffix
             np.savez(f, **columns)
     else:
-        table = np.column_stack(list(columns.values()))
-        np.savetxt(p, table, delimiter=",", fmt=f"%.{CSV_DIGITS}g",
-                   header=f"{profile.name}: distance and heights in m\n{','.join(columns)}")
+        with p.open("w", encoding="utf-8") as f:
+            f.write(f"# {profile.name}: travel distance s and heights in m\n"
+                    f"{','.join(columns)}\n")
+            np.savetxt(f, np.column_stack(list(columns.values())), delimiter=",",
+                       fmt=f"%.{CSV_DIGITS}g")
     return p
 
 
