@@ -28,8 +28,10 @@ An ASAM OpenCRG file (any of its KRBI, KDBI, LRFI and LDFI formats) read with
 `pyopencrg <https://pypi.org/project/pyopencrg/>`_ (Apache-2.0). The file's
 modifiers are applied as a driving simulator does (OpenCRG's default modifiers
 when the file has none: the reference point at ``u_start, v = 0`` is moved to
-``z = 0``). The heights are OpenCRG's surface heights (grid plus reference-line
-elevation and banking, bilinear between samples) along the reference line at
+``z = 0``), but a wheel path that crosses a NaN (missing) cell of the file is
+refused rather than filled by OpenCRG's NaN modifiers. The heights are
+OpenCRG's surface heights (grid plus reference-line elevation and banking,
+bilinear between samples) along the reference line at
 ``u = u_start + i * u_inc``, so the road's grid is the file's: ``s0 = u_start``
 and ``ds = u_inc``. The car's centre line runs at the lateral position
 ``offset`` (m, ``v`` is positive to the left); with ``track_width`` the left
@@ -161,8 +163,8 @@ def _check_table(path: Path, columns: dict[str, np.ndarray]) -> None:
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             i = int(bad[0])
-            where = f"s = {s[i]:g} m" if np.isfinite(s[i]) else "a non-finite s"
-            raise ParameterError(f"{path}: {name} is {values[i]!r} at {where} (row {i + 1}), "
+            where = f"row {i + 1}" if name == "s" else f"s = {s[i]:g} m (row {i + 1})"
+            raise ParameterError(f"{path}: {name} is {_checks.show(values[i])} at {where}, "
                                  f"expected a finite number in m")
     step = np.diff(s)
     if np.any(step <= 0.0):
@@ -317,7 +319,8 @@ def read_crg(path: str | os.PathLike[str], track_width: float | None = None,
             # The reader warns of NaN holes and oddities other tools may refuse; the
             # sampled tracks are checked for NaN below, which is what matters here.
             warnings.simplefilter("ignore", pyopencrg.CrgCheckWarning)
-            crg = pyopencrg.read(str(p), apply_mods=True)
+            stored = pyopencrg.read(str(p))
+            crg = stored.apply_mods()
     except Exception as exc:  # pyopencrg raises ValueError, OSError or its CrgCheckError
         text = " ".join(str(exc).split())
         raise ParameterError(f"{p}: not a readable OpenCRG file ({type(exc).__name__}: "
@@ -326,22 +329,29 @@ def read_crg(path: str | os.PathLike[str], track_width: float | None = None,
     sides = {"left": centre} if width is None else {
         "left": centre + width / 2.0, "right": centre - width / 2.0}
     u = float(crg.u_start) + float(crg.u_inc) * np.arange(crg.nu)
-    tracks = [_crg_track(p, crg, u, side, v) for side, v in sides.items()]
+    tracks = [_crg_track(p, stored, crg, u, side, v) for side, v in sides.items()]
     info = {"kind": "crg", "path": str(path), "track_width": width, "offset": centre}
     return RoadProfile(name=f"crg:{p.name}", z=tracks[0], ds=float(crg.u_inc),
                        s0=float(crg.u_start), info=info,
                        z_right=tracks[1] if len(tracks) == 2 else None)
 
 
-def _crg_track(path: Path, crg: Any, u: np.ndarray, side: str, v: float) -> np.ndarray:
-    """Heights of one wheel path at lateral position ``v``, or raise."""
+def _crg_track(path: Path, stored: Any, crg: Any, u: np.ndarray, side: str,
+               v: float) -> np.ndarray:
+    """Heights of one wheel path at lateral position ``v`` of the modified road ``crg``.
+
+    Raises if the wheel path leaves the long sections or crosses a NaN (missing)
+    cell of the file as ``stored``: OpenCRG's NaN modifiers would fill it with a
+    neighbour's height, which is not a measured road.
+    """
     v_min, v_max = float(crg.v_min), float(crg.v_max)
     if not v_min - 1e-9 <= v <= v_max + 1e-9:
         raise ParameterError(f"{path}: the {side} track at v = {v:g} m (offset +- "
                              f"track_width / 2) must lie on the road's long sections "
                              f"v = {v_min:g}..{v_max:g} m")
-    z = np.asarray(crg.uv_to_z(u, np.full_like(u, min(max(v, v_min), v_max))), dtype=float)
-    bad = np.flatnonzero(~np.isfinite(z))
+    at = np.full_like(u, min(max(v, v_min), v_max))
+    z = np.asarray(crg.uv_to_z(u, at), dtype=float)
+    bad = np.flatnonzero(~np.isfinite(z) | ~np.isfinite(stored.uv_to_z(u, at)))
     if bad.size:
         i = int(bad[0])
         raise ParameterError(f"{path}: the {side} track at v = {v:g} m has no height (NaN) "
