@@ -185,7 +185,7 @@ def step(height: float = 0.05, start: float = 20.0, rise_length: float | None = 
     h = _finite("height", height, "m")
     start = _finite("start", start, "m")
     rise = _checks.number("rise_length", rise_length, "m", low=0.0, strict=True,
-                   allow_none=True)
+                          allow_none=True)
     if rise is not None:
         _resolves("the step rise", rise, ds)
     rise_used = ds if rise is None else rise
@@ -232,7 +232,7 @@ def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
     _resolves("the sine wavelength", lam, ds)
     start = _finite("start", start, "m")
     n_cyc = _checks.number("cycles", cycles, "cycles", low=0.0, strict=True,
-                    allow_none=True)
+                           allow_none=True)
     end = s[-1] if n_cyc is None else start + n_cyc * lam
     _inside("the sine section", start, end, s)
     on = (s >= start) & (s <= end)

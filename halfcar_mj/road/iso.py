@@ -198,7 +198,7 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
     lo = _finite("n_min", n_min, "cycles/m", low=0.0, strict=True)
     hi = _checks.number("n_max", n_max, "cycles/m", low=0.0, strict=True, allow_none=True)
     width = _checks.number("track_width", track_width, "m", low=0.0, strict=True,
-                    allow_none=True)
+                           allow_none=True)
     if hi is None:
         hi_used = 1.0 / (MIN_SAMPLES_PER_ISO_WAVELENGTH * ds)
         _resolves(f"the shortest ISO 8608 wavelength 1 / {ISO8608_N_UPPER:g} cycles/m",
