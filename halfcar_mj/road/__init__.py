@@ -17,12 +17,15 @@ the roll car and the full car use both (:func:`corner_track` maps a corner name
 to its track; :func:`track_heights` and :func:`track_slopes` sample every
 corner at once). Every constructor builds a one-track road except
 :func:`speed_bump` / :func:`pothole` with ``side="left"`` or ``"right"`` (the
-event under one track, the other flat) and :func:`iso8608` with a
-``track_width`` (two correlated random tracks, :func:`iso8608_coherence`).
+event under one track, the other flat), :func:`iso8608` with a
+``track_width`` (two correlated random tracks, :func:`iso8608_coherence`), and
+the road files with two tracks: :func:`read_crg` with a ``track_width`` (the
+wheel paths of an OpenCRG surface) and :func:`read_profile` of a table with
+``z_left`` and ``z_right`` columns.
 
 Grid and features
 -----------------
-Every constructor takes the total grid ``length`` (m) and spacing ``ds`` (m); the
+Every generated road takes the total grid ``length`` (m) and spacing ``ds`` (m); the
 number of cells is ``round(length / ds)``, so the last sample sits at
 ``s0 + round(length / ds) * ds``. At most :data:`MAX_SAMPLES` samples per track
 are allocated; a larger request is refused before any array is made. Feature
@@ -45,7 +48,8 @@ default ``ds``.
 
 Each profile carries an ``info`` dict with its kind and every option, so
 ``make(**profile.info)`` rebuilds the same road (except for an ISO 8608 road
-built from a ``numpy.random.Generator`` rather than an integer seed).
+built from a ``numpy.random.Generator`` rather than an integer seed, and a road
+file that has changed since).
 
 Kinds (:data:`ROAD_KINDS`): ``flat``, ``bump`` (:func:`speed_bump`), ``step``,
 ``sine``, ``chirp``, ``pothole``, ``iso8608``, and the measured roads read from
@@ -58,7 +62,8 @@ Modules
 :mod:`~halfcar_mj.road.tracks` (the road under each vehicle corner),
 :mod:`~halfcar_mj.road.grid` (grid defaults and resolution checks),
 :mod:`~halfcar_mj.road.generators` (the deterministic events),
-:mod:`~halfcar_mj.road.iso` (ISO 8608 PSD, coherence and synthesis),
+:mod:`~halfcar_mj.road.iso` (ISO 8608 PSD, coherence and synthesis; not named
+``iso8608`` so that ``road.iso8608`` stays the function),
 :mod:`~halfcar_mj.road.files` (road files) and
 :mod:`~halfcar_mj.road.registry` (:func:`make`, :func:`road_options`). Every
 public name is available from ``halfcar_mj.road`` itself.

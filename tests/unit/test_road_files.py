@@ -248,3 +248,20 @@ def test_a_file_road_shorter_than_the_run_is_refused() -> None:
     profile = road.make("profile", path=CSV)
     _refused(r"the road covers s = 0\.\.200 m but the wheels travel s = .*\.\.20\d\.\d+ m",
              simulate, "passive", "iso-c-full", duration=10.0, road=profile)
+
+
+def test_a_scenario_file_with_a_road_file(tmp_path) -> None:
+    from halfcar_mj.errors import ScenarioError
+    from halfcar_mj.scenario import load_scenario
+
+    def scenario(duration: float) -> Path:
+        return _write(tmp_path / f"crg-{duration:g}.toml", (
+            f'name = "crg-full"\nspeed = 20.0\nduration = {duration}\n'
+            f'[vehicle]\ntype = "full"\n'
+            f'[road]\nkind = "crg"\npath = "{CRG.as_posix()}"\ntrack_width = {WIDTH}\n'))
+
+    sc = load_scenario(scenario(2.0))
+    assert sc.road() == road.make("crg", path=str(CRG), track_width=WIDTH)
+    with pytest.raises(ScenarioError, match=r"the road covers s = 0\.\.200 m but the wheels "
+                                            r"travel s = 3\.5\.\.246 m"):
+        load_scenario(scenario(12.0))
