@@ -38,6 +38,9 @@ and ``ds = u_inc``. The car's centre line runs at the lateral position
 track is sampled at ``v = offset + track_width / 2`` and the right one at
 ``v = offset - track_width / 2`` (the wheel paths, as :func:`iso8608`'s
 ``track_width`` makes two tracks), without it one track at ``v = offset``.
+The road is unrolled along the reference line: the travel distance is ``u``
+whatever the line's curvature (the models drive straight), and a grade or
+banking in the file is part of the heights.
 
 Every refusal is one :class:`~halfcar_mj.errors.ParameterError` line naming the
 file, the column or field, the value and what was expected.
