@@ -107,12 +107,16 @@ def _existing(path: Any, suffixes: tuple[str, ...] | None = None) -> Path:
 def _csv_columns(path: Path) -> tuple[tuple[str, ...], np.ndarray]:
     """The header names and the (rows, columns) numbers of a profile CSV file."""
     header, skip = None, 0
-    with path.open(encoding="utf-8") as f:
-        for number, line in enumerate(f, 1):
-            text = line.strip()
-            if text and not text.startswith("#"):
-                header, skip = tuple(name.strip() for name in text.split(",")), number
-                break
+    try:
+        with path.open(encoding="utf-8") as f:
+            for number, line in enumerate(f, 1):
+                text = line.strip()
+                if text and not text.startswith("#"):
+                    header, skip = tuple(name.strip() for name in text.split(",")), number
+                    break
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path}: not a UTF-8 text (CSV) file ({exc.reason} at byte "
+                             f"{exc.start}), expected a header {_EXPECTED}") from None
     if header is None:
         raise ParameterError(f"{path}: no header line, expected {_EXPECTED}")
     _check_columns(path, header)
@@ -122,7 +126,8 @@ def _csv_columns(path: Path) -> tuple[tuple[str, ...], np.ndarray]:
             data = np.loadtxt(path, delimiter=",", comments="#", skiprows=skip, ndmin=2,
                               dtype=np.float64)
     except ValueError as exc:
-        raise ParameterError(f"{path}: {exc} (expected {len(header)} numbers per row: "
+        text = " ".join(str(exc).split())  # numpy counts data rows from 0 here
+        raise ParameterError(f"{path}: {text} (expected {len(header)} numbers per row: "
                              f"{','.join(header)})") from None
     if data.size and data.shape[1] != len(header):
         raise ParameterError(f"{path}: rows have {data.shape[1]} numbers, expected "
@@ -166,14 +171,14 @@ def _check_table(path: Path, columns: dict[str, np.ndarray]) -> None:
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             i = int(bad[0])
-            where = f"row {i + 1}" if name == "s" else f"s = {s[i]:g} m (row {i + 1})"
+            where = f"data row {i + 1}" if name == "s" else f"s = {s[i]:g} m (data row {i + 1})"
             raise ParameterError(f"{path}: {name} is {_checks.show(values[i])} at {where}, "
                                  f"expected a finite number in m")
     step = np.diff(s)
     if np.any(step <= 0.0):
         i = int(np.flatnonzero(step <= 0.0)[0]) + 1
         raise ParameterError(f"{path}: s must increase from row to row, got s = {s[i]:g} m "
-                             f"at row {i + 1} after {s[i - 1]:g} m")
+                             f"at data row {i + 1} after {s[i - 1]:g} m")
 
 
 def _uniform(path: Path, s: np.ndarray) -> float:
@@ -184,7 +189,7 @@ def _uniform(path: Path, s: np.ndarray) -> float:
     if off[i] > SPACING_TOLERANCE * ds:
         raise ParameterError(
             f"{path}: s must be uniformly spaced (within {SPACING_TOLERANCE:g} of a "
-            f"{ds:.6g} m cell), got s = {s[i]:.9g} m at row {i + 1}, {off[i]:.3g} m off "
+            f"{ds:.6g} m cell), got s = {s[i]:.9g} m at data row {i + 1}, {off[i]:.3g} m off "
             f"the grid; set the option ds to resample it linearly"
         )
     return ds

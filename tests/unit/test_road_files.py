@@ -133,7 +133,7 @@ def test_small_spacing_noise_is_uniform_but_beyond_tolerance_is_refused(tmp_path
     s_bad[4] += 0.003  # 3 % of a cell
     rows = "".join(f"{float(v)!r},{float(v)!r}\n" for v in s_bad)  # z = s
     path = _write(tmp_path / "bad.csv", "s,z\n" + rows)
-    text = _refused(r"bad\.csv: s must be uniformly spaced .* s = 0\.403 m at row 5",
+    text = _refused(r"bad\.csv: s must be uniformly spaced .* s = 0\.403 m at data row 5",
                     road.read_profile, path)
     assert "ds" in text
     resampled = road.read_profile(path, ds=0.05)
@@ -153,12 +153,12 @@ def test_small_spacing_noise_is_uniform_but_beyond_tolerance_is_refused(tmp_path
         ("width.csv", "s,z\n0,0,1\n1,0,1\n", r"width\.csv: .*(expected 2 numbers|rows have 3)"),
         ("text.csv", "s,z\n0,0\n1,abc\n", r"text\.csv: .*abc.*expected 2 numbers per row: s,z"),
         ("back.csv", "s,z\n0,0\n1,0\n0.5,0\n",
-         r"back\.csv: s must increase from row to row, got s = 0\.5 m at row 3 after 1 m"),
-        ("same.csv", "s,z\n0,0\n1,0\n1,0\n", r"same\.csv: s must increase .*s = 1 m at row 3"),
+         r"back\.csv: s must increase from row to row, got s = 0\.5 m at data row 3 after 1 m"),
+        ("same.csv", "s,z\n0,0\n1,0\n1,0\n", r"same\.csv: s must increase .*s = 1 m at data row 3"),
         ("nan.csv", "s,z_left,z_right\n0,0,0\n1,0,nan\n2,0,0\n",
-         r"nan\.csv: z_right is nan at s = 1 m \(row 2\), expected a finite number in m"),
+         r"nan\.csv: z_right is nan at s = 1 m \(data row 2\), expected a finite number in m"),
         ("inf.csv", "s,z\n0,0\ninf,0\n",
-         r"inf\.csv: s is inf at row 2, expected a finite number in m"),
+         r"inf\.csv: s is inf at data row 2, expected a finite number in m"),
     ],
 )
 def test_bad_csv_files_are_refused_in_one_line(tmp_path, name, text, pattern) -> None:
@@ -173,9 +173,13 @@ def test_bad_npz_files_are_refused_in_one_line(tmp_path) -> None:
     _refused(r"len\.npz: array z must have the length of s \(3\), got 4",
              road.read_profile, tmp_path / "len.npz")
     np.savez(tmp_path / "nan.npz", s=np.arange(3.0), z=np.array([0.0, np.nan, 0.0]))
-    _refused(r"nan\.npz: z is nan at s = 1 m \(row 2\)", road.read_profile, tmp_path / "nan.npz")
+    _refused(r"nan\.npz: z is nan at s = 1 m \(data row 2\)", road.read_profile,
+             tmp_path / "nan.npz")
     _write(tmp_path / "junk.npz", "not a zip")
     _refused(r"junk\.npz: not a readable \.npz file", road.read_profile, tmp_path / "junk.npz")
+    (tmp_path / "binary.csv").write_bytes(b"\xff\xfe\x00garbage")
+    _refused(r"binary\.csv: not a UTF-8 text \(CSV\) file", road.read_profile,
+             tmp_path / "binary.csv")
 
 
 def test_missing_file_wrong_suffix_and_bad_ds(tmp_path) -> None:
