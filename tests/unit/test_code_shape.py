@@ -28,6 +28,8 @@ MANY_PARAMETERS: dict[str, str] = {
     "envs/suspension.py:make_config": "keyword options mirror the env's keyword arguments",
     "frequency.py:bode": "keyword options mirror `halfcar bode`'s (tested in test_grammar)",
     "engine/plan.py:resolve_args": "simulate's options one to one (simulate_many's run keys)",
+    "road/generators.py:chirp": "keyword options mirror a scenario's [road] table",
+    "road/iso.py:iso8608": "keyword options mirror a scenario's [road] table",
     # numba kernels: njit functions take arrays one by one (numba takes no dataclass), and
     # the compiled loop must not box or unbox a container per call.
     **{
@@ -53,9 +55,6 @@ PENDING: set[str] = {
     "controllers/preview.py:PreviewLQR.__init__",  # line 149: 10 parameters (limit 8)
     "envs/suspension.py",  # module has 837 lines (limit 800)
     "envs/suspension.py:_reward_terms",  # line 388: 16 parameters (limit 8)
-    "road.py",  # module has 1189 lines (limit 800)
-    "road.py:chirp",  # line 803: 9 parameters (limit 8)
-    "road.py:iso8608",  # line 989: 10 parameters (limit 8)
     "scenario.py:parse_scenario",  # line 465: 85 lines of code (limit 80)
     "sweep/cluster.py:run_sweep",  # line 230: 84 lines of code (limit 80)
     "sweep/cluster.py:_run_in_process",  # line 361: 10 parameters (limit 8)
