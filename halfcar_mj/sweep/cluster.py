@@ -9,12 +9,15 @@ import logging
 import math
 import os
 import signal
+import sqlite3
 import threading
 import time
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 from halfcar_mj._progress import progress, status
 from halfcar_mj.errors import HalfcarError
@@ -269,10 +272,9 @@ def run_sweep(sweep, db, *, workers: int | None = None, scheduler: str | None = 
         the first submission), ``workers``, ``new_definition`` (the sweep's
         definition was stored by this call).
     """
-    from distributed import as_completed
-
     if isinstance(sweep, (str, Path)):
         sweep = load_sweep(sweep)
+    definition: Sweep | SimpleNamespace
     if isinstance(sweep, Sweep):
         batch = batch or sweep.batch_size
         desc, definition, hint = sweep.name, sweep, sweep.n_runs
@@ -281,95 +283,146 @@ def run_sweep(sweep, db, *, workers: int | None = None, scheduler: str | None = 
         listed = list(sweep)
         desc, definition, hint = "sweep", _specs_definition(listed), len(listed)
         specs = iter(listed)
-    stats = {"total": 0, "skipped": 0, "ok": 0, "failed": 0, "lost": 0, "seconds": 0.0,
-             "workers": 0, "new_definition": False}
+    stats: dict[str, Any] = {"total": 0, "skipped": 0, "ok": 0, "failed": 0, "lost": 0,
+                             "seconds": 0.0, "workers": 0, "new_definition": False}
     cluster = owned = None
     with store.writer_lock(db):
         con = store.connect(db)
         try:
             stats["new_definition"] = store.record_sweep(con, definition, add)
-            h = definition.definition_hash
             done = store.stored_keys(con)
-            skipped: list[str] = []
-
-            def todo_specs() -> Iterator[dict]:
-                for s in specs:
-                    stats["total"] += 1
-                    if s["key"] not in done:
-                        yield s
-                        continue
-                    stats["skipped"] += 1
-                    skipped.append(s["key"])
-                    if len(skipped) >= _LINK_CHUNK:
-                        store.link(con, h, skipped)
-                        skipped.clear()
-
-            todo = todo_specs()
-            head = list(itertools.islice(todo, 4096))
-            if not head:
-                store.link(con, h, skipped)
+            work = _Work(con, definition.definition_hash, stats, desc, quiet)
+            work.todo = work.unstored(specs, done)
+            work.head = list(itertools.islice(work.todo, 4096))
+            if not work.head:
+                store.link(con, work.sweep_hash, work.skipped)
                 return stats
+            work.total = max(hint - stats["skipped"], len(work.head))
             if client is None and not scheduler and workers == 0:
-                return _run_in_process(stats, con, h, skipped, head, todo, hint, desc, quiet,
-                                       batch)
+                size = batch_size(work.head, 1, batch, total=hint)
+                return work.store_all(lambda bar: map(run_batch, work.batches(size)))
             if client is None:
-                if scheduler:
-                    with status(f"connecting to the Dask scheduler at {scheduler}", quiet):
-                        client = owned = _remote_client(scheduler)
-                else:
-                    n = workers if workers is not None else (os.cpu_count() or 2)
-                    n, warning = cap_workers(n)
-                    if warning:
-                        warnings.warn(warning, stacklevel=2)
-                    cluster, client = local_cluster(n, quiet)
-                    owned = client
+                cluster, client = _connect(workers, scheduler, quiet)
+                owned = client
             check_workers(client)
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
             stats["workers"] = n_workers
-            size = batch_size(head, n_workers, batch, total=hint - len(done))
-            batches = _batches(itertools.chain(head, todo), size)
-            t0 = time.perf_counter()
-            pending = as_completed()
-            for b in itertools.islice(batches, 3 * n_workers):
-                pending.add(client.submit(run_batch, b, pure=False))
-            with progress(max(hint - stats["skipped"], len(head)), desc, "run", quiet) as bar:
-                for fut in pending:
-                    try:
-                        rows = fut.result()
-                    except Exception as exc:  # noqa: BLE001 - a worker died: report, go on
-                        stats["lost"] += 1
-                        bar.write(f"a batch was lost ({one_line(exc)}); rerun the sweep to "
-                                  f"retry its runs")
-                        rows = []
-                    finally:
-                        fut.release()
-                    nxt = next(batches, None)
-                    if nxt is not None:
-                        pending.add(client.submit(run_batch, nxt, pure=False))
-                    for r in store.store_rows(con, rows, h):
-                        stats[r["status"]] += 1
-                    bar.update(len(rows))
-                    bar.set_postfix(failed=stats["failed"], refresh=False)
-            store.link(con, h, skipped)
-            stats["seconds"] = time.perf_counter() - t0
-            return stats
+            size = batch_size(work.head, n_workers, batch, total=hint - len(done))
+            batches = work.batches(size)
+            return work.store_all(
+                lambda bar: _on_dask(client, batches, 3 * n_workers, stats, bar))
         finally:
             con.close()
             close_quietly(owned, cluster)
 
 
-def _run_in_process(stats, con, h, skipped, head, todo, hint, desc, quiet, batch) -> dict:
-    """The rest of :func:`run_sweep` for ``workers = 0``: every batch in this process."""
-    stats["workers"] = 0
-    size = batch_size(head, 1, batch, total=hint)
-    t0 = time.perf_counter()
-    with progress(max(hint - stats["skipped"], len(head)), desc, "run", quiet) as bar:
-        for b in _batches(itertools.chain(head, todo), size):
-            rows = run_batch(b)
-            for r in store.store_rows(con, rows, h):
-                stats[r["status"]] += 1
-            bar.update(len(rows))
-            bar.set_postfix(failed=stats["failed"], refresh=False)
-    store.link(con, h, skipped)
-    stats["seconds"] = time.perf_counter() - t0
-    return stats
+def _connect(workers: int | None, scheduler: str | None, quiet: bool):
+    """``(cluster, client)`` of :func:`run_sweep`: a remote scheduler's or a local cluster."""
+    if scheduler:
+        with status(f"connecting to the Dask scheduler at {scheduler}", quiet):
+            return None, _remote_client(scheduler)
+    n = workers if workers is not None else (os.cpu_count() or 2)
+    n, warning = cap_workers(n)
+    if warning:
+        warnings.warn(warning, stacklevel=3)
+    return local_cluster(n, quiet)
+
+
+def _on_dask(client, batches: Iterator[list[dict]], ahead: int, stats: dict[str, Any],
+             bar) -> Iterator[list[dict]]:
+    """The rows of each batch, run on Dask with ``ahead`` batches in flight, as they finish.
+
+    A batch that does not come back (a worker died) counts in ``stats["lost"]``, is
+    reported on the progress bar and yields no rows.
+    """
+    # distributed (Dask) costs ~1 s to import and is kept out of `import halfcar_mj`.
+    from distributed import as_completed
+
+    pending = as_completed()
+    for b in itertools.islice(batches, ahead):
+        pending.add(client.submit(run_batch, b, pure=False))
+    for fut in pending:
+        try:
+            rows = fut.result()
+        except Exception as exc:  # noqa: BLE001 - a worker died: report, go on
+            stats["lost"] += 1
+            bar.write(f"a batch was lost ({one_line(exc)}); rerun the sweep to "
+                      f"retry its runs")
+            rows = []
+        finally:
+            fut.release()
+        nxt = next(batches, None)
+        if nxt is not None:
+            pending.add(client.submit(run_batch, nxt, pure=False))
+        yield rows
+
+
+@dataclass
+class _Work:
+    """What one :func:`run_sweep` call has to do, and the bookkeeping of what it did.
+
+    Attributes
+    ----------
+    con : sqlite3.Connection
+        The open results file (under the writer's lock).
+    sweep_hash : str
+        Definition hash of the sweep (its runs are linked to it).
+    stats : dict
+        The counts returned by :func:`run_sweep`, updated in place.
+    desc : str
+        Label of the progress bar.
+    quiet : bool
+        No progress bar.
+    skipped : list of str
+        Keys of stored runs not linked to the sweep yet.
+    head : list of dict
+        The first specs to run (they size the batches).
+    todo : iterator of dict
+        The specs to run after ``head``.
+    total : int
+        Length of the progress bar (runs).
+    """
+
+    con: sqlite3.Connection
+    sweep_hash: str
+    stats: dict[str, Any]
+    desc: str
+    quiet: bool
+    skipped: list[str] = field(default_factory=list)
+    head: list[dict] = field(default_factory=list)
+    todo: Iterator[dict] = field(default_factory=lambda: iter(()))
+    total: int = 0
+
+    def unstored(self, specs: Iterator[dict], done: set[str]) -> Iterator[dict]:
+        """The specs whose runs are not in the file; the others are counted and linked."""
+        for s in specs:
+            self.stats["total"] += 1
+            if s["key"] not in done:
+                yield s
+                continue
+            self.stats["skipped"] += 1
+            self.skipped.append(s["key"])
+            if len(self.skipped) >= _LINK_CHUNK:
+                store.link(self.con, self.sweep_hash, self.skipped)
+                self.skipped.clear()
+
+    def batches(self, size: int) -> Iterator[list[dict]]:
+        """``head`` then ``todo``, ``size`` specs at a time."""
+        return _batches(itertools.chain(self.head, self.todo), size)
+
+    def store_all(self, results: Callable[[Any], Iterator[list[dict]]]) -> dict[str, Any]:
+        """Store the rows of every batch as it comes, with a progress bar; return the stats.
+
+        ``results(bar)`` yields each batch's rows (the bar to write messages on); the
+        wall time counts from its first batch, the skipped runs are linked at the end.
+        """
+        t0 = time.perf_counter()
+        with progress(self.total, self.desc, "run", self.quiet) as bar:
+            for rows in results(bar):
+                for r in store.store_rows(self.con, rows, self.sweep_hash):
+                    self.stats[r["status"]] += 1
+                bar.update(len(rows))
+                bar.set_postfix(failed=self.stats["failed"], refresh=False)
+        store.link(self.con, self.sweep_hash, self.skipped)
+        self.stats["seconds"] = time.perf_counter() - t0
+        return self.stats
