@@ -64,6 +64,9 @@ NOISE_FLOOR: dict[str, float] = {"cost units": 1e-12, "m": 1e-6, "rad": 1e-6, "N
 HOLDS = "holds"
 FAILS = "does not hold"
 NOT_EVALUATED = "n/a"
+#: Label of the tuned fuzzy run that ``compare(tuned=True)`` adds (its claims are judged
+#: apart); also :data:`halfcar_mj.compare.run.TUNED_LABEL`.
+TUNED_LABEL = "fuzzy-tuned"
 
 
 @dataclass(frozen=True)

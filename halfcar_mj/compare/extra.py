@@ -16,6 +16,8 @@ import math
 
 import numpy as np
 
+from halfcar_mj import cost, metrics
+
 __all__ = ["extra_metrics", "event_time", "EXTRA_UNITS", "EXTRA_DESCRIPTIONS",
            "INITIAL_WINDOW", "SETTLING_DWELL", "SETTLING_FLOOR"]
 
@@ -85,8 +87,6 @@ def event_time(result) -> float:
 
 def _settling(t: np.ndarray, y: np.ndarray, floor: float) -> float:
     """Record-only 2 % settling time with the dwell rule (inf if not shown settled)."""
-    from halfcar_mj import metrics
-
     if len(t) < 2:
         return math.inf
     ts = metrics.settling_time(t, y, atol=floor)
@@ -116,15 +116,12 @@ def extra_metrics(result, Q, R) -> dict[str, float]:
         times (s, from this record; inf when it does not show them) and
         actuator forces (N).
     """
+    # scipy.integrate costs ~0.6 s to import; only compare's extra metrics use it.
     from scipy import integrate
-
-    from halfcar_mj import metrics
 
     t = result.t
     t_ev = event_time(result)
     k = int(np.searchsorted(t, t_ev))
-    from halfcar_mj import cost
-
     integrand = metrics.cost_integrand(cost.cost_vector(result), result.u, Q, R)
     j_before = float(integrate.trapezoid(integrand[: k + 1], t[: k + 1])) if k > 0 else 0.0
     j_after = float(integrate.trapezoid(integrand[k:], t[k:])) if k < len(t) - 1 else 0.0

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from halfcar_mj import _io, _table
+from halfcar_mj.simulate import simulate
 
 __all__ = ["BETAS", "HinfRow", "reproduce", "write"]
 
@@ -81,8 +82,8 @@ def reproduce(scenario: str = "quarter-bump", betas=BETAS) -> list[HinfRow]:
     list of HinfRow
         Passive first.
     """
+    # controllers.hinf imports python-control and slycot (~1.5 s) at module top.
     from halfcar_mj.controllers.hinf import MATHWORKS_GAMMA
-    from halfcar_mj.simulate import simulate
 
     rows = [_row("passive", simulate("passive", scenario))]
     for beta in betas:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from halfcar_mj import _figure, cost
+from halfcar_mj import _figure, cost, metrics
 
 __all__ = ["PLOT_FILES", "road_figure", "motion_figure", "forces_figure", "cost_figure",
            "write_plots"]
@@ -139,9 +139,8 @@ def cost_figure(results: dict, Q, R, j_unit: str = "cost units"):
     j_unit : str
         Unit of J for the axis label.
     """
+    # scipy.integrate costs ~0.6 s to import; only this figure uses it.
     from scipy import integrate
-
-    from halfcar_mj import metrics
 
     fig, (a1, a2) = _figure.figure(2, height=6.5)
     drawn = []

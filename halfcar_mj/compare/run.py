@@ -21,16 +21,22 @@ from typing import Any
 import numpy as np
 
 from halfcar_mj import _checks
+from halfcar_mj import metrics as M
 from halfcar_mj.compare import claims as C
+from halfcar_mj.compare.claims import TUNED_LABEL
 from halfcar_mj.compare.extra import extra_metrics
+from halfcar_mj.compare.write import POSTER_FILE, write_report
+from halfcar_mj.controllers import CONTROLLERS, make
 from halfcar_mj.errors import ParameterError
+from halfcar_mj.modal import modal_analysis
+from halfcar_mj.scenario import load_scenario
+from halfcar_mj.simulate import simulate
+from halfcar_mj.tune import tune_fuzzy
 
 __all__ = ["Comparison", "compare", "DEFAULT_CONTROLLERS", "TUNED_LABEL", "render_video"]
 
 #: Controllers of ``halfcar compare`` by default.
 DEFAULT_CONTROLLERS: tuple[str, ...] = ("passive", "fuzzy", "lqr", "skyhook")
-#: Label of the tuned fuzzy run added by ``tuned=True``.
-TUNED_LABEL = "fuzzy-tuned"
 
 
 @dataclass(frozen=True)
@@ -101,8 +107,8 @@ def render_video(results: dict, path: Path, video) -> Path:
     -------
     Path
     """
+    # render loads matplotlib and mediapy (~1 s): only a report with a video needs them.
     from halfcar_mj import render
-    from halfcar_mj.compare.write import POSTER_FILE
 
     runs = list(results.values())
     render.poster(runs, path.with_name(POSTER_FILE), video, labels=list(results))
@@ -110,8 +116,6 @@ def render_video(results: dict, path: Path, video) -> Path:
 
 
 def _names(controllers) -> list[str]:
-    from halfcar_mj.controllers import CONTROLLERS
-
     raw = controllers.split(",") if isinstance(controllers, str) else list(controllers)
     if not all(isinstance(c, str) for c in raw):
         raise ParameterError(f"controllers must be controller names, got {_checks.show(raw)}")
@@ -172,12 +176,6 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: b
     -------
     Comparison
     """
-    from halfcar_mj import metrics as M
-    from halfcar_mj.controllers import make
-    from halfcar_mj.modal import modal_analysis
-    from halfcar_mj.scenario import load_scenario
-    from halfcar_mj.simulate import simulate
-
     t_start = time.perf_counter()
     names = _names(controllers)
     tuned = _checks.boolean("tuned", tuned)
@@ -188,8 +186,6 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: b
     results = {name: simulate(name, sc) for name in names}
     tuning = None
     if tuned:
-        from halfcar_mj.tune import tune_fuzzy
-
         tuning = tune_fuzzy(sc, maxiter=tune_maxiter)
         r = simulate("fuzzy", sc, controller_options=tuning["tuned"]["options"])
         results[TUNED_LABEL] = dataclasses.replace(r, controller=TUNED_LABEL)
@@ -207,8 +203,6 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: b
                       tuning=tuning, lqr_x0_cost=lqr_x0, Q=Q, R=R)
     files: dict = {}
     if out is not None:
-        from halfcar_mj.compare.write import write_report
-
         render = None if video is None else (lambda path: render_video(results, path, video))
         files = write_report(data, Path(out), render)
     return dataclasses.replace(data, files=files, seconds=time.perf_counter() - t_start)

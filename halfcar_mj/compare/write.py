@@ -34,6 +34,7 @@ import numpy as np
 
 from halfcar_mj import _io, _table
 from halfcar_mj.compare import claims as C
+from halfcar_mj.compare.claims import TUNED_LABEL
 from halfcar_mj.compare.extra import (
     EXTRA_DESCRIPTIONS,
     EXTRA_UNITS,
@@ -43,6 +44,8 @@ from halfcar_mj.compare.extra import (
 )
 from halfcar_mj.compare.plots import PLOT_FILES, write_plots
 from halfcar_mj.errors import HalfcarError
+from halfcar_mj.metrics import metric_descriptions, metric_units
+from halfcar_mj.scenario import first_event
 from halfcar_mj.vehicles import layout
 
 __all__ = ["CSV_COLUMNS", "CSV_UNITS", "VIDEO_FILE", "REPORT_FILES", "write_csv",
@@ -153,9 +156,6 @@ def metrics_json(data, files: list[str] | None = None) -> dict:
     -------
     dict
     """
-    from halfcar_mj.compare.run import TUNED_LABEL
-    from halfcar_mj.metrics import metric_units
-
     sc = data.scenario
     first = next(iter(data.results.values()))
     runs = {}
@@ -223,31 +223,7 @@ def assumptions(sc, results: dict) -> list[tuple[str, str]]:
     -------
     list of (str, str)
     """
-    rows: list[tuple[str, str]] = []
-    road = dict(sc.road_spec)
-    kind = road.pop("kind")
-    t_ev = event_time(next(iter(results.values())))
-    meets = f"the front wheel meets it at t = {t_ev:.2f} s"
-    first = f"first feature under the front wheel at t = {t_ev:.2f} s"
-    if kind == "flat":
-        meets = first = "no road event (a flat road, as the scenario asks)"
-    elif not _event_in_run(sc):
-        from halfcar_mj.scenario import first_event
-
-        ev = first_event(sc)
-        when = (f"at t = {ev.time:.2f} s" if math.isfinite(ev.time) else
-                "never (speed 0)" if math.isfinite(ev.distance) else "never")
-        meets = first = (f"the run ends at {sc.duration:g} s before any wheel meets it "
-                         f"(the first would {when}): this run shows no road response")
-    if kind == "bump":
-        rows.append(("speed bump", (
-            f"{road.get('shape', 'cosine')} bump, height {road.get('amplitude', 0.1):g} m, "
-            f"length {road.get('bump_length', 3.0):g} m, starting {road.get('start', 20.0):g} m "
-            f"along the road; {meets}"
-        )))
-    else:
-        opts = ", ".join(f"{k} = {v}" for k, v in road.items())
-        rows.append(("road", f"{kind} ({opts}); {first}" if opts else f"{kind}; {first}"))
+    rows = _road_rows(sc, results)
     rows.append(("speed", f"{sc.speed:g} m/s ({3.6 * sc.speed:g} km/h), constant"))
     rows.append(("vehicle type", f"{sc.vehicle_name} car ({type(sc.vehicle).__name__})"))
     rows.append(("initial error", _initial_error(sc)))
@@ -261,36 +237,7 @@ def assumptions(sc, results: dict) -> list[tuple[str, str]]:
     rows.append(("cost convention", "J = integral (x'Qx + u'Ru) dt without eq. (16)'s 1/2 and "
                                     "without the terminal term (our J / 2 is the paper's)"))
     for label, r in results.items():
-        s = r.controller_settings
-        if label == "lqr" or r.controller == "lqr":
-            same = list(s.get("x_max", [])) == list(sc.x_max) and \
-                list(s.get("u_max", [])) == list(sc.u_max)
-            rows.append((f"{label}: weights", (
-                f"x_max = {s.get('x_max')}, u_max = {s.get('u_max')} N "
-                f"({'the same as' if same else 'different from'} the cost's); infinite-horizon "
-                "gain from the algebraic Riccati equation (19)"
-            )))
-        elif label.startswith("fuzzy"):
-            fis = s.get("fis", {})
-            what = ("the body-corner displacement z_sf / z_sr and velocity x5 / x6"
-                    if s.get("error") == "corner" else
-                    "the suspension deflection x1 / x2 and its rate")
-            rows.append((f"{label}: what e is", f"error = {s.get('error')!r}: e, de are {what}"))
-            rows.append((f"{label}: scaling gains", (
-                f"e_scale = {s.get('e_scale'):.4g} m, de_scale = {s.get('de_scale'):.4g} m/s, "
-                f"force_scale = {s.get('force_scale'):.4g} N"
-            )))
-            if fis:
-                rows.append((f"{label}: membership functions", (
-                    f"Gaussian, inputs centred {_short(fis.get('input_centers'))} with sigma "
-                    f"{_short(fis.get('input_sigma'))}; output centred "
-                    f"{_short(fis.get('output_centers'))} with sigma "
-                    f"{_short(fis.get('output_sigma'))} (normalised units); "
-                    f"{fis.get('n_input')} / {fis.get('n_output')} universe points; rules "
-                    "u = -(i + j) (Table 1 of section 3.1), min / max, centroid"
-                )))
-        elif label == "skyhook":
-            rows.append(("skyhook (not in the paper)", f"c_sky = {s.get('c_sky'):g} N s/m"))
+        rows += _controller_rows(sc, label, r)
     dt = sc.model.timestep
     rate = sc.control_dt if sc.control_dt is not None else dt
     rows.append(("control rate", f"every {rate * 1e3:g} ms ({1.0 / rate:g} Hz), zero-order hold"))
@@ -310,6 +257,70 @@ def assumptions(sc, results: dict) -> list[tuple[str, str]]:
     diff = {k: val for k, val in v.to_dict().items() if ref[k] != val}
     rows.append(("vehicle", "the defaults of " + type(v).__name__ + " (see its docstring)"
                  + (f", except {diff}" if diff else "")))
+    return rows
+
+
+def _road_rows(sc, results: dict) -> list[tuple[str, str]]:
+    """The road row of :func:`assumptions`: the road and when the front wheel meets it."""
+    rows: list[tuple[str, str]] = []
+    road = dict(sc.road_spec)
+    kind = road.pop("kind")
+    t_ev = event_time(next(iter(results.values())))
+    meets = f"the front wheel meets it at t = {t_ev:.2f} s"
+    first = f"first feature under the front wheel at t = {t_ev:.2f} s"
+    if kind == "flat":
+        meets = first = "no road event (a flat road, as the scenario asks)"
+    elif not _event_in_run(sc):
+        ev = first_event(sc)
+        when = (f"at t = {ev.time:.2f} s" if math.isfinite(ev.time) else
+                "never (speed 0)" if math.isfinite(ev.distance) else "never")
+        meets = first = (f"the run ends at {sc.duration:g} s before any wheel meets it "
+                         f"(the first would {when}): this run shows no road response")
+    if kind == "bump":
+        rows.append(("speed bump", (
+            f"{road.get('shape', 'cosine')} bump, height {road.get('amplitude', 0.1):g} m, "
+            f"length {road.get('bump_length', 3.0):g} m, starting {road.get('start', 20.0):g} m "
+            f"along the road; {meets}"
+        )))
+    else:
+        opts = ", ".join(f"{k} = {v}" for k, v in road.items())
+        rows.append(("road", f"{kind} ({opts}); {first}" if opts else f"{kind}; {first}"))
+    return rows
+
+
+def _controller_rows(sc, label: str, r) -> list[tuple[str, str]]:
+    """The rows of :func:`assumptions` on one run's controller (its weights, gains, MFs)."""
+    rows: list[tuple[str, str]] = []
+    s = r.controller_settings
+    if label == "lqr" or r.controller == "lqr":
+        same = list(s.get("x_max", [])) == list(sc.x_max) and \
+            list(s.get("u_max", [])) == list(sc.u_max)
+        rows.append((f"{label}: weights", (
+            f"x_max = {s.get('x_max')}, u_max = {s.get('u_max')} N "
+            f"({'the same as' if same else 'different from'} the cost's); infinite-horizon "
+            "gain from the algebraic Riccati equation (19)"
+        )))
+    elif label.startswith("fuzzy"):
+        fis = s.get("fis", {})
+        what = ("the body-corner displacement z_sf / z_sr and velocity x5 / x6"
+                if s.get("error") == "corner" else
+                "the suspension deflection x1 / x2 and its rate")
+        rows.append((f"{label}: what e is", f"error = {s.get('error')!r}: e, de are {what}"))
+        rows.append((f"{label}: scaling gains", (
+            f"e_scale = {s.get('e_scale'):.4g} m, de_scale = {s.get('de_scale'):.4g} m/s, "
+            f"force_scale = {s.get('force_scale'):.4g} N"
+        )))
+        if fis:
+            rows.append((f"{label}: membership functions", (
+                f"Gaussian, inputs centred {_short(fis.get('input_centers'))} with sigma "
+                f"{_short(fis.get('input_sigma'))}; output centred "
+                f"{_short(fis.get('output_centers'))} with sigma "
+                f"{_short(fis.get('output_sigma'))} (normalised units); "
+                f"{fis.get('n_input')} / {fis.get('n_output')} universe points; rules "
+                "u = -(i + j) (Table 1 of section 3.1), min / max, centroid"
+            )))
+    elif label == "skyhook":
+        rows.append(("skyhook (not in the paper)", f"c_sky = {s.get('c_sky'):g} N s/m"))
     return rows
 
 
@@ -375,8 +386,6 @@ def _event_in_run(sc) -> bool:
     """True when a wheel meets a road event within the run (never on a flat road)."""
     if sc.road_spec.get("kind") == "flat":
         return False
-    from halfcar_mj.scenario import first_event
-
     return first_event(sc).time <= sc.duration
 
 
@@ -451,8 +460,6 @@ def report_md(data, files: dict[str, str], video: str | None = None,
     -------
     str
     """
-    from halfcar_mj.metrics import metric_descriptions, metric_units
-
     sc = data.scenario
     lay = next(iter(data.results.values())).layout
     units, descriptions = metric_units(lay), metric_descriptions(lay)
