@@ -11,14 +11,18 @@ SQLite store unchanged.
 from __future__ import annotations
 
 import hashlib
-import os
-import socket
 import time
 from collections import OrderedDict
-from datetime import UTC, datetime
 
+from halfcar_mj import metrics, road
+from halfcar_mj.controllers import make
+from halfcar_mj.model import ModelOptions
+from halfcar_mj.params import params_class
+from halfcar_mj.scenario import Scenario
+from halfcar_mj.simulate import simulate
 from halfcar_mj.sweep.spec import canonical
-from halfcar_mj.sweep.worker import one_line
+from halfcar_mj.sweep.worker import Outcome, one_line, result_row, summarise, worker_name
+from halfcar_mj.vehicles import layout
 
 _CONTROLLERS: OrderedDict = OrderedDict()
 _LABELS = ("league", "key")
@@ -37,11 +41,6 @@ def spec_key(spec: dict) -> str:
 
 
 def _scenario(spec: dict):
-    from halfcar_mj.model import ModelOptions
-    from halfcar_mj.params import params_class
-    from halfcar_mj.scenario import Scenario
-    from halfcar_mj.vehicles import layout
-
     params = params_class(spec["vehicle"]).from_dict(spec["params"])
     lay = layout(params)
     return Scenario(name=f"league-{spec['vehicle']}", vehicle=params,
@@ -57,10 +56,6 @@ _PENDING_SAMPLES = 250_000
 
 def _simulate(spec: dict):
     """Run one league spec: its SimResult and its metric weights (W, R)."""
-    from halfcar_mj import road
-    from halfcar_mj.controllers import make
-    from halfcar_mj.simulate import simulate
-
     sc = _scenario(spec)
     ckey = canonical([spec["vehicle"], spec["params"], spec["controller"],
                       spec["controller_options"]])
@@ -92,37 +87,25 @@ def run_case(spec: dict) -> dict[str, float]:
     spec : dict
         A league run spec.
     """
-    from halfcar_mj.metrics import summary
-
     res, weights = _simulate(spec)
-    return summary(res, *weights)
+    return metrics.summary(res, *weights)
 
 
-def _summarise(pending: list, outcome: dict) -> None:
+def _summarise(pending: list, outcome: dict[int, Outcome]) -> None:
     """Summaries of the pending (index, result, weights, seconds, cpu) runs, into ``outcome``.
 
     One :func:`halfcar_mj.metrics.summaries` call for all (its time shared
     among them); if it refuses, each run is summarised alone and a run whose
-    summary fails gets that one-line error.
+    summary fails gets that one-line error (:func:`halfcar_mj.sweep.worker.summarise`).
     """
-    from halfcar_mj.metrics import summaries, summary
-
     if not pending:
         return
     t0, c0 = time.perf_counter(), time.process_time()
-    try:
-        found = [(m, None) for m in summaries([p[1] for p in pending], [p[2] for p in pending])]
-    except Exception:  # noqa: BLE001 - one result refuses: summarise each alone
-        found = []
-        for _, res, weights, _, _ in pending:
-            try:
-                found.append((summary(res, *weights), None))
-            except Exception as exc:  # noqa: BLE001 - every failure is data here
-                found.append((None, one_line(exc)))
+    found = summarise([p[1] for p in pending], [p[2] for p in pending])
     wall = (time.perf_counter() - t0) / len(pending)
     cpu = (time.process_time() - c0) / len(pending)
-    for (i, _, _, seconds, cpu_s), (metrics, error) in zip(pending, found, strict=True):
-        outcome[i] = ("ok" if error is None else "failed", metrics, error, seconds + wall,
+    for (i, _, _, seconds, cpu_s), (values, error) in zip(pending, found, strict=True):
+        outcome[i] = ("ok" if error is None else "failed", values, error, seconds + wall,
                       cpu_s + cpu)
     pending.clear()
 
@@ -143,8 +126,8 @@ def run_batch(specs: list[dict]) -> list[dict]:
     specs : list of dict
         League run specs (with ``key``).
     """
-    worker = f"{socket.gethostname()}:{os.getpid()}"
-    outcome: dict[int, tuple] = {}  # index -> (status, metrics, error, seconds, cpu)
+    worker = worker_name()
+    outcome: dict[int, Outcome] = {}
     pending: list[tuple] = []
     held = 0
     for i, spec in enumerate(specs):
@@ -161,14 +144,5 @@ def run_batch(specs: list[dict]) -> list[dict]:
             _summarise(pending, outcome)
             held = 0
     _summarise(pending, outcome)
-    rows = []
-    for i, spec in enumerate(specs):
-        status, metrics, error, seconds, cpu = outcome[i]
-        rows.append({
-            "key": spec["key"], "status": status, "controller": spec["controller"],
-            "spec": spec, "metrics": metrics, "error": error,
-            "seconds": seconds, "cpu_seconds": cpu,
-            "finished_at": datetime.now(UTC).isoformat(timespec="milliseconds"),
-            "sweep": spec.get("league", {}).get("name"), "case_id": None, "worker": worker,
-        })
-    return rows
+    return [result_row(spec, outcome[i], worker, spec.get("league", {}).get("name"), None)
+            for i, spec in enumerate(specs)]

@@ -6,10 +6,23 @@ import os
 import socket
 import time
 from collections import OrderedDict
+from collections.abc import Sequence
 from datetime import UTC, datetime
+from typing import Any
 
+import halfcar_mj
+from halfcar_mj import metrics, road
+from halfcar_mj.batch import RunFailure, simulate_many
+from halfcar_mj.controllers import make
+from halfcar_mj.engine.proof import EngineMismatch
+from halfcar_mj.errors import HalfcarError
 from halfcar_mj.params import params_class
+from halfcar_mj.scenario import parse_scenario
+from halfcar_mj.simulate import SimResult, simulate
 from halfcar_mj.sweep.spec import canonical
+
+#: A run's outcome: (status, metrics or None, one-line error or None, seconds, CPU seconds).
+Outcome = tuple[str, dict[str, float] | None, str | None, float, float]
 
 _SCENARIOS: OrderedDict = OrderedDict()
 _ROADS: OrderedDict = OrderedDict()
@@ -50,23 +63,17 @@ def _cached(cache: OrderedDict, key: str, build, size: int = 8):
 
 
 def _scenario_entry(sd: dict):
-    from halfcar_mj.scenario import parse_scenario
-
     data = {k: v for k, v in sd.items() if v is not None and k != "source"}
     sc = parse_scenario(data, source=f"<sweep scenario {sd.get('name', '')}>")
     return sc, sc.weights()
 
 
 def _road_from_spec(spec: dict):
-    from halfcar_mj import road
-
     opts = dict(spec)
     return road.make(opts.pop("kind"), **opts)
 
 
 def _make_controller(spec: dict):
-    from halfcar_mj.controllers import make
-
     return make(spec["controller"], make_vehicle(spec["design_params"], spec_vehicle(spec)),
                 **spec["controller_options"])
 
@@ -100,11 +107,8 @@ def run_spec(spec: dict) -> dict[str, float]:
     spec : dict
         A run spec (see :func:`halfcar_mj.sweep.expand`).
     """
-    from halfcar_mj.metrics import summary
-    from halfcar_mj.simulate import simulate
-
     run, weights = _prepare(spec)
-    return summary(simulate(**run, **_engine(spec)), *weights)
+    return metrics.summary(simulate(**run, **_engine(spec)), *weights)
 
 
 def _engine(spec: dict) -> dict:
@@ -128,6 +132,108 @@ def one_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
 
 
+def summarise(results: Sequence[SimResult], weights: Sequence[tuple]
+              ) -> list[tuple[dict[str, float] | None, str | None]]:
+    """``(metrics, error)`` of each result: one :func:`halfcar_mj.metrics.summaries` call.
+
+    If the batched call refuses, each result is summarised alone
+    (:func:`halfcar_mj.metrics.summary`); one whose summary fails gets ``None``
+    and its one-line error. Shared by the sweep's and the league's workers.
+
+    Parameters
+    ----------
+    results : sequence of SimResult
+        The runs.
+    weights : sequence of tuple
+        The ``(W, R)`` metric weights of each run.
+    """
+    try:
+        return [(m, None) for m in metrics.summaries(list(results), list(weights))]
+    except Exception:  # noqa: BLE001 - a result summary refuses: find it below
+        found: list[tuple[dict[str, float] | None, str | None]] = []
+        for res, w in zip(results, weights, strict=True):
+            try:
+                found.append((metrics.summary(res, *w), None))
+            except Exception as exc:  # noqa: BLE001 - every failure is data here
+                found.append((None, one_line(exc)))
+        return found
+
+
+def result_row(spec: dict, outcome: Outcome, worker: str, sweep: str | None,
+               case_id: int | None, **extra: Any) -> dict:
+    """One stored row (:data:`halfcar_mj.sweep.store.COLUMNS`) of a run, finished now.
+
+    Parameters
+    ----------
+    spec : dict
+        The run spec (with ``key`` and ``controller``).
+    outcome : tuple
+        ``(status, metrics, error, seconds, cpu_seconds)`` of the run.
+    worker : str
+        ``host:pid`` of the process that ran it.
+    sweep : str or None
+        The sweep (or league) name.
+    case_id : int or None
+        The case of the sweep.
+    **extra
+        Further columns (``engine``, ``engine_deviation``).
+    """
+    status, values, error, seconds, cpu = outcome
+    return {
+        "key": spec["key"], "status": status, "controller": spec["controller"],
+        "spec": spec, "metrics": values, "error": error,
+        "seconds": seconds, "cpu_seconds": cpu,
+        "finished_at": datetime.now(UTC).isoformat(timespec="milliseconds"),
+        "sweep": sweep, "case_id": case_id, "worker": worker, **extra,
+    }
+
+
+def worker_name() -> str:
+    """``host:pid`` of this process, the ``worker`` column of its rows."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _simulate_prepared(specs: list[dict], outcome: dict[int, Outcome | None]
+                       ) -> list[tuple[int, SimResult, tuple, tuple[float, float]]]:
+    """Prepare and run ``specs`` on one simulate_many; ``(index, result, weights, time)``.
+
+    A spec that cannot be prepared, or whose run fails, gets ``outcome[i] = None``
+    (it is run alone later). The time is the run's own preparation plus its share
+    of the batch, ``(seconds, cpu_seconds)``.
+    """
+    prepared: list[tuple[int, dict, tuple]] = []
+    spent: dict[int, tuple[float, float]] = {}
+    for i, spec in enumerate(specs):
+        t0, c0 = time.perf_counter(), time.process_time()
+        try:
+            run, weights = _prepare(spec)
+            prepared.append((i, run, weights))
+        except Exception:  # noqa: BLE001 - its error comes from run_spec below
+            outcome[i] = None
+        spent[i] = (time.perf_counter() - t0, time.process_time() - c0)
+    t0, c0 = time.perf_counter(), time.process_time()
+    engine = _engine(specs[0]) if specs else {}
+    # The re-checked runs of engine "auto" are drawn with a seed of the task's first key.
+    seed = int(specs[0]["key"][:8], 16) if specs else 0
+    results: list[SimResult | RunFailure | None]
+    try:
+        results = list(simulate_many([run for _, run, _ in prepared], threads=1, **engine,
+                                     recheck_seed=seed))
+    except EngineMismatch:  # an unproven linear number: the sweep fails, nothing is stored
+        raise
+    except HalfcarError:  # a run simulate refuses before its loop: every run alone
+        results = [None] * len(prepared)
+    n = max(1, len(prepared))
+    share = ((time.perf_counter() - t0) / n, (time.process_time() - c0) / n)
+    done = []  # the runs simulate_many finished
+    for (i, _, weights), res in zip(prepared, results):
+        if res is None or isinstance(res, RunFailure):
+            outcome[i] = None
+        else:
+            done.append((i, res, weights, (spent[i][0] + share[0], spent[i][1] + share[1])))
+    return done
+
+
 def run_batch(specs: list[dict]) -> list[dict]:
     """Run specs together on :func:`halfcar_mj.batch.simulate_many`; one row per spec.
 
@@ -147,92 +253,38 @@ def run_batch(specs: list[dict]) -> list[dict]:
     specs : list of dict
         Run specs (see :func:`halfcar_mj.sweep.expand`).
     """
-    from halfcar_mj.batch import RunFailure, simulate_many
-    from halfcar_mj.engine.proof import EngineMismatch
-    from halfcar_mj.errors import HalfcarError
-    from halfcar_mj.metrics import summaries, summary
-
-    worker = f"{socket.gethostname()}:{os.getpid()}"
-    outcome: dict[int, tuple] = {}  # index -> (status, metrics, error, seconds, cpu)
-    prepared: list[tuple[int, dict, tuple]] = []
-    spent: dict[int, tuple[float, float]] = {}
+    worker = worker_name()
+    outcome: dict[int, Outcome | None] = {}
     ran_on: dict[int, tuple[str, float | None]] = {}  # index -> (engine, deviation)
-    for i, spec in enumerate(specs):
-        t0, c0 = time.perf_counter(), time.process_time()
-        try:
-            run, weights = _prepare(spec)
-            prepared.append((i, run, weights))
-        except Exception:  # noqa: BLE001 - its error comes from run_spec below
-            outcome[i] = None  # type: ignore[assignment]
-        spent[i] = (time.perf_counter() - t0, time.process_time() - c0)
-    t0, c0 = time.perf_counter(), time.process_time()
-    engine = _engine(specs[0]) if specs else {}
-    # The re-checked runs of engine "auto" are drawn with a seed of the task's first key.
-    seed = int(specs[0]["key"][:8], 16) if specs else 0
-    try:
-        results = simulate_many([run for _, run, _ in prepared], threads=1, **engine,
-                                recheck_seed=seed)
-    except EngineMismatch:  # an unproven linear number: the sweep fails, nothing is stored
-        raise
-    except HalfcarError:  # a run simulate refuses before its loop: every run alone
-        results = [None] * len(prepared)
-    share = ((time.perf_counter() - t0) / max(1, len(prepared)),
-             (time.process_time() - c0) / max(1, len(prepared)))
-    done = []  # (index, result, weights) of the runs simulate_many finished
-    for (i, _, weights), res in zip(prepared, results):
-        if res is None or isinstance(res, RunFailure):
-            outcome[i] = None  # type: ignore[assignment]
-        else:
-            done.append((i, res, weights))
+    done = _simulate_prepared(specs, outcome)
     t1, c1 = time.perf_counter(), time.process_time()
-    try:
-        all_metrics = summaries([d[1] for d in done], [d[2] for d in done])
-    except Exception:  # noqa: BLE001 - a result summary refuses: find it below
-        all_metrics = []
-        for _, res, weights in done:
-            try:
-                all_metrics.append(summary(res, *weights))
-            except Exception:  # noqa: BLE001 - run alone for simulate's own error
-                all_metrics.append(None)
-    res_of = {i: res for i, res, _ in done}
+    found = summarise([d[1] for d in done], [d[2] for d in done])
     summed = ((time.perf_counter() - t1) / max(1, len(done)),
               (time.process_time() - c1) / max(1, len(done)))
-    for (i, _, _), metrics in zip(done, all_metrics, strict=True):
-        if metrics is None:
-            outcome[i] = None  # type: ignore[assignment]
+    for (i, res, _, (seconds, cpu)), (values, _) in zip(done, found, strict=True):
+        if values is None:  # its summary refuses: run alone for simulate's own error
+            outcome[i] = None
             continue
-        outcome[i] = ("ok", metrics, None, spent[i][0] + share[0] + summed[0],
-                      spent[i][1] + share[1] + summed[1])
-        ran_on[i] = (res_of[i].engine, res_of[i].engine_deviation)
+        outcome[i] = ("ok", values, None, seconds + summed[0], cpu + summed[1])
+        ran_on[i] = (res.engine, res.engine_deviation)
     rows = []
     for i, spec in enumerate(specs):
-        if outcome.get(i) is None:  # failed (or not batchable): run it alone, as before
+        got = outcome.get(i)
+        if got is None:  # failed (or not batchable): run it alone, as before
             t0, c0 = time.perf_counter(), time.process_time()
-            metrics, error = None, None
+            values, error = None, None
             try:
-                metrics = run_spec(spec)
+                values = run_spec(spec)
                 status = "ok"
             except Exception as exc:  # noqa: BLE001 - every failure is data here
                 status, error = "failed", one_line(exc)
-            outcome[i] = (status, metrics, error, time.perf_counter() - t0,
-                          time.process_time() - c0)
-        status, metrics, error, seconds, cpu = outcome[i]
-        rows.append({
-            "key": spec["key"], "status": status, "controller": spec["controller"],
-            "spec": spec, "metrics": metrics, "error": error,
-            "seconds": seconds, "cpu_seconds": cpu,
-            "finished_at": datetime.now(UTC).isoformat(timespec="milliseconds"),
-            "sweep": spec.get("sweep"), "case_id": spec.get("case"), "worker": worker,
-            "engine": ran_on.get(i, (None, None))[0],
-            "engine_deviation": ran_on.get(i, (None, None))[1],
-        })
+            got = (status, values, error, time.perf_counter() - t0, time.process_time() - c0)
+        engine, deviation = ran_on.get(i, (None, None))
+        rows.append(result_row(spec, got, worker, spec.get("sweep"), spec.get("case"),
+                               engine=engine, engine_deviation=deviation))
     return rows
 
 
 def warm() -> str:
-    """Import the simulation stack on a worker; return the package version."""
-    import halfcar_mj
-    import halfcar_mj.metrics  # noqa: F401
-    import halfcar_mj.simulate  # noqa: F401
-
+    """The package version of a worker (running it there imports this module's simulation stack)."""
     return halfcar_mj.__version__
