@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -28,9 +29,7 @@ def rms(y: Any, axis: int = 0) -> Any:
         RMS in the unit of ``y``; a float for 1-D input, one value per column
         for (N, k) input.
     """
-    ya = _array("y", y, "signal units")
-    out = np.sqrt(np.mean(ya**2, axis=axis))
-    return float(out) if np.ndim(out) == 0 else out
+    return _over_samples(y, lambda ya: np.sqrt(np.mean(ya**2, axis=axis)))
 
 
 def peak(y: Any, axis: int = 0) -> Any:
@@ -49,8 +48,12 @@ def peak(y: Any, axis: int = 0) -> Any:
         Peak in the unit of ``y``; a float for 1-D input, one value per column
         for (N, k) input.
     """
-    ya = _array("y", y, "signal units")
-    out = np.max(np.abs(ya), axis=axis)
+    return _over_samples(y, lambda ya: np.max(np.abs(ya), axis=axis))
+
+
+def _over_samples(y: Any, reduce: Callable[[np.ndarray], Any]) -> Any:
+    """``reduce`` of the checked signal: a float for a scalar result, else the array."""
+    out = reduce(_array("y", y, "signal units"))
     return float(out) if np.ndim(out) == 0 else out
 
 

@@ -310,9 +310,7 @@ def wk_filter(a: Any, fs: float) -> np.ndarray:
         Weighted acceleration ``a_w`` in m/s^2. The filter starts from rest
         (zero initial state), as a vehicle starting from equilibrium does.
     """
-    sos = _sos("Wk", fs)
-    aa = _array("a", a, "m/s^2", shape=(None,))
-    return _sosfilt(sos, aa)
+    return _weighted("Wk", a, fs, "m/s^2")
 
 
 def weighted_rms(a: Any, fs: float) -> float:
@@ -427,9 +425,13 @@ def we_filter(a: Any, fs: float) -> np.ndarray:
     numpy.ndarray, shape (N,)
         Weighted angular acceleration in rad/s^2, the filter starting from rest.
     """
-    sos = _sos("We", fs)
-    aa = _array("a", a, "rad/s^2", shape=(None,))
-    return _sosfilt(sos, aa)
+    return _weighted("We", a, fs, "rad/s^2")
+
+
+def _weighted(name: str, a: Any, fs: float, unit: str) -> np.ndarray:
+    """Signal ``a`` (in ``unit``) through the cached digital weighting ``name`` at ``fs``."""
+    sos = _sos(name, fs)  # checks fs first, as before
+    return _sosfilt(sos, _array("a", a, unit, shape=(None,)))
 
 
 def iso2631_awe_pitch(pitch_acc: Any, fs: float) -> float:

@@ -328,8 +328,7 @@ def read_sweeps(path) -> list[dict]:
     path : str or os.PathLike
         An existing SQLite results file.
     """
-    con = connect(path, create=False)
-    try:
+    with contextlib.closing(connect(path, create=False)) as con:
         if not _has_table(con, "sweeps"):
             return []
         cols = ("hash", "name", "definition", "text", "source", "created_at")
@@ -338,8 +337,6 @@ def read_sweeps(path) -> list[dict]:
         for s in out:
             s["keys"] = {k for (k,) in con.execute(
                 "SELECT key FROM sweep_runs WHERE sweep_hash = ?", (s["hash"],))}
-    finally:
-        con.close()
     return out
 
 
@@ -351,15 +348,11 @@ def read_runs(path) -> list[dict]:
     path : str or os.PathLike
         An existing SQLite results file.
     """
-    con = connect(path, create=False)
-    try:
-        cur = con.execute(f"SELECT {', '.join(COLUMNS)} FROM runs ORDER BY rowid")
-        rows = []
-        for values in cur:
+    rows = []
+    with contextlib.closing(connect(path, create=False)) as con:
+        for values in con.execute(f"SELECT {', '.join(COLUMNS)} FROM runs ORDER BY rowid"):
             row = dict(zip(COLUMNS, values))
             row["spec"] = json.loads(row["spec"]) if row["spec"] else {}
             row["metrics"] = json.loads(row["metrics"]) if row["metrics"] else None
             rows.append(row)
-    finally:
-        con.close()
     return rows
