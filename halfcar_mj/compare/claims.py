@@ -257,8 +257,8 @@ def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None,
     for cid, measures in (("C6", motion), ("C8", FORCE_MEASURES)):
         pairs = {m: (_values(runs["lqr"], m), _values(runs[fuzzy], m)) for m in measures}
         noisy = ""
-        for m, (a, b) in pairs.items():
-            noisy = noisy or _below_floor({"lqr": a, "fuzzy": b}, m)
+        for m, (lqr_v, fuzzy_v) in pairs.items():
+            noisy = noisy or _below_floor({"lqr": lqr_v, "fuzzy": fuzzy_v}, m)
         nxt = f"C{int(cid[1:]) + 1}"
         if noisy:
             ours = ", ".join(f"{m} {fmt(a)} vs {fmt(b)}" for m, (a, b) in pairs.items())

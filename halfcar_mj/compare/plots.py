@@ -147,7 +147,7 @@ def cost_figure(results: dict, Q, R, j_unit: str = "cost units"):
     for label, r in results.items():
         g = metrics.cost_integrand(cost.cost_vector(r), r.u, Q, R)
         k = _every(r)
-        acc = integrate.cumulative_trapezoid(g, r.t, initial=0.0)
+        acc = integrate.cumulative_trapezoid(g, r.t, initial=0)
         shown = np.where(g[k] > 0, g[k], np.nan)
         drawn.append(shown)
         a1.plot(r.t[k], shown, label=label, lw=1.0)

@@ -26,7 +26,7 @@ from halfcar_mj.compare import claims as C
 from halfcar_mj.compare.claims import TUNED_LABEL
 from halfcar_mj.compare.extra import extra_metrics
 from halfcar_mj.compare.write import POSTER_FILE, write_report
-from halfcar_mj.controllers import CONTROLLERS, make
+from halfcar_mj.controllers import CONTROLLERS, LQR, make
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.modal import modal_analysis
 from halfcar_mj.scenario import load_scenario
@@ -196,6 +196,8 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: b
     lqr_x0 = None
     if "lqr" in results:
         lqr = make("lqr", sc.vehicle, **sc.controller_options.get("lqr", {}))
+        if not isinstance(lqr, LQR):  # make's registry maps "lqr" to LQR
+            raise TypeError(f"make('lqr') built a {type(lqr).__name__}, expected an LQR")
         x0 = np.asarray(sc.x0)
         lqr_x0 = float(x0 @ lqr.S @ x0)
     data = Comparison(scenario=sc, results=results, metrics=summaries, extra=extra,

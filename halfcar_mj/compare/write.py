@@ -529,7 +529,8 @@ def previous_files(out: Path) -> set[str]:
     if isinstance(files, list):
         names = [n for n in files if isinstance(n, str)]
     else:
-        names = [r.get("csv") for r in doc["runs"].values() if isinstance(r, dict)]
+        names = [r["csv"] for r in doc["runs"].values()
+                 if isinstance(r, dict) and isinstance(r.get("csv"), str)]
         names += [*PLOT_FILES.values(), "metrics.json", "report.md"]
         try:
             if f"]({VIDEO_FILE})" in (out / "report.md").read_text():

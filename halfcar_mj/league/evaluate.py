@@ -23,7 +23,12 @@ import math
 import numpy as np
 
 from halfcar_mj.errors import HalfcarError
+from halfcar_mj.metrics import corner_key
 
+#: Stated tolerance of the tire-load constraint against passive (relative, 1 %); also
+#: :data:`halfcar_mj.league.ranking.DTL_TOLERANCE` (defined here, where training uses it,
+#: because the ranking imports this module).
+DTL_TOLERANCE: float = 0.01
 #: The four measures of a case, with units.
 MEASURES: dict[str, str] = {"comfort": "m/s^2", "dtl": "1", "travel": "m", "force": "N"}
 
@@ -38,8 +43,6 @@ def measures(metrics: dict, corners) -> dict[str, float]:
     corners : sequence of str
         The vehicle's corner names (``("",)`` for the quarter car).
     """
-    from halfcar_mj.metrics import corner_key
-
     def worst(name):
         return max(float(metrics[corner_key(name, c)]) for c in corners)
 
@@ -59,7 +62,7 @@ def training_score(cases: list[dict], reference_dtl: float | None, travel_limit:
     reference_dtl : float or None
         Passive mean dtl on the training set (None: no tire-load constraint,
         for the passive reference itself); a candidate may exceed it by
-        :data:`halfcar_mj.league.ranking.DTL_TOLERANCE`, the ranking's tolerance.
+        :data:`DTL_TOLERANCE`, the ranking's tolerance.
     travel_limit : float
         Largest peak travel, m.
     force_budget : float
@@ -74,8 +77,6 @@ def training_score(cases: list[dict], reference_dtl: float | None, travel_limit:
     force = float(max(c["force"] for c in cases))
     excess = [max(0.0, travel / travel_limit - 1.0), max(0.0, force / force_budget - 1.0)]
     if reference_dtl is not None:  # the ranking's rule: passive's tire load plus its tolerance
-        from halfcar_mj.league.ranking import DTL_TOLERANCE
-
         excess.append(max(0.0, dtl / (reference_dtl * (1.0 + DTL_TOLERANCE)) - 1.0))
     violation = float(sum(excess))
     return {"status": "ok", "feasible": violation == 0.0, "objective": comfort,
@@ -98,6 +99,7 @@ def t_interval(values, level: float = 0.95) -> dict:
         ``mean``, ``half_width`` (None for fewer than 2 samples), ``low``,
         ``high``, ``n``, ``std`` (sample standard deviation, ddof = 1).
     """
+    # scipy.stats costs ~0.5 s (with scipy.integrate ~1 s) to import: loaded on first use.
     from scipy import stats
 
     x = np.asarray(values, dtype=float)

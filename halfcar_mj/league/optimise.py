@@ -75,7 +75,7 @@ class OnePlusOne:
     def __init__(self, start, seed: int, name: str) -> None:
         self.dim = int(np.size(start))
         self.best_z = np.asarray(start, dtype=float).reshape(-1)
-        self.best = None
+        self.best: dict | None = None
         self.sigma = SIGMA0
         self.rng = np.random.default_rng([int(seed), zlib.crc32(name.encode())])
         self.count = 0
@@ -103,7 +103,7 @@ class OnePlusOne:
         z, self._pending = self._pending, None
         first = self.count == 0
         self.count += 1
-        better = first or rank_key(result) < rank_key(self.best)
+        better = self.best is None or rank_key(result) < rank_key(self.best)
         if better:
             self.best_z, self.best = z, result
         if not first:

@@ -53,13 +53,11 @@ from dataclasses import asdict, dataclass
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.league.evaluate import t_interval
+from halfcar_mj.league.evaluate import DTL_TOLERANCE, t_interval
 
 __all__ = ["DTL_TOLERANCE", "LEVEL", "ROUNDING", "Constraint", "relative_constraint",
            "limit_constraint", "rank"]
 
-#: Stated tolerance of the tire-load constraint against passive (relative, 1 %).
-DTL_TOLERANCE: float = 0.01
 #: Confidence level of the margin tests and of the ties.
 LEVEL: float = 0.95
 #: Relative tolerance of a comparison against a fixed limit (floating-point rounding only).
@@ -247,13 +245,11 @@ def rank(entries: list[dict], level: float = LEVEL) -> list[dict]:
     rows.sort(key=lambda r: (not r["feasible"], r["comfort_mean"]))
     n_feasible = sum(r["feasible"] for r in rows)
     out: list[dict] = []
-    head = None  # the first (best) member of the current tie
+    head = rows[0] if rows else {}  # the first (best) member of the current tie
     for i, r in enumerate(rows):
-        prev = rows[i - 1] if i else None
-        same_group = prev is not None and prev["feasible"] == r["feasible"]
-        tied = False
-        if same_group:
-            tied, _ = _tied(head, r, level)
+        prev = rows[i - 1] if i else r
+        same_group = i > 0 and prev["feasible"] == r["feasible"]
+        tied = same_group and _tied(head, r, level)[0]
         d = _tied(prev, r, level)[1] if same_group else None
         above = head
         if not tied:
@@ -274,7 +270,7 @@ def rank(entries: list[dict], level: float = LEVEL) -> list[dict]:
         if tied:
             why += (f"; tied with {head['controller']} (their paired a_wk difference has an "
                     "interval containing 0)")
-        elif same_group:
+        elif d is not None:  # same group, not tied
             why += (f"; not tied with {above['controller']} (a_wk {d['mean']:+.3g} m/s² to "
                     f"{prev['controller']}; the paired interval to {above['controller']} "
                     "excludes 0)")

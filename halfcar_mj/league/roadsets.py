@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
+from halfcar_mj.vehicles import layout
 
 #: Distance of the CG along the road at t = 0, m (every case).
 S_START: float = 5.0
@@ -134,8 +135,6 @@ def roadset(name: str, params, duration: float | None = None) -> RoadSet:
     -------
     RoadSet
     """
-    from halfcar_mj.vehicles import layout
-
     _checks.choice("road set", name, ROADSETS)
     d = DEFINITIONS[name]
     dur = d["duration"] if duration is None else _checks.number(

@@ -24,12 +24,18 @@ from types import SimpleNamespace
 
 import numpy as np
 
+import halfcar_mj
 from halfcar_mj import _checks
+from halfcar_mj.cost import DEFAULT_U_MAX, DEFAULT_X_MAX
+from halfcar_mj.engine.proof import check_engine
 from halfcar_mj.errors import HalfcarError, ParameterError
-from halfcar_mj.league import evaluate, optimise, roadsets, space
+from halfcar_mj.league import evaluate, optimise, ranking, roadsets, space
 from halfcar_mj.league.worker import run_batch, spec_key
+from halfcar_mj.params import VEHICLES, default_params
+from halfcar_mj.sweep import cluster as cl
 from halfcar_mj.sweep import store
 from halfcar_mj.sweep.spec import MAX_RUNS, canonical
+from halfcar_mj.vehicles import layout
 
 #: Largest budget (objective evaluations per controller).
 MAX_BUDGET: int = 1000
@@ -86,8 +92,6 @@ class LeagueOptions:
     linear_tolerance: float = 1e-9
 
     def __post_init__(self) -> None:
-        from halfcar_mj.params import VEHICLES
-
         _checks.choice("--vehicle", self.vehicle, VEHICLES)
         if not self.controllers:
             raise ParameterError("--controllers must name at least one controller, got none")
@@ -105,15 +109,10 @@ class LeagueOptions:
         _checks.number("--duration", self.duration, "s", low=0.0, strict=True, allow_none=True)
         _checks.integer("--sweep-points", self.sweep_points, low=0, high=MAX_SWEEP_POINTS)
         _checks.choice("--geometry", self.geometry, ("spatial", "joint"))
-        from halfcar_mj.engine.proof import check_engine
-
         check_engine(self.engine, self.linear_tolerance)
 
 
 def _vehicle(vehicle: str):
-    from halfcar_mj.params import default_params
-    from halfcar_mj.vehicles import layout
-
     p = default_params(vehicle)
     return p, layout(p)
 
@@ -162,6 +161,7 @@ class _Runner:
             for b in todo:
                 self._store(run_batch(b))
         else:
+            # distributed (Dask) costs ~1 s to import: only a league on a cluster needs it.
             from distributed import as_completed
 
             futures = [self.client.submit(run_batch, b, pure=False) for b in todo]
@@ -209,9 +209,6 @@ class _Runner:
 
 
 def _specs(opts, params, lay, name: str, ctrl_opts: dict, cases, role: str) -> list[dict]:
-    from halfcar_mj import __version__
-    from halfcar_mj.cost import DEFAULT_U_MAX, DEFAULT_X_MAX
-
     nc = lay.n_corners
     base = {
         "vehicle": opts.vehicle, "params": params.to_dict(), "controller": name,
@@ -221,7 +218,7 @@ def _specs(opts, params, lay, name: str, ctrl_opts: dict, cases, role: str) -> l
                   "timestep": 0.001, "integrator": "Euler"},
         "cost": {"x_max": [b for b in DEFAULT_X_MAX for _ in range(nc)],
                  "u_max": [DEFAULT_U_MAX] * nc},
-        "version": __version__,
+        "version": halfcar_mj.__version__,
     }
     geometry = getattr(opts, "geometry", "spatial")
     engine = getattr(opts, "engine", "mujoco")
@@ -248,9 +245,7 @@ def definition(opts: LeagueOptions) -> SimpleNamespace:
     opts : LeagueOptions
         The league.
     """
-    from halfcar_mj import __version__
-
-    text = canonical({"league": asdict(opts), "version": __version__})
+    text = canonical({"league": asdict(opts), "version": halfcar_mj.__version__})
     return SimpleNamespace(definition=text, text=text, name=f"league-{opts.vehicle}",
                            source="<halfcar league>",
                            definition_hash=hashlib.sha256(text.encode()).hexdigest())
@@ -258,8 +253,6 @@ def definition(opts: LeagueOptions) -> SimpleNamespace:
 
 def _client(workers: int | None, scheduler: str | None, quiet: bool = True):
     """(cluster, client, description); client None runs in this process."""
-    from halfcar_mj.sweep import cluster as cl
-
     if scheduler:
         client = cl._remote_client(scheduler)
         cl.check_workers(client)
@@ -323,9 +316,7 @@ def run_league(opts: LeagueOptions, db, *, workers: int | None = None,
             try:
                 out = _league(opts, params, lay, train, test, runner, log or (lambda s: None))
             finally:
-                from halfcar_mj.sweep.cluster import close_quietly
-
-                close_quietly(runner.client, runner.cluster)
+                cl.close_quietly(runner.client, runner.cluster)
         finally:
             con.close()
     out["held_out"] = held
@@ -437,8 +428,6 @@ def _test_result(runner, specs, test) -> dict:
 
 def _rank(opts, tests, names) -> list[dict]:
     """The test ranking by the league rule (:mod:`halfcar_mj.league.ranking`)."""
-    from halfcar_mj.league import ranking
-
     ref = tests["passive"]["score"]["iso"]
     rows, entries = [], []
     for c in names:
@@ -462,7 +451,7 @@ def _rank(opts, tests, names) -> list[dict]:
     by_name = {r["controller"]: r for r in rows}
     ok = []
     ranked = ranking.rank(entries) if entries else []
-    lead = ranked[0]["comfort_per_seed"] if ranked else None
+    lead = ranked[0]["comfort_per_seed"] if ranked else {}
     for e in ranked:
         r = by_name[e["controller"]]
         checks = {k.name: k.ok for k in e["constraints"]}

@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import time
 from collections import OrderedDict
+from typing import Any
 
 from halfcar_mj import metrics, road
 from halfcar_mj.controllers import make
@@ -41,7 +42,8 @@ def spec_key(spec: dict) -> str:
 
 
 def _scenario(spec: dict):
-    params = params_class(spec["vehicle"]).from_dict(spec["params"])
+    cls: Any = params_class(spec["vehicle"])  # one of the params dataclasses
+    params = cls.from_dict(spec["params"])
     lay = layout(params)
     return Scenario(name=f"league-{spec['vehicle']}", vehicle=params,
                     vehicle_name=spec["vehicle"], s_start=spec["s_start"],

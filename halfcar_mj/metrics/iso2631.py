@@ -100,7 +100,7 @@ def _analog(name: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _gain(name: str, f: Any) -> np.ndarray | float:
-    from scipy import signal
+    from scipy import signal  # lazy (~1 s import), as in _analog
 
     fa = _array("f", f, "Hz")
     if np.any(fa < 0.0):
@@ -142,7 +142,7 @@ def _design(name: str, fs: float) -> np.ndarray:
     numpy.ndarray, shape (n_sections, 6)
         ``scipy.signal.sosfilt`` sections, read-only.
     """
-    from scipy import signal
+    from scipy import signal  # lazy (~1 s import), as in _analog
 
     params = _WEIGHTINGS[name][0]
     lowpass = fs > WK_LOWPASS_MIN_FS
@@ -164,7 +164,7 @@ def _sosfilt(sos: np.ndarray, x: np.ndarray, axis: int = 0) -> np.ndarray:
     sosfilt's Cython kernel refuses a read-only ``sos``: it gets a copy of the
     cached design (a few dozen numbers).
     """
-    from scipy import signal
+    from scipy import signal  # lazy (~1 s import), as in _analog
 
     return signal.sosfilt(np.array(sos), x, axis=axis)
 
@@ -223,7 +223,7 @@ def filter_batch(name: str, fs: float, signals: list) -> list[np.ndarray]:
 
 def _vdv_of(aw: np.ndarray, fs: float) -> float:
     """``(integral aw^4 dt) ** (1/4)`` by the trapezoidal rule, of an already weighted signal."""
-    from scipy import integrate
+    from scipy import integrate  # lazy: scipy.integrate costs ~0.6 s to import
 
     return float(integrate.trapezoid(aw**4, dx=1.0 / fs) ** 0.25)
 

@@ -82,10 +82,10 @@ def _roll_rate(result: Any, n: int, corner_v: np.ndarray, has_pitch: bool) -> np
     given = getattr(result, "roll_rate", None)
     if given is not None:
         return _array("result.roll_rate", given, "rad/s", shape=(n,))
-    layout = getattr(result, "layout", None)
+    layout: Any = getattr(result, "layout", None)
     try:
-        x = np.asarray(layout.corner_x, dtype=float)
-        y = np.asarray(layout.corner_y, dtype=float)
+        x = np.asarray(layout.corner_x, dtype=np.float64)
+        y = np.asarray(layout.corner_y, dtype=np.float64)
     except (AttributeError, TypeError, ValueError):
         raise ParameterError("result.layout must have corner_x and corner_y (m) to derive "
                              "the roll rate, or the result must have roll_rate") from None
@@ -254,7 +254,7 @@ def _weigh(sigs: list[Signals]) -> list[Signals]:
         for field, (source, name) in WEIGHTED.items():
             if getattr(sig, source) is not None:
                 jobs.setdefault((name, sig.fs), []).append((i, field))
-    filled: list[dict[str, np.ndarray]] = [{} for _ in sigs]
+    filled: list[dict[str, Any]] = [{} for _ in sigs]  # Signals field -> weighted array
     for (name, fs), members in jobs.items():
         src = [getattr(sigs[i], WEIGHTED[field][0]) for i, field in members]
         for (i, field), w in zip(members, iso2631.filter_batch(name, fs, src), strict=True):

@@ -19,6 +19,7 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
+import halfcar_mj
 from halfcar_mj._progress import progress, status
 from halfcar_mj.errors import HalfcarError
 from halfcar_mj.sweep import store
@@ -136,6 +137,7 @@ def local_cluster(workers: int, quiet: bool = False):
     tuple
         ``(cluster, client)``; the caller closes both.
     """
+    # distributed (Dask) costs ~1 s to import and is kept out of `import halfcar_mj`.
     from distributed import Client, LocalCluster
 
     with status(f"starting {workers} local Dask worker{'s' if workers != 1 else ''}", quiet), \
@@ -154,6 +156,7 @@ def local_cluster(workers: int, quiet: bool = False):
 
 
 def _remote_client(address: str, timeout: float = 30.0):
+    # distributed (Dask) costs ~1 s to import and is kept out of `import halfcar_mj`.
     from distributed import Client
 
     try:
@@ -178,13 +181,12 @@ def check_workers(client) -> None:
     client : distributed.Client
         The client of the cluster.
     """
-    from halfcar_mj import __version__
-
+    version = halfcar_mj.__version__
     versions = client.run(warm)
-    bad = {w: v for w, v in versions.items() if v != __version__}
+    bad = {w: v for w, v in versions.items() if v != version}
     if bad:
         w, v = next(iter(bad.items()))
-        raise HalfcarError(f"Dask worker {w} runs halfcar_mj {v}, this client {__version__}; "
+        raise HalfcarError(f"Dask worker {w} runs halfcar_mj {v}, this client {version}; "
                            f"install the same version on every worker")
 
 

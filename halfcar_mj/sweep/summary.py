@@ -79,7 +79,7 @@ def _tabulate(rows: list[dict]) -> dict:
             controllers.append(r["controller"])
     counts = {c: {"ok": 0, "failed": 0} for c in controllers}
     keys = _main_keys(rows)
-    values = {c: {m: [] for m in keys} for c in controllers}
+    values: dict[str, dict[str, list[float]]] = {c: {m: [] for m in keys} for c in controllers}
     for r in rows:
         counts[r["controller"]][r["status"]] = counts[r["controller"]].get(r["status"], 0) + 1
         if r["status"] == "ok" and r["metrics"]:
@@ -94,6 +94,7 @@ def _tabulate(rows: list[dict]) -> dict:
 
 def _boxplots(path: Path, title: str, tab: dict) -> bool:
     """Write the box plots of one section; False when there is nothing to plot."""
+    # matplotlib costs ~0.5 s to import: only a report with runs to plot loads it.
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -111,7 +112,8 @@ def _boxplots(path: Path, title: str, tab: dict) -> bool:
         if present:
             ax.boxplot([d for _, d in present], tick_labels=[c for c, _ in present],
                        showmeans=True)
-        unit = _UNITS[_family(m)]
+        family = _family(m)
+        unit = _UNITS[family] if family is not None else ""
         ax.set_title(f"{m} ({unit})" if unit else m)
         ax.grid(True, axis="y", alpha=0.3)
     for ax in list(axes.flat)[len(keys):]:
