@@ -39,7 +39,6 @@ MANY_PARAMETERS: dict[str, str] = {
 
 #: Work in progress: functions that still break a limit (the list may only shrink).
 PENDING: set[str] = {
-    "compare/write.py:assumptions",  # line 212: 87 lines of code (limit 80)
     "controllers/fuzzy.py",  # module has 1123 lines (limit 800)
     "controllers/fuzzy.py:_pack",  # line 282: 9 parameters (limit 8)
     "controllers/fuzzy.py:_infer",  # line 381: 151 lines of code (limit 80)
