@@ -43,7 +43,6 @@ MANY_PARAMETERS: dict[str, str] = {
 
 #: Work in progress: functions that still break a limit (the list may only shrink).
 PENDING: set[str] = {
-    "compare/write.py:assumptions",  # line 212: 87 lines of code (limit 80)
     "controllers/fuzzy.py",  # module has 1123 lines (limit 800)
     "controllers/fuzzy.py:_pack",  # line 282: 9 parameters (limit 8)
     "controllers/fuzzy.py:_infer",  # line 381: 151 lines of code (limit 80)
@@ -56,8 +55,6 @@ PENDING: set[str] = {
     "envs/suspension.py",  # module has 837 lines (limit 800)
     "envs/suspension.py:_reward_terms",  # line 388: 16 parameters (limit 8)
     "scenario.py:parse_scenario",  # line 465: 85 lines of code (limit 80)
-    "sweep/cluster.py:run_sweep",  # line 230: 84 lines of code (limit 80)
-    "sweep/cluster.py:_run_in_process",  # line 361: 10 parameters (limit 8)
     "sweep/spec.py:parse_sweep",  # line 388: 109 lines of code (limit 80)
 }
 
