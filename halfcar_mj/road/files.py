@@ -58,7 +58,7 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.grid import MAX_SAMPLES, _check_samples, _finite
+from halfcar_mj.road.grid import MAX_SAMPLES, _check_samples
 from halfcar_mj.road.iso import iso8608
 from halfcar_mj.road.profile import RoadProfile
 
@@ -229,7 +229,7 @@ def read_profile(path: str | os.PathLike[str], ds: float | None = None) -> RoadP
         columns = _npz_columns(p)
     _check_table(p, columns)
     s = columns.pop("s")
-    step = None if ds is None else _finite("ds", ds, "m", low=0.0, strict=True)
+    step = None if ds is None else _checks.number("ds", ds, "m", low=0.0, strict=True)
     if step is None:
         spacing = _uniform(p, s)
         _check_samples(s.size, float(s[-1] - s[0]), spacing)
@@ -321,7 +321,7 @@ def read_crg(path: str | os.PathLike[str], track_width: float | None = None,
     p = _existing(path)
     width = _checks.number("track_width", track_width, "m", low=0.0, strict=True,
                            allow_none=True)
-    centre = _finite("offset", offset, "m")
+    centre = _checks.number("offset", offset, "m")
     try:
         with warnings.catch_warnings():
             # The reader warns of NaN holes and oddities other tools may refuse; the
@@ -395,7 +395,7 @@ def write_crg(profile: RoadProfile, path: str | os.PathLike[str], track_width: f
     """
     import pyopencrg  # only the crg road files need it (start-up time)
 
-    w = _finite("track_width", track_width, "m", low=0.0, strict=True)
+    w = _checks.number("track_width", track_width, "m", low=0.0, strict=True)
     fmt = _checks.choice("fmt", fmt, ("KDBI", "KRBI", "LDFI", "LRFI"))
     left, right = profile.z_left, profile.track_z("right")
     grid = np.column_stack((right, right, 0.5 * (left + right), left, left))

@@ -15,7 +15,7 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.grid import DEFAULT_DS, DEFAULT_LENGTH, _finite, _grid, _inside, _resolves
+from halfcar_mj.road.grid import DEFAULT_DS, DEFAULT_LENGTH, _grid, _inside, _resolves
 from halfcar_mj.road.profile import RoadProfile
 
 #: Sides a one-sided event can sit under (:func:`speed_bump`, :func:`pothole`).
@@ -130,9 +130,9 @@ def speed_bump(amplitude: float = 0.1, bump_length: float = 3.0, start: float = 
         Named ``"bump"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    a = _finite("amplitude", amplitude, "m", low=0.0)
-    bl = _finite("bump_length", bump_length, "m", low=0.0, strict=True)
-    start = _finite("start", start, "m")
+    a = _checks.number("amplitude", amplitude, "m", low=0.0)
+    bl = _checks.number("bump_length", bump_length, "m", low=0.0, strict=True)
+    start = _checks.number("start", start, "m")
     shape = _checks.choice("shape", shape, BUMP_SHAPES)
     side = _checks.choice("side", side, SIDES)
     _resolves("the bump length", bl, ds)
@@ -182,8 +182,8 @@ def step(height: float = 0.05, start: float = 20.0, rise_length: float | None = 
         Named ``"step"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    h = _finite("height", height, "m")
-    start = _finite("start", start, "m")
+    h = _checks.number("height", height, "m")
+    start = _checks.number("start", start, "m")
     rise = _checks.number("rise_length", rise_length, "m", low=0.0, strict=True,
                           allow_none=True)
     if rise is not None:
@@ -227,10 +227,10 @@ def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
         Named ``"sine"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    a = _finite("amplitude", amplitude, "m", low=0.0)
-    lam = _finite("wavelength", wavelength, "m", low=0.0, strict=True)
+    a = _checks.number("amplitude", amplitude, "m", low=0.0)
+    lam = _checks.number("wavelength", wavelength, "m", low=0.0, strict=True)
     _resolves("the sine wavelength", lam, ds)
-    start = _finite("start", start, "m")
+    start = _checks.number("start", start, "m")
     n_cyc = _checks.number("cycles", cycles, "cycles", low=0.0, strict=True,
                            allow_none=True)
     end = s[-1] if n_cyc is None else start + n_cyc * lam
@@ -292,12 +292,12 @@ def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
         Named ``"chirp"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    a = _finite("amplitude", amplitude, "m", low=0.0)
-    lam_a = _finite("wavelength_start", wavelength_start, "m", low=0.0, strict=True)
-    lam_b = _finite("wavelength_end", wavelength_end, "m", low=0.0, strict=True)
+    a = _checks.number("amplitude", amplitude, "m", low=0.0)
+    lam_a = _checks.number("wavelength_start", wavelength_start, "m", low=0.0, strict=True)
+    lam_b = _checks.number("wavelength_end", wavelength_end, "m", low=0.0, strict=True)
     _resolves("the shortest chirp wavelength", min(lam_a, lam_b), ds)
-    start = _finite("start", start, "m")
-    end = _finite("end", end, "m")
+    start = _checks.number("start", start, "m")
+    end = _checks.number("end", end, "m")
     sweep = _checks.choice("sweep", sweep, CHIRP_SWEEPS)
     if end <= start:
         raise ParameterError(f"end must be > start = {start:g} m, got {end:g}")
@@ -350,9 +350,9 @@ def pothole(depth: float = 0.05, pothole_length: float = 0.6, start: float = 20.
         Named ``"pothole"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    d = _finite("depth", depth, "m", low=0.0)
-    pl = _finite("pothole_length", pothole_length, "m", low=0.0, strict=True)
-    start = _finite("start", start, "m")
+    d = _checks.number("depth", depth, "m", low=0.0)
+    pl = _checks.number("pothole_length", pothole_length, "m", low=0.0, strict=True)
+    start = _checks.number("start", start, "m")
     side = _checks.choice("side", side, SIDES)
     _resolves("the pothole length", pl, ds)
     _inside("the pothole", start, start + pl, s)

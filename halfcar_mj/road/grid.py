@@ -9,7 +9,7 @@ holds the grid's defaults, the largest grid a constructor allocates
 from __future__ import annotations
 
 import math
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
@@ -47,16 +47,6 @@ def _resolves(feature: str, size: float, ds: float,
         )
 
 
-def _finite(name: str, value: Any, unit: str, *, low: float | None = None,
-            strict: bool = False) -> float:
-    """:func:`halfcar_mj._checks.number` for a required value, typed ``float``.
-
-    ``_checks.number`` returns ``float | None`` (None only with ``allow_none``);
-    this narrows the type for the callers that never pass None.
-    """
-    return cast(float, _checks.number(name, value, unit, low=low, strict=strict))
-
-
 def _check_samples(samples: float, length: float, ds: float) -> None:
     """Refuse a grid of more than :data:`MAX_SAMPLES` samples per track."""
     if samples > MAX_SAMPLES:
@@ -72,9 +62,9 @@ def _grid(length: Any, ds: Any, s0: Any) -> tuple[np.ndarray, float, float, floa
     The sample count is checked against :data:`MAX_SAMPLES` before anything is
     allocated.
     """
-    length = _finite("length", length, "m", low=0.0, strict=True)
-    ds = _finite("ds", ds, "m", low=0.0, strict=True)
-    s0 = _finite("s0", s0, "m")
+    length = _checks.number("length", length, "m", low=0.0, strict=True)
+    ds = _checks.number("ds", ds, "m", low=0.0, strict=True)
+    s0 = _checks.number("s0", s0, "m")
     _check_samples(length / ds + 1, length, ds)
     cells = round(length / ds)
     if cells < 1:

@@ -14,7 +14,6 @@ from halfcar_mj.road.grid import (
     DEFAULT_DS,
     DEFAULT_LENGTH,
     MIN_SAMPLES_PER_ISO_WAVELENGTH,
-    _finite,
     _grid,
     _inside,
     _resolves,
@@ -90,7 +89,7 @@ def iso8608_coherence(n: Any, track_width: float) -> np.ndarray:
     """
     from scipy.special import k1
 
-    b = _finite("track_width", track_width, "m", low=0.0, strict=True)
+    b = _checks.number("track_width", track_width, "m", low=0.0, strict=True)
     n = np.asarray(n, dtype=np.float64)
     x = 2.0 * np.pi * np.abs(n) * b
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -195,7 +194,7 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
             f"seed must be an int >= 0 or a numpy.random.Generator, got {seed!r}"
         )
     s, length, ds, s0 = _grid(length, ds, s0)
-    lo = _finite("n_min", n_min, "cycles/m", low=0.0, strict=True)
+    lo = _checks.number("n_min", n_min, "cycles/m", low=0.0, strict=True)
     hi = _checks.number("n_max", n_max, "cycles/m", low=0.0, strict=True, allow_none=True)
     width = _checks.number("track_width", track_width, "m", low=0.0, strict=True,
                            allow_none=True)
@@ -210,8 +209,8 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
         hi_used = hi
     if lo >= hi_used:
         raise ParameterError(f"n_min must be < n_max = {hi_used:g} cycles/m, got {lo:g}")
-    start = _finite("start", start, "m")
-    fade = _finite("fade_in", fade_in, "m", low=0.0)
+    start = _checks.number("start", start, "m")
+    fade = _checks.number("fade_in", fade_in, "m", low=0.0)
     _inside("start", start, start, s)
 
     m = s.size

@@ -17,7 +17,6 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.grid import _finite
 
 #: Track names accepted by :meth:`RoadProfile.height` and :func:`track_heights`:
 #: the two wheel paths and their mean (``"center"``).
@@ -107,8 +106,8 @@ class RoadProfile:
             if zr.shape != z.shape:
                 raise ParameterError(f"z_right must have the shape of z {z.shape}, got "
                                      f"{zr.shape}")
-        ds = _finite("ds", self.ds, "m", low=0.0, strict=True)
-        s0 = _finite("s0", self.s0, "m")
+        ds = _checks.number("ds", self.ds, "m", low=0.0, strict=True)
+        s0 = _checks.number("s0", self.s0, "m")
         if not isinstance(self.info, dict):
             raise ParameterError(f"info must be a dict, got {type(self.info).__name__}")
         object.__setattr__(self, "z", z)
@@ -280,10 +279,10 @@ class RoadProfile:
         t = np.atleast_1d(t)
         if not np.all(np.isfinite(t)):
             raise ParameterError("t must be finite, got a non-finite time")
-        speed = _finite("speed", speed, "m/s")
-        s_cg0 = _finite("s_cg0", s_cg0, "m")
-        l_front = _finite("l_front", l_front, "m", low=0.0)
-        l_rear = _finite("l_rear", l_rear, "m", low=0.0)
+        speed = _checks.number("speed", speed, "m/s")
+        s_cg0 = _checks.number("s_cg0", s_cg0, "m")
+        l_front = _checks.number("l_front", l_front, "m", low=0.0)
+        l_rear = _checks.number("l_rear", l_rear, "m", low=0.0)
         track = _track(track)
         s_cg = s_cg0 + speed * t
         s_w = np.column_stack((s_cg + l_front, s_cg - l_rear))
