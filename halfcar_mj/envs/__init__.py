@@ -14,12 +14,9 @@ from __future__ import annotations
 
 import gymnasium
 
-from halfcar_mj.envs.suspension import (
-    EVENTS,
-    OBSERVATION_GROUPS,
-    ActiveSuspensionEnv,
-    ActiveSuspensionVectorEnv,
-)
+from halfcar_mj.envs.config import EVENTS, OBSERVATION_GROUPS
+from halfcar_mj.envs.single import ActiveSuspensionEnv
+from halfcar_mj.envs.vector import ActiveSuspensionVectorEnv
 
 #: The id under which the environment is registered with Gymnasium.
 ENV_ID = "halfcar_mj/ActiveSuspension-v0"
@@ -27,8 +24,8 @@ ENV_ID = "halfcar_mj/ActiveSuspension-v0"
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(
         id=ENV_ID,
-        entry_point="halfcar_mj.envs.suspension:ActiveSuspensionEnv",
-        vector_entry_point="halfcar_mj.envs.suspension:ActiveSuspensionVectorEnv",
+        entry_point="halfcar_mj.envs.single:ActiveSuspensionEnv",
+        vector_entry_point="halfcar_mj.envs.vector:ActiveSuspensionVectorEnv",
     )
 
 __all__ = ["ENV_ID", "EVENTS", "OBSERVATION_GROUPS", "ActiveSuspensionEnv",

@@ -25,7 +25,7 @@ MANY_PARAMETERS: dict[str, str] = {
     # Public entry points whose keyword-only options mirror a file format (the scenario's
     # [run] table, the env's keyword arguments); their docstrings say so.
     "simulate.py:simulate": "keyword options mirror a scenario's [run] table",
-    "envs/suspension.py:make_config": "keyword options mirror the env's keyword arguments",
+    "envs/config.py:make_config": "keyword options mirror the env's keyword arguments",
     # numba kernels: njit functions take arrays one by one (numba takes no dataclass), and
     # the compiled loop must not box or unbox a container per call.
     **{
@@ -52,8 +52,6 @@ PENDING: set[str] = {
     "engine/plan.py:resolve_args",  # line 91: 11 parameters (limit 8)
     "engine/plan.py:plan",  # line 433: 9 parameters (limit 8)
     "engine/result.py:assemble",  # line 109: 14 parameters (limit 8)
-    "envs/suspension.py",  # module has 837 lines (limit 800)
-    "envs/suspension.py:_reward_terms",  # line 388: 16 parameters (limit 8)
     "frequency.py:sine_point",  # line 162: 9 parameters (limit 8)
     "frequency.py:bode",  # line 235: 9 parameters (limit 8)
     "frequency.py:_bode_entry",  # line 295: 10 parameters (limit 8)

@@ -149,7 +149,8 @@ def test_bad_options_are_one_line_errors(kwargs, match):
 def test_every_parameter_is_documented():
     from tests.unit.test_docs import _undocumented
 
-    assert _undocumented("halfcar_mj.envs.suspension") == []
+    for module in ("config", "fleet", "reward", "render", "single", "vector", "suspension"):
+        assert _undocumented(f"halfcar_mj.envs.{module}") == [], module
     assert _undocumented("halfcar_mj.envs") == []
 
 
