@@ -87,7 +87,7 @@ class StripChart:
         font = max(6.0, min(10.0, (h / n if vertical else h) / 18.0, w / (45.0 if vertical
                                                                            else 45.0 * n)))
         fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi, facecolor="white")
-        FigureCanvasAgg(fig)
+        canvas = FigureCanvasAgg(fig)  # the Agg canvas has buffer_rgba
         shape = (n, 1) if vertical else (1, n)
         axes = fig.subplots(*shape, squeeze=False).ravel()
         for ax, (title, series) in zip(axes, rows):
@@ -111,8 +111,8 @@ class StripChart:
             ax.margins(x=0)
         axes[-1 if vertical else 0].set_xlabel("t (s)", fontsize=font * 0.85, labelpad=1)
         fig.tight_layout(pad=0.3, h_pad=0.2, w_pad=0.4)
-        fig.canvas.draw()
-        self.image = np.asarray(fig.canvas.buffer_rgba())[:h, :w, :3].copy()
+        canvas.draw()
+        self.image = np.asarray(canvas.buffer_rgba())[:h, :w, :3].copy()
         self.span = float(span)
         # Plot areas in image pixels: (row0, row1, col0, col1), rows from the top.
         self.areas = []

@@ -9,6 +9,7 @@ gaps, and all show the same instants.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -17,6 +18,9 @@ from halfcar_mj import _gl
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.render.charts import COLOURS, StripChart, force_name
 from halfcar_mj.render.display import DisplayScene, result_layout, same_display
+
+if TYPE_CHECKING:  # the annotation only: simulate imports the engine
+    from halfcar_mj.simulate import SimResult
 
 GAP = 2  # pixels between comparison panes
 #: Panes lower than this (pixels) get the compact overlay (two short tables).
@@ -151,7 +155,7 @@ class Pane:
         The display scene that draws it.
     """
 
-    result: object
+    result: SimResult
     label: str
     rect: mujoco.MjrRect  # OpenGL viewport (origin bottom-left)
     box: tuple[int, int, int, int]  # y0, y1, x0, x1 in image rows/columns
@@ -179,7 +183,7 @@ class Compositor:
         self.width, self.height = width, height
         # The 3D area (top left) and the chart area (below or to the right).
         share = CHART_SHARE.get(options.layout)
-        self.chart_box = None
+        self.chart_box: tuple[int, int, int, int] | None = None  # y0, y1, x0, x1
         view_w, view_h = width, height
         if share is not None:
             if options.layout == "below" and int(height * share) >= _MIN_CHART:
@@ -245,7 +249,7 @@ class Compositor:
 
     def _finish(self, buf: np.ndarray, t: float) -> np.ndarray:
         """Charts and pane stripes on the assembled frame (top row first)."""
-        if self.chart is not None:
+        if self.chart is not None and self.chart_box is not None:  # set together
             y0, y1, x0, x1 = self.chart_box
             self.chart.paste(buf[y0:y1, x0:x1], t)
         if self._stripes:

@@ -198,7 +198,7 @@ _WHEEL_NAME = re.compile(r"^(wheel|.+_wheel)$")
 #: Coil spring drawn per strut: turns, segments per turn, coil radius and wire (m).
 _COIL = (5, 6, 0.055, 0.011)
 
-_MATERIALS = {
+_MATERIALS: dict[str, dict[str, object]] = {
     "_paint": dict(rgba=[0.72, 0.08, 0.06, 1], specular=0.6, shininess=0.6, reflectance=0.05),
     "_glass": dict(rgba=[0.15, 0.22, 0.30, 0.85], specular=0.9, shininess=0.9),
     "_trim": dict(rgba=[0.10, 0.10, 0.11, 1], specular=0.2),
@@ -544,8 +544,8 @@ def display_spec(result, quality: str, camera: str, exaggerate: float = 1.0):
         pos[2] *= exaggerate
         road_geom.pos = pos
     ground = spec.geom("ground")
-    half = float(hfield.size[0]) + 200.0
-    ground.size = [half, 200.0, 10.0]
+    ground_half = float(hfield.size[0]) + 200.0  # m
+    ground.size = [ground_half, 200.0, 10.0]
     ground.pos = [float(road_geom.pos[0]), 0.0, float(ground.pos[2])]
     _add_sky(spec, camera)
     spins, struts = dress_vehicle(spec, [c.element("wheel") for c in lay.corners])

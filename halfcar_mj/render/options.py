@@ -21,7 +21,7 @@ FORMATS = ("mp4", "gif", "webp")
 MAX_FPS = 240.0
 #: Most frames one video may hold (20 min at 30 frames/s).
 MAX_FRAMES = 36_000
-#: Most bytes an in-memory frame array (:func:`halfcar_mj.render.frames`) may take.
+#: Most bytes an in-memory frame array (:func:`halfcar_mj.render.frames`, the function) may take.
 MAX_ARRAY_BYTES = 2 * 1024**3
 #: Longest estimated render time accepted (s).
 MAX_RENDER_SECONDS = 3600.0

@@ -11,12 +11,14 @@ an error, Ctrl-C or SIGTERM leaves neither a partial file nor the temporary one.
 from __future__ import annotations
 
 import contextlib
+import itertools
 import math
 import subprocess
 import tempfile
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO, cast
 
 import numpy as np
 
@@ -281,11 +283,11 @@ def _encoder_args(fmt: str, quality: str, fps: float) -> list[str]:
             "-compression_level", "4", "-loop", "0", "-f", "webp"]
 
 
-def write_frames(frames: Iterable[np.ndarray], path, fps: float = 30.0, *,
-                 quality: str = "fast", fmt: str = "mp4") -> Path:
-    """Encode frames to ``path`` (MP4, GIF or WebP) atomically.
+def write_video(frames: Iterable[np.ndarray], path, fps: float = 30.0, *,
+                quality: str = "fast", format: str | None = None) -> Path:
+    """Encode frames to a video file at ``path`` (MP4, GIF or WebP), atomically.
 
-    The file is written to a hidden temporary file in the same folder and
+    The file is written under a hidden temporary name in the same folder and
     renamed when complete: an error, Ctrl-C or SIGTERM leaves neither a
     partial file nor the temporary one.
 
@@ -294,21 +296,26 @@ def write_frames(frames: Iterable[np.ndarray], path, fps: float = 30.0, *,
     frames : array (F, H, W, 3) uint8 or iterable of (H, W, 3) uint8
         The images, top row first; H and W even.
     path : str or Path
-        Output file; its suffix must match ``fmt``; its folder is created if needed.
+        Output file; its suffix must match ``format``; its folder is created if needed.
     fps : float
         Frames per second.
     quality : {"fast", "high"}
         MP4: x264 preset ultrafast / medium (CRF 23 / 18); WebP: quality 60 / 80.
-    fmt : {"mp4", "gif", "webp"}
-        File format.
+    format : {"mp4", "gif", "webp"}, optional
+        Default: from the suffix of ``path`` (``.mp4`` when it is none of these).
 
     Returns
     -------
     Path
     """
-    fps = _checks.number("fps", fps, "frames/s", low=0.0, strict=True, high=_opt.MAX_FPS)
+    if format is None:
+        suffix = Path(path).suffix.lower().lstrip(".")
+        format = suffix if suffix in _opt.FORMATS else "mp4"
+    # allow_none is off: number() returns a float
+    fps = cast(float, _checks.number("fps", fps, "frames/s", low=0.0, strict=True,
+                                     high=_opt.MAX_FPS))
     quality = _checks.choice("quality", quality, _opt.QUALITIES)
-    fmt = _checks.choice("format", fmt, _opt.FORMATS)
+    fmt = _checks.choice("format", format, _opt.FORMATS)
     out = check_out(path, fmt)
     it = iter(frames)
     try:
@@ -330,20 +337,17 @@ def write_frames(frames: Iterable[np.ndarray], path, fps: float = 30.0, *,
                "-i", "-", *_encoder_args(fmt, quality, fps), str(tmp)]
         proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
                                 stderr=log)
+        pipe = cast(IO[bytes], proc.stdin)  # stdin=PIPE: never None
         try:
-            image = first
-            while True:
-                image = np.asarray(image)
+            for frame in itertools.chain([first], it):
+                image = np.asarray(frame)
                 if image.shape != first.shape or image.dtype != np.uint8:
                     raise ParameterError(
                         f"frames must all be {first.shape} uint8, got {image.shape} "
                         f"{image.dtype}"
                     )
-                proc.stdin.write(np.ascontiguousarray(image).data)
-                image = next(it, None)
-                if image is None:
-                    break
-            proc.stdin.close()
+                pipe.write(np.ascontiguousarray(image).data)
+            pipe.close()
             rc = proc.wait()
         except BrokenPipeError:
             rc = proc.wait()
@@ -353,7 +357,7 @@ def write_frames(frames: Iterable[np.ndarray], path, fps: float = 30.0, *,
             raise
         finally:
             with contextlib.suppress(OSError):
-                proc.stdin.close()
+                pipe.close()
         if rc != 0:
             log.seek(0)
             msg = " ".join(log.read().decode(errors="replace").split())[-300:]
