@@ -19,9 +19,41 @@ from __future__ import annotations
 import argparse
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
 
 from halfcar_mj._names import CONTROLLERS, VEHICLES, one_of_message
+
+
+@dataclass(frozen=True)
+class Command:
+    """A sub-command: its name, its one-line help, the flags it adds and what runs it.
+
+    Each command module holds one and exports its :meth:`register` as ``register``.
+
+    Parameters
+    ----------
+    name : str
+        The sub-command (``"bode"``).
+    help : str
+        Its line in ``halfcar --help``.
+    flags : callable
+        ``flags(parser)`` adds the command's arguments.
+    run : callable
+        ``run(args) -> int``: runs the command on the parsed flags, returns the exit code.
+    """
+
+    name: str
+    help: str
+    flags: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+    def register(self, sub) -> None:
+        """Add the sub-command to ``sub`` (the ``halfcar`` parser's ``add_subparsers()``)."""
+        p = sub.add_parser(self.name, help=self.help)
+        self.flags(p)
+        p.set_defaults(func=self.run)
 
 
 class Formatter(argparse.HelpFormatter):
@@ -94,7 +126,7 @@ class Choice:
         return value
 
     def __repr__(self) -> str:
-        return f"Choice({self.flag!r}, {self.options!r})"
+        return f"{type(self).__name__}({self.flag!r}, {self.options!r})"
 
     @property
     def metavar(self) -> str:
@@ -102,20 +134,11 @@ class Choice:
         return "{" + ",".join(self.options) + "}"
 
 
-class NameList:
+class NameList(Choice):
     """An argparse ``type`` for a comma-separated list of names out of a fixed list.
 
-    Parameters
-    ----------
-    flag : str
-        The option, for the message (``"--controllers"``).
-    options : sequence of str
-        The valid names.
+    Its arguments are those of :class:`Choice` (``flag``, ``options``).
     """
-
-    def __init__(self, flag: str, options: Sequence[str]) -> None:
-        self.flag, self.options = flag, tuple(options)
-        self.__name__ = flag
 
     def __call__(self, value: str) -> str:
         """Return ``value`` (the names, checked) or raise ArgumentTypeError.
@@ -133,9 +156,6 @@ class NameList:
             if name not in self.options:
                 raise argparse.ArgumentTypeError(one_of_message(self.flag, name, self.options))
         return ",".join(names)
-
-    def __repr__(self) -> str:
-        return f"NameList({self.flag!r}, {self.options!r})"
 
 
 def _positive_float(flag: str):
@@ -177,73 +197,41 @@ WORKERS = _count("--workers", 0)
 
 
 def add_vehicle(p: argparse.ArgumentParser, help: str, default: str | None = None) -> None:
-    """Add ``--vehicle {quarter,pitch,roll,full}``.
+    """Add ``--vehicle {quarter,pitch,roll,full}`` to the sub-command's parser ``p``.
 
-    Parameters
-    ----------
-    p : argparse.ArgumentParser
-        The sub-command's parser.
-    help : str
-        What the vehicle is for in this command.
-    default : str, optional
-        The default vehicle (None: the scenario's).
+    ``help`` says what the vehicle is for in this command; ``default`` is the
+    default vehicle (None: the scenario's).
     """
     p.add_argument("--vehicle", type=VEHICLE, default=default, metavar=VEHICLE.metavar,
                    help=help)
 
 
 def add_controller(p: argparse.ArgumentParser, default: str, help: str) -> None:
-    """Add ``--controller NAME`` (one of the controllers of :func:`halfcar_mj.controllers.make`).
+    """Add ``--controller NAME`` (a controller of :func:`halfcar_mj.controllers.make`) to ``p``.
 
-    Parameters
-    ----------
-    p : argparse.ArgumentParser
-        The sub-command's parser.
-    default : str
-        The default controller.
-    help : str
-        What the controller is for in this command.
+    ``default`` is the default controller, ``help`` what it is for in this command.
     """
     p.add_argument("--controller", type=CONTROLLER, default=default, metavar="NAME",
                    help=f"{help}: one of {', '.join(CONTROLLERS)}")
 
 
 def add_scenario(p: argparse.ArgumentParser, default: str = "seed") -> None:
-    """Add ``--scenario NAME_OR_TOML``.
-
-    Parameters
-    ----------
-    p : argparse.ArgumentParser
-        The sub-command's parser.
-    default : str
-        The default scenario.
-    """
+    """Add ``--scenario NAME_OR_TOML`` to ``p``, with the scenario ``default`` (seed)."""
     p.add_argument("--scenario", default=default, metavar="NAME_OR_TOML",
                    help="shipped scenario name (halfcar scenarios lists them) or a TOML file")
 
 
 def add_quiet(p: argparse.ArgumentParser) -> None:
-    """Add ``--quiet``: no progress bar or status line on stderr (errors still print).
-
-    Parameters
-    ----------
-    p : argparse.ArgumentParser
-        The sub-command's parser.
-    """
+    """Add ``--quiet`` to ``p``: no progress bar or status line on stderr (errors still print)."""
     p.add_argument("--quiet", action="store_true",
                    help="no progress bar or status lines on stderr (they show only on a "
                         "terminal anyway); errors and warnings still print")
 
 
 def add_workers(p, what: str) -> None:
-    """Add ``--workers N`` (0: in this process) and ``--scheduler ADDRESS``, exclusive.
+    """Add ``--workers N`` (0: in this process) and ``--scheduler ADDRESS``, exclusive, to ``p``.
 
-    Parameters
-    ----------
-    p : argparse.ArgumentParser
-        The sub-command's parser.
-    what : str
-        What the workers run (``"sweep batches"``).
+    ``what`` names what the workers run (``"sweep batches"``).
     """
     grp = p.add_mutually_exclusive_group()
     grp.add_argument("--workers", type=WORKERS, metavar="N",
@@ -254,16 +242,10 @@ def add_workers(p, what: str) -> None:
 
 
 def add_timestep(p: argparse.ArgumentParser, help: str, default: str) -> None:
-    """Add ``--timestep DT`` (s), the physics step that the stability check advises.
+    """Add ``--timestep DT`` (s), the physics step that the stability check advises, to ``p``.
 
-    Parameters
-    ----------
-    p : argparse.ArgumentParser
-        The sub-command's parser.
-    help : str
-        Which step it sets.
-    default : str
-        What applies without the flag (``"the scenario's"``, ``"0.0001"``).
+    ``help`` says which step it sets; ``default`` what applies without the flag
+    (``"the scenario's"``, ``"0.0001"``).
     """
     p.add_argument("--timestep", type=TIMESTEP, metavar="DT",
                    help=f"{help}, s (default: {default})")
@@ -293,3 +275,8 @@ def with_timestep(scenario, timestep: float | None, vehicle: str | None = None):
         return scenario
     sc = load_scenario(scenario)
     return dataclasses.replace(sc, model=dataclasses.replace(sc.model, timestep=timestep))
+
+
+def timestep_option(args: argparse.Namespace) -> dict[str, Any]:
+    """``{"timestep": DT}`` when ``--timestep`` was given in ``args``, else ``{}``."""
+    return {} if args.timestep is None else {"timestep": args.timestep}

@@ -85,3 +85,20 @@ def prepare_file(option: str, path: str | Path) -> Path:
     except OSError as exc:
         raise HalfcarError(f"cannot write {option} {path}: {exc.strerror or exc}") from None
     return path
+
+
+def write_json(option: str, path: str | Path, data) -> Path:
+    """Write ``data`` as JSON to ``path``, atomically, after :func:`prepare_file`.
+
+    Parameters
+    ----------
+    option : str
+        The flag, for the message (``"--json"``).
+    path : str or Path
+        The file to write.
+    data : object
+        What to write (as :func:`halfcar_mj._io.write_json` takes it).
+    """
+    from halfcar_mj import _io  # imports numpy: the parsers, which import this, must not
+
+    return _io.write_json(prepare_file(option, path), data)

@@ -5,20 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from halfcar_mj.cli._common import CONTROLLER_LIST, add_scenario, add_timestep, add_vehicle
+from halfcar_mj.cli._common import CONTROLLER_LIST, Command, add_scenario, add_timestep, add_vehicle
 from halfcar_mj.cli._output import check_folder
 from halfcar_mj.cli._video import add_video_args, video_options
 
 
-def register(sub) -> None:
-    """Add the ``compare`` sub-command.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The sub-command collection of the ``halfcar`` parser.
-    """
-    p = sub.add_parser("compare", help="run controllers on a scenario and write a report")
+def _flags(p: argparse.ArgumentParser) -> None:
     add_scenario(p)
     add_vehicle(p, "run the scenario on this vehicle's defaults instead of its own (the "
                    "initial error is mapped by meaning and the mapping printed; default: the "
@@ -33,17 +25,10 @@ def register(sub) -> None:
                    help="also render a side-by-side video (without it, an earlier compare.mp4 "
                         "in the folder is kept)")
     add_video_args(p)
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the comparison, print J per run and the claims, write the report.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed command-line flags.
-    """
+    """Run the comparison the flags ``args`` ask for; print J and the claims, write the report."""
     out = check_folder("--out", args.out)
     from halfcar_mj.cli._common import with_timestep
     from halfcar_mj.compare import compare
@@ -60,3 +45,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{c.id:<4} {c.claim:<46} {c.verdict}")
     print(f"wrote {Path(out) / 'report.md'}")
     return 0
+
+
+#: ``register(sub)`` adds the sub-command to the ``halfcar`` parser.
+register = Command("compare", "run controllers on a scenario and write a report",
+                   _flags, run).register

@@ -6,19 +6,11 @@ import argparse
 import sys
 
 from halfcar_mj._names import CONTROLLERS
-from halfcar_mj.cli._common import CONTROLLER_LIST, add_quiet, add_vehicle, add_workers
+from halfcar_mj.cli._common import CONTROLLER_LIST, Command, add_quiet, add_vehicle, add_workers
 from halfcar_mj.cli._output import check_folder
 
 
-def register(sub) -> None:
-    """Add the ``league`` sub-command.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The sub-command collection of the ``halfcar`` parser.
-    """
-    p = sub.add_parser("league", help="tune controllers with one budget, rank on held-out roads")
+def _flags(p: argparse.ArgumentParser) -> None:
     add_vehicle(p, "vehicle of the league", default="pitch")
     # The league's controllers are all of make()'s (a test checks league.space against it).
     p.add_argument("--controllers", type=CONTROLLER_LIST, default=",".join(CONTROLLERS),
@@ -39,16 +31,12 @@ def register(sub) -> None:
                    help="SQLite results file (default: OUT/league.sqlite)")
     add_workers(p, "league's runs")
     add_quiet(p)
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Check the input, run the league, write the report, print the ranking.
 
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed flags.
+    ``args`` holds the parsed flags.
     """
     from pathlib import Path
 
@@ -72,3 +60,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"league {opts.vehicle}: {r['new']} runs new, {r['stored']} stored, "
           f"{r['wall_seconds']:.1f} s -> {', '.join(str(f) for f in files)}")
     return 0
+
+
+#: ``register(sub)`` adds the sub-command to the ``halfcar`` parser.
+register = Command("league", "tune controllers with one budget, rank on held-out roads",
+                   _flags, run).register

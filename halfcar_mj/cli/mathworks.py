@@ -4,32 +4,16 @@ from __future__ import annotations
 
 import argparse
 
-from halfcar_mj.cli._common import add_quiet
+from halfcar_mj.cli._common import Command, add_quiet
 
 
-def register(sub) -> None:
-    """Add the ``mathworks`` sub-command.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The sub-command collection of the ``halfcar`` parser.
-    """
-    p = sub.add_parser("mathworks", help="reproduce the MathWorks H-infinity active-suspension "
-                                         "example (three designs beside passive) in MuJoCo")
+def _flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="out/mathworks", help="output folder")
     add_quiet(p)
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Design, run and tabulate; print the table.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed command-line flags.
-    """
+    """Design, run and tabulate into the folder ``args.out``; print the table."""
     from halfcar_mj.cli._output import check_folder
 
     out = check_folder("--out", args.out)
@@ -41,3 +25,8 @@ def run(args: argparse.Namespace) -> int:
     paths = mathworks.write(rows, out)
     print(paths[0].read_text(), end="")
     return 0
+
+
+#: ``register(sub)`` adds the sub-command to the ``halfcar`` parser.
+register = Command("mathworks", "reproduce the MathWorks H-infinity active-suspension example "
+                   "(three designs beside passive) in MuJoCo", _flags, run).register

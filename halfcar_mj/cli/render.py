@@ -4,19 +4,11 @@ from __future__ import annotations
 
 import argparse
 
-from halfcar_mj.cli._common import add_controller, add_scenario, add_timestep, add_vehicle
+from halfcar_mj.cli._common import Command, add_controller, add_scenario, add_timestep, add_vehicle
 from halfcar_mj.cli._video import add_video_args, video_options
 
 
-def register(sub) -> None:
-    """Add the ``render`` sub-command.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The sub-command collection of the ``halfcar`` parser.
-    """
-    p = sub.add_parser("render", help="render one run to an MP4 (or GIF / WebP)")
+def _flags(p: argparse.ArgumentParser) -> None:
     add_scenario(p)
     add_vehicle(p, "run the scenario on this vehicle's defaults instead of its own "
                    "(default: the scenario's)")
@@ -24,7 +16,6 @@ def register(sub) -> None:
     add_timestep(p, "physics step, replacing the scenario's [model] timestep", "the scenario's")
     p.add_argument("--out", default="out/run.mp4", help="video file to write")
     add_video_args(p, formats=True)
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -34,10 +25,7 @@ def run(args: argparse.Namespace) -> int:
     so this is the full run cut short). A ``--seconds`` longer than the
     scenario's run is refused: the video cannot show more than was simulated.
 
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed command-line flags.
+    ``args`` holds the parsed flags.
     """
     from halfcar_mj import render
     from halfcar_mj.cli._common import with_timestep
@@ -66,3 +54,7 @@ def run(args: argparse.Namespace) -> int:
     if args.poster:
         print(render.poster(result, args.poster, options))
     return 0
+
+
+#: ``register(sub)`` adds the sub-command to the ``halfcar`` parser.
+register = Command("render", "render one run to an MP4 (or GIF / WebP)", _flags, run).register

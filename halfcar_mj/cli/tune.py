@@ -4,19 +4,11 @@ from __future__ import annotations
 
 import argparse
 
-from halfcar_mj.cli._common import add_quiet, add_scenario, add_timestep
-from halfcar_mj.cli._output import check_file, prepare_file
+from halfcar_mj.cli._common import Command, add_quiet, add_scenario, add_timestep
+from halfcar_mj.cli._output import check_file, write_json
 
 
-def register(sub) -> None:
-    """Add the ``tune`` sub-command.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The sub-command collection of the ``halfcar`` parser.
-    """
-    p = sub.add_parser("tune", help="tune a controller's gains to minimise the cost J")
+def _flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("controller", choices=["fuzzy"], help="controller to tune (only fuzzy)")
     add_scenario(p)
     p.add_argument("--maxiter", type=int, default=40,
@@ -25,26 +17,25 @@ def register(sub) -> None:
     p.add_argument("--out",
                    help="write the tuned options to this JSON file (default: none)")
     add_quiet(p)
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Tune, print the result, write the JSON file (checked before the tuning starts).
 
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed command-line flags.
+    ``args`` holds the parsed flags.
     """
     if args.out:
         check_file("--out", args.out)
-    from halfcar_mj import _io
     from halfcar_mj.cli._common import with_timestep
     from halfcar_mj.tune import describe, tune_fuzzy
 
     result = tune_fuzzy(with_timestep(args.scenario, args.timestep), maxiter=args.maxiter)
     print(describe(result))
     if args.out:
-        path = _io.write_json(prepare_file("--out", args.out), result)
-        print(f"wrote {path}")
+        print(f"wrote {write_json('--out', args.out, result)}")
     return 0
+
+
+#: ``register(sub)`` adds the sub-command to the ``halfcar`` parser.
+register = Command("tune", "tune a controller's gains to minimise the cost J",
+                   _flags, run).register
