@@ -9,15 +9,9 @@ from pathlib import Path
 import pytest
 
 from halfcar_mj import _gl
-from tests.cli._run import assert_usage_error, halfcar, part_files
+from tests.cli._run import TINY_SWEEP, assert_usage_error, halfcar, part_files
 
-TINY = """
-scenario = "seed"
-controllers = ["passive", "lqr"]
-duration = 0.3
-[grid]
-body_mass = { relative = [-0.1, 0.0, 0.1] }
-"""
+TINY = TINY_SWEEP
 
 
 @pytest.mark.slow

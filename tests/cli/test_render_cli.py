@@ -3,51 +3,24 @@
 from __future__ import annotations
 
 import ctypes.util
-import gc
 import os
 import signal
 import subprocess
-import sys
 import time
-import warnings
 from pathlib import Path
 
-import imageio_ffmpeg
 import numpy as np
 import pytest
 
-HALFCAR = Path(sys.executable).with_name("halfcar")
+from tests.cli._run import HALFCAR_SCRIPT, assert_usage_error, halfcar, read_video
 
 
 def _run(args, env=None, timeout=180):
-    full = {**os.environ, **(env or {})}
-    return subprocess.run([str(HALFCAR), *args], capture_output=True, text=True,
-                          timeout=timeout, env=full)
-
-
-def _one_line_error(proc, *words):
-    assert proc.returncode == 2, proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1, proc.stderr
-    assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr
-    for w in words:
-        assert w in lines[0], lines[0]
-    return lines[0]
+    return halfcar(*args, env=env, timeout=timeout, script=True)
 
 
 def _frames(path: Path) -> np.ndarray:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ResourceWarning)
-        gen = imageio_ffmpeg.read_frames(str(path))
-        try:
-            meta = next(gen)
-            w, h = meta["size"]
-            video = np.stack([np.frombuffer(f, np.uint8).reshape(h, w, 3) for f in gen])
-        finally:
-            gen.close()
-            del gen
-            gc.collect()
-    return video
+    return read_video(path)[1]
 
 
 def test_render_writes_the_video(tmp_path):
@@ -75,7 +48,7 @@ def test_render_writes_the_video(tmp_path):
 def test_bad_flags_are_one_line_and_write_nothing(tmp_path, flags, words):
     t0 = time.perf_counter()
     proc = _run(["render", *flags, "--out", str(tmp_path / "x.mp4")])
-    _one_line_error(proc, *words)
+    assert_usage_error(proc, *words)
     assert os.listdir(tmp_path) == []
     assert time.perf_counter() - t0 < 60  # refused before simulating or rendering
 
@@ -91,7 +64,7 @@ def test_help_needs_no_gl():
 def test_invalid_mujoco_gl_is_one_line_when_rendering(tmp_path):
     proc = _run(["render", "--seconds", "0.2", "--out", str(tmp_path / "x.mp4")],
                 env={"MUJOCO_GL": "nonsense"})
-    _one_line_error(proc, "MUJOCO_GL", "nonsense")
+    assert_usage_error(proc, "MUJOCO_GL", "nonsense")
     assert os.listdir(tmp_path) == []
 
 
@@ -99,7 +72,7 @@ def test_invalid_mujoco_gl_is_one_line_when_rendering(tmp_path):
 def test_osmesa_without_the_library_is_one_line(tmp_path):
     proc = _run(["render", "--seconds", "0.2", "--out", str(tmp_path / "x.mp4")],
                 env={"MUJOCO_GL": "osmesa"})
-    _one_line_error(proc, "OSMesa")
+    assert_usage_error(proc, "OSMesa")
     assert os.listdir(tmp_path) == []
 
 
@@ -115,7 +88,7 @@ def _size(path: Path) -> int:
 def test_sigterm_during_render_leaves_no_file(tmp_path):
     out = tmp_path / "x.mp4"
     proc = subprocess.Popen(
-        [str(HALFCAR), "render", "--seconds", "6", "--width", "320", "--height", "240",
+        [str(HALFCAR_SCRIPT), "render", "--seconds", "6", "--width", "320", "--height", "240",
          "--out", str(out), "--quiet"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
@@ -157,5 +130,5 @@ def test_render_gif_with_poster_slowmo_and_exaggeration(tmp_path):
 def test_bad_poster_name_is_refused_before_rendering(tmp_path):
     proc = _run(["render", "--seconds", "0.2", "--out", str(tmp_path / "x.mp4"),
                  "--poster", str(tmp_path / "p.jpg")])
-    _one_line_error(proc, "poster", ".png")
+    assert_usage_error(proc, "poster", ".png")
     assert os.listdir(tmp_path) == []

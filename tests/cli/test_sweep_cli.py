@@ -15,57 +15,47 @@ from pathlib import Path
 import pytest
 
 from halfcar_mj import sweep
-
-
-def _write(tmp_path: Path, text: str, name: str = "sweep.toml") -> Path:
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
-def _count(db: Path) -> tuple[int, int]:
-    con = sqlite3.connect(str(db))
-    try:
-        return con.execute("SELECT count(*), count(DISTINCT key) FROM runs").fetchone()
-    finally:
-        con.close()
-
-
-def _cli(*args: str, cwd: Path, timeout: float = 180.0) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "halfcar_mj", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=timeout)
+from tests.cli._run import SMALL_SWEEP, TINY_SWEEP, assert_usage_error
+from tests.cli._run import count_runs as _count
+from tests.cli._run import halfcar as _cli
+from tests.cli._run import write_file as _write
 
 
 def _one_error_line(proc: subprocess.CompletedProcess) -> str:
-    assert proc.returncode == 2, (proc.stdout, proc.stderr)
-    assert "Traceback" not in proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1, proc.stderr
-    assert lines[0].startswith("halfcar sweep: error: ")
-    return lines[0]
+    line = assert_usage_error(proc)
+    assert line.startswith("halfcar sweep: error: ")
+    return line
 
 
-SMALL = """
-scenario = "seed"
-controllers = ["passive", "lqr", "skyhook"]
-duration = 2.0
-[grid]
-road_class = ["C"]
-speed = [15.0]
-[monte_carlo]
-samples = 2
-seed = 7
-body_mass = { relative = 0.2 }
-road_seed = { range = [0, 100] }
-"""
+#: How long a sweep may take to store its first run: the local Dask workers start,
+#: import the package and, with a cold numba cache, compile its kernels first (40-55 s
+#: measured on a loaded 2-core box, warm or cold).
+FIRST_RUN_SECONDS = 600.0
 
-TINY = """
-scenario = "seed"
-controllers = ["passive", "lqr"]
-duration = 0.3
-[grid]
-body_mass = { relative = [-0.1, 0.0, 0.1] }
-"""
+
+def _wait_for_first_run(proc: subprocess.Popen, db: Path) -> None:
+    """Return once ``db`` holds a run, while ``proc`` still works; fail otherwise.
+
+    Only then is the sweep past the start of its workers, during which a Ctrl-C
+    is ignored by design (the workers are spawned then and inherit the ignored
+    SIGINT), and inside the loop that stores the batches.
+    """
+    deadline = time.monotonic() + FIRST_RUN_SECONDS
+    while proc.poll() is None:
+        try:
+            if db.exists() and _count(db)[0] > 0:
+                return
+        except sqlite3.OperationalError:  # the file exists, its tables not yet
+            pass
+        assert time.monotonic() < deadline, f"no run stored within {FIRST_RUN_SECONDS:g} s"
+        time.sleep(0.02)
+    raise AssertionError(f"the sweep ended (exit {proc.returncode}) before it could be "
+                         "interrupted")
+
+
+SMALL = SMALL_SWEEP
+
+TINY = TINY_SWEEP
 
 
 def test_cli_refuses_malformed_sweep(tmp_path: Path) -> None:
@@ -159,17 +149,7 @@ body_mass = { relative = 0.2 }
     proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     try:
-        deadline = time.monotonic() + 120
-        seen = 0
-        while time.monotonic() < deadline and proc.poll() is None:
-            try:
-                seen = _count(db)[0] if db.exists() else 0
-            except sqlite3.OperationalError:
-                seen = 0
-            if seen > 0:
-                break
-            time.sleep(0.02)
-        assert proc.poll() is None, "the sweep ended before it could be killed"
+        _wait_for_first_run(proc, db)
         os.kill(proc.pid, signal.SIGKILL)
         os.killpg(proc.pid, signal.SIGKILL)  # the LocalCluster's nannies and workers too
     finally:
@@ -192,9 +172,6 @@ body_mass = { relative = 0.2 }
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
-    "known failure, open: passes alone and within its file, fails inside the full suite on a "
-    "fresh clone since the engine made sweeps fast (see the closing note of issues 17/18)"))
 def test_ctrl_c_mid_sweep_prints_one_line_and_resumes(tmp_path: Path) -> None:
     text = """
 scenario = "seed"
@@ -216,17 +193,13 @@ body_mass = { relative = 0.2 }
     proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
     try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and proc.poll() is None:
-            try:
-                if db.exists() and _count(db)[0] > 0:
-                    break
-            except sqlite3.OperationalError:
-                pass
-            time.sleep(0.02)
-        assert proc.poll() is None, "the sweep ended before it could be interrupted"
+        # The SIGINT must find the sweep storing batches, not starting its workers (where
+        # it is ignored). It used to go after 120 s whether a run was stored or not: on a
+        # slow start (cold numba cache, a loaded box) it was then lost (no exit within
+        # 60 s) or found no run stored.
+        _wait_for_first_run(proc, db)
         os.killpg(proc.pid, signal.SIGINT)
-        _out, err = proc.communicate(timeout=60)
+        _out, err = proc.communicate(timeout=180)  # closing the workers: seconds
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)

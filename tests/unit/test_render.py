@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import gc
 import os
-import warnings
-from pathlib import Path
 
 import imageio_ffmpeg
 import numpy as np
@@ -15,6 +12,7 @@ import halfcar_mj  # noqa: F401  (chooses the GL backend before mujoco is import
 from halfcar_mj import render
 from halfcar_mj.errors import ParameterError, RenderError
 from halfcar_mj.simulate import simulate
+from tests.cli._run import read_video as _read
 
 
 @pytest.fixture(scope="module")
@@ -25,23 +23,6 @@ def lqr():
 @pytest.fixture(scope="module")
 def passive():
     return simulate("passive", "seed", duration=1.0)
-
-
-def _read(path: Path) -> tuple[dict, np.ndarray]:
-    # imageio-ffmpeg leaves its pipes to the garbage collector: collect them here,
-    # where their ResourceWarning is expected.
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ResourceWarning)
-        gen = imageio_ffmpeg.read_frames(str(path))
-        try:
-            meta = next(gen)
-            w, h = meta["size"]
-            video = np.stack([np.frombuffer(f, np.uint8).reshape(h, w, 3) for f in gen])
-        finally:
-            gen.close()
-            del gen
-            gc.collect()
-    return meta, video
 
 
 def test_video_round_trip(tmp_path, lqr):

@@ -6,7 +6,6 @@ import csv
 import math
 import os
 import sqlite3
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -21,40 +20,11 @@ from halfcar_mj.params import VehicleParams
 from halfcar_mj.road import iso8608
 from halfcar_mj.scenario import load_scenario
 from halfcar_mj.simulate import simulate
+from tests.cli._run import SMALL_SWEEP, TINY_SWEEP
+from tests.cli._run import count_runs as _count
+from tests.cli._run import write_file as _write
 
-
-def _write(tmp_path: Path, text: str, name: str = "sweep.toml") -> Path:
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
-def _count(db: Path) -> tuple[int, int]:
-    con = sqlite3.connect(str(db))
-    try:
-        return con.execute("SELECT count(*), count(DISTINCT key) FROM runs").fetchone()
-    finally:
-        con.close()
-
-
-def _cli(*args: str, cwd: Path, timeout: float = 180.0) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "halfcar_mj", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=timeout)
-
-
-SMALL = """
-scenario = "seed"
-controllers = ["passive", "lqr", "skyhook"]
-duration = 2.0
-[grid]
-road_class = ["C"]
-speed = [15.0]
-[monte_carlo]
-samples = 2
-seed = 7
-body_mass = { relative = 0.2 }
-road_seed = { range = [0, 100] }
-"""
+SMALL = SMALL_SWEEP
 
 
 @pytest.fixture(scope="module")
@@ -400,13 +370,7 @@ CREATE TABLE runs (key TEXT PRIMARY KEY, status TEXT NOT NULL, controller TEXT, 
     worker TEXT, cpu_seconds REAL)
 """
 
-TINY = """
-scenario = "seed"
-controllers = ["passive", "lqr"]
-duration = 0.3
-[grid]
-body_mass = { relative = [-0.1, 0.0, 0.1] }
-"""
+TINY = TINY_SWEEP
 
 
 def test_a_file_written_before_definitions_resumes(tmp_path: Path) -> None:
