@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+from typing import Any
 
 #: Backend chosen at import (None when the user set MUJOCO_GL or none loads).
 CHOSEN: str | None = None
@@ -46,8 +47,8 @@ def _find_library(name: str) -> str | None:
 def _loads(names: tuple[str, ...]) -> bool:
     for name in names:
         # The soname first: dlopen is instant, find_library runs ldconfig (~40 ms).
-        for path in (f"lib{name}.so.1", lambda n=name: _find_library(n)):
-            path = path() if callable(path) else path
+        for candidate in (f"lib{name}.so.1", lambda n=name: _find_library(n)):
+            path = candidate() if callable(candidate) else candidate
             if not path:
                 continue
             try:
@@ -209,7 +210,7 @@ def gl_context(width: int, height: int):
             from mujoco.rendering.classic import gl_context as glc
         except Exception as exc:
             raise RenderError(failure_message(_detail(caught, exc))) from None
-    base = getattr(glc, "GLContext", None)
+    base: Any = getattr(glc, "GLContext", None)  # a class of the chosen backend, untyped
     if base is None:
         raise RenderError(failure_message(_detail(caught, None)))
 
