@@ -12,7 +12,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 from halfcar_mj.envs import ENV_ID, ActiveSuspensionEnv, ActiveSuspensionVectorEnv  # noqa: E402
 from halfcar_mj.errors import ParameterError  # noqa: E402
 from halfcar_mj.model import ModelOptions  # noqa: E402
-from halfcar_mj.params import VehicleParams  # noqa: E402
+from halfcar_mj.params import VEHICLES, VehicleParams  # noqa: E402
 
 # Physical-unit spaces are the design (as in Gymnasium's MuJoCo envs); the checker
 # only recommends normalised ones.
@@ -30,7 +30,7 @@ def test_check_env_passes_with_every_observation_group():
     check_env(env.unwrapped, skip_render_check=True)
 
 
-_VEHICLES = ("quarter", "pitch", "roll", "full")
+_VEHICLES = VEHICLES
 
 
 @pytest.mark.filterwarnings(*_CHECKER_ADVICE)
