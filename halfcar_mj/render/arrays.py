@@ -20,18 +20,10 @@ __all__ = ["compare_frames", "compositor", "frames", "iter_frames", "plan_runs",
 
 
 def plan_runs(results, options: VideoOptions, labels, in_memory: bool = False) -> video.Plan:
-    """:func:`halfcar_mj.render.video.plan` with the runs' road events (for slow motion).
+    """:func:`halfcar_mj.render.video.plan` of ``results``, with their road events.
 
-    Parameters
-    ----------
-    results : SimResult or list of SimResult
-        The runs, one pane each.
-    options : VideoOptions
-        Checked options.
-    labels : list of str or None
-        One label per pane (None: each run's controller name).
-    in_memory : bool
-        The frames will be stacked into one array: check its size too.
+    ``options``, ``labels`` and ``in_memory`` are passed on as they are; the road
+    events (:func:`~halfcar_mj.render.events.event_times`) place the slow motion.
     """
     results = video.check_results(results)
     return video.plan(results, options, labels, in_memory=in_memory,
