@@ -25,7 +25,7 @@ MANY_PARAMETERS: dict[str, str] = {
     # Public entry points whose keyword-only options mirror a file format (the scenario's
     # [run] table, the env's keyword arguments); their docstrings say so.
     "simulate.py:simulate": "keyword options mirror a scenario's [run] table",
-    "envs/suspension.py:make_config": "keyword options mirror the env's keyword arguments",
+    "envs/config.py:make_config": "keyword options mirror the env's keyword arguments",
     "frequency.py:bode": "keyword options mirror `halfcar bode`'s (tested in test_grammar)",
     "engine/plan.py:resolve_args": "simulate's options one to one (simulate_many's run keys)",
     "road/generators.py:chirp": "keyword options mirror a scenario's [road] table",
@@ -52,8 +52,6 @@ PENDING: set[str] = {
     "controllers/mpc.py:MPC.__init__",  # line 171: 19 parameters (limit 8)
     "controllers/mpc.py:MPC._build",  # line 218: 111 lines of code (limit 80)
     "controllers/preview.py:PreviewLQR.__init__",  # line 149: 10 parameters (limit 8)
-    "envs/suspension.py",  # module has 837 lines (limit 800)
-    "envs/suspension.py:_reward_terms",  # line 388: 16 parameters (limit 8)
     "scenario.py:parse_scenario",  # line 465: 85 lines of code (limit 80)
     "sweep/spec.py:parse_sweep",  # line 388: 109 lines of code (limit 80)
 }
