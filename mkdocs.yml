@@ -21,6 +21,7 @@ theme:
     primary: indigo
 hooks:
   - docs/hooks/cli_reference.py
+  - docs/hooks/sphinx_roles.py
 plugins:
   - search
   - mkdocstrings:
