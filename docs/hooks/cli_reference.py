@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
+from pathlib import Path
 
 PLACEHOLDER = "<!-- cli-reference -->"
 #: Width of the usage lines, characters.
@@ -80,6 +82,14 @@ def render() -> str:
         for action, action_help, subsub in _subparsers(sub):
             lines += _section(f"halfcar {name} {action}", action_help, subsub)
     return "\n".join(lines)
+
+
+def on_config(config):
+    """Import ``halfcar_mj`` from this checkout, not from whatever copy is installed."""
+    root = str(Path(config.config_file_path).resolve().parent)
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    return config
 
 
 def on_page_markdown(markdown: str, page, config, files) -> str:  # noqa: ARG001 (MkDocs hook)
