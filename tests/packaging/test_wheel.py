@@ -60,8 +60,11 @@ def test_wheel_holds_models_scenarios_and_licence(wheel: Path):
     names = set(zipfile.ZipFile(wheel).namelist())
     for xml in sorted((ROOT / "models").glob("*.xml")):
         assert f"halfcar_mj/models/{xml.name}" in names, f"{xml.name} missing from the wheel"
-    for toml in sorted((ROOT / "halfcar_mj" / "scenarios").glob("*.toml")):
-        assert f"halfcar_mj/scenarios/{toml.name}" in names, f"{toml.name} missing"
+    for folder in ("scenarios", "sweeps"):
+        shipped = sorted((ROOT / "halfcar_mj" / folder).glob("*.toml"))
+        assert shipped, folder
+        for toml in shipped:
+            assert f"halfcar_mj/{folder}/{toml.name}" in names, f"{folder}/{toml.name} missing"
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), sorted(names)[-10:]
     meta = next(n for n in names if n.endswith(".dist-info/METADATA"))
     text = zipfile.ZipFile(wheel).read(meta).decode()
