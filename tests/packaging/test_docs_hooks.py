@@ -62,3 +62,18 @@ def test_sphinx_roles_become_optional_autorefs():
     assert ('<autoref identifier="halfcar_mj.scenario.Scenario" optional>'
             "<code>Scenario</code></autoref>") in out
     assert "<code>x^2</code>" in out and ":math:" not in out and ":func:" not in out
+
+
+def test_the_docs_config_fails_on_warnings_and_broken_links():
+    # scripts/test runs `mkdocs build --strict`: each validation below is a warning, so an
+    # error (checked by hand: a link to a missing page or anchor aborts the build).
+    import yaml  # a dependency of mkdocs (dev extra)
+
+    config = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
+    assert config["strict"] is True
+    links = config["validation"]["links"]
+    assert links["not_found"] == links["anchors"] == links["unrecognized_links"] == "warn"
+    assert config["validation"]["nav"]["omitted_files"] == "warn"
+    assert "docs/hooks/cli_reference.py" in config["hooks"]
+    assert config["theme"]["font"] is False  # no web fonts: the build needs no network
+    assert "strict" in (ROOT / "scripts" / "test").read_text()
