@@ -94,6 +94,7 @@ nav:
   - API reference:
       - reference/index.md
       - Simulation: reference/simulate.md
+      - Engine: reference/engine.md
       - Parameters and models: reference/models.md
       - Controllers: reference/controllers.md
       - Roads and scenarios: reference/roads.md
