@@ -438,91 +438,112 @@ def run_many(plans: Sequence[Plan], nthread: int
         message of the error :func:`run_one` would raise for it (divergence,
         physical bounds, a bad first command).
     """
-    m0 = plans[0].car.model
-    nc, n, every = len(plans), plans[0].n, plans[0].control_every
-    batch = mujoco.batch.Batch(m0, nc, nthread)
-    expand_models(batch, m0, [p.car.model for p in plans], range(nc))
-    state = batch.state
-    init = np.empty(mujoco.mj_stateSize(m0, INTEGRATION))
-    if state.shape[1] != init.size:
-        raise RuntimeError(f"mujoco.batch state rows have {state.shape[1]} numbers, "
-                           f"mj_stateSize(INTEGRATION) is {init.size}")
-    for c, p in enumerate(plans):  # each plan left its car at the initial state
-        mujoco.mj_getState(p.car.model, p.car.data, init, INTEGRATION)
-        state[c] = init
-    sensordata = batch.bind("sensordata")
-
-    offs = offsets(m0, INTEGRATION)
-    sel = row_columns(m0)
-    ns = sel.size
-    # Road writes per step: run_one writes every mocap (and applied-force) column; step
-    # k = 0 does so here, later steps only the columns that change (mj_step keeps them).
-    mocap_cols, mocap_vals = _varying(offs["mocap_pos"] + np.arange(3 * m0.nmocap),
-                                      [p.mocap.reshape(n, -1) for p in plans], state,
-                                      slice(None))
-    qfrc_ids = np.array([c for c, p in enumerate(plans) if p.qfrc is not None], dtype=int)
-    qfrc_rows = slice(None) if qfrc_ids.size == nc else qfrc_ids[:, None]
-    qfrc_cols, qfrc_vals = (_varying(offs["qfrc_applied"] + np.arange(m0.nv),
-                                     [plans[c].qfrc for c in qfrc_ids], state, qfrc_rows)
-                            if qfrc_ids.size else (None, None))
-    controls = Controls(plans, offs["ctrl"] + np.arange(m0.nu))
-
-    rows = np.zeros((n + 1, nc, ns))
-    sensors = np.zeros((n, nc, m0.nsensordata))
-    alive = np.ones(nc, dtype=bool)
-    errors: dict[int, str] = {}
-    bounds = [Bounds(p.car) for p in plans]
-    t = plans[0].t
-    ids_arg = None
-
-    def fail(c: int, message: str) -> None:
-        nonlocal ids_arg
-        errors[c] = message
-        alive[c] = False
-        ids_arg = np.flatnonzero(alive)
-        controls.drop(c)
-
+    run = _BatchRun(plans, nthread)
     with counted_warnings():
-        for k0 in range(0, n, CHECK_EVERY):
-            for k in range(k0, min(k0 + CHECK_EVERY, n)):
-                state[:, mocap_cols] = mocap_vals[k]
-                if qfrc_vals is not None:
-                    state[qfrc_rows, qfrc_cols] = qfrc_vals[k]
-                row = rows[k]
-                np.take(state, sel, axis=1, out=row)
-                if k % every == 0:
-                    for c, message in controls.apply(row, state, k == 0).items():
-                        fail(c, message)
-                if ids_arg is not None and ids_arg.size == 0:
-                    break
-                try:
-                    batch.step(ids_arg)
-                except mujoco.batch.SimulationError as exc:
-                    for c in exc.ids:
-                        fail(int(c), "the simulation diverged: MuJoCo error "
-                             f"{batch.error(int(c))}")
-                sensors[k] = sensordata
-            k1 = int(k) + 1
-            warning = batch.warning
-            for c in np.flatnonzero(alive).tolist():
-                message = diverged(warning[c], rows[k0:k1, c])
-                if not message:
-                    try:
-                        bounds[c].check(rows[:, c], k0, k1, t)
-                    except SimulationError as exc:
-                        message = str(exc)
-                if message:
-                    fail(int(c), message)
-            if not alive.any():
+        for k0 in range(0, run.n, CHECK_EVERY):
+            k1 = run.steps(k0, min(k0 + CHECK_EVERY, run.n))
+            run.check(k0, k1)
+            if not run.alive.any():
                 break
-        np.take(state, sel, axis=1, out=rows[n])
+        np.take(run.state, run.sel, axis=1, out=run.rows[run.n])
+    return run.results()
 
-    warning = batch.warning
-    out: list[tuple[np.ndarray, np.ndarray] | str] = []
-    for c in range(nc):
-        message = errors.get(c) or diverged(warning[c], rows[:, c])
-        out.append(message or (np.ascontiguousarray(rows[:, c]), sensors[:, c].copy()))
-    return out
+
+class _BatchRun:
+    """The cars of :func:`run_many` on their Batch: state rows, road writes, failures."""
+
+    def __init__(self, plans: Sequence[Plan], nthread: int) -> None:
+        m0 = plans[0].car.model
+        nc, n = len(plans), plans[0].n
+        self.plans, self.n, self.every = plans, n, plans[0].control_every
+        self.batch = batch = mujoco.batch.Batch(m0, nc, nthread)
+        expand_models(batch, m0, [p.car.model for p in plans], range(nc))
+        self.state = state = batch.state
+        init = np.empty(mujoco.mj_stateSize(m0, INTEGRATION))
+        if state.shape[1] != init.size:
+            raise RuntimeError(f"mujoco.batch state rows have {state.shape[1]} numbers, "
+                               f"mj_stateSize(INTEGRATION) is {init.size}")
+        for c, p in enumerate(plans):  # each plan left its car at the initial state
+            mujoco.mj_getState(p.car.model, p.car.data, init, INTEGRATION)
+            state[c] = init
+        self.sensordata = batch.bind("sensordata")
+        offs = offsets(m0, INTEGRATION)
+        self.sel = row_columns(m0)
+        # Road writes per step: run_one writes every mocap (and applied-force) column;
+        # step k = 0 does so here, later steps only the columns that change (mj_step
+        # keeps them).
+        self.mocap_cols, self.mocap_vals = _varying(
+            offs["mocap_pos"] + np.arange(3 * m0.nmocap), [p.mocap.reshape(n, -1) for p in plans],
+            state, slice(None))
+        qfrc_ids = np.array([c for c, p in enumerate(plans) if p.qfrc is not None], dtype=int)
+        self.qfrc_rows = slice(None) if qfrc_ids.size == nc else qfrc_ids[:, None]
+        self.qfrc_cols: np.ndarray | None
+        self.qfrc_vals: np.ndarray | None
+        self.qfrc_cols, self.qfrc_vals = (
+            _varying(offs["qfrc_applied"] + np.arange(m0.nv), [plans[c].qfrc for c in qfrc_ids],
+                     state, self.qfrc_rows) if qfrc_ids.size else (None, None))
+        self.controls = Controls(plans, offs["ctrl"] + np.arange(m0.nu))
+        self.rows = np.zeros((n + 1, nc, self.sel.size))
+        self.sensors = np.zeros((n, nc, m0.nsensordata))
+        self.alive = np.ones(nc, dtype=bool)
+        self.errors: dict[int, str] = {}
+        self.bounds = [Bounds(p.car) for p in plans]
+        self.ids: np.ndarray | None = None  # cars still stepped (None: all)
+
+    def fail(self, c: int, message: str) -> None:
+        """Car c failed with ``message``: it is no longer stepped or controlled."""
+        self.errors[c] = message
+        self.alive[c] = False
+        self.ids = np.flatnonzero(self.alive)
+        self.controls.drop(c)
+
+    def steps(self, k0: int, k1: int) -> int:
+        """Steps k0..k1 (fewer when every car has failed); returns the end step."""
+        state, rows, every, batch = self.state, self.rows, self.every, self.batch
+        k = k0
+        for k in range(k0, k1):
+            state[:, self.mocap_cols] = self.mocap_vals[k]
+            if self.qfrc_vals is not None:
+                state[self.qfrc_rows, self.qfrc_cols] = self.qfrc_vals[k]
+            row = rows[k]
+            np.take(state, self.sel, axis=1, out=row)
+            if k % every == 0:
+                for c, message in self.controls.apply(row, state, k == 0).items():
+                    self.fail(c, message)
+            if self.ids is not None and self.ids.size == 0:
+                break
+            try:
+                batch.step(self.ids)
+            except mujoco.batch.SimulationError as exc:
+                for c in exc.ids:
+                    self.fail(int(c), "the simulation diverged: MuJoCo error "
+                              f"{batch.error(int(c))}")
+            self.sensors[k] = self.sensordata
+        return int(k) + 1
+
+    def check(self, k0: int, k1: int) -> None:
+        """MuJoCo's warnings, then the physical bounds, of rows k0..k1 of every live car."""
+        warning = self.batch.warning
+        t = self.plans[0].t
+        for c in np.flatnonzero(self.alive).tolist():
+            message = diverged(warning[c], self.rows[k0:k1, c])
+            if not message:
+                try:
+                    self.bounds[c].check(self.rows[:, c], k0, k1, t)
+                except SimulationError as exc:
+                    message = str(exc)
+            if message:
+                self.fail(int(c), message)
+
+    def results(self) -> list[tuple[np.ndarray, np.ndarray] | str]:
+        """Per car, its rows and sensors, or the message of its failure."""
+        warning = self.batch.warning
+        out: list[tuple[np.ndarray, np.ndarray] | str] = []
+        for c in range(len(self.plans)):
+            message = self.errors.get(c) or diverged(warning[c], self.rows[:, c])
+            out.append(message or (np.ascontiguousarray(self.rows[:, c]),
+                                   self.sensors[:, c].copy()))
+        return out
 
 
 # ---------------------------------------------------------------------- environments

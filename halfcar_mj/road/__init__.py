@@ -60,7 +60,7 @@ Modules
 -------
 :mod:`~halfcar_mj.road.profile` (:class:`RoadProfile`),
 :mod:`~halfcar_mj.road.tracks` (the road under each vehicle corner),
-:mod:`~halfcar_mj.road.grid` (grid defaults and resolution checks),
+:mod:`~halfcar_mj.road._grid` (grid defaults and resolution checks),
 :mod:`~halfcar_mj.road.generators` (the deterministic events),
 :mod:`~halfcar_mj.road.iso` (ISO 8608 PSD, coherence and synthesis; not named
 ``iso8608`` so that ``road.iso8608`` stays the function),
@@ -71,6 +71,13 @@ public name is available from ``halfcar_mj.road`` itself.
 
 from __future__ import annotations
 
+from halfcar_mj.road._grid import (
+    DEFAULT_DS,
+    DEFAULT_LENGTH,
+    MAX_SAMPLES,
+    MIN_SAMPLES_PER_FEATURE,
+    MIN_SAMPLES_PER_ISO_WAVELENGTH,
+)
 from halfcar_mj.road.files import (
     PROFILE_COLUMNS,
     SPACING_TOLERANCE,
@@ -89,13 +96,6 @@ from halfcar_mj.road.generators import (
     sine,
     speed_bump,
     step,
-)
-from halfcar_mj.road.grid import (
-    DEFAULT_DS,
-    DEFAULT_LENGTH,
-    MAX_SAMPLES,
-    MIN_SAMPLES_PER_FEATURE,
-    MIN_SAMPLES_PER_ISO_WAVELENGTH,
 )
 from halfcar_mj.road.iso import (
     ISO8608_GD0,

@@ -19,7 +19,7 @@ distances must be uniformly spaced: every ``s_i`` within
 Other files are refused, unless ``ds`` is given: the tracks are then resampled
 onto ``s_0 + k * ds`` (up to ``s_last``) by linear interpolation, the same
 piecewise-linear interpolation as the MuJoCo heightfield, so detail finer than
-``ds`` is lost. The grid holds at most :data:`~halfcar_mj.road.grid.MAX_SAMPLES`
+``ds`` is lost. The grid holds at most :data:`~halfcar_mj.road._grid.MAX_SAMPLES`
 samples per track.
 
 OpenCRG (``kind = "crg"``, :func:`read_crg`)
@@ -58,7 +58,7 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.grid import MAX_SAMPLES, _check_samples
+from halfcar_mj.road._grid import MAX_SAMPLES, _check_samples
 from halfcar_mj.road.iso import iso8608
 from halfcar_mj.road.profile import RoadProfile
 

@@ -1,8 +1,8 @@
 """Deterministic road events: flat, speed bump, step, sine, chirp and pothole.
 
 Every constructor takes the total grid ``length`` (m) and spacing ``ds`` (m) (see
-:mod:`halfcar_mj.road.grid`) and refuses a ``ds`` that gives fewer than
-:data:`~halfcar_mj.road.grid.MIN_SAMPLES_PER_FEATURE` samples over the feature.
+:mod:`halfcar_mj.road._grid`) and refuses a ``ds`` that gives fewer than
+:data:`~halfcar_mj.road._grid.MIN_SAMPLES_PER_FEATURE` samples over the feature.
 Each profile's ``info`` holds its kind and every option, so
 ``make(**profile.info)`` rebuilds it.
 """
@@ -15,7 +15,7 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.grid import DEFAULT_DS, DEFAULT_LENGTH, _grid, _inside, _resolves
+from halfcar_mj.road._grid import DEFAULT_DS, DEFAULT_LENGTH, _grid, _inside, _resolves
 from halfcar_mj.road.profile import RoadProfile
 
 #: Sides a one-sided event can sit under (:func:`speed_bump`, :func:`pothole`).
@@ -28,14 +28,37 @@ def _raised_cosine(x: np.ndarray) -> np.ndarray:
     return np.where(inside, 0.5 * (1.0 - np.cos(2.0 * np.pi * np.clip(x, 0.0, 1.0))), 0.0)
 
 
-def _smooth_ramp(x: np.ndarray) -> np.ndarray:
-    """0 for x <= 0, 0.5 * (1 - cos(pi x)) on 0 < x < 1, 1 for x >= 1."""
+def smooth_ramp(x: np.ndarray) -> np.ndarray:
+    """0 for x <= 0, 0.5 * (1 - cos(pi x)) on 0 < x < 1, 1 for x >= 1.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Position along the ramp, as a fraction of its length.
+    """
     xc = np.clip(x, 0.0, 1.0)
     return 0.5 * (1.0 - np.cos(np.pi * xc))
 
 
-def _profile(name: str, z: np.ndarray, ds: float, s0: float, info: dict,
-             z_right: np.ndarray | None = None) -> RoadProfile:
+def profile_from(name: str, z: np.ndarray, ds: float, s0: float, info: dict,
+                 z_right: np.ndarray | None = None) -> RoadProfile:
+    """The :class:`RoadProfile` a generator returns (its fields, by keyword).
+
+    Parameters
+    ----------
+    name : str
+        Road name.
+    z : numpy.ndarray
+        Heights of the left (or only) track, m.
+    ds : float
+        Grid spacing, m.
+    s0 : float
+        Distance of the first sample, m.
+    info : dict
+        The generator's options, recorded.
+    z_right : numpy.ndarray, optional
+        Heights of the right track, m (None: one track).
+    """
     return RoadProfile(name=name, z=z, ds=ds, s0=s0, info=info, z_right=z_right)
 
 
@@ -43,10 +66,10 @@ def _sided(name: str, event: np.ndarray, side: str, ds: float, s0: float,
            info: dict) -> RoadProfile:
     """A profile with ``event`` under both tracks, or under one and the other flat."""
     if side == "both":
-        return _profile(name, event, ds, s0, info)
+        return profile_from(name, event, ds, s0, info)
     flat_track = np.zeros_like(event)
     left, right = (event, flat_track) if side == "left" else (flat_track, event)
-    return _profile(name, left, ds, s0, info, z_right=right)
+    return profile_from(name, left, ds, s0, info, z_right=right)
 
 
 # --------------------------------------------------------------------------- kinds
@@ -72,7 +95,7 @@ def flat(length: float = DEFAULT_LENGTH, ds: float = DEFAULT_DS, *,
     """
     s, length, ds, s0 = _grid(length, ds, s0)
     info = {"kind": "flat", "length": length, "ds": ds, "s0": s0}
-    return _profile("flat", np.zeros_like(s), ds, s0, info)
+    return profile_from("flat", np.zeros_like(s), ds, s0, info)
 
 
 BUMP_SHAPES: tuple[str, ...] = ("cosine", "sine", "trapezoid", "triangle")
@@ -190,10 +213,10 @@ def step(height: float = 0.05, start: float = 20.0, rise_length: float | None = 
         _resolves("the step rise", rise, ds)
     rise_used = ds if rise is None else rise
     _inside("the step", start, start + rise_used, s)
-    z = h * _smooth_ramp((s - start) / rise_used)
+    z = h * smooth_ramp((s - start) / rise_used)
     info = {"kind": "step", "height": h, "start": start, "rise_length": rise,
             "length": length, "ds": ds, "s0": s0}
-    return _profile("step", z, ds, s0, info)
+    return profile_from("step", z, ds, s0, info)
 
 
 def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
@@ -239,7 +262,7 @@ def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
     z = np.where(on, a * np.sin(2.0 * np.pi * (s - start) / lam), 0.0)
     info = {"kind": "sine", "amplitude": a, "wavelength": lam, "start": start,
             "cycles": n_cyc, "length": length, "ds": ds, "s0": s0}
-    return _profile("sine", z, ds, s0, info)
+    return profile_from("sine", z, ds, s0, info)
 
 
 CHIRP_SWEEPS: tuple[str, ...] = ("log", "linear")
@@ -314,7 +337,7 @@ def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
     info = {"kind": "chirp", "amplitude": a, "wavelength_start": lam_a,
             "wavelength_end": lam_b, "start": start, "end": end, "sweep": sweep,
             "length": length, "ds": ds, "s0": s0}
-    return _profile("chirp", z, ds, s0, info)
+    return profile_from("chirp", z, ds, s0, info)
 
 
 def pothole(depth: float = 0.05, pothole_length: float = 0.6, start: float = 20.0,

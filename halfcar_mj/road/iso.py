@@ -9,8 +9,7 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.generators import _profile, _smooth_ramp
-from halfcar_mj.road.grid import (
+from halfcar_mj.road._grid import (
     DEFAULT_DS,
     DEFAULT_LENGTH,
     MIN_SAMPLES_PER_ISO_WAVELENGTH,
@@ -18,6 +17,7 @@ from halfcar_mj.road.grid import (
     _inside,
     _resolves,
 )
+from halfcar_mj.road.generators import profile_from, smooth_ramp
 from halfcar_mj.road.profile import RoadProfile
 
 #: ISO 8608 reference spatial frequency n0, cycles/m.
@@ -232,12 +232,12 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
         spec[use] = rho * spec[use] + np.sqrt(1.0 - rho**2) * 0.5 * m * amp * np.exp(1j * own)
         tracks.append(np.fft.irfft(spec, n=m))
     del spec
-    weight = _smooth_ramp((s - start) / fade) if fade > 0.0 else (s >= start)
+    weight = smooth_ramp((s - start) / fade) if fade > 0.0 else (s >= start)
     for z in tracks:
         z *= weight
     info = {"kind": "iso8608", "road_class": cls, "seed": seed_info, "length": length,
             "ds": ds, "n_min": lo, "n_max": hi, "start": start, "fade_in": fade, "s0": s0,
             "track_width": width}
-    return _profile(f"iso8608-{cls}", tracks[0], ds, s0, info,
+    return profile_from(f"iso8608-{cls}", tracks[0], ds, s0, info,
                     z_right=tracks[1] if width is not None else None)
 

@@ -23,7 +23,7 @@ from halfcar_mj.errors import ParameterError
 TRACKS: tuple[str, ...] = ("left", "right", "center")
 # A grid position within this many cells of a sample counts as on the sample.
 _GRID_TOL: float = 1e-9
-_TRACK_WEIGHTS: dict[str, tuple[float, float]] = {
+TRACK_WEIGHTS: dict[str, tuple[float, float]] = {
     "left": (1.0, 0.0), "right": (0.0, 1.0), "center": (0.5, 0.5),
 }
 
@@ -47,7 +47,14 @@ def _heights(name: str, value: Any) -> np.ndarray:
     return z
 
 
-def _track(track: Any) -> str:
+def track_name(track: Any) -> str:
+    """``track`` checked against :data:`TRACKS`.
+
+    Parameters
+    ----------
+    track : str
+        ``"left"``, ``"right"`` or ``"center"``.
+    """
     return _checks.choice("track", track, TRACKS)
 
 
@@ -180,7 +187,7 @@ class RoadProfile:
     def _mix(self, track: Any, sample: Callable[[np.ndarray], np.ndarray],
              left: np.ndarray, right: np.ndarray) -> np.ndarray:
         """``sample`` of the left or right table, or their mean for ``"center"``."""
-        w_left, w_right = _TRACK_WEIGHTS[_track(track)] if self._two else (1.0, 0.0)
+        w_left, w_right = TRACK_WEIGHTS[track_name(track)] if self._two else (1.0, 0.0)
         if w_right == 0.0:
             return sample(left)
         if w_left == 0.0:
@@ -283,7 +290,7 @@ class RoadProfile:
         s_cg0 = _checks.number("s_cg0", s_cg0, "m")
         l_front = _checks.number("l_front", l_front, "m", low=0.0)
         l_rear = _checks.number("l_rear", l_rear, "m", low=0.0)
-        track = _track(track)
+        track = track_name(track)
         s_cg = s_cg0 + speed * t
         s_w = np.column_stack((s_cg + l_front, s_cg - l_rear))
         return self.height(s_w, track), speed * self.slope(s_w, track)

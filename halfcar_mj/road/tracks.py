@@ -14,7 +14,7 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.profile import _TRACK_WEIGHTS, RoadProfile, _track
+from halfcar_mj.road.profile import TRACK_WEIGHTS, RoadProfile, track_name
 
 
 def corner_track(corner: str) -> str:
@@ -61,7 +61,7 @@ def _track_weights(tracks: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
     if len(tracks) != n:
         raise ParameterError(f"tracks must name one track per column of s ({n}), got "
                              f"{len(tracks)}: {_checks.show(tracks)}")
-    w = np.array([_TRACK_WEIGHTS[_track(t)] for t in tracks], dtype=np.float64)
+    w = np.array([TRACK_WEIGHTS[track_name(t)] for t in tracks], dtype=np.float64)
     return w[:, 0], w[:, 1]
 
 
