@@ -1,10 +1,16 @@
-r"""Constrained linear MPC of the quarter, pitch and roll cars, solved by OSQP every control_dt.
+r"""Constrained linear MPC of every vehicle, solved by OSQP every control_dt.
 
 Prediction model: MuJoCo's Euler step held over the control period
 (:func:`halfcar_mj.controllers.preview.held_euler`),
 x[k+1] = Phi x[k] + Gamma u[k] + E w[k], w the road velocity under each wheel
 (zero over the horizon unless preview is enabled, then as in
-:class:`~halfcar_mj.controllers.preview.PreviewLQR`).
+:class:`~halfcar_mj.controllers.preview.PreviewLQR`). The sizes come from the
+vehicle's :class:`~halfcar_mj.vehicles.Layout` (n states, n_c actuators, n_c
+road inputs). For the full car, whose state is absolute ([q, q']), x is the
+deviation from the static equilibrium on the road under the wheels, x - E z_r
+(:func:`~halfcar_mj.controllers.preview.road_velocity_model`); the road
+heights over the horizon are z_r + T (sum of the previewed w), and enter the
+travel and tire-load rows (a warped road deflects the springs statically).
 
 MPC runs at its own control period ``control_dt`` (default 0.01 s), whatever
 the loop's: the loop calls it at its control period (``ctx.control_dt`` in
@@ -24,8 +30,8 @@ Problem solved at each re-solve, over N = horizon / control_dt steps:
 subject to the model, x_0 = the measured state, and for k = 1..N
 
 * force: ``|u_k,i| <= u_max_i`` (hard, always feasible);
-* travel: ``|x_k,travel_i| <= travel_limit + s_travel,i``;
-* no lift-off: dynamic tire load ``-k_t x_tire - c_t (x_wheel_v - w) >=
+* travel, per corner: ``|travel_k,i| <= travel_limit_i + s_travel,i``;
+* no lift-off, per wheel: dynamic tire load ``-k_t (z_u - z_r) - c_t (z_u' - w) >=
   -(1 - lift_margin) F_static,i - s_tire,i`` (F_static the static tire load).
 
 P is the discrete Riccati solution, so with no constraint active the first
@@ -51,30 +57,30 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import scipy.sparse as sp
 
 from halfcar_mj import cost
-from halfcar_mj._checks import boolean, integer, number
-from halfcar_mj.analytic import matrices
-from halfcar_mj.controllers.lqr import check_weight
-from halfcar_mj.controllers.preview import held_euler
+from halfcar_mj._checks import boolean, integer, number, vector
+from halfcar_mj._names import VEHICLES
+from halfcar_mj.analytic import cost_matrix
+from halfcar_mj.controllers.base import obs_layout
+from halfcar_mj.controllers.mpc_qp import (
+    ScaledPlant,
+    build_qp,
+    lq_rollout,
+    road_offsets,
+    stage_rows,
+)
+from halfcar_mj.controllers.preview import (
+    held_euler,
+    lq_weights,
+    preview_gains,
+    preview_reach,
+    road_velocities,
+    road_velocity_model,
+)
 from halfcar_mj.errors import ParameterError, SimulationError
-
-
-def _constraint_rows(lay):
-    """Travel rows Ct and tire-load rows (Cl over x, Dl over w) and the static loads.
-
-    The relative state is [travel, tire deflection, corner velocity, wheel
-    velocity], one entry per corner in each block (the pitch car's Table 1).
-    """
-    nc = lay.n_corners
-    e = np.eye(lay.n_states)
-    Ct = e[:nc]
-    kt = np.array([c.tire_stiffness for c in lay.corners])
-    ct = np.array([c.tire_damping for c in lay.corners])
-    Cl = -kt[:, None] * e[nc:2 * nc] - ct[:, None] * e[3 * nc:4 * nc]
-    Dl = np.diag(ct)
-    return Ct, Cl, Dl, np.asarray(lay.static_tire_load, dtype=float)
+from halfcar_mj.params import VehicleParams
+from halfcar_mj.vehicles import layout
 
 
 def _multiple(name: str, value: float, base_name: str, base: float) -> int:
@@ -87,34 +93,47 @@ def _multiple(name: str, value: float, base_name: str, base: float) -> int:
     return int(k)
 
 
+def _travel_limit(value, nc: int) -> float | list[float] | None:
+    """The travel limit checked: None, one number > 0 (m), or n_c of them."""
+    if value is None:
+        return None
+    if np.ndim(value) == 0:
+        return number("travel_limit", value, "m", low=0.0, strict=True)
+    return vector("travel_limit", value, nc, "m", low=0.0, strict=True).tolist()
+
+
 class MPC:
-    """Constrained linear MPC of the quarter, pitch or roll car (OSQP, warm-started).
+    """Constrained linear MPC of any vehicle (OSQP, warm-started).
 
     Sizes come from the vehicle's :class:`~halfcar_mj.vehicles.Layout`: n
-    states (its relative state [travel, tire deflection, corner velocity,
-    wheel velocity], one entry per corner in each block) and n_c actuators.
-    The full car (absolute state, 14 entries) is refused.
+    states and n_c actuators and road inputs (quarter 4/1, pitch and roll 8/2,
+    full car 14/4, whose absolute state is regulated about its road
+    equilibrium, x - E z_r). The keyword options mirror a scenario's
+    ``[controllers.mpc]`` table (every key of that table is one of them,
+    checked against this signature).
 
     Parameters
     ----------
     params : vehicle parameters, optional
         Plant the controller is designed for (the seed's pitch car, Table 2,
-        when omitted): QuarterCarParams, VehicleParams or RollCarParams.
+        when omitted): any class of :mod:`halfcar_mj.params`.
     horizon : float
         Prediction horizon in s (default 0.5).
-    travel_limit : float or None
-        Suspension travel limit in m (default 0.05); None drops the constraint.
+    travel_limit : float, sequence of n_c floats, or None
+        Suspension travel limit in m, one for every corner or one per corner
+        (default 0.05); None drops the constraint.
     lift_off : bool
-        Enforce the no-lift-off constraint (default True).
+        Enforce the no-lift-off constraint at every wheel (default True).
     lift_margin : float
         Fraction of the static tire load kept as margin, 0..1 (default 0).
     u_max : float or sequence of n_c floats
         Force limit in N (default 3000, the actuators' ctrlrange); also the
         Bryson bound of R unless ``R`` is given.
-    x_max : sequence of 4 or n floats
-        Bryson bounds of the states (Q) and the scaling of the QP variables:
-        one per block (m, m, m/s, m/s; every corner) or one per state entry
-        (:func:`halfcar_mj.cost.bryson_weights`). Default the LQR's.
+    x_max : sequence of 4 or 4 n_c floats
+        Bryson bounds of the cost vector (Q, as :class:`~halfcar_mj.controllers.LQR`)
+        and the scaling of the QP variables: one per block (m, m, m/s, m/s;
+        every corner) or one per entry (:func:`halfcar_mj.cost.bryson_weights`).
+        Default the LQR's.
     Q, R : numpy.ndarray, optional
         Explicit weights.
     soft_weight : float
@@ -167,35 +186,31 @@ class MPC:
     """
 
     name = "mpc"
+    #: Vehicles the controller is designed for (every one: sizes from the Layout).
+    vehicles: tuple[str, ...] = VEHICLES
+    _SOLVED = frozenset({"solved", "solved inaccurate"})
 
-    def __init__(self, params=None, horizon: float = 0.5, travel_limit: float | None = 0.05,
+    def __init__(self, params=None, horizon: float = 0.5, travel_limit=0.05,
                  lift_off: bool = True, lift_margin: float = 0.0, u_max=cost.DEFAULT_U_MAX,
                  x_max=cost.DEFAULT_X_MAX, Q=None, R=None, soft_weight: float = 1e4,
                  preview: bool = False, lookahead: float = 0.0, dt: float = 0.001,
                  control_dt: float = 0.01, eps_abs: float = 1e-3, eps_rel: float = 1e-3,
                  max_iter: int = 1000, polish: bool = True, precheck: bool = True) -> None:
-        from halfcar_mj.params import VehicleParams
-        from halfcar_mj.vehicles import layout
-
         self.params = VehicleParams() if params is None else params
-        lay = layout(self.params)
-        if not lay.relative_state:
-            raise ParameterError(
-                f"mpc supports the quarter, pitch and roll cars (relative state), got the "
-                f"{lay.vehicle} car ({type(self.params).__name__})")
-        self.layout = lay
-        self.n, self.nc = n, nc = lay.n_states, lay.n_corners
+        self.layout = lay = layout(self.params)
+        self.n, self.nc = lay.n_states, lay.n_corners
+        nc = self.nc
         self.horizon = number("horizon", horizon, "s", low=0.0, strict=True)
-        self.travel_limit = number("travel_limit", travel_limit, "m", low=0.0, strict=True,
-                                   allow_none=True)
+        self.travel_limit = _travel_limit(travel_limit, nc)
         self.lift_off = boolean("lift_off", lift_off)
         self.lift_margin = number("lift_margin", lift_margin, low=0.0, high=1.0)
-        Qb, Rb = cost.bryson_weights(nc, x_max, u_max)  # checks both; e = x, so Q = W
-        xm = np.asarray(x_max, dtype=float).ravel()
-        self.x_max = np.repeat(xm, nc) if xm.size == len(cost.COST_BLOCKS) else xm
+        W, _ = cost.bryson_weights(nc, x_max, u_max)  # checks both
+        self.x_max = 1.0 / np.sqrt(np.diag(W))  # bounds of the cost vector, every entry
         self.u_max = np.broadcast_to(np.asarray(u_max, dtype=float).ravel(), (nc,)).copy()
-        self.Q = check_weight("Q", Qb if Q is None else Q, n, definite=False)
-        self.R = check_weight("R", Rb if R is None else R, nc, definite=True)
+        self.Q, self.R = lq_weights(lay, x_max, u_max, Q, R)
+        # QP scaling of the state: the Bryson bound of each state entry (the x_max
+        # entries themselves for the relative states, whose cost vector is the state)
+        self._scale = 1.0 / np.sqrt(np.diag(cost.state_weights(cost_matrix(self.params), W)))
         self.soft_weight = number("soft_weight", soft_weight, low=0.0, strict=True)
         self.preview = boolean("preview", preview)
         self.lookahead = number("lookahead", lookahead, "m", low=0.0)
@@ -204,160 +219,80 @@ class MPC:
         self.max_iter = integer("max_iter", max_iter, low=1)
         self.polish = boolean("polish", polish)
         self.precheck = boolean("precheck", precheck)
-        self.A, self.B, self.B1 = matrices(self.params)
+        self.A, self.B, self.B1, self.E_eq = road_velocity_model(lay)
+        # the full car regulates x - E z_r: it reads the road heights of the observation
+        self._road = None if lay.relative_state else obs_layout(self.params).road_z
+        self.rows = stage_rows(lay, self.E_eq, self._travel, self.lift_off, self.lift_margin)
         self.corner_x = np.asarray(lay.corner_x, dtype=float)
         self._ctx = None
-        self._w = None
+        self._w: np.ndarray | None = None
         self.hold = 1
         dt = number("dt", dt, "s", low=0.0, strict=True)
         control_dt = number("control_dt", control_dt, "s", low=0.0, strict=True)
         self._build(dt, _multiple("control_dt", control_dt, "dt", dt))
         self.reset()
 
+    @property
+    def _travel(self) -> np.ndarray | None:
+        if self.travel_limit is None:
+            return None
+        return np.broadcast_to(np.asarray(self.travel_limit, dtype=float), (self.nc,))
+
     # ------------------------------------------------------------------ the QP
     def _build(self, dt: float, every: int) -> None:
-        import control
-        import osqp
+        """Model, gains, QP and pre-check maps at physics step ``dt``, ``every`` steps a stage."""
+        import osqp  # lazy: OSQP is needed only once an MPC is built
 
         self.dt, self.control_every = float(dt), int(every)
         T = dt * every
         self.control_dt = T
-        N = max(1, int(round(self.horizon / T)))
-        self.N = N
-        Phi, Gam, E = held_euler(self.A, self.B, self.B1, dt, every)
-        self.Phi, self.Gamma, self.E = Phi, Gam, E
-        K, P, _ = control.dlqr(Phi, Gam, self.Q, self.R)
-        self.K, self.P = np.asarray(K), np.asarray(P)
-        n, m = self.n, self.nc
-        Dx, Du = np.diag(self.x_max), np.diag(self.u_max)
-        iDx = np.diag(1.0 / self.x_max)
-        Phs, Gas, Es = iDx @ Phi @ Dx, iDx @ Gam @ Du, iDx @ E
-        self._Es = Es
-        Qs, Rs, Ps = Dx @ self.Q @ Dx, Du @ self.R @ Du, Dx @ self.P @ Dx
-        Ct, Cl, Dl, f_static = _constraint_rows(self.layout)
-        self._Dl, self._f_static = Dl, f_static
-        groups = []  # (row matrix over x, lower, upper) per stage, soft
-        # Rows are normalised by their limit, so a slack is a violation as a fraction
-        # of the travel limit or of the static tire load.
-        if self.travel_limit is not None:
-            groups.append(("travel", Ct @ Dx / self.travel_limit, -1.0, 1.0))
-        if self.lift_off:
-            groups.append(("tire", (Cl / f_static[:, None]) @ Dx, -(1.0 - self.lift_margin),
-                           np.inf))
-        self._groups = [g[0] for g in groups]
-        nc = sum(g[1].shape[0] for g in groups)
-        nx, nu, ns = n * (N + 1), m * N, nc * N
-        self._nx, self._nu, self._ns = nx, nu, ns
-        nz = nx + nu + ns
-        # Cost: 1/2 z' H z + q' z with H = 2 blockdiag(Q.., P, R.., rho2 I).
-        H = sp.block_diag([sp.kron(sp.eye(N), Qs), Ps, sp.kron(sp.eye(N), Rs),
-                           sp.eye(ns) * (self.soft_weight / 10.0)], format="csc") * 2.0
-        q = np.zeros(nz)
-        q[nx + nu:] = self.soft_weight
-        # Equalities: x_0 = x_init; x_{k+1} - Phi x_k - Gamma u_k = E w_k.
-        Ax = sp.kron(sp.eye(N + 1), -sp.eye(n)) + sp.kron(sp.eye(N + 1, k=-1), Phs)
-        Bu = sp.kron(sp.vstack([sp.csc_matrix((1, N)), sp.eye(N)]), Gas)
-        Aeq = sp.hstack([-Ax, -Bu, sp.csc_matrix((nx, ns))])
-        # Force bounds on the scaled u: |u~| <= 1.
-        Ain = sp.hstack([sp.csc_matrix((nu, nx)), sp.eye(nu), sp.csc_matrix((nu, ns))])
-        rows = [Aeq, Ain]
-        lo = [np.zeros(nx), -np.ones(nu)]
-        hi = [np.zeros(nx), np.ones(nu)]
-        # Soft state constraints for k = 1..N: lower <= C x_k + s and C x_k - s <= upper.
-        sel = sp.hstack([sp.csc_matrix((N, 1)), sp.eye(N)])  # picks stages 1..N
-        col = 0
-        self._tire_rows = None
-        for name, Cg, lower, upper in groups:
-            r = Cg.shape[0]
-            Cx = sp.kron(sel, Cg)
-            # stage-major slacks: row k r + i is slack k nc + col + i
-            S = sp.kron(sp.eye(N), sp.hstack([sp.csc_matrix((r, col)), sp.eye(r),
-                                              sp.csc_matrix((r, nc - col - r))]), format="csc")
-            low_b = np.tile(np.broadcast_to(lower, (r,)), N)
-            up_b = np.tile(np.broadcast_to(upper, (r,)), N)
-            if np.any(np.isfinite(low_b)):
-                rows.append(sp.hstack([Cx, sp.csc_matrix((N * r, nu)), S]))
-                lo.append(low_b)
-                hi.append(np.full(N * r, np.inf))
-                if name == "tire":
-                    self._tire_rows = (sum(len(v) for v in lo[:-1]), N * r, low_b.copy())
-            if np.any(np.isfinite(up_b)):
-                rows.append(sp.hstack([Cx, sp.csc_matrix((N * r, nu)), -S]))
-                lo.append(np.full(N * r, -np.inf))
-                hi.append(up_b)
-            col += r
-        rows.append(sp.hstack([sp.csc_matrix((ns, nx + nu)), sp.eye(ns)]))
-        lo.append(np.zeros(ns))
-        hi.append(np.full(ns, np.inf))
-        Aqp = sp.vstack(rows, format="csc")
-        self._l, self._u = np.concatenate(lo), np.concatenate(hi)
+        self.N = N = max(1, int(round(self.horizon / T)))
+        plant = held_euler(self.A, self.B, self.B1, dt, every)
+        self.Phi, self.Gamma, self.E = plant
+        self.K, Kw, self.P = preview_gains(*plant, self.Q, self.R, N)
+        scaled = ScaledPlant.of(plant, (self.Q, self.R, self.P), self._scale, self.u_max)
+        self._Es = scaled.E
+        qp = self._qp = build_qp(scaled, self.rows, self._scale, N, self.soft_weight)
+        self._l, self._u = qp.l.copy(), qp.u.copy()
         self._solver = osqp.OSQP()
-        self._solver.setup(H, q, Aqp, self._l.copy(), self._u.copy(), verbose=False,
+        self._solver.setup(qp.H, qp.q, qp.A, self._l.copy(), self._u.copy(), verbose=False,
                            eps_abs=self.eps_abs, eps_rel=self.eps_rel, polishing=self.polish,
                            warm_starting=True, max_iter=self.max_iter)
-        self._SOLVED = {"solved", "solved inaccurate"}
-        # Unconstrained optimum: u_k = -K x_k - sum_{j>=k} K_{j-k} w_j (terminal P, w = 0
-        # beyond the horizon). Its rollout X = Tx x0 + Tw w, U = Ux x0 + Uw w is linear.
-        from halfcar_mj.controllers.preview import preview_gains
-
-        _, Kw, _ = preview_gains(Phi, Gam, E, self.Q, self.R, N)
-        Tx = np.zeros((n * (N + 1), n))
-        nw = E.shape[1]  # road velocities, one per corner
-        Tw = np.zeros((n * (N + 1), nw * N))
-        Ux = np.zeros((m * N, n))
-        Uw = np.zeros((m * N, nw * N))
-        Tx[:n] = np.eye(n)
-        Ac = Phi - Gam @ self.K
-        for k in range(N):
-            ff = np.zeros((m, nw * N))
-            for j in range(k, N):
-                ff[:, nw * j:nw * (j + 1)] = Kw[j - k]
-            Ux[k * m:(k + 1) * m] = -self.K @ Tx[k * n:(k + 1) * n]
-            Uw[k * m:(k + 1) * m] = -self.K @ Tw[k * n:(k + 1) * n] - ff
-            Tx[(k + 1) * n:(k + 2) * n] = Ac @ Tx[k * n:(k + 1) * n]
-            Ew = np.zeros((n, nw * N))
-            Ew[:, nw * k:nw * (k + 1)] = E
-            Tw[(k + 1) * n:(k + 2) * n] = Ac @ Tw[k * n:(k + 1) * n] - Gam @ ff + Ew
-        self._Ux0, self._Uw0 = Ux[:m], Uw[:m]
-        # Constraint values at stages 1..N, and the force at every stage.
-        rows_c, lo_c, hi_c = [], [], []
-        for _name, Cg, lower, upper in groups:
-            Cphys = Cg @ iDx  # rows over the physical state
-            r = Cphys.shape[0]
-            rows_c.append(np.kron(np.eye(N), Cphys) @ np.eye(n * (N + 1))[n:])
-            lo_c.append(np.tile(np.broadcast_to(lower, (r,)), N))
-            hi_c.append(np.tile(np.broadcast_to(upper, (r,)), N))
-        Sel = np.vstack(rows_c) if rows_c else np.zeros((0, n * (N + 1)))
-        self._Gx, self._Gw = Sel @ Tx, Sel @ Tw
-        self._glo = np.concatenate(lo_c) if lo_c else np.zeros(0)
-        self._ghi = np.concatenate(hi_c) if hi_c else np.zeros(0)
-        self._Fx, self._Fw = Ux, Uw
-        self._Tx, self._Tw = Tx, Tw
-        umax = np.tile(self.u_max, N)
-        self._umax_all = umax
-        # Scaled warm start z = [x~, u~, 0] from a rollout.
-        self._Zx = np.vstack([np.kron(np.eye(N + 1), iDx) @ Tx, (Ux / umax[:, None])])
-        self._Zw = np.vstack([np.kron(np.eye(N + 1), iDx) @ Tw, (Uw / umax[:, None])])
+        self._precheck_maps(plant, Kw)
+        self.Oz, self.Ow = road_offsets(self.rows, N, T)
+        self._offsets_live = bool(np.any(self.Oz)) or (self.preview and bool(np.any(self.Ow)))
         self._warm_ok = False
-        self.n_variables, self.n_constraints = nz, Aqp.shape[0]
+        self.n_variables, self.n_constraints = qp.H.shape[0], qp.A.shape[0]
+
+    def _precheck_maps(self, plant: tuple[np.ndarray, ...], Kw: np.ndarray) -> None:
+        """Constraint values and forces of the unconstrained optimum, linear in (x0, w)."""
+        N, n = self.N, self.n
+        Tx, Tw, Ux, Uw = lq_rollout(plant, self.K, Kw, N)
+        Cn = self.rows.C / self.rows.norm[:, None]  # normalised rows over the physical state
+        Sel = np.kron(np.eye(N), Cn)
+        self._Gx, self._Gw = Sel @ Tx[n:], Sel @ Tw[n:]
+        self._glo = np.tile(self.rows.lower, N)
+        self._ghi = np.tile(self.rows.upper, N)
+        self._Fx, self._Fw = Ux, Uw
+        self._umax_all = umax = np.tile(self.u_max, N)
+        # Scaled warm start z = [x~, u~] from the rollout (slacks zero).
+        iDx = np.kron(np.eye(N + 1), np.diag(1.0 / self._scale))
+        self._Zx = np.vstack([iDx @ Tx, Ux / umax[:, None]])
+        self._Zw = np.vstack([iDx @ Tw, Uw / umax[:, None]])
 
     def _preview_table(self, ctx) -> None:
-        every = self.control_every
         road_z = np.asarray(ctx.road_z, dtype=float)
-        zc = road_z[::every]
-        n_ctrl = zc.shape[0]
-        w = np.zeros((n_ctrl + self.N, self.nc))
-        if n_ctrl > 1:
-            w[: n_ctrl - 1] = np.diff(zc, axis=0) / self.control_dt
-            w[n_ctrl - 1] = w[n_ctrl - 2]
+        if road_z.ndim != 2 or road_z.shape[1] != self.nc:
+            raise ParameterError(f"ctx.road_z must have shape (N_steps, {self.nc}), found "
+                                 f"{road_z.shape}")
+        w = road_velocities(road_z, self.control_every, self.control_dt, self.N + 1)
         speed = float(ctx.speed)
         if speed > 0:
-            reach = self.lookahead + (self.corner_x.max() - self.corner_x)
+            reach = preview_reach(self.corner_x, self.lookahead, True)
             n_prev = np.floor(reach / speed / self.control_dt + 1e-9).astype(int)
         else:
             n_prev = np.zeros(self.nc, dtype=int)
         self.n_preview = np.minimum(n_prev, self.N + 1)
-        w = np.vstack([w, np.zeros((1, self.nc))])
         self._w, self._mask = w, np.arange(self.N + 1)[:, None] < self.n_preview[None, :]
 
     def prepare(self, ctx) -> None:
@@ -434,62 +369,110 @@ class MPC:
         self._u_held = u
         return u.copy()
 
+    def _window(self) -> np.ndarray | None:
+        """The previewed road velocities w_k .. w_{k+N} (masked per corner), or None."""
+        if not self.preview:
+            return None
+        if self._w is None:
+            raise SimulationError("MPC preview needs the road ahead: the loop must call "
+                                  "prepare(ctx) before the run")
+        k = self._k
+        if k + self.N + 1 > self._w.shape[0]:
+            raise SimulationError(f"MPC step {k} is past the run context's road "
+                                  f"({self._w.shape[0] - self.N - 1} control steps)")
+        return self._w[k:k + self.N + 1] * self._mask
+
+    def _set_bounds(self, xs: np.ndarray, w: np.ndarray | None, z0: np.ndarray | None) -> None:
+        """Write this step's initial state and road terms into the QP's bounds."""
+        n, N, qp = self.n, self.N, self._qp
+        lo, hi = self._l, self._u
+        lo[:n] = xs
+        hi[:n] = xs
+        if w is not None:
+            d = (w[:-1] @ self._Es.T).ravel()  # x_{j+1} - Phi x_j - Gamma u_j = E w_j
+            lo[n:n * (N + 1)] = d
+            hi[n:n * (N + 1)] = d
+        o = self._offsets(w, z0)
+        if o is not None:
+            nl, nu_ = qp.low_rows.size, qp.up_rows.size
+            lo[qp.low_at:qp.low_at + nl] = qp.l[qp.low_at:qp.low_at + nl] - o[qp.low_rows]
+            hi[qp.up_at:qp.up_at + nu_] = qp.u[qp.up_at:qp.up_at + nu_] - o[qp.up_rows]
+
+    def _offsets(self, w: np.ndarray | None, z0: np.ndarray | None) -> np.ndarray | None:
+        """The road's share of the normalised constraint values (None when it is zero)."""
+        if not self._offsets_live:
+            return None
+        o = np.zeros(self.Oz.shape[0])
+        if z0 is not None:
+            o += self.Oz @ z0
+        if w is not None:
+            o += self.Ow @ w.ravel()
+        return o
+
+    def _lq_move(self, x0: np.ndarray, wf: np.ndarray | None,
+                 o: np.ndarray | None) -> np.ndarray | None:
+        """The unconstrained optimum's first move if it satisfies every constraint, else None."""
+        g = self._Gx @ x0
+        uu = self._Fx @ x0
+        if wf is not None:
+            g += self._Gw @ wf
+            uu += self._Fw @ wf
+        if o is not None:
+            g += o
+        tol = 1e-9
+        if (np.all(g >= self._glo - tol * np.abs(self._glo))
+                and np.all(g <= self._ghi + tol * np.abs(self._ghi))
+                and np.all(np.abs(uu) <= self._umax_all)):
+            return np.array(uu[:self.nc])
+        return None
+
     def _solve(self, obs: np.ndarray) -> np.ndarray:
         """One re-solve: the constrained plan's first move from this observation, N."""
         t0 = time.perf_counter()
         c0 = time.thread_time()
-        n = self.n
-        lo, hi = self._l, self._u
-        w = None
-        xs = obs[:n] / self.x_max
-        lo[:n] = xs
-        hi[:n] = xs
-        if self.preview:
-            if self._w is None:
-                raise SimulationError("MPC preview needs the road ahead: the loop must call "
-                                      "prepare(ctx) before the run")
-            k = self._k
-            if k + self.N + 1 > self._w.shape[0]:
-                raise SimulationError(f"MPC step {k} is past the run context's road "
-                                      f"({self._w.shape[0] - self.N - 1} control steps)")
-            w = self._w[k:k + self.N + 1] * self._mask
-            d = (w[:-1] @ self._Es.T).ravel()  # x_{j+1} - Phi x_j - Gamma u_j = E w_j
-            lo[n:n * (self.N + 1)] = d
-            hi[n:n * (self.N + 1)] = d
-            if self._tire_rows is not None and np.any(self._Dl):
-                start, cnt, base = self._tire_rows  # dynamic load at x_j uses w_j, j >= 1
-                lo[start:start + cnt] = base - (w[1:] @ (self._Dl / self._f_static[:, None]).T
-                                               ).ravel()
-        x0 = obs[:n]
-        wf = w[:-1].ravel() if self.preview else None
+        x0 = np.asarray(obs[:self.n], dtype=float)
+        z0 = None
+        if self._road is not None:  # the full car: the deviation from the road equilibrium
+            z0 = np.asarray(obs[self._road], dtype=float)
+            x0 = x0 - self.E_eq @ z0
+        w = self._window()
+        wf = w[:-1].ravel() if w is not None else None
         if self.precheck:
-            g = self._Gx @ x0
-            uu = self._Fx @ x0
-            if wf is not None:
-                g += self._Gw @ wf
-                uu += self._Fw @ wf
-            tol = 1e-9
-            if (np.all(g >= self._glo - tol * np.abs(self._glo))
-                    and np.all(g <= self._ghi + tol * np.abs(self._ghi))
-                    and np.all(np.abs(uu) <= self._umax_all)):
-                self.step_times.append(time.perf_counter() - t0)
-                self.step_cpu_times.append(time.thread_time() - c0)
-                self.qp_used.append(False)
+            u = self._lq_move(x0, wf, self._offsets(w, z0))
+            if u is not None:
+                self._record(t0, c0, qp=False)
                 self.skipped_steps += 1
                 self._warm_ok = False
                 self._k += 1
-                return np.array(uu[:self.nc])
-        self._solver.update(l=lo, u=hi)
+                return u
+        self._set_bounds(x0 / self._scale, w, z0)
+        self._solver.update(l=self._l, u=self._u)
         if not self._warm_ok:  # previous step skipped the QP: start from the LQ rollout
-            z0 = self._Zx @ x0 + (self._Zw @ wf if wf is not None else 0.0)
-            self._solver.warm_start(x=np.concatenate([z0, np.zeros(self._ns)]))
+            z = self._Zx @ x0 + (self._Zw @ wf if wf is not None else 0.0)
+            self._solver.warm_start(x=np.concatenate([z, np.zeros(self._qp.ns)]))
         res = self._solver.solve(raise_error=False)  # the status is checked below
         self._warm_ok = True
-        self.step_times.append(time.perf_counter() - t0)
-        self.step_cpu_times.append(time.thread_time() - c0)
-        self.qp_used.append(True)
+        self._record(t0, c0, qp=True)
         self.solve_times.append(float(res.info.solve_time))
         self.iterations.append(int(res.info.iter))
+        self._check_status(res)
+        nx, nu = self._qp.nx, self._qp.nu
+        slack = res.x[nx + nu:]
+        if slack.size:
+            smax = float(slack.max())
+            if smax > 1e-6:
+                self.violation_steps += 1
+                self.max_violation = max(self.max_violation, smax)
+        self._k += 1
+        return np.clip(self.u_max * res.x[nx:nx + self.nc], -self.u_max, self.u_max)
+
+    def _record(self, t0: float, c0: float, qp: bool) -> None:
+        self.step_times.append(time.perf_counter() - t0)
+        self.step_cpu_times.append(time.thread_time() - c0)
+        self.qp_used.append(qp)
+
+    def _check_status(self, res) -> None:
+        """Count an inaccurate solve; raise on a failed one."""
         status = res.info.status
         if status not in self._SOLVED:
             if status == "maximum iterations reached" and res.x is not None and np.all(
@@ -499,15 +482,6 @@ class MPC:
                 raise SimulationError(f"MPC step {self._k}: OSQP returned {status!r}")
         elif status != "solved":
             self.inaccurate_steps += 1
-        z = res.x
-        slack = z[self._nx + self._nu:]
-        if slack.size:
-            smax = float(slack.max())
-            if smax > 1e-6:
-                self.violation_steps += 1
-                self.max_violation = max(self.max_violation, smax)
-        self._k += 1
-        return np.clip(self.u_max * z[self._nx:self._nx + self.nc], -self.u_max, self.u_max)
 
     def settings(self) -> dict:
         """Horizon, weights, constraints and the measured solve times."""

@@ -26,6 +26,9 @@ MANY_PARAMETERS: dict[str, str] = {
     # [run] table, the env's keyword arguments); their docstrings say so.
     "simulate.py:simulate": "keyword options mirror a scenario's [run] table",
     "envs/suspension.py:make_config": "keyword options mirror the env's keyword arguments",
+    "controllers/mpc.py:MPC.__init__": "keyword options mirror a scenario's [controllers.mpc]",
+    "controllers/preview.py:PreviewLQR.__init__":
+        "keyword options mirror a scenario's [controllers.preview]",
     # numba kernels: njit functions take arrays one by one (numba takes no dataclass), and
     # the compiled loop must not box or unbox a container per call.
     **{
@@ -46,9 +49,6 @@ PENDING: set[str] = {
     "controllers/hinf.py:_generalised_plant",  # line 137: 15 parameters (limit 8)
     "controllers/hinf.py:mixed_sensitivity",  # line 221: 11 parameters (limit 8)
     "controllers/hinf.py:HInf.__init__",  # line 529: 11 parameters (limit 8)
-    "controllers/mpc.py:MPC.__init__",  # line 171: 19 parameters (limit 8)
-    "controllers/mpc.py:MPC._build",  # line 218: 111 lines of code (limit 80)
-    "controllers/preview.py:PreviewLQR.__init__",  # line 149: 10 parameters (limit 8)
     "engine/plan.py:resolve_args",  # line 91: 11 parameters (limit 8)
     "engine/plan.py:plan",  # line 433: 9 parameters (limit 8)
     "engine/result.py:assemble",  # line 109: 14 parameters (limit 8)

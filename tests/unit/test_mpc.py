@@ -197,7 +197,8 @@ def test_seed_run_within_30x_of_lqr():
     assert t_mpc <= 30.0 * t_lqr, (t_mpc, t_lqr)
 
 
-# ------------------------------------------------------------ every relative-state vehicle
+# ------------------------------------------------------------ other vehicles (every one:
+# tests/unit/test_vehicle_controllers.py)
 
 
 def _plants():
@@ -249,12 +250,7 @@ def test_holds_the_travel_limit_on_other_vehicles(scenario):
     assert np.abs(res.u).max() <= 3000.0
 
 
-def test_full_car_and_wrong_sizes_are_refused():
-    from halfcar_mj.params import FullCarParams
-
-    with pytest.raises(ParameterError, match=r"^mpc supports the quarter, pitch and roll cars "
-                       r"\(relative state\), got the full car"):
-        MPC(FullCarParams())
+def test_wrong_sizes_are_refused():
     with pytest.raises(ParameterError, match=r"x_max must be 4 or 8 numbers .* got 3"):
         MPC(x_max=[0.1, 0.1, 0.1])
     with pytest.raises(ParameterError, match=r"u_max must be 1 number"):
