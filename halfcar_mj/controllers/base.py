@@ -44,6 +44,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from halfcar_mj.errors import ParameterError
+from halfcar_mj.params import VehicleParams
+from halfcar_mj.vehicles import layout
 
 #: Names of the pitch car's first observation entries, in order.
 OBS_FIELDS: tuple[str, ...] = ("x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8", "z_sf", "z_sr")
@@ -119,9 +121,6 @@ def obs_layout(params=None) -> ObsLayout:
     params : vehicle parameters, optional
         The seed's pitch car when omitted.
     """
-    from halfcar_mj.params import VehicleParams
-    from halfcar_mj.vehicles import layout
-
     lay = layout(VehicleParams() if params is None else params)
     return ObsLayout(lay.n_states, lay.n_corners)
 
@@ -138,9 +137,6 @@ def observation_matrices(params=None) -> tuple[np.ndarray, np.ndarray, np.ndarra
     Oq, Ov : numpy.ndarray, shape (size, nq)
     Or : numpy.ndarray, shape (size, n_c)
     """
-    from halfcar_mj.params import VehicleParams
-    from halfcar_mj.vehicles import layout
-
     lay = layout(VehicleParams() if params is None else params)
     ol = obs_layout(lay.params)
     nq, nb = lay.nq, lay.n_body
@@ -170,9 +166,6 @@ def state_to_obs(params=None) -> np.ndarray:
     ----------
     params : vehicle parameters, optional
     """
-    from halfcar_mj.params import VehicleParams
-    from halfcar_mj.vehicles import layout
-
     lay = layout(VehicleParams() if params is None else params)
     Oq, Ov, _ = observation_matrices(lay.params)
     P, V = lay.state_maps()

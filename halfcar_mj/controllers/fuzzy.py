@@ -48,6 +48,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from halfcar_mj._names import VEHICLES
 from halfcar_mj.controllers.base import obs_layout
 from halfcar_mj.errors import ParameterError
 
@@ -977,6 +978,8 @@ class FuzzyPDController:
     """
 
     name = "fuzzy"
+    #: Vehicles the controller is designed for (every one: sizes from the Layout).
+    vehicles: tuple[str, ...] = VEHICLES
 
     def __init__(
         self,

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from halfcar_mj._checks import number
+from halfcar_mj._names import VEHICLES
 from halfcar_mj.controllers.base import LinearFeedback, obs_layout
 
 
@@ -111,6 +112,8 @@ class Hybrid(LinearFeedback):
     """
 
     name = "hybrid"
+    #: Vehicles the controller is designed for (every one: sizes from the Layout).
+    vehicles: tuple[str, ...] = VEHICLES
 
     def __init__(self, params=None, c_sky: float = 3000.0, c_gnd: float = 1500.0,
                  alpha: float = 0.5) -> None:
@@ -138,6 +141,8 @@ class Groundhook(Hybrid):
     """
 
     name = "groundhook"
+    #: Vehicles the controller is designed for (every one: sizes from the Layout).
+    vehicles: tuple[str, ...] = VEHICLES
 
     def __init__(self, params=None, c_gnd: float = 1500.0) -> None:
         super().__init__(params, c_sky=0.0, c_gnd=c_gnd, alpha=0.0)

@@ -51,8 +51,13 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
+from halfcar_mj import analytic
 from halfcar_mj._checks import boolean, number
+from halfcar_mj._names import VEHICLES
+from halfcar_mj.analytic import discretize
 from halfcar_mj.errors import ParameterError
+from halfcar_mj.params import VehicleParams
+from halfcar_mj.vehicles import layout
 
 #: The MathWorks example's weights: (gain, zero, pole) of k (s/z + 1)/(s/p + 1).
 HANDLING_TARGET = (0.04, 8.0, 80.0)
@@ -198,6 +203,7 @@ def _generalised_plant(A, Br, Bf, Ct, Drt, Dft, Ca, Dra, Dfa, beta, force_scale,
 
 def _verified(P, ncon, nmeas, gamma):
     """sb10ad(job=4) at gamma; return (controller, verified norm) or None."""
+    # lazy: slycot (SLICOT's Fortran) is heavy and only an H-infinity synthesis needs it
     from slycot import sb10ad
     from slycot.exceptions import SlycotError
 
@@ -445,9 +451,6 @@ def vehicle_plant(params=None) -> tuple[control.StateSpace, int, np.ndarray, np.
     ``travel_<corner>`` and ``body_vel_<corner>`` rows (acceleration =
     C_v (A x + B u)).
     """
-    from halfcar_mj import analytic
-    from halfcar_mj.params import VehicleParams
-
     p = VehicleParams() if params is None else params
     A, B, B1 = analytic.matrices(p)
     n_c = B.shape[1]
@@ -455,8 +458,6 @@ def vehicle_plant(params=None) -> tuple[control.StateSpace, int, np.ndarray, np.
         Ct = np.eye(8)[[0, 1]]
         Cv = np.eye(8)[[4, 5]]
     else:  # the vehicle family: named outputs
-        from halfcar_mj.vehicles import layout
-
         C, _D, _D1, names = analytic.output_matrices(p)
         corners = layout(p).corner_names
 
@@ -525,14 +526,14 @@ class HInf:
     """
 
     name = "hinf"
+    #: Vehicles the controller is designed for (every one: sizes from the Layout).
+    vehicles: tuple[str, ...] = VEHICLES
 
     def __init__(self, params=None, beta: float = 0.5, control_dt: float = 0.001,
                  model_actuator: bool = True, force_scale: float = 1000.0,
                  actuator_bandwidth: float = 60.0, road_weight: float = 0.07,
                  noise_travel: float = 0.01, noise_acc: float = 0.5, gamma_tol: float = 1e-3,
                  max_seconds: float = 60.0) -> None:
-        from halfcar_mj import analytic
-
         plant, n_c, self.Cm, self.Dm = vehicle_plant(params)
         self._A, self._B, _ = analytic.matrices(params)
         self.n_u = n_c
@@ -643,8 +644,6 @@ def sampled_loop_radius(ctrl: HInf, A: np.ndarray, B: np.ndarray, Ad=None, Bd=No
     Ad, Bd : numpy.ndarray, optional
         Discrete plant x[k+1] = Ad x[k] + Bd u[k] (e.g. MuJoCo's mjd_transitionFD).
     """
-    from halfcar_mj.analytic import discretize
-
     if Ad is None:
         Ad, Bd = discretize(A, B, ctrl.control_dt, "zoh")
     n, nk, nu = Ad.shape[0], ctrl.Ad.shape[0], ctrl.n_u

@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from halfcar_mj import cost
+from halfcar_mj._names import VEHICLES
 from halfcar_mj.analytic import cost_matrix, equilibrium_map, matrices
 from halfcar_mj.controllers.base import LinearFeedback, obs_layout
 from halfcar_mj.errors import ParameterError
@@ -90,6 +91,8 @@ class LQR(LinearFeedback):
     """
 
     name = "lqr"
+    #: Vehicles the controller is designed for (every one: sizes from the Layout).
+    vehicles: tuple[str, ...] = VEHICLES
 
     def __init__(
         self,

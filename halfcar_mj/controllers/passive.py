@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from halfcar_mj._names import VEHICLES
 from halfcar_mj.controllers.base import LinearFeedback, obs_layout
 
 
@@ -19,6 +20,8 @@ class Passive(LinearFeedback):
     """
 
     name = "passive"
+    #: Vehicles the controller is designed for (every one: sizes from the Layout).
+    vehicles: tuple[str, ...] = VEHICLES
 
     def __init__(self, params=None) -> None:
         ol = obs_layout(params)

@@ -19,20 +19,17 @@ from __future__ import annotations
 import numpy as np
 
 from halfcar_mj._checks import boolean, choice, show, vector
+from halfcar_mj._names import VEHICLES
 from halfcar_mj.errors import ParameterError, SimulationError
+from halfcar_mj.vehicles import layout
 
 #: Action conventions of :class:`Policy`.
 POLICY_UNITS: tuple[str, ...] = ("normalised", "N")
 
 
 def _n_actuators(params) -> int:
-    if params is None:
-        return 2
-    try:
-        from halfcar_mj.vehicles import layout
-    except ImportError:
-        return 2
-    return int(layout(params).n_corners)
+    """Actuators of a vehicle (the pitch car's 2 when ``params`` is None)."""
+    return 2 if params is None else int(layout(params).n_corners)
 
 
 class Policy:
@@ -63,6 +60,9 @@ class Policy:
     ParameterError
         If ``policy`` is not callable or an option is invalid.
     """
+
+    #: Vehicles a policy can drive (every one: the sizes come from ``params``).
+    vehicles: tuple[str, ...] = VEHICLES
 
     def __init__(self, policy, params=None, name: str = "policy", units: str = "normalised",
                  u_max=3000.0, clip: bool = False, reset_fn=None) -> None:

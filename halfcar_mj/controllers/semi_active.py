@@ -24,6 +24,8 @@ from __future__ import annotations
 import numpy as np
 
 from halfcar_mj._checks import number
+from halfcar_mj._names import VEHICLES
+from halfcar_mj.controllers import registry
 from halfcar_mj.controllers.groundhook import corner_signals
 from halfcar_mj.errors import ParameterError
 
@@ -53,6 +55,8 @@ class SemiActive:
     """
 
     name = "semi_active"
+    #: Vehicles the controller is designed for (every one: sizes from the Layout).
+    vehicles: tuple[str, ...] = VEHICLES
 
     def __init__(self, params=None, inner="skyhook", c_min: float = 0.0, c_max: float = 6000.0,
                  inner_options: dict | None = None) -> None:
@@ -61,9 +65,7 @@ class SemiActive:
         if self.c_max < self.c_min:
             raise ParameterError(f"c_max must be >= c_min ({self.c_min:g} N s/m), got {c_max!r}")
         if isinstance(inner, str):
-            from halfcar_mj.controllers import make
-
-            inner = make(inner, params, **(inner_options or {}))
+            inner = registry.build(inner, params, **(inner_options or {}))
         elif inner_options:
             raise ParameterError("inner_options apply to an inner controller given by name only")
         if not callable(inner) or not hasattr(inner, "reset"):

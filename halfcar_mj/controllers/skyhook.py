@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from halfcar_mj import _checks
+from halfcar_mj._names import VEHICLES
 from halfcar_mj.controllers.base import LinearFeedback, obs_layout
 
 
@@ -21,6 +22,8 @@ class Skyhook(LinearFeedback):
     """
 
     name = "skyhook"
+    #: Vehicles the controller is designed for (every one: sizes from the Layout).
+    vehicles: tuple[str, ...] = VEHICLES
 
     def __init__(self, params=None, c_sky: float = 3000.0) -> None:
         self.c_sky = _checks.number("c_sky", c_sky, "N s/m", low=0.0)

@@ -19,13 +19,14 @@ hybrid        c_sky, c_gnd 100..20000 N s/m (log), alpha 0..1      all
 semi_active   inner skyhook c_sky 100..20000, c_max 500..20000     all
               N s/m (log)
 hinf          beta 0.01..0.99                                      all
-preview       the LQR factors, lookahead 0..5 m                    pitch
-mpc           the LQR factors (weights); travel_limit = the        pitch
+preview       the LQR factors, lookahead 0..5 m                    all
+mpc           the LQR factors (weights); travel_limit = the        all
               league's; control_dt 0.01 s
 ============  ===================================================  ==========
 
-``preview`` and ``mpc`` are written for the pitch car's 8 states (see their
-modules; ``controllers.make`` refuses other vehicles for them).
+The vehicles column is each controller class's ``vehicles`` attribute
+(:func:`halfcar_mj.controllers.supported_vehicles`), the one list that
+``controllers.make`` checks too; :data:`VEHICLES` reads it.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from halfcar_mj.controllers.registry import supported_vehicles
 from halfcar_mj.cost import DEFAULT_X_MAX
 from halfcar_mj.errors import ParameterError
 
@@ -113,9 +115,8 @@ SPACES: dict[str, tuple[Free, ...]] = {
     "preview": (*_SCALES, Free("lookahead", 0.0, 5.0, 0.0, log=False, unit="m")),
     "mpc": _SCALES,
 }
-#: Vehicles each controller supports in the league (None: every vehicle).
-VEHICLES: dict[str, tuple[str, ...] | None] = {
-    name: ("pitch",) if name in ("preview", "mpc") else None for name in SPACES}
+#: Vehicles each controller supports: its class's ``vehicles`` attribute.
+VEHICLES: dict[str, tuple[str, ...]] = {name: supported_vehicles(name) for name in SPACES}
 #: Control period of each controller in the league, s (None: every physics step).
 CONTROL_DT: dict[str, float | None] = {name: (0.01 if name == "mpc" else None)
                                        for name in SPACES}
@@ -136,8 +137,8 @@ def check_supported(name: str, vehicle: str) -> None:
     if name not in SPACES:
         raise ParameterError(f"--controllers: unknown controller {name!r}; expected some of "
                              f"{', '.join(SPACES)}")
-    ok = VEHICLES[name]
-    if ok is not None and vehicle not in ok:
+    ok = supported_vehicles(name)  # the class attribute (a test may restrict it)
+    if vehicle not in ok:
         raise ParameterError(f"--controllers: {name} supports only the {', '.join(ok)} car in "
                              f"the league, got --vehicle {vehicle}")
 

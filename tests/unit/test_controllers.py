@@ -142,3 +142,17 @@ def test_measured_lqr_cost_equals_the_riccati_cost():
         gaps.append(abs(metrics.cost(res.t, res.x, res.u, lqr.Q, lqr.R) / expected - 1.0))
     assert gaps[0] < 5e-3
     assert 3.0 < gaps[0] / gaps[1] < 5.0
+
+
+def test_every_controller_declares_its_vehicles_and_builds_by_name():
+    from halfcar_mj.controllers import registry, supported_vehicles
+    from halfcar_mj.params import VEHICLES
+
+    assert len(CONTROLLERS) == 10
+    for name in CONTROLLERS:
+        cls = registry.controller_class(name)
+        assert "vehicles" in vars(cls), name  # declared on the class itself, not inherited
+        assert set(cls.vehicles) <= set(VEHICLES) and supported_vehicles(name) == cls.vehicles
+        assert make(name).name == name
+    with pytest.raises(ParameterError, match=r"unknown controller 'lqq'.*did you mean 'lqr'"):
+        make("lqq")

@@ -88,14 +88,23 @@ def test_start_point_is_the_controller_default():
     assert np.allclose(lqr.K, make("lqr", None).K, rtol=1e-12)
 
 
-def test_supported_vehicles_are_refused_clearly():
-    for name in ("preview", "mpc"):
-        with pytest.raises(ParameterError, match="supports only the pitch car"):
-            space.check_supported(name, "roll")
+def test_supported_vehicles_are_refused_clearly(monkeypatch):
+    from halfcar_mj.controllers.mpc import MPC
+    from halfcar_mj.params import VEHICLES
+
+    for name in space.SPACES:  # every controller runs on every vehicle today
+        assert space.VEHICLES[name] == VEHICLES
+        for vehicle in VEHICLES:
+            space.check_supported(name, vehicle)
+    # the league reads the class attribute, the one list make() checks too
+    monkeypatch.setattr(MPC, "vehicles", ("pitch",))
+    with pytest.raises(ParameterError, match="mpc supports only the pitch car"):
+        space.check_supported("mpc", "roll")
+    with pytest.raises(ParameterError, match=r"controller 'mpc' supports the pitch car\(s\), "
+                                             r"got the roll car"):
+        make("mpc", default_params("roll"))
     with pytest.raises(ParameterError, match="unknown controller 'pid'"):
         space.check_supported("pid", "pitch")
-    space.check_supported("fuzzy", "full")
-    space.check_supported("hinf", "roll")  # H-infinity runs on every vehicle
 
 
 # --------------------------------------------------------------------------- optimiser
@@ -210,7 +219,6 @@ def test_measures_take_the_worst_corner():
     ({"controllers": ("lqr", "pid")}, "unknown controller 'pid'"),
     ({"controllers": ()}, "at least one controller"),
     ({"controllers": ("lqr", "lqr")}, "twice"),
-    ({"vehicle": "full", "controllers": ("mpc",)}, "supports only the pitch car"),
     ({"train": "nope"}, "--train must be one of"),
     ({"budget": 0}, "--budget must be an integer >= 1"),
     ({"budget": 10**9}, "--budget must be an integer <= 1000"),
