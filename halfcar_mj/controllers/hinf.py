@@ -46,7 +46,8 @@ the MuJoCo model itself has ``actuator_lag = 1/omega_a``).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import ClassVar
 
 import control
 import numpy as np
@@ -139,12 +140,92 @@ def road_height_plant(A, B, B1, C, D, D1=None) -> tuple[np.ndarray, ...]:
     return A, A @ B1, B, C, C @ B1, D
 
 
-def _generalised_plant(A, Br, Bf, Ct, Drt, Dft, Ca, Dra, Dfa, beta, force_scale,
-                       omega_a, road_weight, noise_travel, noise_acc):
+@dataclass(frozen=True)
+class HInfOptions:
+    """Weights, actuator and synthesis options of :func:`mixed_sensitivity`.
+
+    Attributes
+    ----------
+    force_scale : float
+        N per unit of the designed command (1000: kN as in the example).
+    actuator_bandwidth : float
+        omega_a of the actuator 1/(s/omega_a + 1), rad/s.
+    road_weight : float
+        Wroad, m of road per unit disturbance.
+    noise_travel, noise_acc : float
+        Measurement noise weights (m, m/s^2), > 0.
+    gamma_tol : float
+        Relative width at which the bisection on gamma stops.
+    max_seconds : float
+        Wall-clock budget of the synthesis (checked between SLICOT calls), s.
+
+    Raises
+    ------
+    ParameterError
+        For a value that is not finite and > 0 (the message names the field).
+    """
+
+    force_scale: float = 1000.0
+    actuator_bandwidth: float = 60.0
+    road_weight: float = 0.07
+    noise_travel: float = 0.01
+    noise_acc: float = 0.5
+    gamma_tol: float = 1e-3
+    max_seconds: float = 60.0
+
+    _UNITS: ClassVar[dict[str, str]] = {
+        "force_scale": "N", "actuator_bandwidth": "rad/s", "road_weight": "m",
+        "noise_travel": "m", "noise_acc": "m/s^2", "gamma_tol": "", "max_seconds": "s"}
+
+    def __post_init__(self) -> None:
+        for name, unit in self._UNITS.items():
+            object.__setattr__(self, name, number(name, getattr(self, name), unit, low=0.0,
+                                                  strict=True))
+
+    @classmethod
+    def of(cls, options: HInfOptions | None, keywords: dict) -> HInfOptions:
+        """``options`` (or the defaults) with the named fields replaced by ``keywords``."""
+        unknown = sorted(set(keywords) - set(cls._UNITS))
+        if unknown:
+            raise ParameterError(f"unknown H-infinity option {unknown[0]!r}; expected one of "
+                                 f"{list(cls._UNITS)}")
+        return replace(options or cls(), **keywords)
+
+
+@dataclass(frozen=True)
+class _PlantBlocks:
+    """The plant's state-space matrices split by road / force inputs, travel / acc outputs."""
+
+    A: np.ndarray
+    Br: np.ndarray
+    Bf: np.ndarray
+    Ct: np.ndarray
+    Drt: np.ndarray
+    Dft: np.ndarray
+    Ca: np.ndarray
+    Dra: np.ndarray
+    Dfa: np.ndarray
+
+    @classmethod
+    def split(cls, plant: control.StateSpace, n_road: int, n_travel: int) -> _PlantBlocks:
+        A, B, C, D = (np.asarray(M, dtype=float) for M in (plant.A, plant.B, plant.C, plant.D))
+        n_in, n_out = B.shape[1], C.shape[0]
+        if not 0 < n_road < n_in or not 0 < n_travel < n_out:
+            raise ParameterError(f"n_road must be in 1..{n_in - 1} and n_travel in "
+                                 f"1..{n_out - 1}, got {n_road} and {n_travel}")
+        r, t = n_road, n_travel
+        return cls(A, B[:, :r], B[:, r:], C[:t], D[:t, :r], D[:t, r:], C[t:], D[t:, :r],
+                   D[t:, r:])
+
+
+def _generalised_plant(blocks: _PlantBlocks, beta: float, opts: HInfOptions):
+    A, Br, Ct, Drt, Ca, Dra = blocks.A, blocks.Br, blocks.Ct, blocks.Drt, blocks.Ca, blocks.Dra
+    omega_a, road_weight = opts.actuator_bandwidth, opts.road_weight
+    noise_travel, noise_acc = opts.noise_travel, opts.noise_acc
     n, n_w = A.shape[0], Br.shape[1]
-    n_u, n_t, n_a = Bf.shape[1], Ct.shape[0], Ca.shape[0]
-    Bf = Bf * force_scale
-    Dft, Dfa = Dft * force_scale, Dfa * force_scale
+    n_u, n_t, n_a = blocks.Bf.shape[1], Ct.shape[0], Ca.shape[0]
+    Bf = blocks.Bf * opts.force_scale
+    Dft, Dfa = blocks.Dft * opts.force_scale, blocks.Dfa * opts.force_scale
     # z = [x, a]: plant plus actuator a' = -omega a + omega u_c, force = a.
     nz = n + n_u
     Az = np.zeros((nz, nz))
@@ -225,10 +306,7 @@ def _verified(P, ncon, nmeas, gamma):
 
 
 def mixed_sensitivity(plant: control.StateSpace, beta: float, *, n_road: int, n_travel: int,
-                      force_scale: float = 1000.0, actuator_bandwidth: float = 60.0,
-                      road_weight: float = 0.07, noise_travel: float = 0.01,
-                      noise_acc: float = 0.5, gamma_tol: float = 1e-3,
-                      max_seconds: float = 60.0) -> HInfDesign:
+                      options: HInfOptions | None = None, **keywords: float) -> HInfDesign:
     """Design the MathWorks mixed-sensitivity H-infinity controller for a plant.
 
     Parameters
@@ -244,18 +322,11 @@ def mixed_sensitivity(plant: control.StateSpace, beta: float, *, n_road: int, n_
         Number of road inputs (first inputs of ``plant``).
     n_travel : int
         Number of travel outputs (first outputs of ``plant``).
-    force_scale : float
-        N per unit of the designed command (1000: kN as in the example).
-    actuator_bandwidth : float
-        omega_a of the actuator 1/(s/omega_a + 1), rad/s.
-    road_weight : float
-        Wroad, m of road per unit disturbance.
-    noise_travel, noise_acc : float
-        Measurement noise weights (m, m/s^2), > 0.
-    gamma_tol : float
-        Relative width at which the bisection on gamma stops.
-    max_seconds : float
-        Wall-clock budget of the synthesis (checked between SLICOT calls).
+    options : HInfOptions, optional
+        Weights, actuator and synthesis options (the defaults when omitted).
+    **keywords : float
+        Fields of :class:`HInfOptions` to replace in ``options``
+        (``force_scale=500.0``, ``max_seconds=10.0``, ...).
 
     Returns
     -------
@@ -270,22 +341,11 @@ def mixed_sensitivity(plant: control.StateSpace, beta: float, *, n_road: int, n_
     beta = number("beta", beta, low=0.0, strict=True)
     if beta >= 1.0:
         raise ParameterError(f"beta must be < 1 (0 < beta < 1), got {beta!r}")
-    force_scale = number("force_scale", force_scale, "N", low=0.0, strict=True)
-    omega = number("actuator_bandwidth", actuator_bandwidth, "rad/s", low=0.0, strict=True)
-    wr = number("road_weight", road_weight, "m", low=0.0, strict=True)
-    nt_ = number("noise_travel", noise_travel, "m", low=0.0, strict=True)
-    na_ = number("noise_acc", noise_acc, "m/s^2", low=0.0, strict=True)
-    tol = number("gamma_tol", gamma_tol, low=0.0, strict=True)
-    budget = number("max_seconds", max_seconds, "s", low=0.0, strict=True)
-    A, B, C, D = (np.asarray(M, dtype=float) for M in (plant.A, plant.B, plant.C, plant.D))
-    n_in, n_out = B.shape[1], C.shape[0]
-    if not 0 < n_road < n_in or not 0 < n_travel < n_out:
-        raise ParameterError(f"n_road must be in 1..{n_in - 1} and n_travel in 1..{n_out - 1}, "
-                             f"got {n_road} and {n_travel}")
-    P, ncon, nmeas = _generalised_plant(
-        A, B[:, :n_road], B[:, n_road:], C[:n_travel], D[:n_travel, :n_road],
-        D[:n_travel, n_road:], C[n_travel:], D[n_travel:, :n_road], D[n_travel:, n_road:],
-        beta, force_scale, omega, wr, nt_, na_)
+    opts = HInfOptions.of(options, keywords)
+    force_scale, tol, budget = opts.force_scale, opts.gamma_tol, opts.max_seconds
+    wr, nt_, na_, omega = opts.road_weight, opts.noise_travel, opts.noise_acc, \
+        opts.actuator_bandwidth
+    P, ncon, nmeas = _generalised_plant(_PlantBlocks.split(plant, n_road, n_travel), beta, opts)
     n_e = P.C.shape[0] - nmeas
     D12 = P.D[:n_e, -ncon:]
     D21 = P.D[n_e:, :-ncon]
@@ -491,6 +551,9 @@ def vehicle_plant(params=None) -> tuple[control.StateSpace, int, np.ndarray, np.
 class HInf:
     """Discretised H-infinity output feedback stepped at the control rate.
 
+    The keyword options mirror a scenario's ``[controllers.hinf]`` table
+    (every key of that table is one of them, checked against this signature).
+
     Parameters
     ----------
     params : vehicle parameters, optional
@@ -539,11 +602,10 @@ class HInf:
         self.n_u = n_c
         self.n_states = self.Cm.shape[1]
         self.model_actuator = boolean("model_actuator", model_actuator)
-        self.design = mixed_sensitivity(
-            plant, beta, n_road=n_c, n_travel=n_c, force_scale=force_scale,
-            actuator_bandwidth=actuator_bandwidth, road_weight=road_weight,
-            noise_travel=noise_travel, noise_acc=noise_acc, gamma_tol=gamma_tol,
-            max_seconds=max_seconds)
+        self.options = HInfOptions(force_scale, actuator_bandwidth, road_weight, noise_travel,
+                                   noise_acc, gamma_tol, max_seconds)
+        self.design = mixed_sensitivity(plant, beta, n_road=n_c, n_travel=n_c,
+                                        options=self.options)
         self.actuator_bandwidth = float(actuator_bandwidth)
         K = self.design.K
         if self.model_actuator:

@@ -27,6 +27,7 @@ MANY_PARAMETERS: dict[str, str] = {
     "simulate.py:simulate": "keyword options mirror a scenario's [run] table",
     "envs/suspension.py:make_config": "keyword options mirror the env's keyword arguments",
     "controllers/mpc.py:MPC.__init__": "keyword options mirror a scenario's [controllers.mpc]",
+    "controllers/hinf.py:HInf.__init__": "keyword options mirror a scenario's [controllers.hinf]",
     "controllers/preview.py:PreviewLQR.__init__":
         "keyword options mirror a scenario's [controllers.preview]",
     # numba kernels: njit functions take arrays one by one (numba takes no dataclass), and
@@ -46,9 +47,6 @@ PENDING: set[str] = {
     "controllers/fuzzy.py",  # module has 1123 lines (limit 800)
     "controllers/fuzzy.py:_pack",  # line 282: 9 parameters (limit 8)
     "controllers/fuzzy.py:_infer",  # line 381: 151 lines of code (limit 80)
-    "controllers/hinf.py:_generalised_plant",  # line 137: 15 parameters (limit 8)
-    "controllers/hinf.py:mixed_sensitivity",  # line 221: 11 parameters (limit 8)
-    "controllers/hinf.py:HInf.__init__",  # line 529: 11 parameters (limit 8)
     "engine/plan.py:resolve_args",  # line 91: 11 parameters (limit 8)
     "engine/plan.py:plan",  # line 433: 9 parameters (limit 8)
     "engine/result.py:assemble",  # line 109: 14 parameters (limit 8)
