@@ -44,9 +44,6 @@ MANY_PARAMETERS: dict[str, str] = {
 #: Work in progress: functions that still break a limit (the list may only shrink).
 PENDING: set[str] = {
     "compare/write.py:assumptions",  # line 212: 87 lines of code (limit 80)
-    "controllers/fuzzy.py",  # module has 1123 lines (limit 800)
-    "controllers/fuzzy.py:_pack",  # line 282: 9 parameters (limit 8)
-    "controllers/fuzzy.py:_infer",  # line 381: 151 lines of code (limit 80)
     "engine/plan.py:resolve_args",  # line 91: 11 parameters (limit 8)
     "engine/plan.py:plan",  # line 433: 9 parameters (limit 8)
     "engine/result.py:assemble",  # line 109: 14 parameters (limit 8)
