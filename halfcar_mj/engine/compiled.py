@@ -30,7 +30,7 @@ import numpy as np
 from numba.core import types
 
 # A compiled function reached as a global (not passed as an argument) keeps the cache valid.
-from halfcar_mj.controllers.fuzzy.kernel import controller_forces_many
+from halfcar_mj.controllers.fuzzy import controller_forces_many
 
 
 def _libmujoco() -> str:

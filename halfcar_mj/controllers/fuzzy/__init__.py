@@ -38,8 +38,8 @@ scikit-fuzzy 0.5.0 are:
 :class:`FuzzyPDController` wraps one :class:`FuzzyPD` into the controller
 protocol of :mod:`halfcar_mj.controllers.base`.
 
-The package: :mod:`~halfcar_mj.controllers.fuzzy.rules` (defaults, option
-checks, rule parsing), :mod:`~halfcar_mj.controllers.fuzzy.kernel` (the numba
+The package: :mod:`~halfcar_mj.controllers.fuzzy._rules` (defaults, option
+checks, rule parsing), :mod:`~halfcar_mj.controllers.fuzzy._kernel` (the numba
 kernels, among them :func:`controller_forces_many`, which the engine's compiled
 loop calls) and :mod:`~halfcar_mj.controllers.fuzzy.controller` (the classes);
 every name is reachable from here.
@@ -47,20 +47,20 @@ every name is reachable from here.
 
 from __future__ import annotations
 
-from halfcar_mj.controllers.fuzzy.controller import (
-    FuzzyBank,
-    FuzzyPD,
-    FuzzyPDController,
-    batchable,
-)
-from halfcar_mj.controllers.fuzzy.kernel import _evaluate_scalar as _evaluate_scalar
-from halfcar_mj.controllers.fuzzy.kernel import controller_forces_many, pack
-from halfcar_mj.controllers.fuzzy.rules import (
+from halfcar_mj.controllers.fuzzy._kernel import _evaluate_scalar as _evaluate_scalar
+from halfcar_mj.controllers.fuzzy._kernel import controller_forces_many, pack
+from halfcar_mj.controllers.fuzzy._rules import (
     DEFAULT_N_INPUT,
     DEFAULT_N_OUTPUT,
     ERROR_MODES,
     SEED_RULES,
     crossing_sigma,
+)
+from halfcar_mj.controllers.fuzzy.controller import (
+    FuzzyBank,
+    FuzzyPD,
+    FuzzyPDController,
+    batchable,
 )
 
 __all__ = [

@@ -13,14 +13,14 @@ import numpy as np
 
 from halfcar_mj._names import VEHICLES
 from halfcar_mj.controllers.base import obs_layout
-from halfcar_mj.controllers.fuzzy.kernel import (
+from halfcar_mj.controllers.fuzzy._kernel import (
     _controller_forces,
     _evaluate_array,
     _evaluate_scalar,
     controller_forces_many,
     pack,
 )
-from halfcar_mj.controllers.fuzzy.rules import (
+from halfcar_mj.controllers.fuzzy._rules import (
     _EPS,
     DEFAULT_N_INPUT,
     DEFAULT_N_OUTPUT,

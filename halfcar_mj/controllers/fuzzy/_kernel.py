@@ -19,7 +19,7 @@ import math
 import numba
 import numpy as np
 
-from halfcar_mj.controllers.fuzzy.rules import _EPS, _frozen
+from halfcar_mj.controllers.fuzzy._rules import _EPS, _frozen
 
 # --------------------------------------------------------------------------------------
 # numba kernels
