@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import control
 import numpy as np
@@ -284,9 +284,10 @@ def _generalised_plant(blocks: _PlantBlocks, beta: float, opts: HInfOptions):
 
 def _verified(P, ncon, nmeas, gamma):
     """sb10ad(job=4) at gamma; return (controller, verified norm) or None."""
-    # lazy: slycot (SLICOT's Fortran) is heavy and only an H-infinity synthesis needs it
+    # lazy: slycot (SLICOT's Fortran) is heavy and only an H-infinity synthesis needs it;
+    # slycot.exceptions ships no stubs (pyproject's override lists slycot, not its submodule)
     from slycot import sb10ad
-    from slycot.exceptions import SlycotError
+    from slycot.exceptions import SlycotError  # type: ignore[import-untyped]
 
     n, m = P.A.shape[0], P.B.shape[1]
     p = P.C.shape[0]
@@ -446,7 +447,7 @@ def bump_response(qcar: control.StateSpace, designs, actuator_bandwidth: float =
     t = np.arange(0.0, duration + dt / 2, dt)
     road = np.where(t <= 0.25 + 1e-12, 0.025 * (1.0 - np.cos(8.0 * np.pi * t)), 0.0)
     act = control.ss([[-actuator_bandwidth]], [[actuator_bandwidth]], [[1.0]], [[0.0]])
-    out = {"t": t.tolist()}
+    out: dict[str, Any] = {"t": t.tolist()}
 
     def record(name, sys):
         y = np.asarray(control.forced_response(sys, t, road).outputs)

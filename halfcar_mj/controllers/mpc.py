@@ -249,7 +249,7 @@ class MPC:
         self.N = N = max(1, int(round(self.horizon / T)))
         plant = held_euler(self.A, self.B, self.B1, dt, every)
         self.Phi, self.Gamma, self.E = plant
-        self.K, Kw, self.P = preview_gains(*plant, self.Q, self.R, N)
+        self.K, Kw, self.P = preview_gains(self.Phi, self.Gamma, self.E, self.Q, self.R, N)
         scaled = ScaledPlant.of(plant, (self.Q, self.R, self.P), self._scale, self.u_max)
         self._Es = scaled.E
         qp = self._qp = build_qp(scaled, self.rows, self._scale, N, self.soft_weight)

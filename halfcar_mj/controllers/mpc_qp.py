@@ -142,7 +142,7 @@ class QP:
 
     Attributes
     ----------
-    H, A : scipy.sparse.csc_matrix
+    H, A : scipy.sparse.csc_matrix or csc_array
     q, l, u : numpy.ndarray
         ``l`` and ``u`` are the base bounds (initial state and road terms zero).
     nx, nu, ns : int
@@ -154,9 +154,9 @@ class QP:
         k r + i), to shift the bounds by the road terms.
     """
 
-    H: sp.csc_matrix
+    H: sp.csc_matrix | sp.csc_array
     q: np.ndarray
-    A: sp.csc_matrix
+    A: sp.csc_matrix | sp.csc_array
     l: np.ndarray  # noqa: E741 (OSQP's name)
     u: np.ndarray
     nx: int
@@ -193,14 +193,16 @@ def build_qp(plant: ScaledPlant, rows: StageRows, x_scale: np.ndarray, N: int,
     q = np.zeros(nx + nu + ns)
     q[nx + nu:] = soft_weight
     # Equalities: x_0 = x_init; x_{k+1} - Phi x_k - Gamma u_k = E w_k.
-    Ax = sp.kron(sp.eye(N + 1), -sp.eye(n)) + sp.kron(sp.eye(N + 1, k=-1), plant.Phi)
-    Bu = sp.kron(sp.vstack([sp.csc_matrix((1, N)), eye_n]), plant.Gamma)
+    Ax = (sp.kron(sp.eye(N + 1), -sp.eye(n))
+          + sp.kron(sp.csc_matrix(sp.eye(N + 1, k=-1)), sp.csc_matrix(plant.Phi)))
+    Bu = sp.kron(sp.csc_matrix(sp.vstack([sp.csc_matrix((1, N)), eye_n])),
+                 sp.csc_matrix(plant.Gamma))
     blocks = [sp.hstack([-Ax, -Bu, sp.csc_matrix((nx, ns))]),
               sp.hstack([sp.csc_matrix((nu, nx)), sp.eye(nu), sp.csc_matrix((nu, ns))])]
     lo = [np.zeros(nx), -np.ones(nu)]  # force bounds on the scaled u: |u~| <= 1
     hi = [np.zeros(nx), np.ones(nu)]
     Cs = (rows.C / rows.norm[:, None]) * x_scale[None, :]
-    sel = sp.hstack([sp.csc_matrix((N, 1)), eye_n])  # picks stages 1..N
+    sel = sp.csc_matrix(sp.hstack([sp.csc_matrix((N, 1)), eye_n]))  # picks stages 1..N
     slack = sp.eye(ns, format="csr")
     at, picked = [], []
     for side, bound in ((1.0, rows.lower), (-1.0, rows.upper)):  # C x + s >= l, C x - s <= u

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+from typing import Any
 
 from halfcar_mj import _names
 from halfcar_mj.errors import ParameterError
@@ -40,7 +41,7 @@ if tuple(_CLASSES) != CONTROLLERS:  # pragma: no cover (a programming error, cau
     raise ImportError(f"registry {tuple(_CLASSES)} and _names.CONTROLLERS {CONTROLLERS} differ")
 
 
-def controller_class(name: str) -> type:
+def controller_class(name: str) -> type[Any]:
     """The class of a controller name (its module imported on first use).
 
     Parameters
@@ -83,7 +84,7 @@ def options_of(name: str) -> list[str]:
     return [p for p in inspect.signature(cls.__init__).parameters if p not in ("self", "params")]
 
 
-def check(name: str, vehicle: str, options: dict) -> type:
+def check(name: str, vehicle: str, options: dict) -> type[Any]:
     """The class of ``name``, after checking that it runs on ``vehicle`` with ``options``.
 
     Parameters
