@@ -51,6 +51,7 @@ def make(name: str, params=None, **options) -> Controller:
 
 def __getattr__(attr: str):
     if attr in ("FuzzyPD", "FuzzyPDController"):
+        # lazy: the fuzzy package compiles (or loads) numba kernels, kept out of the import
         from halfcar_mj.controllers import fuzzy
 
         return getattr(fuzzy, attr)

@@ -319,6 +319,7 @@ class FuzzyPD:
             ``skfuzzy.control.ControlSystemSimulation`` (default
             ``clip_to_bounds=True``) to get what :meth:`evaluate` returns.
         """
+        # lazy: scikit-fuzzy (and networkx under it) serves this cross-check only
         import skfuzzy
         from skfuzzy import control
 
