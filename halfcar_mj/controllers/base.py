@@ -34,6 +34,10 @@ Optional hooks
 folds it into one matrix-vector product per step. ``prepare(ctx)``: called
 once before ``reset()`` with a :class:`RunContext` (the run's timing and the
 road under every wheel), for controllers that look ahead (preview).
+
+Every built-in controller class also declares ``vehicles``, the tuple of
+vehicle names it is designed for; :func:`halfcar_mj.controllers.make` and the
+league read it (:mod:`halfcar_mj.controllers.registry`).
 """
 
 from __future__ import annotations
