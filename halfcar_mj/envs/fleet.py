@@ -28,7 +28,7 @@ from halfcar_mj.engine import cache, kernel
 from halfcar_mj.engine.checks import DIVERGENCE_WARNINGS
 from halfcar_mj.engine.plan import observation_map, road_arrays
 from halfcar_mj.envs.config import EnvConfig, obs_size
-from halfcar_mj.envs.reward import TERMS, reward_terms, weights
+from halfcar_mj.envs.reward import TERMS, charge_termination, reward_terms, weights
 from halfcar_mj.errors import SimulationError
 from halfcar_mj.model import ModelOptions, RoadSampler, Vehicle, build_model
 from halfcar_mj.vehicles import layout
@@ -253,6 +253,7 @@ class Fleet:
         terminated = np.empty(len(sel), dtype=np.bool_)
         reward_terms(obs, u, comfort, self.columns, self.tires[sel], self.weights, terms,
                      terminated)
+        charge_termination(terms[0], terminated, self.cfg.episode_steps - self.steps[sel])
         out: dict[str, np.ndarray] = dict(zip(TERMS, terms))
         out["terminated"] = terminated
         out["truncated"] = self.steps[sel] >= self.cfg.episode_steps

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numba  # light once imported: the engine's loops use it too
 import numpy as np
 
-__all__ = ["TERMS", "reward_terms", "weights"]
+__all__ = ["TERMS", "charge_termination", "reward_terms", "weights"]
 
 #: The rows of ``out``: the reward and its four unweighted terms (see the env's docstring).
 TERMS = ("reward", "comfort", "travel", "tire_load", "force")
@@ -35,6 +35,26 @@ def weights(cfg, u_max: np.ndarray) -> np.ndarray:
     """
     return np.array([cfg.w_comfort, cfg.w_travel, cfg.w_tire_load, cfg.w_force,
                      cfg.travel_limit, cfg.frame_skip, *u_max], dtype=float)
+
+
+def charge_termination(reward: np.ndarray, terminated: np.ndarray, remaining: np.ndarray) -> None:
+    """Charge an episode that ends early its last step's reward for each step it had left.
+
+    The rewards are costs (negative), so without this an agent gains by ending
+    its episode: it learns to drive the travel past the limit at once. Charged
+    ``reward * (1 + remaining)`` on its last step, a terminated episode costs at
+    least as much as going on at that cost (at the limit the travel term alone is
+    >= 1 per step), and the reward keeps its scale (no constant "alive" bonus).
+
+    Parameters
+    ----------
+    reward : numpy.ndarray, shape (n,)
+        The step's rewards, changed in place where ``terminated``.
+    terminated : numpy.ndarray of bool, shape (n,)
+    remaining : numpy.ndarray of int, shape (n,)
+        Control steps the episode had left after this one.
+    """
+    reward[terminated] *= 1.0 + np.maximum(remaining[terminated], 0)
 
 
 @numba.njit(cache=True)

@@ -13,7 +13,7 @@ from halfcar_mj.engine import kernel
 from halfcar_mj.envs.config import KWARGS_DOC, make_config, obs_size
 from halfcar_mj.envs.fleet import Fleet, check_data, spaces
 from halfcar_mj.envs.render import SideView
-from halfcar_mj.envs.reward import TERMS, reward_terms
+from halfcar_mj.envs.reward import TERMS, charge_termination, reward_terms
 from halfcar_mj.errors import ParameterError
 
 __all__ = ["ActiveSuspensionEnv"]
@@ -80,7 +80,10 @@ class ActiveSuspensionEnv(gym.Env):
 
     ## Episode End
     Terminated when a suspension deflection exceeds ``travel_limit``; truncated
-    after ``episode_length``. A MuJoCo divergence raises SimulationError.
+    after ``episode_length``. A MuJoCo divergence raises SimulationError. The last
+    step of a terminated episode is charged its reward once more for every control
+    step the episode had left (:func:`halfcar_mj.envs.reward.charge_termination`),
+    so ending an episode early never pays.
     {kwargs}
     render_mode : {{"rgb_array", None}}, optional
         "rgb_array": :meth:`render` returns the side-camera view of the current
@@ -195,6 +198,7 @@ class ActiveSuspensionEnv(gym.Env):
         obs = self._observe()
         reward_terms(self._x, u, self._comfort, fleet.columns, fleet.tires, fleet.weights,
                      terms, self._terminated)
+        charge_termination(terms[0], self._terminated, fleet.cfg.episode_steps - fleet.steps[:1])
         return (obs, float(terms[0, 0]), bool(self._terminated[0]),
                 bool(fleet.steps[0] >= fleet.cfg.episode_steps), self._info(terms))
 

@@ -177,3 +177,27 @@ def test_zero_force_episode_follows_simulate_passive(scenario):
                    duration=0.5, x0=np.zeros(lay.n_states), model_options=ModelOptions())
     np.testing.assert_allclose(np.array(obs), ref.x[::10], rtol=0, atol=1e-12)
     assert np.max(np.abs(ref.x[:, 0])) > 1e-3  # the road did excite the car
+
+
+@pytest.mark.parametrize("vector", [False, True])
+def test_early_termination_is_charged_the_steps_it_skips(vector):
+    """Ending an episode by exceeding the travel limit costs its last step once more per
+    control step left, so an agent cannot gain by terminating (negative rewards)."""
+    kw = dict(vehicle="quarter", travel_limit=1e-4, episode_length=1.0, w_comfort=1.0,
+              w_travel=1.0, w_tire_load=1.0, w_force=0.1)
+    env = ActiveSuspensionVectorEnv(num_envs=1, **kw) if vector else ActiveSuspensionEnv(**kw)
+    env.reset(seed=0)
+    action = np.full((1, 1), 3000.0) if vector else np.array([3000.0])
+    steps, terminated, info = 0, False, {}
+    while not terminated:
+        obs, reward, term, trunc, info = env.step(action)
+        steps += 1
+        terminated = bool(np.asarray(term).ravel()[0])
+        assert not np.asarray(trunc).ravel()[0]
+    reward = float(np.asarray(reward).ravel()[0])
+    terms = {k: float(np.asarray(info[k]).ravel()[0]) for k in
+             ("comfort", "travel", "tire_load", "force")}
+    base = -(terms["comfort"] + terms["travel"] + terms["tire_load"] + 0.1 * terms["force"])
+    remaining = int(round(1.0 / 0.01)) - steps
+    assert remaining > 0 and terms["travel"] > 1.0
+    assert reward == pytest.approx(base * (1 + remaining), rel=1e-12)
