@@ -100,7 +100,7 @@ def _analog(name: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _gain(name: str, f: Any) -> np.ndarray | float:
-    from scipy import signal
+    from scipy import signal  # lazy (~1 s import), as in _analog
 
     fa = _array("f", f, "Hz")
     if np.any(fa < 0.0):
@@ -142,7 +142,7 @@ def _design(name: str, fs: float) -> np.ndarray:
     numpy.ndarray, shape (n_sections, 6)
         ``scipy.signal.sosfilt`` sections, read-only.
     """
-    from scipy import signal
+    from scipy import signal  # lazy (~1 s import), as in _analog
 
     params = _WEIGHTINGS[name][0]
     lowpass = fs > WK_LOWPASS_MIN_FS
@@ -164,7 +164,7 @@ def _sosfilt(sos: np.ndarray, x: np.ndarray, axis: int = 0) -> np.ndarray:
     sosfilt's Cython kernel refuses a read-only ``sos``: it gets a copy of the
     cached design (a few dozen numbers).
     """
-    from scipy import signal
+    from scipy import signal  # lazy (~1 s import), as in _analog
 
     return signal.sosfilt(np.array(sos), x, axis=axis)
 
@@ -223,7 +223,7 @@ def filter_batch(name: str, fs: float, signals: list) -> list[np.ndarray]:
 
 def _vdv_of(aw: np.ndarray, fs: float) -> float:
     """``(integral aw^4 dt) ** (1/4)`` by the trapezoidal rule, of an already weighted signal."""
-    from scipy import integrate
+    from scipy import integrate  # lazy: scipy.integrate costs ~0.6 s to import
 
     return float(integrate.trapezoid(aw**4, dx=1.0 / fs) ** 0.25)
 
@@ -310,9 +310,7 @@ def wk_filter(a: Any, fs: float) -> np.ndarray:
         Weighted acceleration ``a_w`` in m/s^2. The filter starts from rest
         (zero initial state), as a vehicle starting from equilibrium does.
     """
-    sos = _sos("Wk", fs)
-    aa = _array("a", a, "m/s^2", shape=(None,))
-    return _sosfilt(sos, aa)
+    return _weighted("Wk", a, fs, "m/s^2")
 
 
 def weighted_rms(a: Any, fs: float) -> float:
@@ -427,9 +425,13 @@ def we_filter(a: Any, fs: float) -> np.ndarray:
     numpy.ndarray, shape (N,)
         Weighted angular acceleration in rad/s^2, the filter starting from rest.
     """
-    sos = _sos("We", fs)
-    aa = _array("a", a, "rad/s^2", shape=(None,))
-    return _sosfilt(sos, aa)
+    return _weighted("We", a, fs, "rad/s^2")
+
+
+def _weighted(name: str, a: Any, fs: float, unit: str) -> np.ndarray:
+    """Signal ``a`` (in ``unit``) through the cached digital weighting ``name`` at ``fs``."""
+    sos = _sos(name, fs)  # checks fs first, as before
+    return _sosfilt(sos, _array("a", a, unit, shape=(None,)))
 
 
 def iso2631_awe_pitch(pitch_acc: Any, fs: float) -> float:

@@ -25,9 +25,15 @@ MANY_PARAMETERS: dict[str, str] = {
     # Public entry points whose keyword-only options mirror a file format (the scenario's
     # [run] table, the env's keyword arguments); their docstrings say so.
     "simulate.py:simulate": "keyword options mirror a scenario's [run] table",
-    "envs/suspension.py:make_config": "keyword options mirror the env's keyword arguments",
+    "envs/config.py:make_config": "keyword options mirror the env's keyword arguments",
     "frequency.py:bode": "keyword options mirror `halfcar bode`'s (tested in test_grammar)",
     "engine/plan.py:resolve_args": "simulate's options one to one (simulate_many's run keys)",
+    "road/generators.py:chirp": "keyword options mirror a scenario's [road] table",
+    "road/iso.py:iso8608": "keyword options mirror a scenario's [road] table",
+    "controllers/mpc.py:MPC.__init__": "keyword options mirror a scenario's [controllers.mpc]",
+    "controllers/hinf.py:HInf.__init__": "keyword options mirror a scenario's [controllers.hinf]",
+    "controllers/preview.py:PreviewLQR.__init__":
+        "keyword options mirror a scenario's [controllers.preview]",
     # numba kernels: njit functions take arrays one by one (numba takes no dataclass), and
     # the compiled loop must not box or unbox a container per call.
     **{
@@ -41,24 +47,7 @@ MANY_PARAMETERS: dict[str, str] = {
 
 #: Work in progress: functions that still break a limit (the list may only shrink).
 PENDING: set[str] = {
-    "compare/write.py:assumptions",  # line 212: 87 lines of code (limit 80)
-    "controllers/fuzzy.py",  # module has 1123 lines (limit 800)
-    "controllers/fuzzy.py:_pack",  # line 282: 9 parameters (limit 8)
-    "controllers/fuzzy.py:_infer",  # line 381: 151 lines of code (limit 80)
-    "controllers/hinf.py:_generalised_plant",  # line 137: 15 parameters (limit 8)
-    "controllers/hinf.py:mixed_sensitivity",  # line 221: 11 parameters (limit 8)
-    "controllers/hinf.py:HInf.__init__",  # line 529: 11 parameters (limit 8)
-    "controllers/mpc.py:MPC.__init__",  # line 171: 19 parameters (limit 8)
-    "controllers/mpc.py:MPC._build",  # line 218: 111 lines of code (limit 80)
-    "controllers/preview.py:PreviewLQR.__init__",  # line 149: 10 parameters (limit 8)
-    "envs/suspension.py",  # module has 837 lines (limit 800)
-    "envs/suspension.py:_reward_terms",  # line 388: 16 parameters (limit 8)
-    "road.py",  # module has 1189 lines (limit 800)
-    "road.py:chirp",  # line 803: 9 parameters (limit 8)
-    "road.py:iso8608",  # line 989: 10 parameters (limit 8)
     "scenario.py:parse_scenario",  # line 465: 85 lines of code (limit 80)
-    "sweep/cluster.py:run_sweep",  # line 230: 84 lines of code (limit 80)
-    "sweep/cluster.py:_run_in_process",  # line 361: 10 parameters (limit 8)
     "sweep/spec.py:parse_sweep",  # line 388: 109 lines of code (limit 80)
 }
 

@@ -12,7 +12,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 from halfcar_mj.envs import ENV_ID, ActiveSuspensionEnv, ActiveSuspensionVectorEnv  # noqa: E402
 from halfcar_mj.errors import ParameterError  # noqa: E402
 from halfcar_mj.model import ModelOptions  # noqa: E402
-from halfcar_mj.params import VehicleParams  # noqa: E402
+from halfcar_mj.params import VEHICLES, VehicleParams  # noqa: E402
 
 # Physical-unit spaces are the design (as in Gymnasium's MuJoCo envs); the checker
 # only recommends normalised ones.
@@ -30,7 +30,7 @@ def test_check_env_passes_with_every_observation_group():
     check_env(env.unwrapped, skip_render_check=True)
 
 
-_VEHICLES = ("quarter", "pitch", "roll", "full")
+_VEHICLES = VEHICLES
 
 
 @pytest.mark.filterwarnings(*_CHECKER_ADVICE)
@@ -149,7 +149,8 @@ def test_bad_options_are_one_line_errors(kwargs, match):
 def test_every_parameter_is_documented():
     from tests.unit.test_docs import _undocumented
 
-    assert _undocumented("halfcar_mj.envs.suspension") == []
+    for module in ("config", "fleet", "reward", "render", "single", "vector", "suspension"):
+        assert _undocumented(f"halfcar_mj.envs.{module}") == [], module
     assert _undocumented("halfcar_mj.envs") == []
 
 
@@ -176,3 +177,27 @@ def test_zero_force_episode_follows_simulate_passive(scenario):
                    duration=0.5, x0=np.zeros(lay.n_states), model_options=ModelOptions())
     np.testing.assert_allclose(np.array(obs), ref.x[::10], rtol=0, atol=1e-12)
     assert np.max(np.abs(ref.x[:, 0])) > 1e-3  # the road did excite the car
+
+
+@pytest.mark.parametrize("vector", [False, True])
+def test_early_termination_is_charged_the_steps_it_skips(vector):
+    """Ending an episode by exceeding the travel limit costs its last step once more per
+    control step left, so an agent cannot gain by terminating (negative rewards)."""
+    kw = dict(vehicle="quarter", travel_limit=1e-4, episode_length=1.0, w_comfort=1.0,
+              w_travel=1.0, w_tire_load=1.0, w_force=0.1)
+    env = ActiveSuspensionVectorEnv(num_envs=1, **kw) if vector else ActiveSuspensionEnv(**kw)
+    env.reset(seed=0)
+    action = np.full((1, 1), 3000.0) if vector else np.array([3000.0])
+    steps, terminated, info = 0, False, {}
+    while not terminated:
+        obs, reward, term, trunc, info = env.step(action)
+        steps += 1
+        terminated = bool(np.asarray(term).ravel()[0])
+        assert not np.asarray(trunc).ravel()[0]
+    reward = float(np.asarray(reward).ravel()[0])
+    terms = {k: float(np.asarray(info[k]).ravel()[0]) for k in
+             ("comfort", "travel", "tire_load", "force")}
+    base = -(terms["comfort"] + terms["travel"] + terms["tire_load"] + 0.1 * terms["force"])
+    remaining = int(round(1.0 / 0.01)) - steps
+    assert remaining > 0 and terms["travel"] > 1.0
+    assert reward == pytest.approx(base * (1 + remaining), rel=1e-12)
