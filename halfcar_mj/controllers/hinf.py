@@ -284,10 +284,9 @@ def _generalised_plant(blocks: _PlantBlocks, beta: float, opts: HInfOptions):
 
 def _verified(P, ncon, nmeas, gamma):
     """sb10ad(job=4) at gamma; return (controller, verified norm) or None."""
-    # lazy: slycot (SLICOT's Fortran) is heavy and only an H-infinity synthesis needs it;
-    # slycot.exceptions ships no stubs (pyproject's override lists slycot, not its submodule)
+    # lazy: slycot (SLICOT's Fortran) is heavy and only an H-infinity synthesis needs it
     from slycot import sb10ad
-    from slycot.exceptions import SlycotError  # type: ignore[import-untyped]
+    from slycot.exceptions import SlycotError
 
     n, m = P.A.shape[0], P.B.shape[1]
     p = P.C.shape[0]

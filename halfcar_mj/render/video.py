@@ -311,9 +311,7 @@ def write_video(frames: Iterable[np.ndarray], path, fps: float = 30.0, *,
     if format is None:
         suffix = Path(path).suffix.lower().lstrip(".")
         format = suffix if suffix in _opt.FORMATS else "mp4"
-    # allow_none is off: number() returns a float
-    fps = cast(float, _checks.number("fps", fps, "frames/s", low=0.0, strict=True,
-                                     high=_opt.MAX_FPS))
+    fps = _checks.number("fps", fps, "frames/s", low=0.0, strict=True, high=_opt.MAX_FPS)
     quality = _checks.choice("quality", quality, _opt.QUALITIES)
     fmt = _checks.choice("format", format, _opt.FORMATS)
     out = check_out(path, fmt)
