@@ -255,7 +255,7 @@ def sine_point(params: VehicleParams, controller, freq_hz: float,
 # --------------------------------------------------------------------------- driver
 
 
-def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
+def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,  # noqa: PLR0913
          sine_hz=DEFAULT_SINE_HZ, *, amplitude: float = 1e-3, speed: float = 20.0,
          curve_hz=None, mujoco: bool = True, steps_per_period: int = 1000,
          timestep: float = 1e-3) -> dict:

@@ -462,7 +462,7 @@ def _check_event_reached(src: str, sc: Scenario, profile) -> None:
         f"duration > {ev.time:.4g} s, or move the event closer")
 
 
-def parse_scenario(data: dict, source: str = "<dict>", *,
+def parse_scenario(data: dict, source: str = "<dict>", *,  # noqa: C901 (split by the parsing work)
                    require_event: bool = False) -> Scenario:
     """Check a scenario mapping (a parsed TOML document) and build the Scenario.
 

@@ -54,7 +54,7 @@ __all__ = [
 ]
 
 
-def simulate(
+def simulate(  # noqa: PLR0913
     controller: str | Controller = "lqr",
     scenario="seed",
     params=None,

@@ -592,7 +592,7 @@ class HInf:
     #: Vehicles the controller is designed for (every one: sizes from the Layout).
     vehicles: tuple[str, ...] = VEHICLES
 
-    def __init__(self, params=None, beta: float = 0.5, control_dt: float = 0.001,
+    def __init__(self, params=None, beta: float = 0.5, control_dt: float = 0.001,  # noqa: PLR0913
                  model_actuator: bool = True, force_scale: float = 1000.0,
                  actuator_bandwidth: float = 60.0, road_weight: float = 0.07,
                  noise_travel: float = 0.01, noise_acc: float = 0.5, gamma_tol: float = 1e-3,

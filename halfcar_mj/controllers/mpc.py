@@ -190,7 +190,7 @@ class MPC:
     vehicles: tuple[str, ...] = VEHICLES
     _SOLVED = frozenset({"solved", "solved inaccurate"})
 
-    def __init__(self, params=None, horizon: float = 0.5, travel_limit=0.05,
+    def __init__(self, params=None, horizon: float = 0.5, travel_limit=0.05,  # noqa: PLR0913
                  lift_off: bool = True, lift_margin: float = 0.0, u_max=cost.DEFAULT_U_MAX,
                  x_max=cost.DEFAULT_X_MAX, Q=None, R=None, soft_weight: float = 1e4,
                  preview: bool = False, lookahead: float = 0.0, dt: float = 0.001,

@@ -272,9 +272,11 @@ class PreviewLQR:
     #: Vehicles the controller is designed for (every one: sizes from the Layout).
     vehicles: tuple[str, ...] = VEHICLES
 
-    def __init__(self, params=None, lookahead: float = 0.0, rear_preview: bool = True,
-                 max_preview: float = 0.5, x_max=cost.DEFAULT_X_MAX, u_max=cost.DEFAULT_U_MAX,
-                 Q=None, R=None, dt: float = 0.001, control_every: int = 1) -> None:
+    def __init__(  # noqa: PLR0913
+        self, params=None, lookahead: float = 0.0, rear_preview: bool = True,
+        max_preview: float = 0.5, x_max=cost.DEFAULT_X_MAX, u_max=cost.DEFAULT_U_MAX,
+        Q=None, R=None, dt: float = 0.001, control_every: int = 1,
+    ) -> None:
         self.params = VehicleParams() if params is None else params
         self.layout = lay = layout(self.params)
         self.n, self.nc = lay.n_states, lay.n_corners

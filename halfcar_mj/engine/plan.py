@@ -132,7 +132,7 @@ class RunArgs:
         return Drive(self.speed, self.duration, self.x0, self.scenario.s_start, control_every)
 
 
-def resolve_args(controller="lqr", scenario="seed", params=None, duration=None, *,
+def resolve_args(controller="lqr", scenario="seed", params=None, duration=None, *,  # noqa: PLR0913
                  control_dt=None, controller_options=None, design_params=None,
                  model_options=None, road=None, speed=None, x0=None) -> RunArgs:
     """Check :func:`simulate`'s arguments and resolve them against the scenario (no compile).

@@ -165,7 +165,7 @@ def _periods(control_dt: float, timestep: float, episode_length: float) -> tuple
     return dt, length
 
 
-def make_config(
+def make_config(  # noqa: PLR0913
     *,
     params: Any = None,
     vehicle: str | None = None,

@@ -400,7 +400,8 @@ def _events_on_road(road) -> list[tuple[str, float, float, str]]:
     return []
 
 
-def _paint_road(spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -> None:
+def _paint_road(  # noqa: C901 (one pass over the lane's paint; listed in pyproject)
+        spec: mujoco.MjSpec, road, s_lo: float, s_hi: float, k: float) -> None:
     """Asphalt, edge lines, painted events and distance posts along [s_lo, s_hi] m.
 
     Every painted piece follows the height of the track it lies on; a one-sided

@@ -268,7 +268,7 @@ def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
 CHIRP_SWEEPS: tuple[str, ...] = ("log", "linear")
 
 
-def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
+def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,  # noqa: PLR0913
           wavelength_end: float = 0.5, start: float = 10.0, end: float = 90.0,
           sweep: str = "log", length: float = DEFAULT_LENGTH, ds: float = DEFAULT_DS, *,
           s0: float = 0.0) -> RoadProfile:

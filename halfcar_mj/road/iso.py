@@ -103,7 +103,7 @@ def _road_class(road_class: Any) -> str:
     return road_class.upper()
 
 
-def iso8608(road_class: str, seed: int | np.random.Generator,
+def iso8608(road_class: str, seed: int | np.random.Generator,  # noqa: PLR0913
             length: float = DEFAULT_LENGTH, ds: float = DEFAULT_DS, n_min: float = 0.011,
             n_max: float | None = None, start: float = 0.0, fade_in: float = 5.0, *,
             s0: float = 0.0, track_width: float | None = None) -> RoadProfile:

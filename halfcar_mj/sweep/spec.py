@@ -385,7 +385,7 @@ def _string(src: str, key: str, value, empty: bool = True) -> str:
     return value
 
 
-def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None) -> Sweep:
+def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None) -> Sweep:  # noqa: C901
     """Check a sweep mapping (a parsed TOML document) and build the :class:`Sweep`.
 
     The number of runs is checked before anything is expanded: a sweep of more

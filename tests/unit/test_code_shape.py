@@ -126,3 +126,17 @@ def test_allowed_exceptions_still_exist() -> None:
         tree = ast.parse((PACKAGE / rel).read_text(encoding="utf-8"))
         found[key] = any(q == name for q, _ in _functions(tree))
     assert all(found.values()), f"stale MANY_PARAMETERS entries: {found}"
+
+
+def test_ruff_exceptions_are_the_listed_ones() -> None:
+    """Every ``# noqa: PLR0913`` marks a MANY_PARAMETERS entry, and every entry outside
+    the numba kernels (engine/compiled.py, ignored by pyproject) carries one."""
+    marked = set()
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE).as_posix()
+        source = path.read_text(encoding="utf-8").splitlines()
+        for qualname, node in _functions(ast.parse("\n".join(source))):
+            if "noqa: PLR0913" in source[node.lineno - 1]:
+                marked.add(f"{rel}:{qualname}")
+    listed = {k for k in MANY_PARAMETERS if not k.startswith("engine/compiled.py:")}
+    assert marked == listed, (sorted(marked - listed), sorted(listed - marked))
