@@ -284,10 +284,9 @@ def _generalised_plant(blocks: _PlantBlocks, beta: float, opts: HInfOptions):
 
 def _verified(P, ncon, nmeas, gamma):
     """sb10ad(job=4) at gamma; return (controller, verified norm) or None."""
-    # lazy: slycot (SLICOT's Fortran) is heavy and only an H-infinity synthesis needs it;
-    # slycot.exceptions ships no stubs (pyproject's override lists slycot, not its submodule)
+    # lazy: slycot (SLICOT's Fortran) is heavy and only an H-infinity synthesis needs it
     from slycot import sb10ad
-    from slycot.exceptions import SlycotError  # type: ignore[import-untyped]
+    from slycot.exceptions import SlycotError
 
     n, m = P.A.shape[0], P.B.shape[1]
     p = P.C.shape[0]
@@ -593,7 +592,7 @@ class HInf:
     #: Vehicles the controller is designed for (every one: sizes from the Layout).
     vehicles: tuple[str, ...] = VEHICLES
 
-    def __init__(self, params=None, beta: float = 0.5, control_dt: float = 0.001,
+    def __init__(self, params=None, beta: float = 0.5, control_dt: float = 0.001,  # noqa: PLR0913
                  model_actuator: bool = True, force_scale: float = 1000.0,
                  actuator_bandwidth: float = 60.0, road_weight: float = 0.07,
                  noise_travel: float = 0.01, noise_acc: float = 0.5, gamma_tol: float = 1e-3,
