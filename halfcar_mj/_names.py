@@ -17,7 +17,7 @@ __all__ = ["VEHICLES", "CONTROLLERS", "CAMERAS", "LAYOUTS", "QUALITIES", "VIDEO_
 VEHICLES: tuple[str, ...] = ("quarter", "pitch", "roll", "full")
 #: Controller names known to :func:`halfcar_mj.controllers.make`.
 CONTROLLERS: tuple[str, ...] = ("passive", "lqr", "fuzzy", "skyhook", "groundhook", "hybrid",
-                                "semi_active", "hinf", "preview", "mpc")
+                                "semi_active", "hinf", "preview", "mpc", "learned")
 #: Video choices of the command line; a test checks them against
 #: :mod:`halfcar_mj.render.options`, which validates them.
 CAMERAS: tuple[str, ...] = ("side", "chase", "front")

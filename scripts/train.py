@@ -99,14 +99,14 @@ HELD_OUT_SEEDS = tuple(range(90_000, 90_010))
 
 
 def train_export(vehicle: str, timesteps: int, seed: int, path: Path, n_envs: int = 4,
-                 net_arch: tuple[int, ...] = (64, 64)) -> dict:
+                 net_arch: tuple[int, ...] = (64, 64), out: Path | None = None) -> dict:
     """Train PPO on the ISO-road env of ``vehicle`` and export the actor to ``path``."""
     import stable_baselines3 as sb3
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from halfcar_mj.controllers.learned import export_sb3_policy
-    from halfcar_mj.envs.suspension import make_config
+    from halfcar_mj.envs.config import make_config
 
     torch.set_num_threads(1)
     kwargs = {**EXPORT_ENV, "vehicle": vehicle}
@@ -122,8 +122,14 @@ def train_export(vehicle: str, timesteps: int, seed: int, path: Path, n_envs: in
     model.learn(total_timesteps=timesteps)
     elapsed = time.perf_counter() - t0
     norm.training = False
+    if out is not None:  # the torch model first: the checks below may still fail
+        out.parent.mkdir(parents=True, exist_ok=True)
+        model.save(str(out))
+        norm.save(str(out.with_suffix(".vecnormalize.pkl")))
+    n_c = layout(cfg.params).n_corners  # u_max: one number serves every actuator
     env_record = {
-        "vehicle": vehicle, "u_max": list(cfg.u_max), "control_dt": cfg.control_dt,
+        "vehicle": vehicle, "u_max": np.broadcast_to(cfg.u_max, n_c).tolist(),
+        "control_dt": cfg.control_dt,
         "observation": list(cfg.observation), "road_classes": list(cfg.road_classes),
         "speed_range": list(cfg.speed_range), "episode_length": cfg.episode_length,
         "reward": {"definition": "-(w_comfort mean a_z^2 + w_travel sum (d / travel_limit)^2"
@@ -213,7 +219,8 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         from halfcar_mj.controllers.learned import LearnedPolicy, export_sb3_policy
 
-        done = train_export(args.vehicle, args.timesteps, args.seed, args.export, args.envs)
+        done = train_export(args.vehicle, args.timesteps, args.seed, args.export, args.envs,
+                            out=args.out)
         worst = check_export(done["model"], done["normaliser"], args.export, args.vehicle)
         score = held_out_score(args.export, args.vehicle)
         record = {**done["record"], "numpy_vs_torch_max_abs": worst, "held_out": score}
@@ -222,8 +229,6 @@ def main(argv: list[str] | None = None) -> int:
             if k in ("vehicle", "u_max", "control_dt", "observation", "road_classes",
                      "speed_range", "episode_length", "reward")}
         export_sb3_policy(done["model"], env, done["normaliser"], args.export, record)
-        if args.out is not None:
-            done["model"].save(str(args.out))
         print(json.dumps({**record, "path": str(args.export)}, indent=2))
         return 0 if worst <= 1e-6 else 1
     result = train(args.algo, args.timesteps, args.seed, args.eval_episodes, args.out,

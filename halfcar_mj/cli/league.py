@@ -13,8 +13,9 @@ from halfcar_mj.cli._output import check_folder
 def _flags(p: argparse.ArgumentParser) -> None:
     add_vehicle(p, "vehicle of the league", default="pitch")
     # The league's controllers are all of make()'s (a test checks league.space against it).
-    p.add_argument("--controllers", type=CONTROLLER_LIST, default=",".join(CONTROLLERS),
-                   metavar="NAMES", help="comma-separated controller names")
+    p.add_argument("--controllers", type=CONTROLLER_LIST, default=None, metavar="NAMES",
+                   help="comma-separated controller names (default: every one that "
+                        f"supports the vehicle, of {','.join(CONTROLLERS)})")
     p.add_argument("--train", default="iso-train", help="training road set")
     p.add_argument("--test", default="iso-test", help="test road set (held-out seeds)")
     p.add_argument("--budget", type=int, default=10,
@@ -43,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from halfcar_mj._progress import shown
     from halfcar_mj.league import LeagueOptions, report, run_league
 
-    names = tuple(args.controllers.split(","))
+    names = tuple(args.controllers.split(",")) if args.controllers else ()
     opts = LeagueOptions(vehicle=args.vehicle, controllers=names, train=args.train,
                          test=args.test, budget=args.budget, seed=args.seed,
                          travel_limit=args.travel_limit, force_budget=args.force_budget,

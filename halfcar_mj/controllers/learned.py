@@ -65,6 +65,11 @@ def _path(policy: str | Path) -> Path:
     return path
 
 
+def _shipped_vehicles() -> tuple[str, ...]:
+    return tuple(v for v, name in DEFAULT_POLICY.items()
+                 if (policy_dir() / f"{name}.npz").is_file())
+
+
 class LearnedPolicy:
     """A shipped (or exported) learned policy as a controller, in numpy.
 
@@ -85,12 +90,18 @@ class LearnedPolicy:
     """
 
     name = "learned"
+    #: Vehicles with a shipped default policy (the others need ``policy=`` a file of theirs).
+    vehicles: tuple[str, ...] = _shipped_vehicles()
 
     def __init__(self, params=None, policy: str | Path | None = None) -> None:
         p = VehicleParams() if params is None else params
         lay = layout(p)
         self.vehicle = lay.vehicle
         if policy is None:
+            if lay.vehicle not in self.vehicles:
+                raise ParameterError(
+                    f"no learned policy is shipped for the {lay.vehicle} car (shipped: "
+                    f"{', '.join(shipped_policies()) or 'none'}); give policy= an exported .npz")
             policy = DEFAULT_POLICY[lay.vehicle]
         self.path = _path(policy)
         self.policy = self.path.stem

@@ -36,6 +36,7 @@ _CLASSES: dict[str, tuple[str, str]] = {
     "hinf": ("hinf", "HInf"),
     "preview": ("preview", "PreviewLQR"),
     "mpc": ("mpc", "MPC"),
+    "learned": ("learned", "LearnedPolicy"),
 }
 if tuple(_CLASSES) != CONTROLLERS:  # pragma: no cover (a programming error, caught at import)
     raise ImportError(f"registry {tuple(_CLASSES)} and _names.CONTROLLERS {CONTROLLERS} differ")

@@ -82,6 +82,7 @@ _NONLINEAR = {
     "MPC": "its constrained optimisation is nonlinear",
     "SemiActive": "it clips the force to a damper's reachable interval (not linear)",
     "Policy": "a learned policy has no linear form",
+    "LearnedPolicy": "its neural network is nonlinear",
 }
 
 

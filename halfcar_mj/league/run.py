@@ -52,7 +52,9 @@ class LeagueOptions:
     vehicle : str
         ``"quarter"``, ``"pitch"``, ``"roll"`` or ``"full"`` (default parameters).
     controllers : tuple of str
-        Controllers to rank (passive is always run as the reference).
+        Controllers to rank (passive is always run as the reference); empty (the
+        default): every controller of :data:`~halfcar_mj.league.space.LEAGUE_CONTROLLERS`
+        that supports the vehicle (``learned`` only where a policy is shipped).
     train, test : str
         Road-set names (:data:`halfcar_mj.league.roadsets.ROADSETS`).
     budget : int
@@ -78,7 +80,7 @@ class LeagueOptions:
     """
 
     vehicle: str = "pitch"
-    controllers: tuple[str, ...] = space.LEAGUE_CONTROLLERS
+    controllers: tuple[str, ...] = ()
     train: str = "iso-train"
     test: str = "iso-test"
     budget: int = 10
@@ -94,7 +96,8 @@ class LeagueOptions:
     def __post_init__(self) -> None:
         _checks.choice("--vehicle", self.vehicle, VEHICLES)
         if not self.controllers:
-            raise ParameterError("--controllers must name at least one controller, got none")
+            object.__setattr__(self, "controllers", tuple(
+                c for c in space.LEAGUE_CONTROLLERS if self.vehicle in space.VEHICLES[c]))
         for c in self.controllers:
             space.check_supported(c, self.vehicle)
         if len(set(self.controllers)) != len(self.controllers):

@@ -114,6 +114,8 @@ SPACES: dict[str, tuple[Free, ...]] = {
     "hinf": (Free("beta", 0.01, 0.99, 0.5, log=False),),
     "preview": (*_SCALES, Free("lookahead", 0.0, 5.0, 0.0, log=False, unit="m")),
     "mpc": _SCALES,
+    # Trained offline (scripts/train, its budget in the policy file): nothing is tuned here.
+    "learned": (),
 }
 #: Vehicles each controller supports: its class's ``vehicles`` attribute.
 VEHICLES: dict[str, tuple[str, ...]] = {name: supported_vehicles(name) for name in SPACES}

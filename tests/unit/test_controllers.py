@@ -9,7 +9,14 @@ from hypothesis import given, settings
 
 from halfcar_mj import ParameterError, VehicleParams
 from halfcar_mj.analytic import matrices
-from halfcar_mj.controllers import CONTROLLERS, LQR, Skyhook, bryson_weights, make
+from halfcar_mj.controllers import (
+    CONTROLLERS,
+    LQR,
+    Skyhook,
+    bryson_weights,
+    make,
+    supported_vehicles,
+)
 from halfcar_mj.controllers.base import OBS_SIZE, Controller
 from halfcar_mj.model import HalfCar, build_model
 from halfcar_mj.simulate import simulate
@@ -89,8 +96,14 @@ def test_bad_lqr_weights(kwargs, needle):
 
 def test_factory_names_and_options():
     for name in CONTROLLERS:
+        if "pitch" not in supported_vehicles(name):  # learned: while no pitch policy ships
+            with pytest.raises(ParameterError, match="supports"):
+                make(name, VehicleParams())
+            continue
         c = make(name, VehicleParams())
         assert isinstance(c, Controller) and c.name == name
+        if name == "learned":  # a trained actor need not give 0 N at rest: its own tests
+            continue
         if name == "preview":  # looks ahead: it needs the run's road (prepare(ctx))
             from halfcar_mj.errors import SimulationError
 
@@ -146,13 +159,14 @@ def test_measured_lqr_cost_equals_the_riccati_cost():
 
 def test_every_controller_declares_its_vehicles_and_builds_by_name():
     from halfcar_mj.controllers import registry, supported_vehicles
-    from halfcar_mj.params import VEHICLES
+    from halfcar_mj.params import VEHICLES, default_params
 
-    assert len(CONTROLLERS) == 10
+    assert len(CONTROLLERS) == 11  # ten designed, one learned
     for name in CONTROLLERS:
         cls = registry.controller_class(name)
         assert "vehicles" in vars(cls), name  # declared on the class itself, not inherited
         assert set(cls.vehicles) <= set(VEHICLES) and supported_vehicles(name) == cls.vehicles
-        assert make(name).name == name
+        vehicle = cls.vehicles[0]
+        assert make(name, default_params(vehicle)).name == name
     with pytest.raises(ParameterError, match=r"unknown controller 'lqq'.*did you mean 'lqr'"):
         make("lqq")

@@ -69,7 +69,7 @@ def test_roadset_bad_input():
 
 @pytest.mark.parametrize("name", [c for c in space.LEAGUE_CONTROLLERS if c != "hinf"])
 def test_every_point_of_the_cube_builds_the_controller(name):
-    p = default_params("pitch")
+    p = default_params("pitch" if "pitch" in space.VEHICLES[name] else space.VEHICLES[name][0])
     for z in (space.start(name), np.zeros(len(space.SPACES[name])),
               np.ones(len(space.SPACES[name]))):
         vals = space.values(name, z)
