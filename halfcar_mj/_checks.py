@@ -11,18 +11,27 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Sequence
-from typing import Any
+import re
+import tomllib
+from collections.abc import Callable, Collection, Sequence
+from pathlib import Path
+from typing import Any, Literal, overload
 
 import numpy as np
 
-from halfcar_mj._names import one_of_message
+from halfcar_mj._names import did_you_mean, one_of_message
 from halfcar_mj.errors import ParameterError
 
 __all__ = [
     "show",
     "is_number",
     "number",
+    "real",
+    "string",
+    "table",
+    "keys",
+    "read_toml",
+    "parse_toml",
     "integer",
     "boolean",
     "choice",
@@ -32,8 +41,16 @@ __all__ = [
 ]
 
 
-def show(value: Any) -> str:
-    """Short, plain text of a value for an error message."""
+def show(value: Any, width: int = 80) -> str:
+    """Short, plain text of a value for an error message, on one line.
+
+    Parameters
+    ----------
+    value : Any
+        The value given.
+    width : int
+        Longest text in characters; a longer one is cut and ends in ``"..."``.
+    """
     if isinstance(value, (bool, np.bool_)):
         return repr(bool(value))
     if isinstance(value, numbers.Integral):
@@ -41,11 +58,14 @@ def show(value: Any) -> str:
     if isinstance(value, numbers.Real):
         return repr(float(value))
     if isinstance(value, np.ndarray):
-        if value.size <= 8:
-            return np.array2string(value, separator=", ")
-        return f"array of shape {value.shape}"
-    text = repr(value)
-    return text if len(text) <= 80 else text[:77] + "..."
+        if value.size > 8:
+            return f"array of shape {value.shape}"
+        text = np.array2string(value, separator=", ")
+    else:
+        text = repr(value)
+    if not isinstance(value, str):  # a list or dict repr may span lines; a str repr cannot
+        text = " ".join(text.split())
+    return text if len(text) <= width else text[:width - 3] + "..."
 
 
 def is_number(value: Any) -> bool:
@@ -56,6 +76,18 @@ def is_number(value: Any) -> bool:
     value : Any
     """
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+@overload
+def number(name: str, value: Any, unit: str = "", *, low: float | None = None,
+           high: float | None = None, strict: bool = False, allow_none: Literal[False] = False,
+           error: type[Exception] = ParameterError) -> float: ...
+
+
+@overload
+def number(name: str, value: Any, unit: str = "", *, low: float | None = None,
+           high: float | None = None, strict: bool = False, allow_none: bool = False,
+           error: type[Exception] = ParameterError) -> float | None: ...
 
 
 def number(
@@ -100,6 +132,175 @@ def number(
     if high is not None and v > high:
         raise error(f"{name} must be <= {high:g}{u}, got {show(value)}")
     return v
+
+
+def real(
+    name: str,
+    value: Any,
+    unit: str = "",
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    strict: bool = False,
+    error: type[Exception] = ParameterError,
+) -> float:
+    """Return ``value`` as a finite float (never None), or raise a one-line error.
+
+    :func:`number` without ``allow_none``: the same rules and messages, typed
+    ``float`` for the caller.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the message.
+    value : Any
+        The value given.
+    unit : str
+        Unit for the message (``"m/s"``).
+    low, high : float, optional
+        Bounds; ``strict`` makes ``low`` exclusive. ``high`` is inclusive.
+    error : type
+        Exception class to raise.
+    """
+    return number(name, value, unit, low=low, high=high, strict=strict, error=error)
+
+
+def string(name: str, value: Any, *, empty: bool = True,
+           error: type[Exception] = ParameterError) -> str:
+    """Return ``value`` if it is a string (a non-empty one unless ``empty``).
+
+    Parameters
+    ----------
+    name : str
+        Field name for the message.
+    value : Any
+    empty : bool
+        Accept ``""``.
+    error : type
+        Exception class to raise.
+    """
+    if not isinstance(value, str) or (not empty and not value):
+        what = "a string" if empty else "a non-empty string"
+        raise error(f"{name} must be {what}, got {show(value)}")
+    return value
+
+
+def table(name: str, value: Any, *, error: type[Exception] = ParameterError) -> dict:
+    """Return ``value`` if it is a table (a dict, as TOML gives it).
+
+    Parameters
+    ----------
+    name : str
+        The table's name for the message (``"seed.toml: [model]"``).
+    value : Any
+    error : type
+        Exception class to raise.
+    """
+    if not isinstance(value, dict):
+        raise error(f"{name} must be a table, got {show(value)}")
+    return value
+
+
+def keys(
+    where: str,
+    mapping: Any,
+    valid: Collection[str],
+    *,
+    what: str = "key",
+    hint: Callable[[str], str] | None = None,
+    error: type[Exception] = ParameterError,
+) -> None:
+    """Refuse the first key of ``mapping`` that is not in ``valid``, naming the closest one.
+
+    The message is ``"WHERE unknown WHAT 'spedd'; expected one of A, B; did you mean
+    'speed'?"`` (the suggestion only when a valid key is close, by :mod:`difflib`).
+
+    Parameters
+    ----------
+    where : str
+        Source and table for the message (``"seed.toml: [model]"``; may be empty).
+    mapping : Mapping
+        The table whose keys are checked (in their order).
+    valid : collection of str
+        The keys allowed.
+    what : str
+        What a key is, for the message (``"key"``, ``"VehicleParams field"``).
+    hint : callable, optional
+        Text put after the key's name (e.g. ``" (a field of the full vehicle)"``).
+    error : type
+        Exception class to raise.
+    """
+    bad = [k for k in mapping if k not in valid]
+    if not bad:
+        return
+    key = bad[0]
+    options = sorted(valid)
+    extra = hint(key) if hint is not None else ""
+    prefix = f"{where} " if where else ""
+    raise error(f"{prefix}unknown {what} {key!r}{extra}; expected one of {', '.join(options)}"
+                f"{did_you_mean(key, options)}")
+
+
+_TOML_WHERE = re.compile(r"\s*\(at (?:line (\d+), column (\d+)|(end of document))\)\s*$")
+
+
+def read_toml(path: str | Path, what: str = "a TOML file", *,
+              error: type[Exception] = ParameterError) -> dict:
+    """Read a TOML file, mapping every failure to one line of ``error``.
+
+    ``"PATH: cannot read (REASON); expected WHAT"`` or ``"PATH: not valid TOML at
+    line L, column C (REASON); expected WHAT"`` (line and column when tomllib
+    gives them).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    what : str
+        What the file should be, for the message (``"a scenario file"``).
+    error : type
+        Exception class to raise.
+
+    Returns
+    -------
+    dict
+        The parsed document.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise error(f"{path}: cannot read ({reason}); expected {what}") from None
+    return parse_toml(text, str(path), what, error=error)
+
+
+def parse_toml(text: str, source: str, what: str = "a TOML document", *,
+               error: type[Exception] = ParameterError) -> dict:
+    """Parse TOML text with the message of :func:`read_toml` on a syntax error.
+
+    Parameters
+    ----------
+    text : str
+        The document.
+    source : str
+        Where it came from (the file path), for the message.
+    what : str
+        What the document should be, for the message.
+    error : type
+        Exception class to raise.
+    """
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else "syntax error"
+        m = _TOML_WHERE.search(reason)
+        at = ""
+        if m:
+            reason = reason[:m.start()]
+            at = (" at the end of the document" if m.group(3)
+                  else f" at line {m.group(1)}, column {m.group(2)}")
+        raise error(f"{source}: not valid TOML{at} ({reason}); expected {what}") from None
 
 
 def integer(

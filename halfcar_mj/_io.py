@@ -19,7 +19,7 @@ from typing import Any
 
 from halfcar_mj.errors import HalfcarError
 
-__all__ = ["atomic_path", "write_json", "write_text", "staged_dir", "temp_name",
+__all__ = ["atomic_path", "json_text", "write_json", "write_text", "staged_dir", "temp_name",
            "terminate_as_interrupt"]
 
 
@@ -71,18 +71,54 @@ def write_text(path: str | Path, text: str, error: type[Exception] = HalfcarErro
     return path
 
 
+def _plain(obj: Any) -> Any:
+    """numpy scalars and arrays as Python numbers and lists (``json`` knows neither).
+
+    Duck-typed (``tolist``), so that this module does not import numpy.
+    """
+    if type(obj).__module__ == "numpy" and hasattr(obj, "tolist"):
+        return obj.tolist()
+    raise TypeError(f"Object of type {type(obj).__name__} is not JSON serializable")
+
+
+def json_text(data: Any, *, compact: bool = False, canonical: bool = False) -> str:
+    """The package's one JSON encoding of ``data`` (NaN and infinities refused).
+
+    Three forms, one encoder: the default is the file form (indented by 2,
+    ending in a newline, numpy scalars and arrays written as numbers and
+    lists); ``compact`` drops the spaces and the newline (a value stored in a
+    database column); ``canonical`` also sorts the keys and writes any other
+    object (a TOML date) as its text, for hashing: its output must never change.
+
+    Parameters
+    ----------
+    data : Any
+        JSON-serialisable (numpy values allowed).
+    compact : bool
+        One line, no spaces.
+    canonical : bool
+        Sorted keys, no spaces, unknown objects as ``str(obj)``.
+    """
+    if canonical:
+        return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False,
+                          default=str)
+    if compact:
+        return json.dumps(data, separators=(",", ":"), allow_nan=False, default=_plain)
+    return json.dumps(data, indent=2, allow_nan=False, default=_plain) + "\n"
+
+
 def write_json(path: str | Path, data: Any, error: type[Exception] = HalfcarError) -> Path:
-    """Write ``data`` as indented JSON (no NaN allowed) atomically; return the path.
+    """Write ``data`` as indented JSON (:func:`json_text`) atomically; return the path.
 
     Parameters
     ----------
     path : str or Path
     data : Any
-        JSON-serialisable.
+        JSON-serialisable (numpy values allowed; no NaN).
     error : type
         Exception class for a failed write.
     """
-    return write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n", error)
+    return write_text(path, json_text(data), error)
 
 
 @contextlib.contextmanager

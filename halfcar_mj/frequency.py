@@ -426,11 +426,9 @@ def write_bode(result: dict, out: Path) -> dict[str, Path]:
     dict of str to Path
         ``png``, ``json`` and ``md`` paths.
     """
-    import json
-
     out = Path(out)
     names = {"png": "bode.png", "json": "bode.json", "md": "bode.md"}
-    doc = json.dumps(to_json(result), indent=2, allow_nan=False) + "\n"
+    doc = _io.json_text(to_json(result))
     text = table_md(result)
     with _io.staged_dir(out) as stage:
         _figure.save(plot_figure(result), stage / names["png"], dpi=110)

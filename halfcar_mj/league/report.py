@@ -208,8 +208,7 @@ def write(res: dict, out) -> list[Path]:
     with _io.staged_dir(out) as stage:
         (stage / "report.md").write_text(markdown(res))
         (stage / "tuning.csv").write_text(_tuning_csv(res))
-        (stage / "league.json").write_text(json.dumps(res, indent=1, allow_nan=False,
-                                                      default=float) + "\n")
+        (stage / "league.json").write_text(_io.json_text(res))
         _pareto(res, stage / "pareto.png")
         _tuning_plot(res, stage / "tuning.png")
     return [out / f for f in FILES]

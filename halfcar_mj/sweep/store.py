@@ -25,6 +25,7 @@ from collections.abc import Iterable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
 
+from halfcar_mj import _io
 from halfcar_mj.errors import HalfcarError
 
 _SCHEMA = (
@@ -208,7 +209,7 @@ def writer_lock(path, what: str = "halfcar sweep", note=_note) -> Iterator[Path]
 
 
 def _dump(obj) -> str | None:
-    return None if obj is None else json.dumps(obj, separators=(",", ":"))
+    return None if obj is None else _io.json_text(obj, compact=True)
 
 
 def store_rows(con: sqlite3.Connection, rows: list[dict],
