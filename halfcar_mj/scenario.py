@@ -22,7 +22,9 @@ control_dt             s, control period (integer multiple of the timestep), opt
 x0                     the vehicle's initial state (error from equilibrium): 4
                        numbers (quarter), 8 (pitch: seed Table 1; roll), 14 (full)
 [road]                 ``kind`` plus the options of :func:`halfcar_mj.road.make`;
-                       required (a flat road only by ``kind = "flat"``)
+                       required (a flat road only by ``kind = "flat"``); a
+                       relative ``path`` (a road file) is taken from the
+                       scenario file's folder and must name an existing file
 [vehicle]              ``type = "quarter" | "pitch" | "roll" | "full"`` (default
                        ``"pitch"``) plus fields of that vehicle's parameter class
                        overriding its defaults
@@ -69,7 +71,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -77,7 +78,8 @@ from typing import Any
 
 import numpy as np
 
-from halfcar_mj import _checks, cost
+from halfcar_mj import _checks, _sections, cost
+from halfcar_mj._names import did_you_mean
 from halfcar_mj.errors import ParameterError, ScenarioError
 from halfcar_mj.model import ModelOptions
 from halfcar_mj.params import VEHICLES, VehicleParams, params_class
@@ -233,25 +235,17 @@ def shipped_scenarios() -> dict[str, Path]:
     return {p.stem: p for p in sorted(scenario_dir().glob("*.toml"))}
 
 
-def _number(src: str, key: str, value, low: float | None = None, strict: bool = False,
+def _number(src: str, key: str, value: Any, low: float | None = None, strict: bool = False,
             unit: str = "") -> float:
-    return _checks.number(f"{src}: {key}", value, unit, low=low, strict=strict,
-                          error=ScenarioError)
+    return _checks.real(f"{src}: {key}", value, unit, low=low, strict=strict,
+                        error=ScenarioError)
 
 
-def _string(src: str, key: str, value) -> str:
-    if not isinstance(value, str):
-        raise ScenarioError(f"{src}: {key} must be a string, got {_checks.show(value)}")
-    return value
+def _table(src: str, key: str, value: Any) -> dict:
+    return _checks.table(f"{src}: [{key}]", value, error=ScenarioError)
 
 
-def _table(src: str, key: str, value) -> dict:
-    if not isinstance(value, dict):
-        raise ScenarioError(f"{src}: [{key}] must be a table, got {type(value).__name__}")
-    return value
-
-
-def _list_of(src: str, key: str, value, lengths: tuple[int, ...], what: str,
+def _list_of(src: str, key: str, value: Any, lengths: tuple[int, ...], what: str,
              unit: str, scalar: bool = False) -> tuple[float, ...]:
     """A list of positive numbers of one of ``lengths`` (or a number if ``scalar``)."""
     if scalar and _checks.is_number(value):
@@ -268,13 +262,31 @@ def _list_of(src: str, key: str, value, lengths: tuple[int, ...], what: str,
                  for i, v in enumerate(value))
 
 
-def _layout(name: str, params) -> tuple[int, int, tuple[float, ...]]:
+def _layout(params: Any) -> tuple[int, int, tuple[float, ...]]:
     """(n_states, n_corners, corner x positions in m) of a vehicle."""
     lay = layout(params)
     return int(lay.n_states), int(lay.n_corners), tuple(float(x) for x in lay.corner_x)
 
 
-def _vehicle(src: str, value) -> tuple[str, Any]:
+# ------------------------------------------------------------------ one parser per table
+
+
+def _top(src: str, data: dict) -> dict[str, Any]:
+    """The top-level keys: name, description, speed, duration, s_start, control_dt."""
+    _checks.keys(f"{src}:", data, _TOP_KEYS, error=ScenarioError)
+    name, description = _sections.header(src, data)
+    kw: dict[str, Any] = {"source": src, "name": name or "scenario", "description": description}
+    limits: dict[str, tuple[float | None, bool, str]] = {
+        "speed": (0.0, False, "m/s"), "duration": (0.0, True, "s"), "s_start": (None, False, "m"),
+        "control_dt": (0.0, True, "s"),
+    }
+    for key, (low, strict, unit) in limits.items():
+        if key in data:
+            kw[key] = _number(src, key, data[key], low, strict=strict, unit=unit)
+    return kw
+
+
+def _vehicle(src: str, value: Any) -> tuple[str, Any]:
     """(vehicle name, parameters) from ``vehicle = NAME`` or a ``[vehicle]`` table."""
     if isinstance(value, str):
         name, fields = value, {}
@@ -296,10 +308,11 @@ def _vehicle(src: str, value) -> tuple[str, Any]:
 
 
 def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
-    valid = sorted(ModelOptions.__dataclass_fields__)
-    bad = sorted(set(table) - set(valid))
-    if bad:
-        raise ScenarioError(f"{src}: [model] unknown key {bad[0]!r}; expected one of {valid}")
+    """The [model] table: MuJoCo model options, one force limit per actuator."""
+    from halfcar_mj.model import GEOMETRIES
+
+    _checks.keys(f"{src}: [model]", table, ModelOptions.__dataclass_fields__,
+                 error=ScenarioError)
     kw = dict(table)
     if "u_max" in kw:
         u = _list_of(src, "[model] u_max", kw["u_max"], (n_corners,),
@@ -315,10 +328,8 @@ def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
         kw["timestep"] = _number(src, "[model] timestep", kw["timestep"], 0.0, strict=True,
                                  unit="s")
     if "integrator" in kw:
-        _string(src, "[model] integrator", kw["integrator"])
+        _checks.string(f"{src}: [model] integrator", kw["integrator"], error=ScenarioError)
     if "geometry" in kw:
-        from halfcar_mj.model import GEOMETRIES
-
         _checks.choice(f"{src}: [model] geometry", kw["geometry"], GEOMETRIES,
                        error=ScenarioError)
     try:
@@ -326,7 +337,69 @@ def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
         # One limit per actuator, so that equal scenarios compare (and hash) equal.
         return dataclasses.replace(opts, u_max=opts.forces(n_corners))
     except (ParameterError, TypeError, ValueError) as exc:
-        raise ScenarioError(f"{src}: [model] {str(exc).splitlines()[0]}") from None
+        raise ScenarioError(f"{src}: [model] {_sections.first_line(exc)}") from None
+
+
+def _x0(src: str, value: Any, n_states: int, vehicle: str) -> tuple[float, ...]:
+    """``x0``: the vehicle's initial state, one number per state."""
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)) or len(value) != n_states:
+        got = f"{len(value)} entries" if isinstance(value, (list, tuple)) else _checks.show(value)
+        raise ScenarioError(f"{src}: x0 must be {n_states} numbers for the {vehicle} car "
+                            f"(its state size), got {got}")
+    return tuple(_number(src, f"x0[{i}]", v) for i, v in enumerate(value))
+
+
+def _road(src: str, data: dict, vehicle: str, params: Any,
+          base_dir: Path | None) -> dict[str, Any]:
+    """The [road] table: required, with a ``kind``; a ``path`` resolved from ``base_dir``.
+
+    A relative ``path`` (a road file) is taken from ``base_dir`` (the scenario
+    file's folder), whatever the kind, and must name an existing file.
+    """
+    if not data:
+        raise ScenarioError(f"{src}: the scenario is empty; it needs at least a [road] table "
+                            "(write kind = \"flat\" for a flat road)")
+    if "road" not in data:
+        raise ScenarioError(f"{src}: [road] is missing; write kind = \"flat\" for a flat road")
+    road = dict(_table(src, "road", data["road"]))
+    if "kind" not in road:
+        raise ScenarioError(f"{src}: [road] needs a 'kind' key (write kind = \"flat\" for a "
+                            "flat road)")
+    if "path" in road:
+        road["path"] = str(_sections.file_path(src, "[road] path", road["path"], base_dir))
+    return _road_spec(src, road, vehicle, params)
+
+
+def _cost(src: str, value: Any, n_corners: int) -> dict[str, tuple[float, ...]]:
+    """The [cost] table: Bryson bounds ``x_max`` (per block or entry) and ``u_max``."""
+    table = _table(src, "cost", value)
+    _checks.keys(f"{src}: [cost]", table, ("x_max", "u_max"), error=ScenarioError)
+    x_max = BRYSON_X_MAX
+    if "x_max" in table:
+        x_max = _list_of(src, "[cost] x_max", table["x_max"], (4, 4 * n_corners),
+                         "per cost block, or per cost-vector entry", "")
+    u_max: tuple[float, ...] = (BRYSON_U_MAX,)
+    if "u_max" in table:
+        u_max = _list_of(src, "[cost] u_max", table["u_max"], (n_corners,), "per actuator",
+                         "N", scalar=True)
+    return {"x_max": _blocks(x_max, n_corners) if len(x_max) == 4 else x_max,
+            "u_max": u_max * n_corners if len(u_max) == 1 else u_max}
+
+
+def _controllers(src: str, value: Any) -> dict[str, dict]:
+    """The [controllers.NAME] tables: known controller names, each a table of options."""
+    from halfcar_mj._names import CONTROLLERS
+
+    ctrls = _table(src, "controllers", value)
+    for cname, opts in ctrls.items():
+        if cname not in CONTROLLERS:
+            raise ScenarioError(
+                f"{src}: [controllers.{cname}] unknown controller; expected one of "
+                f"{', '.join(CONTROLLERS)}{did_you_mean(cname, CONTROLLERS)}")
+        _table(src, f"controllers.{cname}", opts)
+    return {k: dict(v) for k, v in ctrls.items()}
 
 
 def _check_size(src: str, duration: float, timestep: float, n_states: int,
@@ -463,8 +536,12 @@ def _check_event_reached(src: str, sc: Scenario, profile) -> None:
 
 
 def parse_scenario(data: dict, source: str = "<dict>", *,
-                   require_event: bool = False) -> Scenario:
+                   require_event: bool = False, base_dir: str | Path | None = None) -> Scenario:
     """Check a scenario mapping (a parsed TOML document) and build the Scenario.
+
+    Each table has its own parser (top-level keys, ``[vehicle]``, ``[model]``,
+    ``x0``, ``[road]``, ``[cost]``, ``[controllers.NAME]``); the header and the
+    controller checks are the ones sweep files share (:mod:`halfcar_mj._sections`).
 
     Parameters
     ----------
@@ -478,6 +555,9 @@ def parse_scenario(data: dict, source: str = "<dict>", *,
         sets it for every file; programmatic callers (a sweep shortening the
         seed to its initial-error response) may leave it off, and the compare
         report then says that the run ends before the event.
+    base_dir : str or Path, optional
+        Folder a relative ``[road] path`` is taken from (:func:`load_scenario`
+        passes the file's folder); None takes it from the working folder.
 
     Returns
     -------
@@ -488,96 +568,35 @@ def parse_scenario(data: dict, source: str = "<dict>", *,
     ------
     ScenarioError
         On an unknown key or a bad value, a missing ``[road]`` (an empty
-        mapping included), an x0 or list of the wrong length for the vehicle, a
-        run too large to store, a road shorter than the run, or (with
-        ``require_event``) a road event no wheel meets within the run.
+        mapping included), a ``[road] path`` that names no file, an x0 or list
+        of the wrong length for the vehicle, a run too large to store, a road
+        shorter than the run, or (with ``require_event``) a road event no wheel
+        meets within the run.
     """
     src = source
     if not isinstance(data, dict):
         raise ScenarioError(f"{src}: a scenario must be a table, got {type(data).__name__}")
-    unknown = sorted(set(data) - _TOP_KEYS)
-    if unknown:
-        raise ScenarioError(
-            f"{src}: unknown key {unknown[0]!r}; expected one of {sorted(_TOP_KEYS)}"
-        )
-    name = _string(src, "name", data["name"]) if "name" in data else Path(src).stem
-    kw: dict = {"source": src, "name": name or "scenario"}
-    if "description" in data:
-        kw["description"] = _string(src, "description", data["description"])
-    if "speed" in data:
-        kw["speed"] = _number(src, "speed", data["speed"], 0.0, unit="m/s")
-    if "duration" in data:
-        kw["duration"] = _number(src, "duration", data["duration"], 0.0, strict=True, unit="s")
-    if "s_start" in data:
-        kw["s_start"] = _number(src, "s_start", data["s_start"], unit="m")
-    if "control_dt" in data:
-        kw["control_dt"] = _number(src, "control_dt", data["control_dt"], 0.0, strict=True,
-                                   unit="s")
+    kw = _top(src, data)
     vname, params = _vehicle(src, data.get("vehicle", DEFAULT_VEHICLE))
     kw["vehicle_name"], kw["vehicle"] = vname, params
-    n_states, n_corners, corner_x = _layout(vname, params)
+    n_states, n_corners, corner_x = _layout(params)
     model = _model(src, _table(src, "model", data.get("model", {})), n_corners)
     kw["model"] = model
     _check_size(src, kw.get("duration", Scenario.duration), float(model.timestep), n_states,
                 n_corners)
-    if "x0" in data:
-        x0 = data["x0"]
-        if isinstance(x0, np.ndarray) and x0.ndim == 1:
-            x0 = x0.tolist()
-        if not isinstance(x0, (list, tuple)) or len(x0) != n_states:
-            got = f"{len(x0)} entries" if isinstance(x0, (list, tuple)) else _checks.show(x0)
-            raise ScenarioError(f"{src}: x0 must be {n_states} numbers for the {vname} car "
-                                f"(its state size), got {got}")
-        kw["x0"] = tuple(_number(src, f"x0[{i}]", v) for i, v in enumerate(x0))
-    else:
-        kw["x0"] = (0.0,) * n_states
-    if not data:
-        raise ScenarioError(f"{src}: the scenario is empty; it needs at least a [road] table "
-                            "(write kind = \"flat\" for a flat road)")
-    if "road" not in data:
-        raise ScenarioError(f"{src}: [road] is missing; write kind = \"flat\" for a flat road")
-    road = dict(_table(src, "road", data["road"]))
-    if "kind" not in road:
-        raise ScenarioError(f"{src}: [road] needs a 'kind' key (write kind = \"flat\" for a "
-                            "flat road)")
-    kw["road_spec"] = _road_spec(src, road, vname, params)
-    cost = _table(src, "cost", data["cost"]) if "cost" in data else {}
-    bad = sorted(set(cost) - {"x_max", "u_max"})
-    if bad:
-        raise ScenarioError(f"{src}: [cost] unknown key {bad[0]!r}; expected x_max, u_max")
-    x_max = BRYSON_X_MAX
-    if "x_max" in cost:
-        x_max = _list_of(src, "[cost] x_max", cost["x_max"], (4, 4 * n_corners),
-                         "per cost block, or per cost-vector entry", "")
-    kw["x_max"] = _blocks(x_max, n_corners) if len(x_max) == 4 else x_max
-    u_max = _list_of(src, "[cost] u_max", cost["u_max"], (n_corners,), "per actuator", "N",
-                     scalar=True) if "u_max" in cost else (BRYSON_U_MAX,)
-    kw["u_max"] = u_max * n_corners if len(u_max) == 1 else u_max
+    kw["x0"] = _x0(src, data["x0"], n_states, vname) if "x0" in data else (0.0,) * n_states
+    kw["road_spec"] = _road(src, data, vname, params,
+                            None if base_dir is None else Path(base_dir))
+    kw.update(_cost(src, data.get("cost", {}), n_corners))
     if "controllers" in data:
-        from halfcar_mj.controllers import CONTROLLERS
-
-        ctrls = _table(src, "controllers", data["controllers"])
-        for cname, opts in ctrls.items():
-            if cname not in CONTROLLERS:
-                raise ScenarioError(
-                    f"{src}: [controllers.{cname}] unknown controller; expected one of "
-                    f"{list(CONTROLLERS)}"
-                )
-            _table(src, f"controllers.{cname}", opts)
-        kw["controller_options"] = {k: dict(v) for k, v in ctrls.items()}
+        kw["controller_options"] = _controllers(src, data["controllers"])
     sc = Scenario(**kw)
     profile = sc.road()  # validate the road options now, with the file's name in the message
     _check_road_covers(src, sc, profile, corner_x)
     if require_event:
         _check_event_reached(src, sc, profile)
     for cname, opts in sc.controller_options.items():
-        from halfcar_mj.controllers import make
-
-        try:
-            make(cname, sc.vehicle, **opts)
-        except (ParameterError, TypeError, ValueError) as exc:
-            raise ScenarioError(f"{src}: [controllers.{cname}] "
-                                f"{str(exc).splitlines()[0]}") from None
+        _sections.check_controller(src, f"[controllers.{cname}]", cname, sc.vehicle, opts)
     return sc
 
 
@@ -617,13 +636,8 @@ def load_scenario(scenario) -> Scenario:
                 f"scenario {str(scenario)!r} is neither a shipped scenario "
                 f"({', '.join(shipped)}) nor a readable file"
             )
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {str(exc).splitlines()[0]}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path}: cannot read ({exc})") from None
-    return parse_scenario(data, source=str(path), require_event=True)
+    data = _checks.read_toml(path, "a scenario file", error=ScenarioError)
+    return parse_scenario(data, source=str(path), require_event=True, base_dir=path.parent)
 
 
 def _signs(values: np.ndarray) -> np.ndarray:
