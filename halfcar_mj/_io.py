@@ -81,8 +81,9 @@ def _plain(obj: Any) -> Any:
     raise TypeError(f"Object of type {type(obj).__name__} is not JSON serializable")
 
 
-def json_text(data: Any, *, compact: bool = False, canonical: bool = False) -> str:
-    """The package's one JSON encoding of ``data`` (NaN and infinities refused).
+def json_text(data: Any, *, compact: bool = False, canonical: bool = False,
+              allow_nan: bool = False) -> str:
+    """The package's one JSON encoding of ``data`` (NaN and infinities refused unless asked).
 
     Three forms, one encoder: the default is the file form (indented by 2,
     ending in a newline, numpy scalars and arrays written as numbers and
@@ -98,13 +99,16 @@ def json_text(data: Any, *, compact: bool = False, canonical: bool = False) -> s
         One line, no spaces.
     canonical : bool
         Sorted keys, no spaces, unknown objects as ``str(obj)``.
+    allow_nan : bool
+        Write NaN and infinities as ``NaN`` / ``Infinity`` (Python's reader takes
+        them back; strict JSON readers do not): only for the package's own stores.
     """
     if canonical:
         return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False,
                           default=str)
     if compact:
-        return json.dumps(data, separators=(",", ":"), allow_nan=False, default=_plain)
-    return json.dumps(data, indent=2, allow_nan=False, default=_plain) + "\n"
+        return json.dumps(data, separators=(",", ":"), allow_nan=allow_nan, default=_plain)
+    return json.dumps(data, indent=2, allow_nan=allow_nan, default=_plain) + "\n"
 
 
 def write_json(path: str | Path, data: Any, error: type[Exception] = HalfcarError) -> Path:

@@ -8,9 +8,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import itertools
-import json
 import math
-import tomllib
 import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -20,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from halfcar_mj import _checks
-from halfcar_mj.errors import ParameterError, ScenarioError
+from halfcar_mj import _checks, _io, _sections
+from halfcar_mj.errors import ScenarioError
 from halfcar_mj.params import UNITS, params_class
 
 #: Axle-pair aliases: one sweep entry sets both fields.
@@ -195,12 +193,9 @@ def load_sweep(path) -> Sweep:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
         reason = getattr(exc, "strerror", None) or str(exc)
-        raise ScenarioError(f"{path}: cannot read sweep file ({reason}); shipped sweeps: "
-                            f"{', '.join(shipped) or 'none'}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+        raise ScenarioError(f"{path}: cannot read ({reason}); expected a sweep file or the name "
+                            f"of a shipped sweep ({', '.join(shipped) or 'none'})") from None
+    data = _checks.parse_toml(text, str(path), "a sweep file", error=ScenarioError)
     sw = parse_sweep(data, source=str(path), base_dir=path.parent)
     return dataclasses.replace(sw, text=text)
 
@@ -208,8 +203,8 @@ def load_sweep(path) -> Sweep:
 # ------------------------------------------------------------------------------ checks
 
 
-def _number(src: str, key: str, value, unit: str = "", **kw) -> float:
-    return _checks.number(f"{src}: {key}", value, unit, error=ScenarioError, **kw)
+def _number(src: str, key: str, value: Any, unit: str = "", **kw: Any) -> float:
+    return _checks.real(f"{src}: {key}", value, unit, error=ScenarioError, **kw)
 
 
 def _integer(src: str, key: str, value, low: int = 0) -> int:
@@ -258,19 +253,6 @@ def _fail(src: str, key: str, what: str, value) -> ScenarioError:
     return ScenarioError(f"{src}: {key} must be {what}, got {_checks.show(value)}")
 
 
-def _check_keys(src: str, where: str, table: dict, valid) -> None:
-    bad = [k for k in table if k not in valid]
-    if bad:
-        raise ScenarioError(f"{src}: {where}unknown key {bad[0]!r}; expected one of "
-                            f"{sorted(valid)}")
-
-
-def _table(src: str, key: str, value) -> dict:
-    if not isinstance(value, dict):
-        raise _fail(src, key, "a table", value)
-    return value
-
-
 def _load_base(src: str, value, base_dir: Path | None):
     from halfcar_mj.scenario import load_scenario, shipped_scenarios
 
@@ -292,7 +274,7 @@ def _grid_values(src: str, name: str, value) -> list[tuple[str, Any]]:
         return [("abs", v) for v in _classes(src, key, value)]
     if name == "road_seed":
         if isinstance(value, dict):
-            _check_keys(src, f"{key}: ", value, ("range",))
+            _checks.keys(f"{src}: {key}:", value, ("range",), error=ScenarioError)
             lo, hi = _seed_range(src, f"{key} range", value.get("range"))
             if hi - lo > MAX_RUNS:
                 raise _fail(src, f"{key} range", f"at most {MAX_RUNS} seeds wide", [lo, hi])
@@ -306,7 +288,7 @@ def _grid_values(src: str, name: str, value) -> list[tuple[str, Any]]:
     if not isinstance(value, dict):
         raise _fail(src, key, "a list of values or a table {relative = ...} / {range = ...}",
                     value)
-    _check_keys(src, f"{key}: ", value, ("relative", "range", "points"))
+    _checks.keys(f"{src}: {key}:", value, ("relative", "range", "points"), error=ScenarioError)
     if ("relative" in value) == ("range" in value):
         raise ScenarioError(f"{src}: {key} needs exactly one of 'relative' or 'range'")
     points = value.get("points")
@@ -332,7 +314,8 @@ def _mc_distribution(src: str, name: str, value) -> dict:
     if not isinstance(value, dict):
         raise _fail(src, key, "a table {relative = r} / {range = [lo, hi]} / {choice = [...]}",
                     value)
-    _check_keys(src, f"{key}: ", value, ("relative", "range", "choice", "distribution"))
+    _checks.keys(f"{src}: {key}:", value, ("relative", "range", "choice", "distribution"),
+                 error=ScenarioError)
     kinds = [k for k in ("relative", "range", "choice") if k in value]
     if len(kinds) != 1:
         raise ScenarioError(f"{src}: {key} needs exactly one of 'relative', 'range', 'choice'")
@@ -366,7 +349,8 @@ def _mc_distribution(src: str, name: str, value) -> dict:
     return {"kind": "choice", "values": _numbers(src, f"{key} choice", v)}
 
 
-def _check_name(src: str, table: str, name: str, vehicle: str = "pitch") -> None:
+def _check_name(src: str, table: str, name: str, vehicle: str = "pitch") -> str:
+    """The swept name, refused unless the vehicle's sweep may vary it."""
     names = sweepable(vehicle)
     if name not in names:
         fields = tuple(params_class(vehicle).UNITS)
@@ -377,19 +361,148 @@ def _check_name(src: str, table: str, name: str, vehicle: str = "pitch") -> None
             + (f", an alias ({', '.join(aliases)})" if aliases else "")
             + ", speed, road_class or road_seed"
         )
+    return name
 
 
-def _string(src: str, key: str, value, empty: bool = True) -> str:
-    if not isinstance(value, str) or (not empty and not value):
-        raise _fail(src, key, "a string" if empty else "a non-empty string", value)
-    return value
+# ------------------------------------------------------------------ one parser per table
+
+
+def _base(src: str, data: dict, base_dir: Path | None) -> Any:
+    """The base scenario (``scenario``), with the sweep's ``x0`` applied if given."""
+    sc = _load_base(src, data["scenario"], base_dir)
+    if "x0" in data:
+        n = len(sc.x0)
+        x0 = _checks.vector(f"{src}: x0", data["x0"], n,
+                            f"initial state of the {sc.vehicle_name} car", error=ScenarioError)
+        sc = dataclasses.replace(sc, x0=tuple(float(v) for v in x0))
+    return sc
+
+
+def _controller_names(src: str, value: Any) -> tuple[str, ...]:
+    """``controllers``: a non-empty list of distinct controller names."""
+    from halfcar_mj._names import CONTROLLERS
+
+    if not (isinstance(value, list) and value and all(isinstance(c, str) for c in value)):
+        raise _fail(src, "controllers", "a non-empty list of controller names", value)
+    for c in value:
+        _checks.choice(f"{src}: controllers", c, CONTROLLERS, error=ScenarioError)
+    if len(set(value)) != len(value):
+        raise _fail(src, "controllers", "a list without repeated names", value)
+    return tuple(value)
+
+
+def _run_options(src: str, data: dict) -> dict[str, Any]:
+    """How every run is made: duration, design, batch_size, engine, linear_tolerance."""
+    kw: dict[str, Any] = {}
+    if "duration" in data:
+        kw["duration"] = _number(src, "duration", data["duration"], "s", low=0.0, strict=True)
+    kw["design"] = _checks.choice(f"{src}: design", data.get("design", "nominal"),
+                                  ("nominal", "perturbed"), error=ScenarioError)
+    if "batch_size" in data:
+        kw["batch_size"] = _count(src, "batch_size", data["batch_size"])
+    kw["engine"] = _checks.choice(f"{src}: engine", data.get("engine", "mujoco"),
+                                  ("mujoco", "linear", "auto"), error=ScenarioError)
+    if "linear_tolerance" in data:
+        tol = _number(src, "linear_tolerance", data["linear_tolerance"], low=0.0, strict=True)
+        if tol >= 1.0 or kw["engine"] != "auto":
+            raise _fail(src, "linear_tolerance",
+                        "a relative tolerance in (0, 1), with engine = \"auto\"",
+                        data["linear_tolerance"])
+        kw["linear_tolerance"] = tol
+    return kw
+
+
+def _grid(src: str, value: Any, vehicle: str) -> dict[str, list]:
+    """The [grid] table: swept name to its values (cartesian product)."""
+    grid: dict[str, list] = {}
+    for gname, entry in _checks.table(f"{src}: [grid]", value, error=ScenarioError).items():
+        grid[_check_name(src, "grid", gname, vehicle)] = _grid_values(src, gname, entry)
+    return grid
+
+
+def _monte_carlo(src: str, value: Any, vehicle: str, grid: dict) -> dict[str, Any]:
+    """The [monte_carlo] table: ``samples``, ``seed`` and one distribution per name."""
+    table = _checks.table(f"{src}: [monte_carlo]", value, error=ScenarioError)
+    out: dict[str, Any] = {
+        "samples": _integer(src, "[monte_carlo] samples", table.get("samples"), low=1),
+        "seed": _integer(src, "[monte_carlo] seed", table.get("seed", 0)),
+    }
+    mc: dict[str, dict] = {}
+    for mname, entry in table.items():
+        if mname in ("samples", "seed"):
+            continue
+        name = _check_name(src, "monte_carlo", mname, vehicle)
+        if name in grid:
+            raise ScenarioError(f"{src}: [monte_carlo] {mname} is also in [grid]; "
+                                f"sweep a name in one table only")
+        mc[name] = _mc_distribution(src, mname, entry)
+    out["monte_carlo"] = mc
+    return out
+
+
+def _check_axes(src: str, names: list[str]) -> None:
+    """Refuse a field swept with its alias, and road seeds without road classes."""
+    for alias, members in ALIASES.items():
+        clash = [m for m in members if m in names]
+        if alias in names and clash:
+            raise ScenarioError(f"{src}: {clash[0]} and its alias {alias} are both swept; "
+                                f"use one of them")
+    if "road_seed" in names and "road_class" not in names:
+        raise ScenarioError(f"{src}: road_seed is swept but road_class is not; add road_class "
+                            f"to [grid] or [monte_carlo]")
+
+
+def _iso_road(src: str, value: Any, names: list[str]) -> dict[str, float]:
+    """The [road] table: options of the ISO 8608 roads (road_class must be swept)."""
+    table = _checks.table(f"{src}: [road]", value, error=ScenarioError)
+    _checks.keys(f"{src}: [road]", table, _ROAD_KEYS, error=ScenarioError)
+    road = {k: _number(src, f"[road] {k}", v, "m" if k in _ROAD_LENGTHS else "cycles/m",
+                       **_ROAD_LIMITS.get(k, {}))
+            for k, v in table.items()}
+    if "road_class" not in names:
+        raise ScenarioError(f"{src}: [road] applies to ISO 8608 roads; sweep road_class "
+                            f"too (e.g. [grid] road_class = [\"C\"])")
+    return road
+
+
+def _controller_options(src: str, value: Any, controllers: tuple[str, ...],
+                        sc: Any) -> dict[str, dict]:
+    """The [controller_options.NAME] tables, checked merged over the scenario's options."""
+    opts: dict[str, dict] = {}
+    table = _checks.table(f"{src}: [controller_options]", value, error=ScenarioError)
+    _checks.keys(f"{src}: [controller_options]", table, controllers,
+                 what="key (one of the sweep's controllers)", error=ScenarioError)
+    for cname, o in table.items():
+        where = f"[controller_options.{cname}]"
+        _checks.table(f"{src}: {where}", o, error=ScenarioError)
+        merged = {**sc.controller_options.get(cname, {}), **o}
+        _sections.check_controller(src, where, cname, sc.vehicle, merged)
+        opts[cname] = dict(o)
+    return opts
+
+
+def _check_size(src: str, sw: Sweep) -> None:
+    """Refuse a run of too many steps, or a sweep of too many runs (before expanding)."""
+    timestep = float(sw.scenario.model.timestep)
+    steps = sw.run_duration / timestep
+    if steps > MAX_STEPS_PER_RUN:
+        raise ScenarioError(f"{src}: duration {sw.run_duration:g} s is {steps:.3g} steps of "
+                            f"{timestep:g} s per run; the limit is {MAX_STEPS_PER_RUN} steps")
+    if sw.n_runs > MAX_RUNS:
+        hours = sw.cpu_seconds() / 3600.0
+        raise ScenarioError(f"{src}: the sweep expands to {sw.n_runs} runs (about {hours:.3g} "
+                            f"CPU hours); the limit is {MAX_RUNS} runs per sweep file")
 
 
 def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None) -> Sweep:
     """Check a sweep mapping (a parsed TOML document) and build the :class:`Sweep`.
 
-    The number of runs is checked before anything is expanded: a sweep of more
-    than :data:`MAX_RUNS` runs is refused with its count and estimated CPU time.
+    One parser per table (the base scenario and ``x0``, ``controllers``, the
+    run options, ``[grid]``, ``[monte_carlo]``, ``[road]``,
+    ``[controller_options]``); the header and the controller checks are the
+    ones scenario files share (:mod:`halfcar_mj._sections`). The number of
+    runs is checked before anything is expanded: a sweep of more than
+    :data:`MAX_RUNS` runs is refused with its count and estimated CPU time.
 
     Parameters
     ----------
@@ -412,117 +525,34 @@ def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None
         Naming ``source`` and the offending key, for any unknown key or bad value.
     """
     from halfcar_mj import __version__
-    from halfcar_mj.controllers import CONTROLLERS, make
 
     src = source
     if not isinstance(data, dict):
         raise ScenarioError(f"{src}: a sweep must be a table, got {type(data).__name__}")
-    _check_keys(src, "", data, _TOP_KEYS)
+    _checks.keys(f"{src}:", data, _TOP_KEYS, error=ScenarioError)
     for req in ("scenario", "controllers"):
         if req not in data:
             raise ScenarioError(f"{src}: missing required key {req!r}")
     kw: dict[str, Any] = {"source": src}
-    kw["name"] = _string(src, "name", data.get("name", Path(src).stem), empty=False)
-    kw["description"] = _string(src, "description", data.get("description", ""))
-    sc = _load_base(src, data["scenario"], base_dir)
-    if "x0" in data:
-        x0 = _checks.vector(f"{src}: x0", data["x0"], 8, "Table 1 state", error=ScenarioError)
-        sc = dataclasses.replace(sc, x0=tuple(float(v) for v in x0))
-    kw["scenario"] = sc
-    ctrls = data["controllers"]
-    if not (isinstance(ctrls, list) and ctrls and all(isinstance(c, str) for c in ctrls)):
-        raise _fail(src, "controllers", "a non-empty list of controller names", ctrls)
-    for c in ctrls:
-        if c not in CONTROLLERS:
-            raise _fail(src, "controllers", f"names from {list(CONTROLLERS)}", c)
-    if len(set(ctrls)) != len(ctrls):
-        raise _fail(src, "controllers", "a list without repeated names", ctrls)
-    kw["controllers"] = tuple(ctrls)
-    if "duration" in data:
-        kw["duration"] = _number(src, "duration", data["duration"], "s", low=0.0, strict=True)
-    kw["design"] = _checks.choice(f"{src}: design", data.get("design", "nominal"),
-                                  ("nominal", "perturbed"), error=ScenarioError)
-    if "batch_size" in data:
-        kw["batch_size"] = _count(src, "batch_size", data["batch_size"])
-
-    grid: dict[str, list] = {}
-    if "grid" in data:
-        for gname, value in _table(src, "[grid]", data["grid"]).items():
-            _check_name(src, "grid", gname, sc.vehicle_name)
-            grid[gname] = _grid_values(src, gname, value)
-    mc: dict[str, dict] = {}
+    kw["name"], kw["description"] = _sections.header(src, data, empty=False)
+    sc = kw["scenario"] = _base(src, data, base_dir)
+    kw["controllers"] = _controller_names(src, data["controllers"])
+    kw.update(_run_options(src, data))
+    kw["grid"] = _grid(src, data.get("grid", {}), sc.vehicle_name)
     if "monte_carlo" in data:
-        table = _table(src, "[monte_carlo]", data["monte_carlo"])
-        kw["samples"] = _integer(src, "[monte_carlo] samples", table.get("samples"), low=1)
-        kw["seed"] = _integer(src, "[monte_carlo] seed", table.get("seed", 0))
-        for mname, value in table.items():
-            if mname in ("samples", "seed"):
-                continue
-            _check_name(src, "monte_carlo", mname, sc.vehicle_name)
-            if mname in grid:
-                raise ScenarioError(f"{src}: [monte_carlo] {mname} is also in [grid]; "
-                                    f"sweep a name in one table only")
-            mc[mname] = _mc_distribution(src, mname, value)
-    names = list(grid) + list(mc)
-    for alias, members in ALIASES.items():
-        clash = [m for m in members if m in names]
-        if alias in names and clash:
-            raise ScenarioError(f"{src}: {clash[0]} and its alias {alias} are both swept; "
-                                f"use one of them")
-    if "road_seed" in names and "road_class" not in names:
-        raise ScenarioError(f"{src}: road_seed is swept but road_class is not; add road_class "
-                            f"to [grid] or [monte_carlo]")
-    kw["grid"], kw["monte_carlo"] = grid, mc
-
+        kw.update(_monte_carlo(src, data["monte_carlo"], sc.vehicle_name, kw["grid"]))
+    names = list(kw["grid"]) + list(kw.get("monte_carlo", {}))
+    _check_axes(src, names)
     if "road" in data:
-        table = _table(src, "[road]", data["road"])
-        _check_keys(src, "[road] ", table, _ROAD_KEYS)
-        road = {k: _number(src, f"[road] {k}", v, "m" if k in _ROAD_LENGTHS else "cycles/m",
-                           **_ROAD_LIMITS.get(k, {}))
-                for k, v in table.items()}
-        if "road_class" not in names:
-            raise ScenarioError(f"{src}: [road] applies to ISO 8608 roads; sweep road_class "
-                                f"too (e.g. [grid] road_class = [\"C\"])")
-        kw["road"] = road
-
-    opts: dict[str, dict] = {}
-    if "controller_options" in data:
-        for cname, o in _table(src, "[controller_options]", data["controller_options"]).items():
-            if cname not in kw["controllers"]:
-                raise ScenarioError(f"{src}: [controller_options] unknown key {cname!r}; "
-                                    f"expected one of the controllers {list(kw['controllers'])}")
-            _table(src, f"[controller_options.{cname}]", o)
-            merged = {**sc.controller_options.get(cname, {}), **o}
-            try:
-                make(cname, sc.vehicle, **merged)
-            except (ParameterError, TypeError, ValueError) as exc:
-                first = str(exc).strip().splitlines()[0] if str(exc).strip() else repr(exc)
-                raise ScenarioError(f"{src}: [controller_options.{cname}] {first}") from None
-            opts[cname] = dict(o)
-    kw["controller_options"] = opts
-    kw["engine"] = _checks.choice(f"{src}: engine", data.get("engine", "mujoco"),
-                                  ("mujoco", "linear", "auto"), error=ScenarioError)
-    if "linear_tolerance" in data:
-        kw["linear_tolerance"] = _number(src, "linear_tolerance", data["linear_tolerance"],
-                                         low=0.0, strict=True)
-        if kw["linear_tolerance"] >= 1.0 or kw["engine"] != "auto":
-            raise _fail(src, "linear_tolerance",
-                        "a relative tolerance in (0, 1), with engine = \"auto\"",
-                        data["linear_tolerance"])
+        kw["road"] = _iso_road(src, data["road"], names)
+    kw["controller_options"] = _controller_options(
+        src, data.get("controller_options", {}), kw["controllers"], sc)
     defining = {k: v for k, v in data.items() if k not in _EXECUTION_KEYS}
     kw["definition"] = canonical({"sweep": defining, "scenario": scenario_dict(sc),
                                   "version": __version__})
     kw["text"] = kw["definition"]
     sw = Sweep(**kw)
-    steps = sw.run_duration / float(sc.model.timestep)
-    if steps > MAX_STEPS_PER_RUN:
-        raise ScenarioError(f"{src}: duration {sw.run_duration:g} s is {steps:.3g} steps of "
-                            f"{sc.model.timestep:g} s per run; the limit is "
-                            f"{MAX_STEPS_PER_RUN} steps")
-    if sw.n_runs > MAX_RUNS:
-        hours = sw.cpu_seconds() / 3600.0
-        raise ScenarioError(f"{src}: the sweep expands to {sw.n_runs} runs (about {hours:.3g} "
-                            f"CPU hours); the limit is {MAX_RUNS} runs per sweep file")
+    _check_size(src, sw)
     return sw
 
 
@@ -537,8 +567,7 @@ def canonical(obj) -> str:
     obj : Any
         A JSON-able value (TOML dates and times are written as their ISO text).
     """
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False,
-                      default=str)
+    return _io.json_text(obj, canonical=True)
 
 
 def run_key(spec: dict) -> str:

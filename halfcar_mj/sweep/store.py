@@ -209,7 +209,7 @@ def writer_lock(path, what: str = "halfcar sweep", note=_note) -> Iterator[Path]
 
 
 def _dump(obj) -> str | None:
-    return None if obj is None else _io.json_text(obj, compact=True)
+    return None if obj is None else _io.json_text(obj, compact=True, allow_nan=True)
 
 
 def store_rows(con: sqlite3.Connection, rows: list[dict],
