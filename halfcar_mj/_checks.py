@@ -226,7 +226,8 @@ def keys(
     what : str
         What a key is, for the message (``"key"``, ``"VehicleParams field"``).
     hint : callable, optional
-        Text put after the key's name (e.g. ``" (a field of the full vehicle)"``).
+        Text put after the key's name (e.g. ``" (a field of the full vehicle)"``); a
+        non-empty hint replaces the did-you-mean.
     error : type
         Exception class to raise.
     """
@@ -237,8 +238,9 @@ def keys(
     options = sorted(valid)
     extra = hint(key) if hint is not None else ""
     prefix = f"{where} " if where else ""
+    close = "" if extra else did_you_mean(key, options)  # a hint says more than a near name
     raise error(f"{prefix}unknown {what} {key!r}{extra}; expected one of {', '.join(options)}"
-                f"{did_you_mean(key, options)}")
+                f"{close}")
 
 
 _TOML_WHERE = re.compile(r"\s*\(at (?:line (\d+), column (\d+)|(end of document))\)\s*$")

@@ -106,9 +106,9 @@ OUTPUT_UNITS: dict[str, str] = {
 
 def _coefficients(p: VehicleParams) -> tuple[float, float, float]:
     """The seed's a1, a2, a3 (eq. 3), used in the derivation above."""
-    a1 = 1.0 / p.body_mass + p.cg_to_front**2 / p.pitch_inertia
-    a2 = 1.0 / p.body_mass - p.cg_to_front * p.cg_to_rear / p.pitch_inertia
-    a3 = 1.0 / p.body_mass + p.cg_to_rear**2 / p.pitch_inertia
+    a1 = 1.0 / p.sprung_mass + p.cg_to_front**2 / p.pitch_inertia
+    a2 = 1.0 / p.sprung_mass - p.cg_to_front * p.cg_to_rear / p.pitch_inertia
+    a3 = 1.0 / p.sprung_mass + p.cg_to_rear**2 / p.pitch_inertia
     return a1, a2, a3
 
 

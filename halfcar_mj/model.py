@@ -308,7 +308,7 @@ def build_spec(params=None, road=None, options: ModelOptions | None = None) -> m
     spec.option.gravity = [0.0, 0.0, -GRAVITY]
 
     chassis = spec.body("chassis")
-    chassis.mass = lay.body_mass
+    chassis.mass = lay.sprung_mass
     chassis.inertia = _body_inertia(lay)
     chassis.explicitinertial = True
     travel = CG_HEIGHT - WHEEL_RADIUS

@@ -19,15 +19,24 @@ with the same road under both tracks the full car's bounce and pitch equal the
 seed half car's (a test checks it). The seed gives no roll data; the roll
 inertia (470 kg m^2, a radius of gyration of 0.6 m for 1300 kg) and the track
 (1.5 m) are assumed typical passenger-car values, stated as such.
+
+Every class calls the mass its suspensions carry ``sprung_mass`` (kg). The
+pitch, roll and full cars called it ``body_mass`` before: that name is still
+accepted, with a DeprecationWarning, by the constructors, :meth:`replace`,
+:meth:`from_dict` (so a scenario's ``[vehicle]`` table and a parameter file)
+and as a read-only property.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar
+from typing import Any, ClassVar, TypeVar
 
 from halfcar_mj import _checks, _names
 from halfcar_mj.errors import ParameterError
@@ -37,7 +46,7 @@ GRAVITY = 9.81
 
 
 class _Params:
-    """Shared behaviour of the vehicle parameter classes (validation, I/O)."""
+    """Shared behaviour of the vehicle parameter classes (validation, I/O, static loads)."""
 
     #: Vehicle name (``"quarter"``, ``"pitch"``, ``"roll"``, ``"full"``).
     vehicle: ClassVar[str]
@@ -45,27 +54,36 @@ class _Params:
     UNITS: ClassVar[dict[str, str]]
     #: Fields that must be > 0 (the others must be >= 0).
     POSITIVE: ClassVar[tuple[str, ...]]
+    #: Old field names still accepted (with a DeprecationWarning), to their new names.
+    RENAMED: ClassVar[dict[str, str]] = {}
+    #: Set by ``@dataclass`` on every subclass (declared so the type checker sees one).
+    __dataclass_fields__: ClassVar[dict[str, dataclasses.Field[Any]]]
+    #: Mass carried by the suspensions (kg): a field of every subclass.
+    sprung_mass: float
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            unit = self.UNITS[f.name]
-            value = getattr(self, f.name)
-            strict = f.name in self.POSITIVE
-            v = _checks.number(f.name, value, unit, low=0.0, strict=strict)
-            object.__setattr__(self, f.name, v)
+        for name in _field_names(type(self)):
+            value = getattr(self, name)
+            strict = name in self.POSITIVE
+            v = _checks.real(name, value, self.UNITS[name], low=0.0, strict=strict)
+            object.__setattr__(self, name, v)
 
     def to_dict(self) -> dict[str, float]:
-        """Return the fields as a plain dict (JSON-serialisable)."""
-        return dataclasses.asdict(self)
+        """Return the fields as a plain dict (JSON-serialisable), in field order."""
+        return {name: getattr(self, name) for name in _field_names(type(self))}
 
-    def replace(self, **changes: float):
+    def replace(self, **changes: float) -> Any:
         """Return a copy with some fields changed (validated like the constructor)."""
-        _check_fields(type(self), changes, f"{type(self).__name__} field")
-        return dataclasses.replace(self, **changes)
+        changes = current_names(type(self), changes, f"{type(self).__name__}.replace")
+        _check_fields(type(self), changes, "", f"{type(self).__name__} field")
+        return type(self)(**{**self.to_dict(), **changes})
 
     @classmethod
-    def from_dict(cls, data: dict, source: str = "parameters"):
+    def from_dict(cls, data: dict, source: str = "parameters") -> Any:
         """Build from a mapping, refusing unknown keys.
+
+        An old field name (:attr:`RENAMED`, e.g. ``body_mass``) is read as its
+        new name with a DeprecationWarning.
 
         Parameters
         ----------
@@ -76,14 +94,16 @@ class _Params:
         """
         if not isinstance(data, dict):
             raise ParameterError(f"{source}: expected a table of fields, got {type(data).__name__}")
-        _check_fields(cls, data, f"{source}: {cls.__name__} field")
+        data = current_names(cls, data, source)
+        _check_fields(cls, data, source if source.endswith("]") else f"{source}:",
+                      f"{cls.__name__} field")
         try:
             return cls(**data)
         except ParameterError as exc:
             raise ParameterError(f"{source}: {exc}") from None
 
     @classmethod
-    def from_file(cls, path: str | Path):
+    def from_file(cls, path: str | Path) -> Any:
         """Read parameters from a TOML or JSON file (a flat table of fields).
 
         A TOML file may also hold them under a ``[vehicle]`` table.
@@ -91,19 +111,123 @@ class _Params:
         data = read_table(path)
         return cls.from_dict(data, source=str(path))
 
+    # Static loads: one formula for every vehicle, from each corner's share of the body.
+    def _body_split(self) -> tuple[tuple[float, float], ...]:
+        """Per corner ``(a, b)``: the corner carries ``a / b`` of the body's weight."""
+        raise NotImplementedError
 
-def _check_fields(cls, data: dict, what: str) -> None:
-    unknown = sorted(set(data) - set(cls.UNITS))
-    if unknown:
-        owners = [n for n, c in PARAMS.items() if unknown[0] in c.UNITS]
-        hint = f" (a field of the {owners[0]} vehicle)" if owners else ""
-        raise ParameterError(
-            f"unknown {what} {unknown[0]!r}{hint}; expected one of {sorted(cls.UNITS)}"
-        )
+    def _corner_unsprung(self) -> tuple[float, ...]:
+        """Unsprung mass of each corner (kg), in corner order."""
+        raise NotImplementedError
+
+    @property
+    def static_suspension_load(self) -> tuple[float, ...]:
+        """Static spring force carrying the body at each corner, in corner order (N)."""
+        w = self.sprung_mass * GRAVITY
+        return tuple(w * a / b for a, b in self._body_split())
+
+    @property
+    def static_tire_load(self) -> tuple[float, ...]:
+        """Static tire normal load at each corner, in corner order (N)."""
+        return tuple(s + m * GRAVITY
+                     for s, m in zip(self.static_suspension_load, self._corner_unsprung()))
+
+
+class _TwoAxles:
+    """The wheelbase of the vehicles with a front and a rear axle (pitch and full cars)."""
+
+    cg_to_front: float
+    cg_to_rear: float
+
+    @property
+    def wheelbase(self) -> float:
+        """Distance between the axles, l1 + l2 (m)."""
+        return self.cg_to_front + self.cg_to_rear
+
+
+class _BodyMassName:
+    """The deprecated name ``body_mass`` of ``sprung_mass`` (pitch, roll and full cars)."""
+
+    sprung_mass: float
+    RENAMED: ClassVar[dict[str, str]] = {"body_mass": "sprung_mass"}
+
+    @property
+    def body_mass(self) -> float:
+        """Deprecated name of :attr:`sprung_mass` (kg)."""
+        warnings.warn("body_mass is deprecated; use sprung_mass", DeprecationWarning,
+                      stacklevel=2)
+        return self.sprung_mass
+
+
+def _field_names(cls: type[_Params]) -> tuple[str, ...]:
+    """The dataclass fields of a parameter class, in order."""
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
+_T = TypeVar("_T")
+
+
+def current_names(cls: type[_Params], data: dict[str, _T], source: str) -> dict[str, _T]:
+    """``data`` with old field names (``cls.RENAMED``) replaced by the new ones.
+
+    Each old name found gives a DeprecationWarning naming ``source``; an old and
+    a new name given together are refused.
+
+    Parameters
+    ----------
+    cls : type
+        A vehicle parameter class.
+    data : dict
+        Field names to values.
+    source : str
+        Where the names came from, for the messages.
+    """
+    renamed = cls.RENAMED
+    if not any(old in data for old in renamed):
+        return data
+    out = dict(data)
+    for old, new in renamed.items():
+        if old not in out:
+            continue
+        if new in out:
+            raise ParameterError(f"{source}: {old} and {new} are the same field; give {new} "
+                                 "only")
+        warnings.warn(f"{source}: {old} is deprecated; write {new}", DeprecationWarning,
+                      stacklevel=3)
+        out[new] = out.pop(old)
+    return out
+
+
+_C = TypeVar("_C", bound=type[_Params])
+
+
+def _old_names_accepted(cls: _C) -> _C:
+    """Let the constructor take the old names of :attr:`_Params.RENAMED` (deprecated)."""
+    init: Callable[..., None] = vars(cls)["__init__"]
+
+    @functools.wraps(init)
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        init(self, *args, **current_names(cls, kwargs, cls.__name__))
+
+    type.__setattr__(cls, "__init__", __init__)
+    return cls
+
+
+def _check_fields(cls: type[_Params], data: dict, where: str, what: str) -> None:
+    units = cls.UNITS
+
+    def owner(key: str) -> str:
+        owners = [n for n, c in PARAMS.items() if key in c.UNITS]
+        return f" (a field of the {owners[0]} vehicle)" if owners else ""
+
+    _checks.keys(where, data, units, what=what, hint=owner)
 
 
 def read_table(path: str | Path) -> dict:
     """Read a flat TOML or JSON table of fields (or a TOML ``[vehicle]`` table).
+
+    TOML goes through :func:`halfcar_mj._checks.read_toml` (its one wording of a
+    read or syntax error); JSON errors are worded alike.
 
     Parameters
     ----------
@@ -111,23 +235,22 @@ def read_table(path: str | Path) -> dict:
         A ``.json`` file, otherwise TOML.
     """
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ParameterError(f"{path}: cannot read parameter file ({exc.strerror})") from None
-    try:
-        if path.suffix.lower() == ".json":
-            data = json.loads(text)
-        else:
-            import tomllib
-
-            data = tomllib.loads(text)
-    except ValueError as exc:
-        msg = str(exc).splitlines()[0]
-        kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
-        raise ParameterError(f"{path}: not valid {kind}: {msg}") from None
+    what = "a parameter file (a table of vehicle fields)"
+    if path.suffix.lower() != ".json":
+        data: Any = _checks.read_toml(path, what)
+    else:
+        try:
+            data = json.loads(path.read_text())
+        except (OSError, UnicodeDecodeError) as exc:
+            reason = getattr(exc, "strerror", None) or str(exc)
+            raise ParameterError(f"{path}: cannot read ({reason}); expected {what}") from None
+        except json.JSONDecodeError as exc:
+            raise ParameterError(f"{path}: not valid JSON at line {exc.lineno}, column "
+                                 f"{exc.colno} ({exc.msg}); expected {what}") from None
     if isinstance(data, dict) and "vehicle" in data and isinstance(data["vehicle"], dict):
         data = data["vehicle"]
+    if not isinstance(data, dict):
+        raise ParameterError(f"{path}: expected {what}, got {type(data).__name__}")
     return data
 
 
@@ -200,26 +323,23 @@ class QuarterCarParams(_Params):
         _checks.choice("quarter-car preset", name, tuple(QUARTER_PRESETS))
         return cls(**QUARTER_PRESETS[name])
 
-    @property
-    def static_suspension_load(self) -> tuple[float]:
-        """Static spring force carrying the body (N)."""
-        return (self.sprung_mass * GRAVITY,)
+    def _body_split(self) -> tuple[tuple[float, float], ...]:
+        return ((1.0, 1.0),)
 
-    @property
-    def static_tire_load(self) -> tuple[float]:
-        """Static tire normal load (N)."""
-        return ((self.sprung_mass + self.unsprung_mass) * GRAVITY,)
+    def _corner_unsprung(self) -> tuple[float, ...]:
+        return (self.unsprung_mass,)
 
 
 # ------------------------------------------------------------------ pitch car
+@_old_names_accepted
 @dataclass(frozen=True)
-class VehicleParams(_Params):
+class VehicleParams(_BodyMassName, _TwoAxles, _Params):
     """Pitch-plane half-car parameters in SI units (defaults: the seed's Table 2).
 
     ======================  ===========  ========  ===========================================
     field                   seed symbol  default   unit / meaning
     ======================  ===========  ========  ===========================================
-    body_mass               M1, m_s      1300      kg, sprung mass
+    sprung_mass             M1, m_s      1300      kg, sprung mass
     pitch_inertia           J, I_phi     2000      kg m^2, sprung-mass pitch inertia about CG
     front_unsprung_mass     M2, m_uf     150       kg
     rear_unsprung_mass      M2, m_ur     150       kg
@@ -248,7 +368,7 @@ class VehicleParams(_Params):
 
     vehicle: ClassVar[str] = "pitch"
     UNITS: ClassVar[dict[str, str]] = {
-        "body_mass": "kg", "pitch_inertia": "kg m^2",
+        "sprung_mass": "kg", "pitch_inertia": "kg m^2",
         "front_unsprung_mass": "kg", "rear_unsprung_mass": "kg",
         "front_spring_stiffness": "N/m", "rear_spring_stiffness": "N/m",
         "front_damping": "N s/m", "rear_damping": "N s/m",
@@ -257,11 +377,11 @@ class VehicleParams(_Params):
         "cg_to_front": "m", "cg_to_rear": "m",
     }
     POSITIVE: ClassVar[tuple[str, ...]] = (
-        "body_mass", "pitch_inertia", "front_unsprung_mass", "rear_unsprung_mass",
+        "sprung_mass", "pitch_inertia", "front_unsprung_mass", "rear_unsprung_mass",
         "front_spring_stiffness", "rear_spring_stiffness", "front_tire_stiffness",
         "rear_tire_stiffness", "cg_to_front", "cg_to_rear")
 
-    body_mass: float = 1300.0
+    sprung_mass: float = 1300.0
     pitch_inertia: float = 2000.0
     front_unsprung_mass: float = 150.0
     rear_unsprung_mass: float = 150.0
@@ -276,22 +396,11 @@ class VehicleParams(_Params):
     cg_to_front: float = 1.0
     cg_to_rear: float = 1.5
 
-    @property
-    def wheelbase(self) -> float:
-        """Distance between the axles, l1 + l2 (m)."""
-        return self.cg_to_front + self.cg_to_rear
+    def _body_split(self) -> tuple[tuple[float, float], ...]:
+        return ((self.cg_to_rear, self.wheelbase), (self.cg_to_front, self.wheelbase))
 
-    @property
-    def static_suspension_load(self) -> tuple[float, float]:
-        """Static spring force carrying the body at each axle, (front, rear) in N."""
-        w = self.body_mass * GRAVITY
-        return (w * self.cg_to_rear / self.wheelbase, w * self.cg_to_front / self.wheelbase)
-
-    @property
-    def static_tire_load(self) -> tuple[float, float]:
-        """Static tire normal load at each axle, (front, rear) in N."""
-        sf, sr = self.static_suspension_load
-        return (sf + self.front_unsprung_mass * GRAVITY, sr + self.rear_unsprung_mass * GRAVITY)
+    def _corner_unsprung(self) -> tuple[float, ...]:
+        return (self.front_unsprung_mass, self.rear_unsprung_mass)
 
 
 #: Alias: the pitch-plane half car's parameters.
@@ -299,14 +408,15 @@ PitchCarParams = VehicleParams
 
 
 # ------------------------------------------------------------------ roll car
+@_old_names_accepted
 @dataclass(frozen=True)
-class RollCarParams(_Params):
+class RollCarParams(_BodyMassName, _Params):
     """Roll-plane half-car parameters in SI units (left and right symmetric).
 
     ==================  =======  ========  =================================================
     field               default  unit      meaning
     ==================  =======  ========  =================================================
-    body_mass           1300     kg        sprung mass (seed Table 2)
+    sprung_mass         1300     kg        sprung mass (seed Table 2)
     roll_inertia        470      kg m^2    roll inertia about the CG (assumed: 0.6 m gyration)
     track_width         1.5      m         distance between the left and right wheels (assumed)
     unsprung_mass       150      kg        per side (the seed's front + rear corner, 75 + 75)
@@ -324,15 +434,15 @@ class RollCarParams(_Params):
 
     vehicle: ClassVar[str] = "roll"
     UNITS: ClassVar[dict[str, str]] = {
-        "body_mass": "kg", "roll_inertia": "kg m^2", "track_width": "m",
+        "sprung_mass": "kg", "roll_inertia": "kg m^2", "track_width": "m",
         "unsprung_mass": "kg", "spring_stiffness": "N/m", "damping": "N s/m",
         "tire_stiffness": "N/m", "tire_damping": "N s/m", "antiroll_stiffness": "N/m",
     }
     POSITIVE: ClassVar[tuple[str, ...]] = (
-        "body_mass", "roll_inertia", "track_width", "unsprung_mass", "spring_stiffness",
+        "sprung_mass", "roll_inertia", "track_width", "unsprung_mass", "spring_stiffness",
         "tire_stiffness")
 
-    body_mass: float = 1300.0
+    sprung_mass: float = 1300.0
     roll_inertia: float = 470.0
     track_width: float = 1.5
     unsprung_mass: float = 150.0
@@ -342,28 +452,23 @@ class RollCarParams(_Params):
     tire_damping: float = 0.0
     antiroll_stiffness: float = 0.0
 
-    @property
-    def static_suspension_load(self) -> tuple[float, float]:
-        """Static spring force at each side, (left, right) in N."""
-        w = self.body_mass * GRAVITY / 2.0
-        return (w, w)
+    def _body_split(self) -> tuple[tuple[float, float], ...]:
+        return ((1.0, 2.0), (1.0, 2.0))
 
-    @property
-    def static_tire_load(self) -> tuple[float, float]:
-        """Static tire normal load at each side, (left, right) in N."""
-        w = (self.body_mass / 2.0 + self.unsprung_mass) * GRAVITY
-        return (w, w)
+    def _corner_unsprung(self) -> tuple[float, ...]:
+        return (self.unsprung_mass, self.unsprung_mass)
 
 
 # ------------------------------------------------------------------ full car
+@_old_names_accepted
 @dataclass(frozen=True)
-class FullCarParams(_Params):
+class FullCarParams(_BodyMassName, _TwoAxles, _Params):
     """Seven-DOF full-car parameters in SI units; per axle, left and right symmetric.
 
     ========================  =======  ======  ==================================================
     field                     default  unit    meaning
     ========================  =======  ======  ==================================================
-    body_mass                 1300     kg      sprung mass (seed Table 2)
+    sprung_mass               1300     kg      sprung mass (seed Table 2)
     pitch_inertia             2000     kg m^2  seed Table 2
     roll_inertia              470      kg m^2  assumed (0.6 m radius of gyration)
     cg_to_front               1.0      m       seed Table 2, l1
@@ -393,7 +498,7 @@ class FullCarParams(_Params):
 
     vehicle: ClassVar[str] = "full"
     UNITS: ClassVar[dict[str, str]] = {
-        "body_mass": "kg", "pitch_inertia": "kg m^2", "roll_inertia": "kg m^2",
+        "sprung_mass": "kg", "pitch_inertia": "kg m^2", "roll_inertia": "kg m^2",
         "cg_to_front": "m", "cg_to_rear": "m", "front_track": "m", "rear_track": "m",
         "front_unsprung_mass": "kg", "rear_unsprung_mass": "kg",
         "front_spring_stiffness": "N/m", "rear_spring_stiffness": "N/m",
@@ -403,12 +508,12 @@ class FullCarParams(_Params):
         "front_antiroll_stiffness": "N/m", "rear_antiroll_stiffness": "N/m",
     }
     POSITIVE: ClassVar[tuple[str, ...]] = (
-        "body_mass", "pitch_inertia", "roll_inertia", "cg_to_front", "cg_to_rear",
+        "sprung_mass", "pitch_inertia", "roll_inertia", "cg_to_front", "cg_to_rear",
         "front_track", "rear_track", "front_unsprung_mass", "rear_unsprung_mass",
         "front_spring_stiffness", "rear_spring_stiffness", "front_tire_stiffness",
         "rear_tire_stiffness")
 
-    body_mass: float = 1300.0
+    sprung_mass: float = 1300.0
     pitch_inertia: float = 2000.0
     roll_inertia: float = 470.0
     cg_to_front: float = 1.0
@@ -428,29 +533,18 @@ class FullCarParams(_Params):
     front_antiroll_stiffness: float = 0.0
     rear_antiroll_stiffness: float = 0.0
 
-    @property
-    def wheelbase(self) -> float:
-        """Distance between the axles, l1 + l2 (m)."""
-        return self.cg_to_front + self.cg_to_rear
+    def _body_split(self) -> tuple[tuple[float, float], ...]:
+        front, rear = (self.cg_to_rear, 2.0 * self.wheelbase), (self.cg_to_front,
+                                                                2.0 * self.wheelbase)
+        return (front, front, rear, rear)
 
-    @property
-    def static_suspension_load(self) -> tuple[float, float, float, float]:
-        """Static spring force at each corner (FL, FR, RL, RR) in N."""
-        w = self.body_mass * GRAVITY / 2.0
-        f, r = w * self.cg_to_rear / self.wheelbase, w * self.cg_to_front / self.wheelbase
-        return (f, f, r, r)
-
-    @property
-    def static_tire_load(self) -> tuple[float, float, float, float]:
-        """Static tire normal load at each corner (FL, FR, RL, RR) in N."""
-        f, _, r, _ = self.static_suspension_load
-        f += self.front_unsprung_mass * GRAVITY
-        r += self.rear_unsprung_mass * GRAVITY
-        return (f, f, r, r)
+    def _corner_unsprung(self) -> tuple[float, ...]:
+        return (self.front_unsprung_mass, self.front_unsprung_mass, self.rear_unsprung_mass,
+                self.rear_unsprung_mass)
 
 
 #: Parameter class of each vehicle, by name.
-PARAMS: dict[str, type] = {
+PARAMS: dict[str, type[_Params]] = {
     "quarter": QuarterCarParams,
     "pitch": VehicleParams,
     "roll": RollCarParams,
@@ -465,18 +559,34 @@ if tuple(PARAMS) != VEHICLES:  # pragma: no cover (a programming error, caught a
 AnyParams = QuarterCarParams | VehicleParams | RollCarParams | FullCarParams
 
 
-def params_class(vehicle: str) -> type:
+def params_class(vehicle: str) -> type[_Params]:
     """The parameter class of a vehicle name (quarter, pitch, roll, full)."""
     _checks.choice("vehicle", vehicle, VEHICLES)
     return PARAMS[vehicle]
 
 
-def default_params(vehicle: str):
+def default_params(vehicle: str) -> Any:
     """The default parameters of a vehicle name."""
     return params_class(vehicle)()
 
 
-def check_params(params, name: str = "params"):
+_P = TypeVar("_P")
+
+
+def params_or_default(params: _P | None) -> _P | VehicleParams:
+    """``params``, or the seed car's :class:`VehicleParams` when None.
+
+    The one place a function's ``params=None`` becomes the default vehicle.
+
+    Parameters
+    ----------
+    params : vehicle parameters or None
+        Any vehicle's parameters (returned as given), or None.
+    """
+    return VehicleParams() if params is None else params
+
+
+def check_params(params: Any, name: str = "params") -> Any:
     """Return ``params`` if it is one of the vehicle parameter classes, else raise.
 
     Parameters

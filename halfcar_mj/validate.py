@@ -460,7 +460,7 @@ def _readback(m: mujoco.MjModel, p) -> float:
     """Largest relative difference between the compiled model and the parameters."""
     lay = layout(p)
     chassis = m.body("chassis").id
-    pairs = [(m.body_mass[chassis], lay.body_mass)]
+    pairs = [(m.body_mass[chassis], lay.sprung_mass)]
     axis = {"pitch": 1, "roll": 0}
     for dof, inertia in zip(lay.body_dofs[1:], lay.body_inertia):
         pairs.append((m.body_inertia[chassis][axis[dof]], inertia))

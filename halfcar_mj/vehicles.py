@@ -103,7 +103,7 @@ class Layout:
         The parameter object the layout was made from.
     body_dofs : tuple of str
         Subset of ``("z", "pitch", "roll")``.
-    body_mass : float
+    sprung_mass : float
         kg.
     body_inertia : tuple of float
         Inertia of each rotational body dof about the CG, kg m^2.
@@ -121,7 +121,7 @@ class Layout:
     vehicle: str
     params: object
     body_dofs: tuple[str, ...]
-    body_mass: float
+    sprung_mass: float
     body_inertia: tuple[float, ...]
     corners: tuple[Corner, ...]
     antiroll: tuple[tuple[int, int, float], ...]
@@ -220,7 +220,7 @@ class Layout:
 
     def mass_matrix(self) -> np.ndarray:
         """Joint-space mass matrix M (nq x nq), kg and kg m^2."""
-        return np.diag([self.body_mass, *self.body_inertia,
+        return np.diag([self.sprung_mass, *self.body_inertia,
                         *(c.unsprung_mass for c in self.corners)])
 
     def suspension_stiffness(self) -> np.ndarray:
@@ -313,7 +313,7 @@ def _layout(p) -> Layout:
                    load, "left")
             for side, x, load in (("front", p.cg_to_front, loads[0]),
                                   ("rear", -p.cg_to_rear, loads[1])))
-        return Layout("pitch", p, ("z", "pitch"), p.body_mass, (p.pitch_inertia,), corners, (),
+        return Layout("pitch", p, ("z", "pitch"), p.sprung_mass, (p.pitch_inertia,), corners, (),
                       True, "halfcar.xml")
     if isinstance(p, RollCarParams):
         half = p.track_width / 2.0
@@ -323,7 +323,7 @@ def _layout(p) -> Layout:
                    p.tire_stiffness, p.tire_damping, load, side)
             for side, y, load in (("left", half, loads[0]), ("right", -half, loads[1])))
         bars = ((0, 1, p.antiroll_stiffness),) if p.antiroll_stiffness > 0 else ()
-        return Layout("roll", p, ("z", "roll"), p.body_mass, (p.roll_inertia,), corners, bars,
+        return Layout("roll", p, ("z", "roll"), p.sprung_mass, (p.roll_inertia,), corners, bars,
                       True, "roll_car.xml")
     if isinstance(p, FullCarParams):
         loads = p.static_suspension_load
@@ -339,7 +339,7 @@ def _layout(p) -> Layout:
                 getattr(p, f"{axle}_tire_damping"), loads[i], side))
         bars = tuple((left, right, rate) for left, right, rate in (
             (0, 1, p.front_antiroll_stiffness), (2, 3, p.rear_antiroll_stiffness)) if rate > 0)
-        return Layout("full", p, ("z", "pitch", "roll"), p.body_mass,
+        return Layout("full", p, ("z", "pitch", "roll"), p.sprung_mass,
                       (p.pitch_inertia, p.roll_inertia), tuple(corners), bars, False,
                       "full_car.xml")
     raise AssertionError("unreachable")  # pragma: no cover (check_params refused it)

@@ -27,7 +27,7 @@ def vehicles(draw, tire_damping: bool | None = None) -> VehicleParams:
     damped = draw(st.booleans()) if tire_damping is None else tire_damping
     ct = (lambda: draw(f(100.0, 8000.0))) if damped else (lambda: 0.0)
     return VehicleParams(
-        body_mass=draw(f(600.0, 2500.0)),
+        sprung_mass=draw(f(600.0, 2500.0)),
         pitch_inertia=draw(f(600.0, 4000.0)),
         front_unsprung_mass=draw(f(30.0, 250.0)),
         rear_unsprung_mass=draw(f(30.0, 250.0)),
@@ -66,13 +66,13 @@ def family(draw, vehicle: str, damped: bool | None = None, bars: bool | None = N
             tire_stiffness=draw(f(100000.0, 500000.0)), tire_damping=ct())
     if vehicle == "roll":
         return RollCarParams(
-            body_mass=draw(f(600.0, 2500.0)), roll_inertia=draw(f(200.0, 1200.0)),
+            sprung_mass=draw(f(600.0, 2500.0)), roll_inertia=draw(f(200.0, 1200.0)),
             track_width=draw(f(1.2, 1.9)), unsprung_mass=draw(f(60.0, 400.0)),
             spring_stiffness=draw(f(10000.0, 80000.0)), damping=draw(f(500.0, 6000.0)),
             tire_stiffness=draw(f(100000.0, 400000.0)), tire_damping=ct(),
             antiroll_stiffness=bar())
     return FullCarParams(
-        body_mass=draw(f(600.0, 2500.0)), pitch_inertia=draw(f(600.0, 4000.0)),
+        sprung_mass=draw(f(600.0, 2500.0)), pitch_inertia=draw(f(600.0, 4000.0)),
         roll_inertia=draw(f(200.0, 1200.0)), cg_to_front=draw(f(0.8, 1.6)),
         cg_to_rear=draw(f(0.8, 1.8)), front_track=draw(f(1.3, 1.8)),
         rear_track=draw(f(1.3, 1.8)), front_unsprung_mass=draw(f(25.0, 120.0)),

@@ -31,7 +31,7 @@ from halfcar_mj.engine.checks import DIVERGENCE_WARNINGS
 from halfcar_mj.engine.plan import observation_map, road_arrays
 from halfcar_mj.errors import ParameterError, SimulationError
 from halfcar_mj.model import ModelOptions, RoadSampler, Vehicle, build_model
-from halfcar_mj.params import VEHICLES, check_params, params_class
+from halfcar_mj.params import VEHICLES, check_params, current_names, params_class
 from halfcar_mj.vehicles import layout
 
 #: Observation groups an environment can be asked for, in the order they are stacked.
@@ -108,7 +108,7 @@ def make_config(
     p = check_params(params)
     valid = [f.name for f in fields(type(p))]
     scale = []
-    for name, rng in dict(param_scale or {}).items():
+    for name, rng in current_names(type(p), dict(param_scale or {}), "param_scale").items():
         if name not in valid:
             raise ParameterError(
                 f"param_scale: unknown parameter {name!r}; expected one of {valid}")

@@ -30,7 +30,7 @@ Example
     [monte_carlo]                  # `samples` seeded draws for each grid point
     samples = 100
     seed = 2024
-    body_mass = { relative = 0.20 }         # uniform on nominal x [0.8, 1.2]
+    sprung_mass = { relative = 0.20 }       # uniform on nominal x [0.8, 1.2]
     spring_stiffness = { relative = 0.15 }  # front and rear, one common factor
     front_tire_stiffness = { relative = 0.15, distribution = "normal" }  # sigma 15 %
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from halfcar_mj import _checks, _io, _sections
 from halfcar_mj.errors import ScenarioError
-from halfcar_mj.params import UNITS, params_class
+from halfcar_mj.params import UNITS, current_names, params_class
 
 #: Axle-pair aliases: one sweep entry sets both fields.
 ALIASES: dict[str, tuple[str, str]] = {
@@ -350,7 +350,11 @@ def _mc_distribution(src: str, name: str, value) -> dict:
 
 
 def _check_name(src: str, table: str, name: str, vehicle: str = "pitch") -> str:
-    """The swept name, refused unless the vehicle's sweep may vary it."""
+    """The swept name, refused unless the vehicle's sweep may vary it.
+
+    An old field name (``body_mass``) is read as the new one with a DeprecationWarning.
+    """
+    name = next(iter(current_names(params_class(vehicle), {name: None}, f"{src}: [{table}]")))
     names = sweepable(vehicle)
     if name not in names:
         fields = tuple(params_class(vehicle).UNITS)
@@ -548,7 +552,11 @@ def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None
     kw["controller_options"] = _controller_options(
         src, data.get("controller_options", {}), kw["controllers"], sc)
     defining = {k: v for k, v in data.items() if k not in _EXECUTION_KEYS}
-    kw["definition"] = canonical({"sweep": defining, "scenario": scenario_dict(sc),
+    for table in ("grid", "monte_carlo"):
+        if table in defining:
+            defining[table] = stored_names(defining[table], sc.vehicle_name)
+    kw["definition"] = canonical({"sweep": defining,
+                                  "scenario": _stored_scenario(scenario_dict(sc)),
                                   "version": __version__})
     kw["text"] = kw["definition"]
     sw = Sweep(**kw)
@@ -589,6 +597,10 @@ def run_key(spec: dict) -> str:
 
     defining = {k: spec[k] for k in ("scenario", "params", "design_params", "controller",
                                      "controller_options", "speed", "road", "duration")}
+    defining["scenario"] = _stored_scenario(defining["scenario"])
+    vehicle = defining["scenario"].get("vehicle", {}).get("type", "pitch")
+    for part in ("params", "design_params"):
+        defining[part] = stored_names(defining[part], vehicle)
     defining["version"] = spec.get("version", __version__)
     engine = spec.get("engine", "mujoco")
     if engine != "mujoco":  # mujoco runs keep the keys they had before engines existed
@@ -596,6 +608,35 @@ def run_key(spec: dict) -> str:
         if engine == "auto":
             defining["linear_tolerance"] = spec.get("linear_tolerance", 1e-9)
     return hashlib.sha256(canonical(defining).encode()).hexdigest()
+
+
+def stored_names(fields: dict, vehicle: str) -> dict:
+    """``fields`` with the field names that stored keys were hashed with (``body_mass``).
+
+    The pitch, roll and full cars' ``sprung_mass`` was ``body_mass`` when the
+    stored run keys and sweep definitions were first hashed; hashing the old name
+    keeps every results file resumable. Only the hash input is translated.
+
+    Parameters
+    ----------
+    fields : dict
+        Field names (or swept names) to values.
+    vehicle : str
+        The vehicle the names belong to.
+    """
+    old = {new: o for o, new in params_class(vehicle).RENAMED.items()}
+    if not any(k in old for k in fields):
+        return fields
+    return {old.get(k, k): v for k, v in fields.items()}
+
+
+def _stored_scenario(scenario: dict) -> dict:
+    """A scenario dict with its ``vehicle`` table in the stored names (:func:`stored_names`)."""
+    table = scenario.get("vehicle")
+    if not isinstance(table, dict):
+        return scenario
+    vehicle = table.get("type", "pitch")
+    return {**scenario, "vehicle": stored_names(table, vehicle)}
 
 
 def _members(name: str) -> tuple[str, ...]:
@@ -623,12 +664,15 @@ def _cases(sw: Sweep) -> Iterator[dict[str, tuple[str, Any]]]:
     grid_names = list(sw.grid)
     points = itertools.product(*(sw.grid[n] for n in grid_names)) if grid_names else [()]
     draws = range(sw.samples) if sw.samples else [None]
+    # Each draw is seeded by its name as first written (body_mass), so draws never change.
+    seeded = stored_names({n: n for n in sw.monte_carlo}, sw.scenario.vehicle_name)
+    seed_name = {new: old for old, new in seeded.items()}
     for point in points:
         for i in draws:
             case = dict(zip(grid_names, point))
             if i is not None:
                 for name in sorted(sw.monte_carlo):
-                    case[name] = _mc_draw(sw.monte_carlo[name], sw.seed, i, name)
+                    case[name] = _mc_draw(sw.monte_carlo[name], sw.seed, i, seed_name[name])
             yield case
 
 

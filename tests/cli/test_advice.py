@@ -16,7 +16,7 @@ scenario = "seed"
 controllers = ["passive", "lqr"]
 duration = 0.3
 [grid]
-body_mass = { relative = [-0.1, 0.0, 0.1] }
+sprung_mass = { relative = [-0.1, 0.0, 0.1] }
 """
 
 

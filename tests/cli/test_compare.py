@@ -86,7 +86,7 @@ def test_json_J_equals_integral_of_csv(cli_run, doc, run):
 def test_json_holds_settings_scenario_params(doc):
     from halfcar_mj.metrics import METRIC_UNITS
 
-    assert doc["scenario"]["name"] == "seed" and doc["params"]["body_mass"] == 1300.0
+    assert doc["scenario"]["name"] == "seed" and doc["params"]["sprung_mass"] == 1300.0
     assert set(doc["runs"]) == set(RUNS)
     assert "K" in doc["runs"]["lqr"]["settings"]
     assert doc["runs"]["fuzzy"]["settings"]["force_scale"] > 0

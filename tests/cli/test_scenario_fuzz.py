@@ -62,7 +62,7 @@ def _road_table():
 _VEHICLE = st.one_of(
     st.sampled_from([*VEHICLES, "truck"]),
     st.fixed_dictionaries({"type": st.sampled_from([*VEHICLES, "bus"])},
-                          optional={"body_mass": _near(st.floats(100.0, 3000.0)),
+                          optional={"sprung_mass": _near(st.floats(100.0, 3000.0)),
                                     "track_width": _near(st.floats(0.5, 2.0)),
                                     "pitch_inertia": _near(st.floats(100.0, 3000.0))}),
     _ANY,

@@ -55,7 +55,7 @@ speed = [15.0]
 [monte_carlo]
 samples = 2
 seed = 7
-body_mass = { relative = 0.2 }
+sprung_mass = { relative = 0.2 }
 road_seed = { range = [0, 100] }
 """
 
@@ -64,7 +64,7 @@ scenario = "seed"
 controllers = ["passive", "lqr"]
 duration = 0.3
 [grid]
-body_mass = { relative = [-0.1, 0.0, 0.1] }
+sprung_mass = { relative = [-0.1, 0.0, 0.1] }
 """
 
 
@@ -148,7 +148,7 @@ batch_size = 3
 road_class = ["B"]
 [monte_carlo]
 samples = 60
-body_mass = { relative = 0.2 }
+sprung_mass = { relative = 0.2 }
 """
     path = _write(tmp_path, text)
     expected = len(sweep.expand(sweep.load_sweep(path)))
@@ -205,7 +205,7 @@ batch_size = 3
 road_class = ["B"]
 [monte_carlo]
 samples = 120
-body_mass = { relative = 0.2 }
+sprung_mass = { relative = 0.2 }
 """
     path = _write(tmp_path, text)
     expected = len(sweep.expand(sweep.load_sweep(path)))
@@ -251,13 +251,13 @@ body_mass = { relative = 0.2 }
 
 
 @pytest.mark.parametrize(("body", "needles"), [
-    ("[monte_carlo]\nsamples = 100000000\nbody_mass = { relative = 0.2 }",
+    ("[monte_carlo]\nsamples = 100000000\nsprung_mass = { relative = 0.2 }",
      ["200000000 runs", "CPU hours", "limit is 1000000 runs"]),
-    ("[monte_carlo]\nsamples = 1e8\nbody_mass = { relative = 0.2 }",
+    ("[monte_carlo]\nsamples = 1e8\nsprung_mass = { relative = 0.2 }",
      ["samples must be an integer", "100000000.0"]),
-    ("[grid]\nbody_mass = { relative = 0.2, points = 100000000 }",
+    ("[grid]\nsprung_mass = { relative = 0.2, points = 100000000 }",
      ["points must be an integer <= 1000000", "100000000"]),
-    ("[grid]\nbody_mass = { relative = 0.2, points = 1000 }\n"
+    ("[grid]\nsprung_mass = { relative = 0.2, points = 1000 }\n"
      "spring_stiffness = { relative = 0.2, points = 1000 }",
      ["2000000 runs", "limit is 1000000 runs"]),
     ("[grid]\nroad_class = ['C']\nroad_seed = { range = [0, 1000000000000] }",
@@ -353,7 +353,7 @@ batch_size = 2
 road_class = ["B"]
 [monte_carlo]
 samples = 150
-body_mass = { relative = 0.2 }
+sprung_mass = { relative = 0.2 }
 """
     # Enough work (300 runs) that the first process is still writing when the second
     # starts, now that sweep tasks run on the batch.

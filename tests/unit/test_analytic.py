@@ -19,7 +19,7 @@ from tests.conftest import vehicles
 def _second_order(p: VehicleParams):
     """Build dx/dt from M q'' + C q' + K q = F in joint coordinates, independently."""
     l1, l2 = p.cg_to_front, p.cg_to_rear
-    M = np.diag([p.body_mass, p.pitch_inertia, p.front_unsprung_mass, p.rear_unsprung_mass])
+    M = np.diag([p.sprung_mass, p.pitch_inertia, p.front_unsprung_mass, p.rear_unsprung_mass])
     # Suspension deflection rows over q = [z_c, phi, z_uf, z_ur], tire rows.
     Jf = np.array([1.0, -l1, -1.0, 0.0])
     Jr = np.array([1.0, l2, 0.0, -1.0])
@@ -51,8 +51,8 @@ def test_seed_sign_errors_are_corrected():
     """The entries where the seed's eq. (5) is wrong have the corrected sign."""
     p = VehicleParams(front_tire_damping=7020.0, rear_tire_damping=7020.0)
     A, B, B1 = matrices(p)
-    a2 = 1 / p.body_mass - p.cg_to_front * p.cg_to_rear / p.pitch_inertia
-    a3 = 1 / p.body_mass + p.cg_to_rear**2 / p.pitch_inertia
+    a2 = 1 / p.sprung_mass - p.cg_to_front * p.cg_to_rear / p.pitch_inertia
+    a3 = 1 / p.sprung_mass + p.cg_to_rear**2 / p.pitch_inertia
     assert A[5, 6] == pytest.approx(+a2 * p.front_damping)
     assert A[5, 7] == pytest.approx(+a3 * p.rear_damping)
     assert A[6, 2] == pytest.approx(-p.front_tire_stiffness / p.front_unsprung_mass)
@@ -75,8 +75,8 @@ def test_statespace_and_direct_frequency_response_agree_with_python_control():
     # Dynamic tire load change per unit tire compression is -k_t.
     assert C[names.index("tire_load_front"), 2] == -p.front_tire_stiffness
     # Body acceleration is eq. (3): (F_f + F_r) / m_s; travel is x1.
-    assert C[names.index("body_acc"), 0] == pytest.approx(-p.front_spring_stiffness / p.body_mass)
-    assert D[names.index("body_acc"), 0] == pytest.approx(1.0 / p.body_mass)
+    assert C[names.index("body_acc"), 0] == pytest.approx(-p.front_spring_stiffness / p.sprung_mass)
+    assert D[names.index("body_acc"), 0] == pytest.approx(1.0 / p.sprung_mass)
     np.testing.assert_allclose(C[names.index("travel_rear")], [0, 1, 0, 0, 0, 0, 0, 0],
                                atol=1e-15)
 

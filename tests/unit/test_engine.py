@@ -93,7 +93,7 @@ def test_design_cache_changes_with_one_field():
     b = simulate("lqr", "seed", duration=0.05)
     assert a.controller_settings == b.controller_settings
     p = VehicleParams()
-    heavier = dataclasses.replace(p, body_mass=p.body_mass * 1.3)
+    heavier = dataclasses.replace(p, sprung_mass=p.sprung_mass * 1.3)
     c = simulate("lqr", "seed", duration=0.05, design_params=heavier)
     assert not np.array_equal(a.u_cmd, c.u_cmd)
     entries, hits, misses = cache.stats()["designs"]

@@ -25,7 +25,7 @@ _CHECKER_ADVICE = [
 @pytest.mark.filterwarnings(*_CHECKER_ADVICE)
 def test_check_env_passes_with_every_observation_group():
     env = gym.make(ENV_ID, observation=("state", "sensors"), preview_points=4,
-                   events=("bump", "pothole"), param_scale={"body_mass": (0.8, 1.2)},
+                   events=("bump", "pothole"), param_scale={"sprung_mass": (0.8, 1.2)},
                    episode_length=0.5)
     check_env(env.unwrapped, skip_render_check=True)
 
@@ -68,7 +68,7 @@ def _rollout(env, seed, steps=30):
 
 
 def test_reset_seed_is_reproducible_and_seeds_differ():
-    env = ActiveSuspensionEnv(param_scale={"body_mass": (0.7, 1.3)}, events=("step",))
+    env = ActiveSuspensionEnv(param_scale={"sprung_mass": (0.7, 1.3)}, events=("step",))
     a, info_a = _rollout(env, 7)
     b, info_b = _rollout(env, 7)
     c, _ = _rollout(env, 8)

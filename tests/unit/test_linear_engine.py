@@ -169,7 +169,7 @@ def test_spatial_geometry_is_todays_model():
     a = build_model(p)
     b = build_model(p, options=ModelOptions(geometry="spatial"))
     for field in ("tendon_stiffness", "tendon_lengthspring", "wrap_type", "wrap_objid",
-                  "body_mass", "actuator_trnid", "hfield_data"):
+                  "sprung_mass", "actuator_trnid", "hfield_data"):
         assert np.array_equal(getattr(a, field), getattr(b, field)), field
     assert all(a.wrap_type[a.tendon_adr[a.tendon(n).id]] == mujoco.mjtWrap.mjWRAP_SITE
                for n in ("front_suspension", "rear_suspension"))
@@ -278,7 +278,8 @@ def test_many_equals_one_by_one():
     rng = np.random.default_rng(7)
     items = []
     for i, name in enumerate(["passive", "lqr", "skyhook", "preview", "lqr", "hybrid"]):
-        p = dataclasses.replace(VehicleParams(), body_mass=1300.0 * (1 + 0.2 * rng.uniform(-1, 1)))
+        p = dataclasses.replace(VehicleParams(),
+                                sprung_mass=1300.0 * (1 + 0.2 * rng.uniform(-1, 1)))
         opts = ModelOptions(geometry="joint", u_max=3000.0 if i < 4 else 80.0,
                             actuator_lag=0.02 if i % 2 else 0.0)
         a = resolve_args(name, "seed", p, 0.5, model_options=opts, road=BUMP,

@@ -110,7 +110,7 @@ def test_heightfield_is_the_road():
 
 
 def test_equilibrium_keyframe_is_static_equilibrium():
-    for p in (VehicleParams(), VehicleParams(body_mass=1800.0, cg_to_front=1.4)):
+    for p in (VehicleParams(), VehicleParams(sprung_mass=1800.0, cg_to_front=1.4)):
         car = HalfCar(build_model(p), p)
         mujoco.mj_forward(car.model, car.data)
         assert np.abs(car.data.qacc).max() < 1e-9

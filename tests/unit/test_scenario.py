@@ -84,7 +84,7 @@ def test_seed_scenario_values():
         ("[cost]\nu_max = -1.0\n", ["[cost] u_max must be > 0 N", "-1.0"]),
         ("[road]\namplitude = 0.1\n", ["[road] needs a 'kind'"]),
         ("[road]\nkind = 'bump'\nheight = 0.1\n", ["[road]", "'height'"]),
-        ("[vehicle]\nbody_mass = -1.0\n", ["[vehicle]", "body_mass"]),
+        ("[vehicle]\nsprung_mass = -1.0\n", ["[vehicle]", "sprung_mass"]),
         ("[vehicle]\nmass = 1.0\n", ["[vehicle]", "'mass'"]),
         ("[model]\nu_max = 0.0\n", ["[model]", "u_max"]),
         ("[model]\nlag = 0.1\n", ["[model]", "'lag'"]),
@@ -171,7 +171,7 @@ def test_scenario_keeps_public_attributes():
     d = sc.to_dict()
     # The pitch car's table has no "type" (its form from before the vehicle family:
     # stored sweep runs are keyed by a hash of this dict); the others name theirs.
-    assert "type" not in d["vehicle"] and d["vehicle"]["body_mass"] == 1300.0
+    assert "type" not in d["vehicle"] and d["vehicle"]["sprung_mass"] == 1300.0
     assert load_scenario("seed-roll").to_dict()["vehicle"]["type"] == "roll"
     assert isinstance(Scenario(name="x").vehicle_name, str)
 
@@ -198,8 +198,8 @@ def test_field_of_another_vehicle_is_refused():
     with pytest.raises(ScenarioError, match=r"\[vehicle\].*'pitch_inertia'"):
         parse_scenario({"vehicle": {"type": "roll", "pitch_inertia": 2000.0}, "road": FLAT},
                        source="r.toml")
-    sc = parse_scenario({"vehicle": {"type": "roll", "body_mass": 900.0}, "road": FLAT})
-    assert sc.vehicle.body_mass == 900.0
+    sc = parse_scenario({"vehicle": {"type": "roll", "sprung_mass": 900.0}, "road": FLAT})
+    assert sc.vehicle.sprung_mass == 900.0
 
 
 def test_two_track_vehicle_gets_its_track_width_on_iso_roads():

@@ -155,7 +155,7 @@ def test_unilateral_tires_lift_off_and_never_pull():
 
 
 def test_design_params_differ_from_plant():
-    plant = VehicleParams(body_mass=1500.0)
+    plant = VehicleParams(sprung_mass=1500.0)
     res = simulate("lqr", "seed", params=plant, design_params=VehicleParams(), duration=1.0)
     assert res.params == plant
     np.testing.assert_allclose(res.controller_settings["K"], LQR(VehicleParams()).K)

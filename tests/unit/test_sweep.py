@@ -52,7 +52,7 @@ speed = [15.0]
 [monte_carlo]
 samples = 2
 seed = 7
-body_mass = { relative = 0.2 }
+sprung_mass = { relative = 0.2 }
 road_seed = { range = [0, 100] }
 """
 
@@ -82,7 +82,7 @@ def test_shipped_sweeps_parse_and_expand() -> None:
     rob = sweep.expand(sweep.load_sweep("robustness"))
     ctrls = sweep.load_sweep("robustness").controllers
     assert len(rob) == 200 * len(ctrls)
-    masses = [s["params"]["body_mass"] for s in rob]
+    masses = [s["params"]["sprung_mass"] for s in rob]
     assert 1300 * 0.8 <= min(masses) < max(masses) <= 1300 * 1.2
     k = [s["params"]["front_spring_stiffness"] / 20000.0 for s in rob]
     assert 0.85 <= min(k) and max(k) <= 1.15
@@ -144,13 +144,13 @@ controllers = ["lqr"]
 design = "perturbed"
 x0 = [0.01, 0, 0, 0, 0, 0, 0, 0]
 [grid]
-body_mass = { relative = 0.1, points = 3 }
+sprung_mass = { relative = 0.1, points = 3 }
 tire_stiffness = [100000.0, 200000.0]
 speed = { range = [5.0, 10.0], points = 2 }
 """
     specs = sweep.expand(sweep.load_sweep(_write(tmp_path, text)))
     assert len(specs) == 3 * 2 * 2
-    assert sorted({s["params"]["body_mass"] for s in specs}) == pytest.approx([1170, 1300, 1430])
+    assert sorted({s["params"]["sprung_mass"] for s in specs}) == pytest.approx([1170, 1300, 1430])
     assert {s["speed"] for s in specs} == {5.0, 10.0}
     assert all(s["design_params"] == s["params"] for s in specs)
     assert all(s["road"] == dict(load_scenario("seed").road_spec) for s in specs)
@@ -162,9 +162,9 @@ speed = { range = [5.0, 10.0], points = 2 }
     ("controlers = ['lqr']", "'controlers'"),
     ("duration = 'long'", "duration"),
     ("[grid]\nbody_mas = [1000.0]", "'body_mas'"),
-    ("[grid]\nbody_mass = 'x'", "body_mass"),
-    ("[monte_carlo]\nbody_mass = { relative = 0.2 }", "samples"),
-    ("[monte_carlo]\nsamples = 3\nbody_mass = { relativ = 0.2 }", "'relativ'"),
+    ("[grid]\nsprung_mass = 'x'", "sprung_mass"),
+    ("[monte_carlo]\nsprung_mass = { relative = 0.2 }", "samples"),
+    ("[monte_carlo]\nsamples = 3\nsprung_mass = { relativ = 0.2 }", "'relativ'"),
     ("[grid]\nroad_class = ['Z']", "road_class"),
     ("[grid]\nroad_seed = [1]", "road_seed"),
     ("design = 'robust'", "design"),
@@ -219,7 +219,7 @@ controllers = ["passive", "lqr"]
 duration = 1.0
 [grid]
 front_tire_stiffness = [0.0, 150000.0]
-body_mass = { relative = [-1.5, 0.0] }
+sprung_mass = { relative = [-1.5, 0.0] }
 """
     sw = sweep.load_sweep(_write(tmp_path, text))
     db = tmp_path / "r.sqlite"
@@ -231,7 +231,7 @@ body_mass = { relative = [-1.5, 0.0] }
     assert all(r["error"].startswith("ParameterError: ") and "\n" not in r["error"]
                for r in failed)
     assert any("front_tire_stiffness must be > 0" in r["error"] for r in failed)
-    assert any("body_mass must be > 0" in r["error"] for r in failed)
+    assert any("sprung_mass must be > 0" in r["error"] for r in failed)
     ok = [r for r in rows if r["status"] == "ok"]
     assert all(math.isfinite(r["metrics"]["J"]) for r in ok)
     again = sweep.run_sweep(sw, db, client=client)
@@ -254,7 +254,7 @@ body_mass = { relative = [-1.5, 0.0] }
     with (tmp_path / "runs.csv").open() as fh:
         runs = list(csv.DictReader(fh))
     assert len(runs) == 8 and {"key", "status", "controller", "front_tire_stiffness",
-                               "body_mass", "J", "error"} <= set(runs[0])
+                               "sprung_mass", "J", "error"} <= set(runs[0])
 
 
 @pytest.mark.slow
@@ -284,7 +284,7 @@ scenario = "seed"
 controllers = ["passive", "lqr"]
 duration = 0.3
 [grid]
-body_mass = { relative = [-1.5, 0.0] }
+sprung_mass = { relative = [-1.5, 0.0] }
 """
     specs = sweep.expand(sweep.load_sweep(_write(tmp_path, text, "small.toml")))
     db = tmp_path / "small.sqlite"
@@ -405,7 +405,7 @@ scenario = "seed"
 controllers = ["passive", "lqr"]
 duration = 0.3
 [grid]
-body_mass = { relative = [-0.1, 0.0, 0.1] }
+sprung_mass = { relative = [-0.1, 0.0, 0.1] }
 """
 
 
@@ -476,9 +476,9 @@ def test_report_keeps_sweeps_apart(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(("text", "needle"), [
-    ("[monte_carlo]\nsamples = 600000\nbody_mass = { relative = 0.2 }",
+    ("[monte_carlo]\nsamples = 600000\nsprung_mass = { relative = 0.2 }",
      "expands to 1200000 runs"),
-    ("[grid]\nbody_mass = { relative = 0.2, points = 2000000 }", "points must be an integer"),
+    ("[grid]\nsprung_mass = { relative = 0.2, points = 2000000 }", "points must be an integer"),
     ("[grid]\nroad_class = ['C']\nroad_seed = { range = [0, 2000000] }", "seeds wide"),
 ])
 def test_size_is_checked_before_expanding(tmp_path: Path, text: str, needle: str) -> None:
@@ -492,7 +492,7 @@ def test_expansion_is_lazy(tmp_path: Path) -> None:
     import itertools
 
     text = ('scenario = "seed"\ncontrollers = ["passive"]\n[monte_carlo]\n'
-            'samples = 500000\nbody_mass = { relative = 0.2 }\n')
+            'samples = 500000\nsprung_mass = { relative = 0.2 }\n')
     sw = sweep.load_sweep(_write(tmp_path, text))
     assert sw.n_runs == 500000
     t0 = time.perf_counter()

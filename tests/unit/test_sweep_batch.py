@@ -18,7 +18,7 @@ speed = [10.0, 20.0]
 [monte_carlo]
 samples = 2
 seed = 3
-body_mass = { relative = 0.2 }
+sprung_mass = { relative = 0.2 }
 road_seed = { range = [0, 100] }
 """
 

@@ -26,7 +26,7 @@ from halfcar_mj.errors import HalfcarError
 
 _KEYS = ("name", "description", "scenario", "controllers", "duration", "x0", "design",
          "batch_size", "bogus")
-_SWEPT = ("body_mass", "spring_stiffness", "front_tire_stiffness", "cg_to_front", "speed",
+_SWEPT = ("sprung_mass", "spring_stiffness", "front_tire_stiffness", "cg_to_front", "speed",
           "road_class", "road_seed", "tire_damping", "bogus_field")
 
 

@@ -30,7 +30,7 @@ speed = [15.0]
 [monte_carlo]
 samples = 2
 seed = 5
-body_mass = { relative = 0.2 }
+sprung_mass = { relative = 0.2 }
 road_seed = { range = [0, 100] }
 """
 
@@ -73,7 +73,7 @@ def test_sweep_batch_falls_back_when_a_summary_refuses(sweep_specs, monkeypatch)
 
     def picky(res, W, R):  # refuses the second spec's result, on every path
         if res.controller == bad["controller"] and \
-                res.params.body_mass == bad["params"]["body_mass"]:
+                res.params.sprung_mass == bad["params"]["sprung_mass"]:
             raise ValueError("this one refuses")
         return real(res, W, R)
 

@@ -97,7 +97,7 @@ def test_mpc_and_hinf_equal_simulate():
 
 @pytest.mark.slow
 def test_a_mix_of_controllers_params_roads_speeds_and_states():
-    heavy = VehicleParams(body_mass=800.0, front_tire_damping=400.0, rear_tire_damping=300.0)
+    heavy = VehicleParams(sprung_mass=800.0, front_tire_damping=400.0, rear_tire_damping=300.0)
     soft = VehicleParams(front_spring_stiffness=12000.0, rear_damping=900.0)
     bump = road.make("bump")
     sine = road.make("sine", amplitude=0.01, wavelength=4.0)

@@ -43,7 +43,7 @@ def test_modal_analysis_matches_single_mass_formula():
     k = sum(ks * kt / (ks + kt) for ks, kt in (
         (p.front_spring_stiffness, p.front_tire_stiffness),
         (p.rear_spring_stiffness, p.rear_tire_stiffness)))
-    f = math.sqrt(k / p.body_mass) / (2 * math.pi)
+    f = math.sqrt(k / p.sprung_mass) / (2 * math.pi)
     assert bounce["freq_hz"] == pytest.approx(f, rel=0.1)
 
 

@@ -188,7 +188,7 @@ def _full_from_pitch(p: VehicleParams) -> FullCarParams:
         for field in ("unsprung_mass", "spring_stiffness", "damping", "tire_stiffness",
                       "tire_damping"):
             half[f"{axle}_{field}"] = getattr(p, f"{axle}_{field}") / 2.0
-    return FullCarParams(body_mass=p.body_mass, pitch_inertia=p.pitch_inertia,
+    return FullCarParams(sprung_mass=p.sprung_mass, pitch_inertia=p.pitch_inertia,
                          cg_to_front=p.cg_to_front, cg_to_rear=p.cg_to_rear, **half)
 
 

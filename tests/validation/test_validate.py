@@ -87,7 +87,8 @@ def test_validate_cli():
 
 @pytest.mark.parametrize(
     "content, needle",
-    [("body_mass = -3.0\n", "body_mass"), ("wheel = 3\n", "wheel"), ("body_mass = [", "TOML")],
+    [("sprung_mass = -3.0\n", "sprung_mass"), ("wheel = 3\n", "wheel"),
+     ("sprung_mass = [", "TOML")],
 )
 def test_validate_cli_bad_parameter_file(tmp_path, content, needle):
     bad = tmp_path / "bad.toml"
