@@ -76,7 +76,7 @@ def file_path(src: str, key: str, value: Any, base_dir: Path | None) -> Path:
 
 
 def first_line(exc: BaseException) -> str:
-    """The first line of an exception's message (its repr when the message is empty)."""
+    """The first line of the message of ``exc`` (its repr when the message is empty)."""
     text = str(exc).strip()
     return text.splitlines()[0] if text else repr(exc)
 

@@ -69,7 +69,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import VehicleParams, params_or_default
 from halfcar_mj.vehicles import Layout, layout, suffixed
 
 if TYPE_CHECKING:  # python-control is imported where it is used (~1 s to import)
@@ -115,7 +115,7 @@ def _coefficients(p: VehicleParams) -> tuple[float, float, float]:
 def _layout(params) -> Layout:
     if isinstance(params, Layout):  # already made (the linear engine plans many cars)
         return params
-    return layout(VehicleParams() if params is None else params)
+    return layout(params_or_default(params))
 
 
 def joint_model(params=None) -> tuple[np.ndarray, ...]:

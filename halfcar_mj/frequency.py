@@ -57,7 +57,7 @@ import numpy as np
 from halfcar_mj import _checks, _figure, _io, _table, analytic
 from halfcar_mj._progress import progress
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import VehicleParams, params_or_default
 
 #: Outputs of the Bode plots (pitch car).
 BODE_OUTPUTS: tuple[str, ...] = (
@@ -269,7 +269,7 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,
     """
     from halfcar_mj.controllers import make
 
-    p = VehicleParams() if params is None else params
+    p = params_or_default(params)
     speed = _checks.number("speed", speed, "m/s", low=0.0, strict=True)
     amplitude = _checks.number("amplitude", amplitude, "m", low=0.0, strict=True)
     curve_hz = np.geomspace(0.1, 30.0, 300) if curve_hz is None else np.asarray(curve_hz, float)

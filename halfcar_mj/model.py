@@ -25,7 +25,7 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.params import GRAVITY, VehicleParams
+from halfcar_mj.params import GRAVITY, params_or_default
 from halfcar_mj.vehicles import Layout, layout
 
 #: Height of the CG above the road at static equilibrium (m, visual choice).
@@ -298,7 +298,7 @@ def build_spec(params=None, road=None, options: ModelOptions | None = None) -> m
         Road profile (``z`` or ``z_left``/``z_right``, ``ds``, ``s0``); flat when omitted.
     options : ModelOptions, optional
     """
-    lay = layout(VehicleParams() if params is None else params)
+    lay = layout(params_or_default(params))
     o = ModelOptions() if options is None else options
     u_max = o.forces(lay.n_corners)
     stem = lay.model_file.removesuffix(".xml")

@@ -55,7 +55,7 @@ import scipy.integrate
 
 from halfcar_mj import _checks, analytic, road
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import params_or_default
 from halfcar_mj.vehicles import layout
 
 #: Relative agreement of two successive quadrature grids that ends the refinement.
@@ -146,7 +146,7 @@ def road_response(params=None, K=None, n=None, speed: float = 20.0, output: str 
     """
     speed = _checks.number("speed", speed, "m/s", low=0.0, strict=True)
     n = _freqs(n)
-    A, Bz, Bv, C, Dz, Dv, names, lay = _loop(VehicleParams() if params is None else params, K)
+    A, Bz, Bv, C, Dz, Dv, names, lay = _loop(params_or_default(params), K)
     if output not in names:
         raise ParameterError(f"output must be one of {', '.join(names)}, got {output!r}")
     row = names.index(output)
@@ -191,7 +191,7 @@ def input_psd(params=None, n=None, road_class: str = "B", track_width: float | N
         One-sided (cross-)PSD in m^3: ``Gd(n)`` on the same track,
         ``sqrt(gamma2(n)) Gd(n)`` between the left and right track.
     """
-    lay = layout(VehicleParams() if params is None else params)
+    lay = layout(params_or_default(params))
     n = _freqs(n)
     gd = road.iso8608_psd(n, road_class)
     if track_width is None:
@@ -238,7 +238,7 @@ def output_psd(params=None, K=None, n=None, road_class: str = "B", speed: float 
 
 def _psd(params, K, n, road_class, speed, track_width, output, dt):
     """(output PSD, sum_i |h_i|^2 S_ii: its size without cancellation between corners)."""
-    p = VehicleParams() if params is None else params
+    p = params_or_default(params)
     n = _freqs(n)
     G = road_response(p, K, n, speed, output, dt)
     x = np.array([c.x for c in layout(p).corners])
@@ -289,7 +289,7 @@ def rms_from_road_psd(params=None, K=None, road_class: str = "B", speed: float =
         For bad input, an unstable closed loop, or an integrand the quadrature
         cannot resolve within :data:`QUAD_MAX_POINTS` points.
     """
-    p = VehicleParams() if params is None else params
+    p = params_or_default(params)
     band = _checks.vector("n_band", n_band, 2, "cycles/m", low=0.0, strict=True)
     lo, hi = float(band[0]), float(band[1])
     if not lo < hi:

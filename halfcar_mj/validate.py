@@ -53,7 +53,7 @@ import scipy.linalg
 from halfcar_mj import _checks
 from halfcar_mj.analytic import discretize, euler_map, matrices
 from halfcar_mj.model import GEOMETRIES, ModelOptions, Vehicle, build_model
-from halfcar_mj.params import VehicleParams, check_params
+from halfcar_mj.params import VehicleParams, check_params, params_or_default
 from halfcar_mj.vehicles import layout
 
 
@@ -226,7 +226,7 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
     -------
     Validation
     """
-    p = VehicleParams() if params is None else check_params(params)
+    p = check_params(params_or_default(params))
     geometry = _checks.choice("geometry", geometry, GEOMETRIES)
     lay = layout(p)
     nc = lay.n_corners

@@ -119,10 +119,10 @@ def obs_layout(params=None) -> ObsLayout:
     params : vehicle parameters, optional
         The seed's pitch car when omitted.
     """
-    from halfcar_mj.params import VehicleParams
+    from halfcar_mj.params import params_or_default
     from halfcar_mj.vehicles import layout
 
-    lay = layout(VehicleParams() if params is None else params)
+    lay = layout(params_or_default(params))
     return ObsLayout(lay.n_states, lay.n_corners)
 
 
@@ -138,10 +138,10 @@ def observation_matrices(params=None) -> tuple[np.ndarray, np.ndarray, np.ndarra
     Oq, Ov : numpy.ndarray, shape (size, nq)
     Or : numpy.ndarray, shape (size, n_c)
     """
-    from halfcar_mj.params import VehicleParams
+    from halfcar_mj.params import params_or_default
     from halfcar_mj.vehicles import layout
 
-    lay = layout(VehicleParams() if params is None else params)
+    lay = layout(params_or_default(params))
     ol = obs_layout(lay.params)
     nq, nb = lay.nq, lay.n_body
     P, V = lay.state_maps()
@@ -170,10 +170,10 @@ def state_to_obs(params=None) -> np.ndarray:
     ----------
     params : vehicle parameters, optional
     """
-    from halfcar_mj.params import VehicleParams
+    from halfcar_mj.params import params_or_default
     from halfcar_mj.vehicles import layout
 
-    lay = layout(VehicleParams() if params is None else params)
+    lay = layout(params_or_default(params))
     Oq, Ov, _ = observation_matrices(lay.params)
     P, V = lay.state_maps()
     return np.hstack([Oq @ np.linalg.inv(P), Ov @ np.linalg.inv(V)])

@@ -446,9 +446,9 @@ def vehicle_plant(params=None) -> tuple[control.StateSpace, int, np.ndarray, np.
     C_v (A x + B u)).
     """
     from halfcar_mj import analytic
-    from halfcar_mj.params import VehicleParams
+    from halfcar_mj.params import VehicleParams, params_or_default
 
-    p = VehicleParams() if params is None else params
+    p = params_or_default(params)
     A, B, B1 = analytic.matrices(p)
     n_c = B.shape[1]
     if isinstance(p, VehicleParams) and A.shape[0] == 8 and B1.shape[1] == 2:

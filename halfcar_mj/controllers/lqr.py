@@ -32,7 +32,7 @@ from halfcar_mj import cost
 from halfcar_mj.analytic import cost_matrix, equilibrium_map, matrices
 from halfcar_mj.controllers.base import LinearFeedback, obs_layout
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import params_or_default
 from halfcar_mj.vehicles import layout
 
 #: Default Bryson bounds on the pitch car's Table 1 states (m, m, m, m, m/s, m/s, m/s, m/s).
@@ -99,7 +99,7 @@ class LQR(LinearFeedback):
         Q: np.ndarray | None = None,
         R: np.ndarray | None = None,
     ) -> None:
-        self.params = VehicleParams() if params is None else params
+        self.params = params_or_default(params)
         lay = layout(self.params)
         n, nc = lay.n_states, lay.n_corners
         W, Rb = cost.bryson_weights(nc, x_max, u_max)

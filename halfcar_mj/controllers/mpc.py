@@ -174,10 +174,10 @@ class MPC:
                  preview: bool = False, lookahead: float = 0.0, dt: float = 0.001,
                  control_dt: float = 0.01, eps_abs: float = 1e-3, eps_rel: float = 1e-3,
                  max_iter: int = 1000, polish: bool = True, precheck: bool = True) -> None:
-        from halfcar_mj.params import VehicleParams
+        from halfcar_mj.params import params_or_default
         from halfcar_mj.vehicles import layout
 
-        self.params = VehicleParams() if params is None else params
+        self.params = params_or_default(params)
         lay = layout(self.params)
         if not lay.relative_state:
             raise ParameterError(

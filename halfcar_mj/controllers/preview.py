@@ -149,9 +149,9 @@ class PreviewLQR:
     def __init__(self, params=None, lookahead: float = 0.0, rear_preview: bool = True,
                  max_preview: float = 0.5, x_max=DEFAULT_X_MAX, u_max=DEFAULT_U_MAX,
                  Q=None, R=None, dt: float = 0.001, control_every: int = 1) -> None:
-        from halfcar_mj.params import VehicleParams
+        from halfcar_mj.params import VehicleParams, params_or_default
 
-        self.params = VehicleParams() if params is None else params
+        self.params = params_or_default(params)
         if not isinstance(self.params, VehicleParams):
             raise ParameterError(
                 f"preview supports the pitch car (VehicleParams) only, got "

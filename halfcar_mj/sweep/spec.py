@@ -20,36 +20,24 @@ import numpy as np
 
 from halfcar_mj import _checks, _io, _sections
 from halfcar_mj.errors import ScenarioError
-from halfcar_mj.params import UNITS, current_names, params_class
+from halfcar_mj.params import params_class
+from halfcar_mj.sweep.axes import (
+    ALIASES,
+    MAX_RUNS,
+    check_name,
+    count,
+    fail,
+    grid_values,
+    integer,
+    mc_distribution,
+    number,
+)
+from halfcar_mj.sweep.axes import sweepable as sweepable
 
-#: Axle-pair aliases: one sweep entry sets both fields.
-ALIASES: dict[str, tuple[str, str]] = {
-    "unsprung_mass": ("front_unsprung_mass", "rear_unsprung_mass"),
-    "spring_stiffness": ("front_spring_stiffness", "rear_spring_stiffness"),
-    "damping": ("front_damping", "rear_damping"),
-    "tire_stiffness": ("front_tire_stiffness", "rear_tire_stiffness"),
-    "tire_damping": ("front_tire_damping", "rear_tire_damping"),
-}
-#: Most runs one sweep file may expand to (checked before anything is expanded).
-MAX_RUNS = 1_000_000
 #: Most physics steps of one run (duration / timestep): a run stores its trajectory.
 MAX_STEPS_PER_RUN = 1_000_000
-_ROAD_NAMES = ("road_class", "road_seed")
-_SWEEPABLE = (*UNITS, *ALIASES, "speed", *_ROAD_NAMES)  # the pitch car's
 
 
-def sweepable(vehicle: str = "pitch") -> tuple[str, ...]:
-    """Names a sweep of a vehicle may vary: its parameter fields, the front/rear aliases
-    (pitch and full cars), speed, road_class and road_seed.
-
-    Parameters
-    ----------
-    vehicle : str
-        The base scenario's vehicle.
-    """
-    fields = tuple(params_class(vehicle).UNITS)
-    aliases = tuple(a for a, (f, r) in ALIASES.items() if f in fields and r in fields)
-    return (*fields, *aliases, "speed", *_ROAD_NAMES)
 _TOP_KEYS = (
     "name", "description", "scenario", "controllers", "duration", "x0", "design",
     "batch_size", "grid", "monte_carlo", "road", "controller_options", "engine",
@@ -63,7 +51,6 @@ _ROAD_LIMITS = {"length": {"low": 0.0, "strict": True}, "ds": {"low": 0.0, "stri
                 "fade_in": {"low": 0.0}}
 _ROAD_MARGIN = 10.0  # m beyond the front axle's last position
 _ROAD_ROUND = 10.0  # m, the default road length is a multiple of this
-_CLASSES = "ABCDEFGH"
 #: Relative cost of one simulated second per controller (for batch sizing, estimates).
 COST = {"fuzzy": 3.0}
 STEP_SECONDS = 8.5e-6  # measured wall time of one 1 ms physics step, passive/LQR
@@ -200,64 +187,11 @@ def load_sweep(path) -> Sweep:
     return dataclasses.replace(sw, text=text)
 
 
-# ------------------------------------------------------------------------------ checks
-
-
-def _number(src: str, key: str, value: Any, unit: str = "", **kw: Any) -> float:
-    return _checks.real(f"{src}: {key}", value, unit, error=ScenarioError, **kw)
-
-
-def _integer(src: str, key: str, value, low: int = 0) -> int:
-    return _checks.integer(f"{src}: {key}", value, low=low, error=ScenarioError)
-
-
-def _numbers(src: str, key: str, value) -> list[float]:
-    """A non-empty list of finite numbers."""
-    if isinstance(value, list) and not value:
-        raise ScenarioError(f"{src}: {key} must be a non-empty list of numbers, got []")
-    return [float(v) for v in _checks.vector(f"{src}: {key}", value, error=ScenarioError)]
-
-
-def _count(src: str, key: str, value) -> int:
-    """``points`` of a grid entry: an integer in 1 .. MAX_RUNS."""
-    return _checks.integer(f"{src}: {key}", value, low=1, high=MAX_RUNS, error=ScenarioError)
-
-
-def _seed_range(src: str, key: str, r) -> tuple[int, int]:
-    """``[lo, hi]`` of road seeds: integers with 0 <= lo < hi."""
-    if not (isinstance(r, list) and len(r) == 2):
-        raise ScenarioError(f"{src}: {key} must be two integers [lo, hi] with 0 <= lo < hi, "
-                            f"got {_checks.show(r)}")
-    lo = _integer(src, f"{key}[0]", r[0])
-    hi = _integer(src, f"{key}[1]", r[1], low=lo + 1)
-    return lo, hi
-
-
-def _classes(src: str, key: str, value) -> list[str]:
-    ok = isinstance(value, list) and value and all(
-        isinstance(v, str) and len(v) == 1 and v.upper() in _CLASSES for v in value)
-    if not ok:
-        raise ScenarioError(f'{src}: {key} must be a non-empty list of ISO 8608 classes '
-                            f'"A".."H", got {_checks.show(value)}')
-    return [v.upper() for v in value]
-
-
-def _seeds(src: str, key: str, value) -> list[int]:
-    if not (isinstance(value, list) and value):
-        raise ScenarioError(f"{src}: {key} must be a non-empty list of integers >= 0, got "
-                            f"{_checks.show(value)}")
-    return [_integer(src, f"{key}[{i}]", v) for i, v in enumerate(value)]
-
-
-def _fail(src: str, key: str, what: str, value) -> ScenarioError:
-    return ScenarioError(f"{src}: {key} must be {what}, got {_checks.show(value)}")
-
-
 def _load_base(src: str, value, base_dir: Path | None):
     from halfcar_mj.scenario import load_scenario, shipped_scenarios
 
     if not isinstance(value, str) or not value:
-        raise _fail(src, "scenario", "a shipped scenario name or a TOML path", value)
+        raise fail(src, "scenario", "a shipped scenario name or a TOML path", value)
     if value not in shipped_scenarios() and base_dir is not None:
         candidate = base_dir / value
         if candidate.is_file():
@@ -267,105 +201,6 @@ def _load_base(src: str, value, base_dir: Path | None):
     except ScenarioError as exc:
         raise ScenarioError(f"{src}: scenario: {exc}") from None
 
-
-def _grid_values(src: str, name: str, value) -> list[tuple[str, Any]]:
-    key = f"[grid] {name}"
-    if name == "road_class":
-        return [("abs", v) for v in _classes(src, key, value)]
-    if name == "road_seed":
-        if isinstance(value, dict):
-            _checks.keys(f"{src}: {key}:", value, ("range",), error=ScenarioError)
-            lo, hi = _seed_range(src, f"{key} range", value.get("range"))
-            if hi - lo > MAX_RUNS:
-                raise _fail(src, f"{key} range", f"at most {MAX_RUNS} seeds wide", [lo, hi])
-            return [("abs", v) for v in range(lo, hi)]
-        if not isinstance(value, list):
-            raise _fail(src, key, "a non-empty list of integers >= 0 or {range = [lo, hi]}",
-                        value)
-        return [("abs", v) for v in _seeds(src, key, value)]
-    if isinstance(value, list):
-        return [("abs", v) for v in _numbers(src, key, value)]
-    if not isinstance(value, dict):
-        raise _fail(src, key, "a list of values or a table {relative = ...} / {range = ...}",
-                    value)
-    _checks.keys(f"{src}: {key}:", value, ("relative", "range", "points"), error=ScenarioError)
-    if ("relative" in value) == ("range" in value):
-        raise ScenarioError(f"{src}: {key} needs exactly one of 'relative' or 'range'")
-    points = value.get("points")
-    if "range" in value:
-        r = value["range"]
-        if not (isinstance(r, list) and len(r) == 2):
-            raise _fail(src, f"{key} range", "two numbers [lo, hi]", r)
-        lo, hi = _numbers(src, f"{key} range", r)
-        n = _count(src, f"{key} points", points)
-        return [("abs", float(v)) for v in np.linspace(lo, hi, n)]
-    rel = value["relative"]
-    if isinstance(rel, list):
-        if points is not None:
-            raise ScenarioError(f"{src}: {key}: 'points' goes with a single relative number")
-        return [("rel", v) for v in _numbers(src, f"{key} relative", rel)]
-    r = _number(src, f"{key} relative", rel, low=0.0)
-    n = _count(src, f"{key} points", points)
-    return [("rel", float(v)) for v in np.linspace(-r, r, n)]
-
-
-def _mc_distribution(src: str, name: str, value) -> dict:
-    key = f"[monte_carlo] {name}"
-    if not isinstance(value, dict):
-        raise _fail(src, key, "a table {relative = r} / {range = [lo, hi]} / {choice = [...]}",
-                    value)
-    _checks.keys(f"{src}: {key}:", value, ("relative", "range", "choice", "distribution"),
-                 error=ScenarioError)
-    kinds = [k for k in ("relative", "range", "choice") if k in value]
-    if len(kinds) != 1:
-        raise ScenarioError(f"{src}: {key} needs exactly one of 'relative', 'range', 'choice'")
-    kind = kinds[0]
-    dist = value.get("distribution", "uniform")
-    if dist not in ("uniform", "normal"):
-        raise _fail(src, f"{key} distribution", '"uniform" or "normal"', dist)
-    if dist == "normal" and kind != "relative":
-        raise ScenarioError(f"{src}: {key}: distribution = \"normal\" goes with 'relative'")
-    v = value[kind]
-    if name == "road_class":
-        if kind != "choice":
-            raise _fail(src, key, '{choice = [...]} of ISO 8608 classes "A".."H"', value)
-        return {"kind": "choice", "values": _classes(src, f"{key} choice", v)}
-    if name == "road_seed":
-        if kind == "relative":
-            raise ScenarioError(f"{src}: {key}: road_seed takes 'range' or 'choice'")
-        if kind == "range":
-            return {"kind": "integers", "range": list(_seed_range(src, f"{key} range", v))}
-        return {"kind": "choice", "values": _seeds(src, f"{key} choice", v)}
-    if kind == "relative":
-        return {"kind": "relative", "relative": _number(src, f"{key} relative", v, low=0.0),
-                "distribution": dist}
-    if kind == "range":
-        if not (isinstance(v, list) and len(v) == 2):
-            raise _fail(src, f"{key} range", "two numbers [lo, hi] with lo <= hi", v)
-        lo, hi = _numbers(src, f"{key} range", v)
-        if lo > hi:
-            raise _fail(src, f"{key} range", "two numbers [lo, hi] with lo <= hi", v)
-        return {"kind": "range", "range": [lo, hi]}
-    return {"kind": "choice", "values": _numbers(src, f"{key} choice", v)}
-
-
-def _check_name(src: str, table: str, name: str, vehicle: str = "pitch") -> str:
-    """The swept name, refused unless the vehicle's sweep may vary it.
-
-    An old field name (``body_mass``) is read as the new one with a DeprecationWarning.
-    """
-    name = next(iter(current_names(params_class(vehicle), {name: None}, f"{src}: [{table}]")))
-    names = sweepable(vehicle)
-    if name not in names:
-        fields = tuple(params_class(vehicle).UNITS)
-        aliases = [n for n in names if n in ALIASES]
-        raise ScenarioError(
-            f"{src}: [{table}] unknown key {name!r}; expected a {params_class(vehicle).__name__}"
-            f" field ({', '.join(fields)})"
-            + (f", an alias ({', '.join(aliases)})" if aliases else "")
-            + ", speed, road_class or road_seed"
-        )
-    return name
 
 
 # ------------------------------------------------------------------ one parser per table
@@ -387,11 +222,11 @@ def _controller_names(src: str, value: Any) -> tuple[str, ...]:
     from halfcar_mj._names import CONTROLLERS
 
     if not (isinstance(value, list) and value and all(isinstance(c, str) for c in value)):
-        raise _fail(src, "controllers", "a non-empty list of controller names", value)
+        raise fail(src, "controllers", "a non-empty list of controller names", value)
     for c in value:
         _checks.choice(f"{src}: controllers", c, CONTROLLERS, error=ScenarioError)
     if len(set(value)) != len(value):
-        raise _fail(src, "controllers", "a list without repeated names", value)
+        raise fail(src, "controllers", "a list without repeated names", value)
     return tuple(value)
 
 
@@ -399,17 +234,17 @@ def _run_options(src: str, data: dict) -> dict[str, Any]:
     """How every run is made: duration, design, batch_size, engine, linear_tolerance."""
     kw: dict[str, Any] = {}
     if "duration" in data:
-        kw["duration"] = _number(src, "duration", data["duration"], "s", low=0.0, strict=True)
+        kw["duration"] = number(src, "duration", data["duration"], "s", low=0.0, strict=True)
     kw["design"] = _checks.choice(f"{src}: design", data.get("design", "nominal"),
                                   ("nominal", "perturbed"), error=ScenarioError)
     if "batch_size" in data:
-        kw["batch_size"] = _count(src, "batch_size", data["batch_size"])
+        kw["batch_size"] = count(src, "batch_size", data["batch_size"])
     kw["engine"] = _checks.choice(f"{src}: engine", data.get("engine", "mujoco"),
                                   ("mujoco", "linear", "auto"), error=ScenarioError)
     if "linear_tolerance" in data:
-        tol = _number(src, "linear_tolerance", data["linear_tolerance"], low=0.0, strict=True)
+        tol = number(src, "linear_tolerance", data["linear_tolerance"], low=0.0, strict=True)
         if tol >= 1.0 or kw["engine"] != "auto":
-            raise _fail(src, "linear_tolerance",
+            raise fail(src, "linear_tolerance",
                         "a relative tolerance in (0, 1), with engine = \"auto\"",
                         data["linear_tolerance"])
         kw["linear_tolerance"] = tol
@@ -420,7 +255,7 @@ def _grid(src: str, value: Any, vehicle: str) -> dict[str, list]:
     """The [grid] table: swept name to its values (cartesian product)."""
     grid: dict[str, list] = {}
     for gname, entry in _checks.table(f"{src}: [grid]", value, error=ScenarioError).items():
-        grid[_check_name(src, "grid", gname, vehicle)] = _grid_values(src, gname, entry)
+        grid[check_name(src, "grid", gname, vehicle)] = grid_values(src, gname, entry)
     return grid
 
 
@@ -428,18 +263,18 @@ def _monte_carlo(src: str, value: Any, vehicle: str, grid: dict) -> dict[str, An
     """The [monte_carlo] table: ``samples``, ``seed`` and one distribution per name."""
     table = _checks.table(f"{src}: [monte_carlo]", value, error=ScenarioError)
     out: dict[str, Any] = {
-        "samples": _integer(src, "[monte_carlo] samples", table.get("samples"), low=1),
-        "seed": _integer(src, "[monte_carlo] seed", table.get("seed", 0)),
+        "samples": integer(src, "[monte_carlo] samples", table.get("samples"), low=1),
+        "seed": integer(src, "[monte_carlo] seed", table.get("seed", 0)),
     }
     mc: dict[str, dict] = {}
     for mname, entry in table.items():
         if mname in ("samples", "seed"):
             continue
-        name = _check_name(src, "monte_carlo", mname, vehicle)
+        name = check_name(src, "monte_carlo", mname, vehicle)
         if name in grid:
             raise ScenarioError(f"{src}: [monte_carlo] {mname} is also in [grid]; "
                                 f"sweep a name in one table only")
-        mc[name] = _mc_distribution(src, mname, entry)
+        mc[name] = mc_distribution(src, mname, entry)
     out["monte_carlo"] = mc
     return out
 
@@ -460,7 +295,7 @@ def _iso_road(src: str, value: Any, names: list[str]) -> dict[str, float]:
     """The [road] table: options of the ISO 8608 roads (road_class must be swept)."""
     table = _checks.table(f"{src}: [road]", value, error=ScenarioError)
     _checks.keys(f"{src}: [road]", table, _ROAD_KEYS, error=ScenarioError)
-    road = {k: _number(src, f"[road] {k}", v, "m" if k in _ROAD_LENGTHS else "cycles/m",
+    road = {k: number(src, f"[road] {k}", v, "m" if k in _ROAD_LENGTHS else "cycles/m",
                        **_ROAD_LIMITS.get(k, {}))
             for k, v in table.items()}
     if "road_class" not in names:

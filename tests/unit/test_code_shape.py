@@ -60,11 +60,9 @@ PENDING: set[str] = {
     "road.py",  # module has 1189 lines (limit 800)
     "road.py:chirp",  # line 803: 9 parameters (limit 8)
     "road.py:iso8608",  # line 989: 10 parameters (limit 8)
-    "scenario.py:parse_scenario",  # line 465: 85 lines of code (limit 80)
     "simulate.py:run",  # line 163: 10 parameters (limit 8)
     "sweep/cluster.py:run_sweep",  # line 230: 84 lines of code (limit 80)
     "sweep/cluster.py:_run_in_process",  # line 361: 10 parameters (limit 8)
-    "sweep/spec.py:parse_sweep",  # line 388: 109 lines of code (limit 80)
 }
 
 

@@ -154,7 +154,8 @@ def test_wheelbase_is_written_once():
 
 def test_a_json_parameter_file_error_names_line_and_column(tmp_path):
     (tmp_path / "b.json").write_text('{"cg_to_front": 1.2,\n "x": }')
-    with pytest.raises(ParameterError, match=r"b\.json: not valid JSON at line 2, column 7 \(Expecting value\)"):
+    with pytest.raises(ParameterError,
+                       match=r"b\.json: not valid JSON at line 2, column 7 \(Expecting value\)"):
         VehicleParams.from_file(tmp_path / "b.json")
     (tmp_path / "l.json").write_text("[1, 2]")
     with pytest.raises(ParameterError, match=r"l\.json: expected a parameter file"):
