@@ -143,9 +143,9 @@ def grid_values(src: str, name: str, value: Any) -> list[tuple[str, Any]]:
         r = value["range"]
         if not (isinstance(r, list) and len(r) == 2):
             raise fail(src, f"{key} range", "two numbers [lo, hi]", r)
-        lo, hi = _numbers(src, f"{key} range", r)
+        start, stop = _numbers(src, f"{key} range", r)
         n = count(src, f"{key} points", points)
-        return [("abs", float(v)) for v in np.linspace(lo, hi, n)]
+        return [("abs", float(v)) for v in np.linspace(start, stop, n)]
     rel = value["relative"]
     if isinstance(rel, list):
         if points is not None:

@@ -611,6 +611,8 @@ def iter_specs(sw: Sweep) -> Iterator[dict]:
         if road_class is None:
             road = dict(sc.road_spec)
         else:
+            if road_length is None:  # pragma: no cover (_road_extent sets it for ISO roads)
+                raise RuntimeError(f"{sw.source}: no ISO 8608 road length was worked out")
             road = {"kind": "iso8608", "road_class": road_class, "seed": road_seed,
                     "length": float(road_length), "start": road_start}
             road.update({k: v for k, v in sw.road.items() if k not in ("length", "start")})
