@@ -88,3 +88,18 @@ def test_a_mapping_takes_its_folder_from_base_dir_or_the_working_folder(
 def test_path_must_be_a_non_empty_string(tmp_path, fake_kind, value):
     with pytest.raises(ScenarioError, match=r"\[road\] path must be a non-empty string"):
         parse_scenario({"road": {"kind": "fake", "path": value}}, base_dir=tmp_path)
+
+
+def test_a_sweep_finds_its_scenario_and_that_scenario_its_road_file(
+        tmp_path, monkeypatch, fake_kind):
+    from halfcar_mj.sweep import load_sweep
+
+    data = tmp_path / "study" / "cases" / "roads" / "r.csv"
+    data.parent.mkdir(parents=True)
+    data.write_text("0,0\n")
+    _scenario(tmp_path / "study" / "cases", "roads/r.csv")
+    sweep_file = tmp_path / "study" / "sw.toml"
+    sweep_file.write_text('scenario = "cases/s.toml"\ncontrollers = ["passive"]\n')
+    monkeypatch.chdir(tmp_path)  # neither the sweep's nor the scenario's folder
+    sw = load_sweep(sweep_file)
+    assert sw.scenario.road_spec["path"] == str(data)
