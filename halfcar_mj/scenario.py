@@ -79,9 +79,9 @@ from typing import Any
 import numpy as np
 
 from halfcar_mj import _checks, _sections, cost
-from halfcar_mj._names import did_you_mean
+from halfcar_mj._names import CONTROLLERS, did_you_mean
 from halfcar_mj.errors import ParameterError, ScenarioError
-from halfcar_mj.model import ModelOptions
+from halfcar_mj.model import GEOMETRIES, ModelOptions
 from halfcar_mj.params import VEHICLES, VehicleParams, params_class
 from halfcar_mj.vehicles import layout
 
@@ -309,8 +309,6 @@ def _vehicle(src: str, value: Any) -> tuple[str, Any]:
 
 def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
     """The [model] table: MuJoCo model options, one force limit per actuator."""
-    from halfcar_mj.model import GEOMETRIES
-
     _checks.keys(f"{src}: [model]", table, ModelOptions.__dataclass_fields__,
                  error=ScenarioError)
     kw = dict(table)
@@ -390,8 +388,6 @@ def _cost(src: str, value: Any, n_corners: int) -> dict[str, tuple[float, ...]]:
 
 def _controllers(src: str, value: Any) -> dict[str, dict]:
     """The [controllers.NAME] tables: known controller names, each a table of options."""
-    from halfcar_mj._names import CONTROLLERS
-
     ctrls = _table(src, "controllers", value)
     for cname, opts in ctrls.items():
         if cname not in CONTROLLERS:

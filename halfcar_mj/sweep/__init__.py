@@ -46,8 +46,9 @@ scenario                 required: shipped scenario name or TOML path
 controllers              required: list of controller names
 name, description        strings (name defaults to the file's stem)
 duration                 s, > 0: simulated time of every run (default: the scenario's)
-x0                       8 numbers: initial Table 1 state of every run (default: the
-                         scenario's; ``[0, 0, 0, 0, 0, 0, 0, 0]`` starts at equilibrium)
+x0                       initial state of every run, one number per state of the
+                         scenario's vehicle (8 for the pitch car: Table 1; default:
+                         the scenario's; all zeros start at equilibrium)
 design                   ``"nominal"`` (default) or ``"perturbed"``: the parameters the
                          controllers are designed on (``design_params`` of simulate)
 batch_size               runs per Dask task (default: about 1.5 s of work per task,
@@ -66,7 +67,9 @@ batch_size               runs per Dask task (default: about 1.5 s of work per ta
 (``unsprung_mass``, ``spring_stiffness``, ``damping``, ``tire_stiffness``,
 ``tire_damping``: the front and rear fields get the same value or factor),
 ``speed`` (m/s), ``road_class`` (``"A"`` .. ``"H"``) or ``road_seed`` (int >= 0).
-A name may appear in [grid] or in [monte_carlo], not both.
+A name may appear in [grid] or in [monte_carlo], not both. ``body_mass``, the
+old name of ``sprung_mass``, is still read (with a DeprecationWarning) and
+defines the same runs.
 
 Grid ``VALUES``: a list of absolute values; ``{relative = [r1, r2, ...]}`` (the
 nominal value times ``1 + r``); ``{relative = r, points = n}`` (``n`` factors

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from halfcar_mj import _checks, _io, _sections
+from halfcar_mj._names import CONTROLLERS
 from halfcar_mj.errors import ScenarioError
 from halfcar_mj.params import params_class
 from halfcar_mj.sweep.axes import (
@@ -219,8 +220,6 @@ def _base(src: str, data: dict, base_dir: Path | None) -> Any:
 
 def _controller_names(src: str, value: Any) -> tuple[str, ...]:
     """``controllers``: a non-empty list of distinct controller names."""
-    from halfcar_mj._names import CONTROLLERS
-
     if not (isinstance(value, list) and value and all(isinstance(c, str) for c in value)):
         raise fail(src, "controllers", "a non-empty list of controller names", value)
     for c in value:

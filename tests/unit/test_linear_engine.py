@@ -169,7 +169,7 @@ def test_spatial_geometry_is_todays_model():
     a = build_model(p)
     b = build_model(p, options=ModelOptions(geometry="spatial"))
     for field in ("tendon_stiffness", "tendon_lengthspring", "wrap_type", "wrap_objid",
-                  "sprung_mass", "actuator_trnid", "hfield_data"):
+                  "body_mass", "actuator_trnid", "hfield_data"):
         assert np.array_equal(getattr(a, field), getattr(b, field)), field
     assert all(a.wrap_type[a.tendon_adr[a.tendon(n).id]] == mujoco.mjtWrap.mjWRAP_SITE
                for n in ("front_suspension", "rear_suspension"))
