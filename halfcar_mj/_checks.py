@@ -79,17 +79,17 @@ def is_number(value: Any) -> bool:
 
 
 @overload
-def number(name: str, value: Any, unit: str = "", *, low: float | None = None,
-           high: float | None = None, strict: bool = False, allow_none: Literal[False] = False,
-           error: type[Exception] = ParameterError) -> float: ...
-
-
+def number(
+    name: str, value: Any, unit: str = "", *, low: float | None = None,
+    high: float | None = None, strict: bool = False, allow_none: Literal[False] = False,
+    error: type[Exception] = ParameterError,
+) -> float: ...
 @overload
-def number(name: str, value: Any, unit: str = "", *, low: float | None = None,
-           high: float | None = None, strict: bool = False, allow_none: bool = False,
-           error: type[Exception] = ParameterError) -> float | None: ...
-
-
+def number(
+    name: str, value: Any, unit: str = "", *, low: float | None = None,
+    high: float | None = None, strict: bool = False, allow_none: bool,
+    error: type[Exception] = ParameterError,
+) -> float | None: ...
 def number(
     name: str,
     value: Any,

@@ -69,7 +69,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.params import VehicleParams, params_or_default
+from halfcar_mj.params import params_or_default
 from halfcar_mj.vehicles import Layout, layout, suffixed
 
 if TYPE_CHECKING:  # python-control is imported where it is used (~1 s to import)
@@ -102,14 +102,6 @@ OUTPUT_UNITS: dict[str, str] = {
     "dyn_tire_load_f": "N",
     "dyn_tire_load_r": "N",
 }
-
-
-def _coefficients(p: VehicleParams) -> tuple[float, float, float]:
-    """The seed's a1, a2, a3 (eq. 3), used in the derivation above."""
-    a1 = 1.0 / p.sprung_mass + p.cg_to_front**2 / p.pitch_inertia
-    a2 = 1.0 / p.sprung_mass - p.cg_to_front * p.cg_to_rear / p.pitch_inertia
-    a3 = 1.0 / p.sprung_mass + p.cg_to_rear**2 / p.pitch_inertia
-    return a1, a2, a3
 
 
 def _layout(params) -> Layout:

@@ -10,8 +10,12 @@ that holds the most of it.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
+
+from halfcar_mj.analytic import matrices, state_transform
+from halfcar_mj.vehicles import layout
 
 __all__ = ["modal_analysis"]
 
@@ -35,8 +39,6 @@ def modal_analysis(params) -> list[dict]:
         ``decay_rate`` (1/s) and ``settling_2pct_s`` = ln(50) / decay rate, the
         2 % settling time of that mode alone (s).
     """
-    from halfcar_mj.analytic import matrices, state_transform
-    from halfcar_mj.vehicles import layout
 
     lay = layout(params)
     A, _, _ = matrices(params)
@@ -46,7 +48,7 @@ def modal_analysis(params) -> list[dict]:
     mass = np.diag(lay.mass_matrix())
     dof_names = ["bounce" if d == "z" else d for d in lay.body_dofs]
     dof_names += [f"{c.name.replace('_', ' ')} wheel hop".strip() for c in lay.corners]
-    modes = []
+    modes: list[dict[str, Any]] = []
     for i, ev in enumerate(lam):
         if ev.imag < -1e-12:
             continue

@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 
 from halfcar_mj import _checks
+from halfcar_mj.analytic import equilibrium_map
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import GRAVITY, params_or_default
 from halfcar_mj.vehicles import Layout, layout
@@ -120,14 +121,16 @@ class ModelOptions:
         n : int
             Number of actuators of the vehicle.
         """
-        if len(set(self.u_max)) == 1:
-            return (self.u_max[0],) * n
-        if len(self.u_max) != n:
+        # __post_init__ stores a tuple; the field's type also admits the number given.
+        u_max = self.u_max if isinstance(self.u_max, tuple) else (float(self.u_max),)
+        if len(set(u_max)) == 1:
+            return (u_max[0],) * n
+        if len(u_max) != n:
             raise ParameterError(
-                f"u_max must be one number or {n} (one per actuator), got {len(self.u_max)}: "
-                f"{list(self.u_max)}"
+                f"u_max must be one number or {n} (one per actuator), got {len(u_max)}: "
+                f"{list(u_max)}"
             )
-        return self.u_max
+        return u_max
 
 
 #: Suspension geometries of :class:`ModelOptions` (``geometry``).
@@ -591,7 +594,6 @@ class Vehicle:
             full car's state is absolute, so its equilibrium pose on the road is
             added (:func:`halfcar_mj.analytic.equilibrium_map`; zero for the others).
         """
-        from halfcar_mj.analytic import equilibrium_map
 
         x = np.zeros(self.layout.n_states) if x0 is None else np.asarray(x0, dtype=float)
         self.reset(s_cg)

@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -51,9 +52,12 @@ import scipy.integrate
 import scipy.linalg
 
 from halfcar_mj import _checks
+from halfcar_mj import road as roads
 from halfcar_mj.analytic import discretize, euler_map, matrices
+from halfcar_mj.controllers import make
 from halfcar_mj.model import GEOMETRIES, ModelOptions, Vehicle, build_model
 from halfcar_mj.params import VehicleParams, check_params, params_or_default
+from halfcar_mj.simulate import Drive, run
 from halfcar_mj.vehicles import layout
 
 
@@ -364,8 +368,6 @@ def finite_amplitude(params, geometry: str = "spatial", amplitude: float = FINIT
     detail : str
         The worst entry, every entry's figure and the geometry.
     """
-    from halfcar_mj.controllers import make
-    from halfcar_mj.simulate import run
 
     p = check_params(params)
     lay = layout(p)
@@ -374,7 +376,7 @@ def finite_amplitude(params, geometry: str = "spatial", amplitude: float = FINIT
     opts = ModelOptions(geometry=geometry)
     model = build_model(p, bump, opts)
     car = Vehicle(model, p)
-    res = run(car, make("passive", p), speed, duration, np.zeros(lay.n_states), s_start, 1)
+    res = run(car, make("passive", p), Drive(speed, duration, np.zeros(lay.n_states), s_start))
     Ad, Bc, Bz, Bv = euler_map(p, float(model.opt.timestep))
     nq = lay.nq
     X = np.concatenate([res.qpos[0], res.qvel[0]])
@@ -410,9 +412,8 @@ class _Road:
 def _bump_road(lay, amplitude: float, bump_length: float, start: float, length: float,
                ds: float | None = None):
     """A bump under the left track; under both for one-track vehicles (quarter, pitch)."""
-    from halfcar_mj import road as roads
 
-    kw = {} if ds is None else {"ds": ds}
+    kw: dict[str, Any] = {} if ds is None else {"ds": ds}
     bump = roads.speed_bump(amplitude=amplitude, bump_length=bump_length, start=start,
                             length=length, **kw)
     if all(c.track == "left" for c in lay.corners):
@@ -422,8 +423,6 @@ def _bump_road(lay, amplitude: float, bump_length: float, start: float, length: 
 
 
 def _time_domain(p, geometry: str = "spatial", dt: float = 1e-4) -> tuple[float, str]:
-    from halfcar_mj.controllers import make
-    from halfcar_mj.simulate import run
 
     lay = layout(p)
     speed, duration, s_start = 5.0, 4.0, 5.0
@@ -431,7 +430,7 @@ def _time_domain(p, geometry: str = "spatial", dt: float = 1e-4) -> tuple[float,
     # A 0.1 ms step: the check is of the model, not of Euler's O(dt) error (check 3).
     model = build_model(p, bump, ModelOptions(timestep=dt, geometry=geometry))
     car = Vehicle(model, p)
-    res = run(car, make("passive", p), speed, duration, np.zeros(lay.n_states), s_start, 1)
+    res = run(car, make("passive", p), Drive(speed, duration, np.zeros(lay.n_states), s_start))
     A, _, B1 = matrices(p)
     t = res.t
 

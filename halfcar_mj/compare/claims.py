@@ -64,6 +64,9 @@ NOISE_FLOOR: dict[str, float] = {"cost units": 1e-12, "m": 1e-6, "rad": 1e-6, "N
 HOLDS = "holds"
 FAILS = "does not hold"
 NOT_EVALUATED = "n/a"
+#: Label of the tuned fuzzy run that ``compare(tuned=True)`` adds (its claims are judged
+#: apart); also :data:`halfcar_mj.compare.run.TUNED_LABEL`.
+TUNED_LABEL = "fuzzy-tuned"
 
 
 @dataclass(frozen=True)
@@ -254,8 +257,8 @@ def seed_claims(runs: dict, fuzzy: str = "fuzzy", modes: list | None = None,
     for cid, measures in (("C6", motion), ("C8", FORCE_MEASURES)):
         pairs = {m: (_values(runs["lqr"], m), _values(runs[fuzzy], m)) for m in measures}
         noisy = ""
-        for m, (a, b) in pairs.items():
-            noisy = noisy or _below_floor({"lqr": a, "fuzzy": b}, m)
+        for m, (lqr_v, fuzzy_v) in pairs.items():
+            noisy = noisy or _below_floor({"lqr": lqr_v, "fuzzy": fuzzy_v}, m)
         nxt = f"C{int(cid[1:]) + 1}"
         if noisy:
             ours = ", ".join(f"{m} {fmt(a)} vs {fmt(b)}" for m, (a, b) in pairs.items())
