@@ -50,13 +50,13 @@ def file_path(src: str, key: str, value: Any, base_dir: Path | None) -> Path:
     value : Any
         The key's value: a non-empty string.
     base_dir : Path or None
-        Folder of the file holding the key; None takes a relative path from the
-        working folder.
+        Folder of the file holding the key (itself relative to the working
+        folder or absolute); None takes a relative path from the working folder.
 
     Returns
     -------
     Path
-        The resolved path (absolute when ``base_dir`` is).
+        The resolved path, absolute (symbolic links kept).
 
     Raises
     ------
@@ -68,6 +68,7 @@ def file_path(src: str, key: str, value: Any, base_dir: Path | None) -> Path:
     path = Path(text).expanduser()
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
+    path = path.absolute()  # the same file whatever the working folder later (workers)
     if not path.is_file():
         raise ScenarioError(f"{src}: {key} = {text!r} names no file (looked for {path}); "
                             "expected an existing file, relative paths taken from the "

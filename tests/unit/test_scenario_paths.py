@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from halfcar_mj import road
@@ -78,7 +79,7 @@ def test_a_mapping_takes_its_folder_from_base_dir_or_the_working_folder(
     sc = parse_scenario(table, base_dir=tmp_path)
     assert sc.road_spec["path"] == str(tmp_path / "r.csv")
     monkeypatch.chdir(tmp_path)
-    assert parse_scenario(table).road_spec["path"] == "r.csv"
+    assert parse_scenario(table).road_spec["path"] == str(tmp_path / "r.csv")
     monkeypatch.chdir(tmp_path.parent)
     with pytest.raises(ScenarioError, match=r"<dict>: \[road\] path = 'r.csv' names no file"):
         parse_scenario(table)
@@ -103,3 +104,24 @@ def test_a_sweep_finds_its_scenario_and_that_scenario_its_road_file(
     monkeypatch.chdir(tmp_path)  # neither the sweep's nor the scenario's folder
     sw = load_sweep(sweep_file)
     assert sw.scenario.road_spec["path"] == str(data)
+
+
+def test_a_profile_road_file_next_to_the_scenario_loads_from_any_folder(tmp_path, monkeypatch):
+    """The real file kind (merged from main): the same resolution, then road.make reads it."""
+    import shutil
+
+    from halfcar_mj.road import files
+
+    csv = files.EXAMPLE_DIR / files.EXAMPLE_FILES["profile"]
+    folder = tmp_path / "cases"
+    (folder / "roads").mkdir(parents=True)
+    shutil.copy(csv, folder / "roads" / "r.csv")
+    (folder / "s.toml").write_text("speed = 20.0\nduration = 2.0\n[road]\nkind = 'profile'\n"
+                                   "path = 'roads/r.csv'\n")
+    monkeypatch.chdir(tmp_path)
+    sc = load_scenario("cases/s.toml")
+    assert sc.road_spec["path"] == str(tmp_path / "cases" / "roads" / "r.csv")
+    got, ref = sc.road(), road.make("profile", path=str(csv))
+    assert got.name == "profile:r.csv"  # the copy next to the scenario was read
+    assert np.array_equal(got.s, ref.s) and np.array_equal(got.z, ref.z)
+    assert np.array_equal(got.track_z("right"), ref.track_z("right"))
