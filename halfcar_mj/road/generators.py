@@ -1,8 +1,8 @@
 """Deterministic road events: flat, speed bump, step, sine, chirp and pothole.
 
 Every constructor takes the total grid ``length`` (m) and spacing ``ds`` (m) (see
-:mod:`halfcar_mj.road.grid`) and refuses a ``ds`` that gives fewer than
-:data:`~halfcar_mj.road.grid.MIN_SAMPLES_PER_FEATURE` samples over the feature.
+:mod:`halfcar_mj.road._grid`) and refuses a ``ds`` that gives fewer than
+:data:`~halfcar_mj.road._grid.MIN_SAMPLES_PER_FEATURE` samples over the feature.
 Each profile's ``info`` holds its kind and every option, so
 ``make(**profile.info)`` rebuilds it.
 """
@@ -15,7 +15,7 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.grid import DEFAULT_DS, DEFAULT_LENGTH, _finite, _grid, _inside, _resolves
+from halfcar_mj.road._grid import DEFAULT_DS, DEFAULT_LENGTH, _grid, _inside, _resolves
 from halfcar_mj.road.profile import RoadProfile
 
 #: Sides a one-sided event can sit under (:func:`speed_bump`, :func:`pothole`).
@@ -28,14 +28,37 @@ def _raised_cosine(x: np.ndarray) -> np.ndarray:
     return np.where(inside, 0.5 * (1.0 - np.cos(2.0 * np.pi * np.clip(x, 0.0, 1.0))), 0.0)
 
 
-def _smooth_ramp(x: np.ndarray) -> np.ndarray:
-    """0 for x <= 0, 0.5 * (1 - cos(pi x)) on 0 < x < 1, 1 for x >= 1."""
+def smooth_ramp(x: np.ndarray) -> np.ndarray:
+    """0 for x <= 0, 0.5 * (1 - cos(pi x)) on 0 < x < 1, 1 for x >= 1.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Position along the ramp, as a fraction of its length.
+    """
     xc = np.clip(x, 0.0, 1.0)
     return 0.5 * (1.0 - np.cos(np.pi * xc))
 
 
-def _profile(name: str, z: np.ndarray, ds: float, s0: float, info: dict,
-             z_right: np.ndarray | None = None) -> RoadProfile:
+def profile_from(name: str, z: np.ndarray, ds: float, s0: float, info: dict,
+                 z_right: np.ndarray | None = None) -> RoadProfile:
+    """The :class:`RoadProfile` a generator returns (its fields, by keyword).
+
+    Parameters
+    ----------
+    name : str
+        Road name.
+    z : numpy.ndarray
+        Heights of the left (or only) track, m.
+    ds : float
+        Grid spacing, m.
+    s0 : float
+        Distance of the first sample, m.
+    info : dict
+        The generator's options, recorded.
+    z_right : numpy.ndarray, optional
+        Heights of the right track, m (None: one track).
+    """
     return RoadProfile(name=name, z=z, ds=ds, s0=s0, info=info, z_right=z_right)
 
 
@@ -43,10 +66,10 @@ def _sided(name: str, event: np.ndarray, side: str, ds: float, s0: float,
            info: dict) -> RoadProfile:
     """A profile with ``event`` under both tracks, or under one and the other flat."""
     if side == "both":
-        return _profile(name, event, ds, s0, info)
+        return profile_from(name, event, ds, s0, info)
     flat_track = np.zeros_like(event)
     left, right = (event, flat_track) if side == "left" else (flat_track, event)
-    return _profile(name, left, ds, s0, info, z_right=right)
+    return profile_from(name, left, ds, s0, info, z_right=right)
 
 
 # --------------------------------------------------------------------------- kinds
@@ -72,7 +95,7 @@ def flat(length: float = DEFAULT_LENGTH, ds: float = DEFAULT_DS, *,
     """
     s, length, ds, s0 = _grid(length, ds, s0)
     info = {"kind": "flat", "length": length, "ds": ds, "s0": s0}
-    return _profile("flat", np.zeros_like(s), ds, s0, info)
+    return profile_from("flat", np.zeros_like(s), ds, s0, info)
 
 
 BUMP_SHAPES: tuple[str, ...] = ("cosine", "sine", "trapezoid", "triangle")
@@ -130,9 +153,9 @@ def speed_bump(amplitude: float = 0.1, bump_length: float = 3.0, start: float = 
         Named ``"bump"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    a = _finite("amplitude", amplitude, "m", low=0.0)
-    bl = _finite("bump_length", bump_length, "m", low=0.0, strict=True)
-    start = _finite("start", start, "m")
+    a = _checks.number("amplitude", amplitude, "m", low=0.0)
+    bl = _checks.number("bump_length", bump_length, "m", low=0.0, strict=True)
+    start = _checks.number("start", start, "m")
     shape = _checks.choice("shape", shape, BUMP_SHAPES)
     side = _checks.choice("side", side, SIDES)
     _resolves("the bump length", bl, ds)
@@ -182,18 +205,18 @@ def step(height: float = 0.05, start: float = 20.0, rise_length: float | None = 
         Named ``"step"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    h = _finite("height", height, "m")
-    start = _finite("start", start, "m")
+    h = _checks.number("height", height, "m")
+    start = _checks.number("start", start, "m")
     rise = _checks.number("rise_length", rise_length, "m", low=0.0, strict=True,
                           allow_none=True)
     if rise is not None:
         _resolves("the step rise", rise, ds)
     rise_used = ds if rise is None else rise
     _inside("the step", start, start + rise_used, s)
-    z = h * _smooth_ramp((s - start) / rise_used)
+    z = h * smooth_ramp((s - start) / rise_used)
     info = {"kind": "step", "height": h, "start": start, "rise_length": rise,
             "length": length, "ds": ds, "s0": s0}
-    return _profile("step", z, ds, s0, info)
+    return profile_from("step", z, ds, s0, info)
 
 
 def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
@@ -227,10 +250,10 @@ def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
         Named ``"sine"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    a = _finite("amplitude", amplitude, "m", low=0.0)
-    lam = _finite("wavelength", wavelength, "m", low=0.0, strict=True)
+    a = _checks.number("amplitude", amplitude, "m", low=0.0)
+    lam = _checks.number("wavelength", wavelength, "m", low=0.0, strict=True)
     _resolves("the sine wavelength", lam, ds)
-    start = _finite("start", start, "m")
+    start = _checks.number("start", start, "m")
     n_cyc = _checks.number("cycles", cycles, "cycles", low=0.0, strict=True,
                            allow_none=True)
     end = s[-1] if n_cyc is None else start + n_cyc * lam
@@ -239,13 +262,13 @@ def sine(amplitude: float = 0.02, wavelength: float = 5.0, start: float = 10.0,
     z = np.where(on, a * np.sin(2.0 * np.pi * (s - start) / lam), 0.0)
     info = {"kind": "sine", "amplitude": a, "wavelength": lam, "start": start,
             "cycles": n_cyc, "length": length, "ds": ds, "s0": s0}
-    return _profile("sine", z, ds, s0, info)
+    return profile_from("sine", z, ds, s0, info)
 
 
 CHIRP_SWEEPS: tuple[str, ...] = ("log", "linear")
 
 
-def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
+def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,  # noqa: PLR0913
           wavelength_end: float = 0.5, start: float = 10.0, end: float = 90.0,
           sweep: str = "log", length: float = DEFAULT_LENGTH, ds: float = DEFAULT_DS, *,
           s0: float = 0.0) -> RoadProfile:
@@ -292,12 +315,12 @@ def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
         Named ``"chirp"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    a = _finite("amplitude", amplitude, "m", low=0.0)
-    lam_a = _finite("wavelength_start", wavelength_start, "m", low=0.0, strict=True)
-    lam_b = _finite("wavelength_end", wavelength_end, "m", low=0.0, strict=True)
+    a = _checks.number("amplitude", amplitude, "m", low=0.0)
+    lam_a = _checks.number("wavelength_start", wavelength_start, "m", low=0.0, strict=True)
+    lam_b = _checks.number("wavelength_end", wavelength_end, "m", low=0.0, strict=True)
     _resolves("the shortest chirp wavelength", min(lam_a, lam_b), ds)
-    start = _finite("start", start, "m")
-    end = _finite("end", end, "m")
+    start = _checks.number("start", start, "m")
+    end = _checks.number("end", end, "m")
     sweep = _checks.choice("sweep", sweep, CHIRP_SWEEPS)
     if end <= start:
         raise ParameterError(f"end must be > start = {start:g} m, got {end:g}")
@@ -314,7 +337,7 @@ def chirp(amplitude: float = 0.02, wavelength_start: float = 10.0,
     info = {"kind": "chirp", "amplitude": a, "wavelength_start": lam_a,
             "wavelength_end": lam_b, "start": start, "end": end, "sweep": sweep,
             "length": length, "ds": ds, "s0": s0}
-    return _profile("chirp", z, ds, s0, info)
+    return profile_from("chirp", z, ds, s0, info)
 
 
 def pothole(depth: float = 0.05, pothole_length: float = 0.6, start: float = 20.0,
@@ -350,9 +373,9 @@ def pothole(depth: float = 0.05, pothole_length: float = 0.6, start: float = 20.
         Named ``"pothole"``.
     """
     s, length, ds, s0 = _grid(length, ds, s0)
-    d = _finite("depth", depth, "m", low=0.0)
-    pl = _finite("pothole_length", pothole_length, "m", low=0.0, strict=True)
-    start = _finite("start", start, "m")
+    d = _checks.number("depth", depth, "m", low=0.0)
+    pl = _checks.number("pothole_length", pothole_length, "m", low=0.0, strict=True)
+    start = _checks.number("start", start, "m")
     side = _checks.choice("side", side, SIDES)
     _resolves("the pothole length", pl, ds)
     _inside("the pothole", start, start + pl, s)

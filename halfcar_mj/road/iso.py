@@ -9,16 +9,15 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.generators import _profile, _smooth_ramp
-from halfcar_mj.road.grid import (
+from halfcar_mj.road._grid import (
     DEFAULT_DS,
     DEFAULT_LENGTH,
     MIN_SAMPLES_PER_ISO_WAVELENGTH,
-    _finite,
     _grid,
     _inside,
     _resolves,
 )
+from halfcar_mj.road.generators import profile_from, smooth_ramp
 from halfcar_mj.road.profile import RoadProfile
 
 #: ISO 8608 reference spatial frequency n0, cycles/m.
@@ -90,7 +89,7 @@ def iso8608_coherence(n: Any, track_width: float) -> np.ndarray:
     """
     from scipy.special import k1
 
-    b = _finite("track_width", track_width, "m", low=0.0, strict=True)
+    b = _checks.number("track_width", track_width, "m", low=0.0, strict=True)
     n = np.asarray(n, dtype=np.float64)
     x = 2.0 * np.pi * np.abs(n) * b
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -104,7 +103,7 @@ def _road_class(road_class: Any) -> str:
     return road_class.upper()
 
 
-def iso8608(road_class: str, seed: int | np.random.Generator,
+def iso8608(road_class: str, seed: int | np.random.Generator,  # noqa: PLR0913
             length: float = DEFAULT_LENGTH, ds: float = DEFAULT_DS, n_min: float = 0.011,
             n_max: float | None = None, start: float = 0.0, fade_in: float = 5.0, *,
             s0: float = 0.0, track_width: float | None = None) -> RoadProfile:
@@ -195,7 +194,7 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
             f"seed must be an int >= 0 or a numpy.random.Generator, got {seed!r}"
         )
     s, length, ds, s0 = _grid(length, ds, s0)
-    lo = _finite("n_min", n_min, "cycles/m", low=0.0, strict=True)
+    lo = _checks.number("n_min", n_min, "cycles/m", low=0.0, strict=True)
     hi = _checks.number("n_max", n_max, "cycles/m", low=0.0, strict=True, allow_none=True)
     width = _checks.number("track_width", track_width, "m", low=0.0, strict=True,
                            allow_none=True)
@@ -210,8 +209,8 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
         hi_used = hi
     if lo >= hi_used:
         raise ParameterError(f"n_min must be < n_max = {hi_used:g} cycles/m, got {lo:g}")
-    start = _finite("start", start, "m")
-    fade = _finite("fade_in", fade_in, "m", low=0.0)
+    start = _checks.number("start", start, "m")
+    fade = _checks.number("fade_in", fade_in, "m", low=0.0)
     _inside("start", start, start, s)
 
     m = s.size
@@ -233,12 +232,12 @@ def iso8608(road_class: str, seed: int | np.random.Generator,
         spec[use] = rho * spec[use] + np.sqrt(1.0 - rho**2) * 0.5 * m * amp * np.exp(1j * own)
         tracks.append(np.fft.irfft(spec, n=m))
     del spec
-    weight = _smooth_ramp((s - start) / fade) if fade > 0.0 else (s >= start)
+    weight = smooth_ramp((s - start) / fade) if fade > 0.0 else (s >= start)
     for z in tracks:
         z *= weight
     info = {"kind": "iso8608", "road_class": cls, "seed": seed_info, "length": length,
             "ds": ds, "n_min": lo, "n_max": hi, "start": start, "fade_in": fade, "s0": s0,
             "track_width": width}
-    return _profile(f"iso8608-{cls}", tracks[0], ds, s0, info,
+    return profile_from(f"iso8608-{cls}", tracks[0], ds, s0, info,
                     z_right=tracks[1] if width is not None else None)
 

@@ -17,14 +17,13 @@ import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.road.grid import _finite
 
 #: Track names accepted by :meth:`RoadProfile.height` and :func:`track_heights`:
 #: the two wheel paths and their mean (``"center"``).
 TRACKS: tuple[str, ...] = ("left", "right", "center")
 # A grid position within this many cells of a sample counts as on the sample.
 _GRID_TOL: float = 1e-9
-_TRACK_WEIGHTS: dict[str, tuple[float, float]] = {
+TRACK_WEIGHTS: dict[str, tuple[float, float]] = {
     "left": (1.0, 0.0), "right": (0.0, 1.0), "center": (0.5, 0.5),
 }
 
@@ -48,7 +47,14 @@ def _heights(name: str, value: Any) -> np.ndarray:
     return z
 
 
-def _track(track: Any) -> str:
+def track_name(track: Any) -> str:
+    """``track`` checked against :data:`TRACKS`.
+
+    Parameters
+    ----------
+    track : str
+        ``"left"``, ``"right"`` or ``"center"``.
+    """
     return _checks.choice("track", track, TRACKS)
 
 
@@ -107,8 +113,8 @@ class RoadProfile:
             if zr.shape != z.shape:
                 raise ParameterError(f"z_right must have the shape of z {z.shape}, got "
                                      f"{zr.shape}")
-        ds = _finite("ds", self.ds, "m", low=0.0, strict=True)
-        s0 = _finite("s0", self.s0, "m")
+        ds = _checks.number("ds", self.ds, "m", low=0.0, strict=True)
+        s0 = _checks.number("s0", self.s0, "m")
         if not isinstance(self.info, dict):
             raise ParameterError(f"info must be a dict, got {type(self.info).__name__}")
         object.__setattr__(self, "z", z)
@@ -181,7 +187,7 @@ class RoadProfile:
     def _mix(self, track: Any, sample: Callable[[np.ndarray], np.ndarray],
              left: np.ndarray, right: np.ndarray) -> np.ndarray:
         """``sample`` of the left or right table, or their mean for ``"center"``."""
-        w_left, w_right = _TRACK_WEIGHTS[_track(track)] if self._two else (1.0, 0.0)
+        w_left, w_right = TRACK_WEIGHTS[track_name(track)] if self._two else (1.0, 0.0)
         if w_right == 0.0:
             return sample(left)
         if w_left == 0.0:
@@ -280,11 +286,11 @@ class RoadProfile:
         t = np.atleast_1d(t)
         if not np.all(np.isfinite(t)):
             raise ParameterError("t must be finite, got a non-finite time")
-        speed = _finite("speed", speed, "m/s")
-        s_cg0 = _finite("s_cg0", s_cg0, "m")
-        l_front = _finite("l_front", l_front, "m", low=0.0)
-        l_rear = _finite("l_rear", l_rear, "m", low=0.0)
-        track = _track(track)
+        speed = _checks.number("speed", speed, "m/s")
+        s_cg0 = _checks.number("s_cg0", s_cg0, "m")
+        l_front = _checks.number("l_front", l_front, "m", low=0.0)
+        l_rear = _checks.number("l_rear", l_rear, "m", low=0.0)
+        track = track_name(track)
         s_cg = s_cg0 + speed * t
         s_w = np.column_stack((s_cg + l_front, s_cg - l_rear))
         return self.height(s_w, track), speed * self.slope(s_w, track)
