@@ -419,11 +419,12 @@ def _road_spec(src: str, road: dict, name: str, params) -> dict:
         raise ScenarioError(f"{src}: [road] side = 'right' leaves the {name} car's road flat "
                             "(one-track vehicles drive on the left track); use 'left' or "
                             "'both'")
-    if road.get("kind") == "iso8608" and name not in _ONE_TRACK and "track_width" not in road:
+    if road.get("kind") in ("iso8608", "crg") and name not in _ONE_TRACK \
+            and "track_width" not in road:
         width = getattr(params, "track_width", None) or getattr(params, "front_track", None)
         if width is None:
             raise ScenarioError(f"{src}: [road] the {name} car needs track_width (m) for its "
-                                "two-track ISO 8608 road")
+                                f"two-track {road['kind']} road")
         road["track_width"] = float(width)
     return road
 

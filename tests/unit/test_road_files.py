@@ -269,3 +269,21 @@ def test_a_scenario_file_with_a_road_file(tmp_path) -> None:
     with pytest.raises(ScenarioError, match=r"the road covers s = 0\.\.200 m but the wheels "
                                             r"travel s = 3\.5\.\.246 m"):
         load_scenario(scenario(12.0))
+
+
+def test_a_crg_road_of_a_two_track_car_gets_its_track_width(tmp_path) -> None:
+    """Without track_width in [road], a roll or full car's crg road is sampled at the
+    vehicle's own wheel paths (as an ISO 8608 road is), not on one track."""
+    from halfcar_mj.params import default_params
+    from halfcar_mj.scenario import load_scenario
+
+    for vehicle in ("roll", "full"):
+        path = _write(tmp_path / f"crg-{vehicle}.toml", (
+            f'name = "crg-{vehicle}"\nspeed = 20.0\nduration = 2.0\n'
+            f'[vehicle]\ntype = "{vehicle}"\n'
+            f'[road]\nkind = "crg"\npath = "{CRG.as_posix()}"\n'))
+        p = default_params(vehicle)
+        width = getattr(p, "track_width", None) or p.front_track
+        got = load_scenario(path).road()
+        assert got == road.make("crg", path=str(CRG), track_width=width)
+        assert not np.array_equal(got.z, got.z_right)
