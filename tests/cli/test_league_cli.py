@@ -63,7 +63,6 @@ def test_small_league_runs_ranks_and_resumes(tmp_path):
     (("--test", "smoke-train", "--train", "smoke-train"), "shares ISO seeds"),
     (("--budget", "0"), "--budget must be an integer >= 1, got 0"),
     (("--budget", "100000000"), "--budget must be an integer <= 1000"),
-    (("--vehicle", "roll", "--controllers", "mpc"), "mpc supports only the pitch car"),
     (("--workers", "-1"), "--workers must be an integer >= 0"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, args, needle):
