@@ -49,7 +49,6 @@ point within 1 % (0.9 % worst, that same point).
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -62,7 +61,7 @@ from halfcar_mj._progress import progress
 from halfcar_mj.controllers import make
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.model import ModelOptions
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import VehicleParams, params_or_default
 from halfcar_mj.scenario import Scenario
 from halfcar_mj.simulate import simulate
 
@@ -295,7 +294,7 @@ def bode(params: VehicleParams | None = None, controllers=BODE_CONTROLLERS,  # n
         ``| |G_mujoco| / |G_analytic| - 1 |`` over every point and output.
     """
 
-    p = VehicleParams() if params is None else params
+    p = params_or_default(params)
     speed = _checks.number("speed", speed, "m/s", low=0.0, strict=True)
     amplitude = _checks.number("amplitude", amplitude, "m", low=0.0, strict=True)
     curve_hz = np.geomspace(0.1, 30.0, 300) if curve_hz is None else np.asarray(curve_hz, float)
@@ -454,7 +453,7 @@ def write_bode(result: dict, out: Path) -> dict[str, Path]:
 
     out = Path(out)
     names = {"png": "bode.png", "json": "bode.json", "md": "bode.md"}
-    doc = json.dumps(to_json(result), indent=2, allow_nan=False) + "\n"
+    doc = _io.json_text(to_json(result))
     text = table_md(result)
     with _io.staged_dir(out) as stage:
         _figure.save(plot_figure(result), stage / names["png"], dpi=110)

@@ -56,7 +56,7 @@ from halfcar_mj import road as roads
 from halfcar_mj.analytic import discretize, euler_map, matrices
 from halfcar_mj.controllers import make
 from halfcar_mj.model import GEOMETRIES, ModelOptions, Vehicle, build_model
-from halfcar_mj.params import VehicleParams, check_params
+from halfcar_mj.params import VehicleParams, check_params, params_or_default
 from halfcar_mj.simulate import Drive, run
 from halfcar_mj.vehicles import layout
 
@@ -230,7 +230,7 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
     -------
     Validation
     """
-    p = VehicleParams() if params is None else check_params(params)
+    p = check_params(params_or_default(params))
     geometry = _checks.choice("geometry", geometry, GEOMETRIES)
     lay = layout(p)
     nc = lay.n_corners
@@ -459,7 +459,7 @@ def _readback(m: mujoco.MjModel, p) -> float:
     """Largest relative difference between the compiled model and the parameters."""
     lay = layout(p)
     chassis = m.body("chassis").id
-    pairs = [(m.body_mass[chassis], lay.body_mass)]
+    pairs = [(m.body_mass[chassis], lay.sprung_mass)]
     axis = {"pitch": 1, "roll": 0}
     for dof, inertia in zip(lay.body_dofs[1:], lay.body_inertia):
         pairs.append((m.body_inertia[chassis][axis[dof]], inertia))

@@ -48,7 +48,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import params_or_default
 from halfcar_mj.vehicles import layout
 
 #: Names of the pitch car's first observation entries, in order.
@@ -125,7 +125,7 @@ def obs_layout(params=None) -> ObsLayout:
     params : vehicle parameters, optional
         The seed's pitch car when omitted.
     """
-    lay = layout(VehicleParams() if params is None else params)
+    lay = layout(params_or_default(params))
     return ObsLayout(lay.n_states, lay.n_corners)
 
 
@@ -141,7 +141,7 @@ def observation_matrices(params=None) -> tuple[np.ndarray, np.ndarray, np.ndarra
     Oq, Ov : numpy.ndarray, shape (size, nq)
     Or : numpy.ndarray, shape (size, n_c)
     """
-    lay = layout(VehicleParams() if params is None else params)
+    lay = layout(params_or_default(params))
     ol = obs_layout(lay.params)
     nq, nb = lay.nq, lay.n_body
     P, V = lay.state_maps()
@@ -170,7 +170,7 @@ def state_to_obs(params=None) -> np.ndarray:
     ----------
     params : vehicle parameters, optional
     """
-    lay = layout(VehicleParams() if params is None else params)
+    lay = layout(params_or_default(params))
     Oq, Ov, _ = observation_matrices(lay.params)
     P, V = lay.state_maps()
     return np.hstack([Oq @ np.linalg.inv(P), Ov @ np.linalg.inv(V)])

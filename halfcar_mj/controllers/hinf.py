@@ -57,7 +57,7 @@ from halfcar_mj._checks import boolean, number
 from halfcar_mj._names import VEHICLES
 from halfcar_mj.analytic import discretize
 from halfcar_mj.errors import ParameterError
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import VehicleParams, params_or_default
 from halfcar_mj.vehicles import layout
 
 #: The MathWorks example's weights: (gain, zero, pole) of k (s/z + 1)/(s/p + 1).
@@ -511,7 +511,7 @@ def vehicle_plant(params=None) -> tuple[control.StateSpace, int, np.ndarray, np.
     ``travel_<corner>`` and ``body_vel_<corner>`` rows (acceleration =
     C_v (A x + B u)).
     """
-    p = VehicleParams() if params is None else params
+    p = params_or_default(params)
     A, B, B1 = analytic.matrices(p)
     n_c = B.shape[1]
     if isinstance(p, VehicleParams) and A.shape[0] == 8 and B1.shape[1] == 2:

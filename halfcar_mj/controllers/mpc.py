@@ -79,7 +79,7 @@ from halfcar_mj.controllers.preview import (
     road_velocity_model,
 )
 from halfcar_mj.errors import ParameterError, SimulationError
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import params_or_default
 from halfcar_mj.vehicles import layout
 
 
@@ -196,7 +196,7 @@ class MPC:
                  preview: bool = False, lookahead: float = 0.0, dt: float = 0.001,
                  control_dt: float = 0.01, eps_abs: float = 1e-3, eps_rel: float = 1e-3,
                  max_iter: int = 1000, polish: bool = True, precheck: bool = True) -> None:
-        self.params = VehicleParams() if params is None else params
+        self.params = params_or_default(params)
         self.layout = lay = layout(self.params)
         self.n, self.nc = lay.n_states, lay.n_corners
         nc = self.nc

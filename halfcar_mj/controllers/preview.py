@@ -58,7 +58,7 @@ from halfcar_mj.analytic import cost_matrix, discretize, equilibrium_map, matric
 from halfcar_mj.controllers.base import obs_layout
 from halfcar_mj.controllers.lqr import check_weight
 from halfcar_mj.errors import ParameterError, SimulationError
-from halfcar_mj.params import VehicleParams
+from halfcar_mj.params import params_or_default
 from halfcar_mj.vehicles import Layout, layout
 
 
@@ -277,7 +277,7 @@ class PreviewLQR:
         max_preview: float = 0.5, x_max=cost.DEFAULT_X_MAX, u_max=cost.DEFAULT_U_MAX,
         Q=None, R=None, dt: float = 0.001, control_every: int = 1,
     ) -> None:
-        self.params = VehicleParams() if params is None else params
+        self.params = params_or_default(params)
         self.layout = lay = layout(self.params)
         self.n, self.nc = lay.n_states, lay.n_corners
         self.lookahead = number("lookahead", lookahead, "m", low=0.0)

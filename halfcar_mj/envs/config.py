@@ -14,7 +14,7 @@ from typing import Any
 from halfcar_mj._checks import choice, integer, number
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.model import ModelOptions
-from halfcar_mj.params import VEHICLES, check_params, params_class
+from halfcar_mj.params import VEHICLES, check_params, current_names, params_class
 from halfcar_mj.vehicles import layout
 
 __all__ = ["EVENTS", "KWARGS_DOC", "OBSERVATION_GROUPS", "EnvConfig", "make_config",
@@ -143,7 +143,7 @@ def _param_scale(p: Any, param_scale: Mapping[str, tuple[float, float]] | None
                  ) -> tuple[tuple[str, float, float], ...]:
     valid = [f.name for f in fields(type(p))]
     scale = []
-    for name, rng in dict(param_scale or {}).items():
+    for name, rng in current_names(type(p), dict(param_scale or {}), "param_scale").items():
         if name not in valid:
             raise ParameterError(
                 f"param_scale: unknown parameter {name!r}; expected one of {valid}")

@@ -8,9 +8,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import itertools
-import json
 import math
-import tomllib
 import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -20,38 +18,27 @@ from typing import Any
 
 import numpy as np
 
-from halfcar_mj import _checks
-from halfcar_mj.errors import ParameterError, ScenarioError
-from halfcar_mj.params import UNITS, params_class
+from halfcar_mj import _checks, _io, _sections
+from halfcar_mj._names import CONTROLLERS
+from halfcar_mj.errors import ScenarioError
+from halfcar_mj.params import params_class
+from halfcar_mj.sweep.axes import (
+    ALIASES,
+    MAX_RUNS,
+    check_name,
+    count,
+    fail,
+    grid_values,
+    integer,
+    mc_distribution,
+    number,
+)
+from halfcar_mj.sweep.axes import sweepable as sweepable
 
-#: Axle-pair aliases: one sweep entry sets both fields.
-ALIASES: dict[str, tuple[str, str]] = {
-    "unsprung_mass": ("front_unsprung_mass", "rear_unsprung_mass"),
-    "spring_stiffness": ("front_spring_stiffness", "rear_spring_stiffness"),
-    "damping": ("front_damping", "rear_damping"),
-    "tire_stiffness": ("front_tire_stiffness", "rear_tire_stiffness"),
-    "tire_damping": ("front_tire_damping", "rear_tire_damping"),
-}
-#: Most runs one sweep file may expand to (checked before anything is expanded).
-MAX_RUNS = 1_000_000
 #: Most physics steps of one run (duration / timestep): a run stores its trajectory.
 MAX_STEPS_PER_RUN = 1_000_000
-_ROAD_NAMES = ("road_class", "road_seed")
-_SWEEPABLE = (*UNITS, *ALIASES, "speed", *_ROAD_NAMES)  # the pitch car's
 
 
-def sweepable(vehicle: str = "pitch") -> tuple[str, ...]:
-    """Names a sweep of a vehicle may vary: its parameter fields, the front/rear aliases
-    (pitch and full cars), speed, road_class and road_seed.
-
-    Parameters
-    ----------
-    vehicle : str
-        The base scenario's vehicle.
-    """
-    fields = tuple(params_class(vehicle).UNITS)
-    aliases = tuple(a for a, (f, r) in ALIASES.items() if f in fields and r in fields)
-    return (*fields, *aliases, "speed", *_ROAD_NAMES)
 _TOP_KEYS = (
     "name", "description", "scenario", "controllers", "duration", "x0", "design",
     "batch_size", "grid", "monte_carlo", "road", "controller_options", "engine",
@@ -65,7 +52,6 @@ _ROAD_LIMITS = {"length": {"low": 0.0, "strict": True}, "ds": {"low": 0.0, "stri
                 "fade_in": {"low": 0.0}}
 _ROAD_MARGIN = 10.0  # m beyond the front axle's last position
 _ROAD_ROUND = 10.0  # m, the default road length is a multiple of this
-_CLASSES = "ABCDEFGH"
 #: Relative cost of one simulated second per controller (for batch sizing, estimates).
 COST = {"fuzzy": 3.0}
 STEP_SECONDS = 8.5e-6  # measured wall time of one 1 ms physics step, passive/LQR
@@ -195,87 +181,18 @@ def load_sweep(path) -> Sweep:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
         reason = getattr(exc, "strerror", None) or str(exc)
-        raise ScenarioError(f"{path}: cannot read sweep file ({reason}); shipped sweeps: "
-                            f"{', '.join(shipped) or 'none'}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+        raise ScenarioError(f"{path}: cannot read ({reason}); expected a sweep file or the name "
+                            f"of a shipped sweep ({', '.join(shipped) or 'none'})") from None
+    data = _checks.parse_toml(text, str(path), "a sweep file", error=ScenarioError)
     sw = parse_sweep(data, source=str(path), base_dir=path.parent)
     return dataclasses.replace(sw, text=text)
-
-
-# ------------------------------------------------------------------------------ checks
-
-
-def _number(src: str, key: str, value, unit: str = "", **kw) -> float:
-    return _checks.number(f"{src}: {key}", value, unit, error=ScenarioError, **kw)
-
-
-def _integer(src: str, key: str, value, low: int = 0) -> int:
-    return _checks.integer(f"{src}: {key}", value, low=low, error=ScenarioError)
-
-
-def _numbers(src: str, key: str, value) -> list[float]:
-    """A non-empty list of finite numbers."""
-    if isinstance(value, list) and not value:
-        raise ScenarioError(f"{src}: {key} must be a non-empty list of numbers, got []")
-    return [float(v) for v in _checks.vector(f"{src}: {key}", value, error=ScenarioError)]
-
-
-def _count(src: str, key: str, value) -> int:
-    """``points`` of a grid entry: an integer in 1 .. MAX_RUNS."""
-    return _checks.integer(f"{src}: {key}", value, low=1, high=MAX_RUNS, error=ScenarioError)
-
-
-def _seed_range(src: str, key: str, r) -> tuple[int, int]:
-    """``[lo, hi]`` of road seeds: integers with 0 <= lo < hi."""
-    if not (isinstance(r, list) and len(r) == 2):
-        raise ScenarioError(f"{src}: {key} must be two integers [lo, hi] with 0 <= lo < hi, "
-                            f"got {_checks.show(r)}")
-    lo = _integer(src, f"{key}[0]", r[0])
-    hi = _integer(src, f"{key}[1]", r[1], low=lo + 1)
-    return lo, hi
-
-
-def _classes(src: str, key: str, value) -> list[str]:
-    ok = isinstance(value, list) and value and all(
-        isinstance(v, str) and len(v) == 1 and v.upper() in _CLASSES for v in value)
-    if not ok:
-        raise ScenarioError(f'{src}: {key} must be a non-empty list of ISO 8608 classes '
-                            f'"A".."H", got {_checks.show(value)}')
-    return [v.upper() for v in value]
-
-
-def _seeds(src: str, key: str, value) -> list[int]:
-    if not (isinstance(value, list) and value):
-        raise ScenarioError(f"{src}: {key} must be a non-empty list of integers >= 0, got "
-                            f"{_checks.show(value)}")
-    return [_integer(src, f"{key}[{i}]", v) for i, v in enumerate(value)]
-
-
-def _fail(src: str, key: str, what: str, value) -> ScenarioError:
-    return ScenarioError(f"{src}: {key} must be {what}, got {_checks.show(value)}")
-
-
-def _check_keys(src: str, where: str, table: dict, valid) -> None:
-    bad = [k for k in table if k not in valid]
-    if bad:
-        raise ScenarioError(f"{src}: {where}unknown key {bad[0]!r}; expected one of "
-                            f"{sorted(valid)}")
-
-
-def _table(src: str, key: str, value) -> dict:
-    if not isinstance(value, dict):
-        raise _fail(src, key, "a table", value)
-    return value
 
 
 def _load_base(src: str, value, base_dir: Path | None):
     from halfcar_mj.scenario import load_scenario, shipped_scenarios
 
     if not isinstance(value, str) or not value:
-        raise _fail(src, "scenario", "a shipped scenario name or a TOML path", value)
+        raise fail(src, "scenario", "a shipped scenario name or a TOML path", value)
     if value not in shipped_scenarios() and base_dir is not None:
         candidate = base_dir / value
         if candidate.is_file():
@@ -286,110 +203,144 @@ def _load_base(src: str, value, base_dir: Path | None):
         raise ScenarioError(f"{src}: scenario: {exc}") from None
 
 
-def _grid_values(src: str, name: str, value) -> list[tuple[str, Any]]:
-    key = f"[grid] {name}"
-    if name == "road_class":
-        return [("abs", v) for v in _classes(src, key, value)]
-    if name == "road_seed":
-        if isinstance(value, dict):
-            _check_keys(src, f"{key}: ", value, ("range",))
-            lo, hi = _seed_range(src, f"{key} range", value.get("range"))
-            if hi - lo > MAX_RUNS:
-                raise _fail(src, f"{key} range", f"at most {MAX_RUNS} seeds wide", [lo, hi])
-            return [("abs", v) for v in range(lo, hi)]
-        if not isinstance(value, list):
-            raise _fail(src, key, "a non-empty list of integers >= 0 or {range = [lo, hi]}",
-                        value)
-        return [("abs", v) for v in _seeds(src, key, value)]
-    if isinstance(value, list):
-        return [("abs", v) for v in _numbers(src, key, value)]
-    if not isinstance(value, dict):
-        raise _fail(src, key, "a list of values or a table {relative = ...} / {range = ...}",
-                    value)
-    _check_keys(src, f"{key}: ", value, ("relative", "range", "points"))
-    if ("relative" in value) == ("range" in value):
-        raise ScenarioError(f"{src}: {key} needs exactly one of 'relative' or 'range'")
-    points = value.get("points")
-    if "range" in value:
-        r = value["range"]
-        if not (isinstance(r, list) and len(r) == 2):
-            raise _fail(src, f"{key} range", "two numbers [lo, hi]", r)
-        lo, hi = _numbers(src, f"{key} range", r)
-        n = _count(src, f"{key} points", points)
-        return [("abs", float(v)) for v in np.linspace(lo, hi, n)]
-    rel = value["relative"]
-    if isinstance(rel, list):
-        if points is not None:
-            raise ScenarioError(f"{src}: {key}: 'points' goes with a single relative number")
-        return [("rel", v) for v in _numbers(src, f"{key} relative", rel)]
-    r = _number(src, f"{key} relative", rel, low=0.0)
-    n = _count(src, f"{key} points", points)
-    return [("rel", float(v)) for v in np.linspace(-r, r, n)]
+
+# ------------------------------------------------------------------ one parser per table
 
 
-def _mc_distribution(src: str, name: str, value) -> dict:
-    key = f"[monte_carlo] {name}"
-    if not isinstance(value, dict):
-        raise _fail(src, key, "a table {relative = r} / {range = [lo, hi]} / {choice = [...]}",
-                    value)
-    _check_keys(src, f"{key}: ", value, ("relative", "range", "choice", "distribution"))
-    kinds = [k for k in ("relative", "range", "choice") if k in value]
-    if len(kinds) != 1:
-        raise ScenarioError(f"{src}: {key} needs exactly one of 'relative', 'range', 'choice'")
-    kind = kinds[0]
-    dist = value.get("distribution", "uniform")
-    if dist not in ("uniform", "normal"):
-        raise _fail(src, f"{key} distribution", '"uniform" or "normal"', dist)
-    if dist == "normal" and kind != "relative":
-        raise ScenarioError(f"{src}: {key}: distribution = \"normal\" goes with 'relative'")
-    v = value[kind]
-    if name == "road_class":
-        if kind != "choice":
-            raise _fail(src, key, '{choice = [...]} of ISO 8608 classes "A".."H"', value)
-        return {"kind": "choice", "values": _classes(src, f"{key} choice", v)}
-    if name == "road_seed":
-        if kind == "relative":
-            raise ScenarioError(f"{src}: {key}: road_seed takes 'range' or 'choice'")
-        if kind == "range":
-            return {"kind": "integers", "range": list(_seed_range(src, f"{key} range", v))}
-        return {"kind": "choice", "values": _seeds(src, f"{key} choice", v)}
-    if kind == "relative":
-        return {"kind": "relative", "relative": _number(src, f"{key} relative", v, low=0.0),
-                "distribution": dist}
-    if kind == "range":
-        if not (isinstance(v, list) and len(v) == 2):
-            raise _fail(src, f"{key} range", "two numbers [lo, hi] with lo <= hi", v)
-        lo, hi = _numbers(src, f"{key} range", v)
-        if lo > hi:
-            raise _fail(src, f"{key} range", "two numbers [lo, hi] with lo <= hi", v)
-        return {"kind": "range", "range": [lo, hi]}
-    return {"kind": "choice", "values": _numbers(src, f"{key} choice", v)}
+def _base(src: str, data: dict, base_dir: Path | None) -> Any:
+    """The base scenario (``scenario``), with the sweep's ``x0`` applied if given."""
+    sc = _load_base(src, data["scenario"], base_dir)
+    if "x0" in data:
+        n = len(sc.x0)
+        x0 = _checks.vector(f"{src}: x0", data["x0"], n,
+                            f"initial state of the {sc.vehicle_name} car", error=ScenarioError)
+        sc = dataclasses.replace(sc, x0=tuple(float(v) for v in x0))
+    return sc
 
 
-def _check_name(src: str, table: str, name: str, vehicle: str = "pitch") -> None:
-    names = sweepable(vehicle)
-    if name not in names:
-        fields = tuple(params_class(vehicle).UNITS)
-        aliases = [n for n in names if n in ALIASES]
-        raise ScenarioError(
-            f"{src}: [{table}] unknown key {name!r}; expected a {params_class(vehicle).__name__}"
-            f" field ({', '.join(fields)})"
-            + (f", an alias ({', '.join(aliases)})" if aliases else "")
-            + ", speed, road_class or road_seed"
-        )
+def _controller_names(src: str, value: Any) -> tuple[str, ...]:
+    """``controllers``: a non-empty list of distinct controller names."""
+    if not (isinstance(value, list) and value and all(isinstance(c, str) for c in value)):
+        raise fail(src, "controllers", "a non-empty list of controller names", value)
+    for c in value:
+        _checks.choice(f"{src}: controllers", c, CONTROLLERS, error=ScenarioError)
+    if len(set(value)) != len(value):
+        raise fail(src, "controllers", "a list without repeated names", value)
+    return tuple(value)
 
 
-def _string(src: str, key: str, value, empty: bool = True) -> str:
-    if not isinstance(value, str) or (not empty and not value):
-        raise _fail(src, key, "a string" if empty else "a non-empty string", value)
-    return value
+def _run_options(src: str, data: dict) -> dict[str, Any]:
+    """How every run is made: duration, design, batch_size, engine, linear_tolerance."""
+    kw: dict[str, Any] = {}
+    if "duration" in data:
+        kw["duration"] = number(src, "duration", data["duration"], "s", low=0.0, strict=True)
+    kw["design"] = _checks.choice(f"{src}: design", data.get("design", "nominal"),
+                                  ("nominal", "perturbed"), error=ScenarioError)
+    if "batch_size" in data:
+        kw["batch_size"] = count(src, "batch_size", data["batch_size"])
+    kw["engine"] = _checks.choice(f"{src}: engine", data.get("engine", "mujoco"),
+                                  ("mujoco", "linear", "auto"), error=ScenarioError)
+    if "linear_tolerance" in data:
+        tol = number(src, "linear_tolerance", data["linear_tolerance"], low=0.0, strict=True)
+        if tol >= 1.0 or kw["engine"] != "auto":
+            raise fail(src, "linear_tolerance",
+                        "a relative tolerance in (0, 1), with engine = \"auto\"",
+                        data["linear_tolerance"])
+        kw["linear_tolerance"] = tol
+    return kw
 
 
-def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None) -> Sweep:  # noqa: C901
+def _grid(src: str, value: Any, vehicle: str) -> dict[str, list]:
+    """The [grid] table: swept name to its values (cartesian product)."""
+    grid: dict[str, list] = {}
+    for gname, entry in _checks.table(f"{src}: [grid]", value, error=ScenarioError).items():
+        grid[check_name(src, "grid", gname, vehicle)] = grid_values(src, gname, entry)
+    return grid
+
+
+def _monte_carlo(src: str, value: Any, vehicle: str, grid: dict) -> dict[str, Any]:
+    """The [monte_carlo] table: ``samples``, ``seed`` and one distribution per name."""
+    table = _checks.table(f"{src}: [monte_carlo]", value, error=ScenarioError)
+    out: dict[str, Any] = {
+        "samples": integer(src, "[monte_carlo] samples", table.get("samples"), low=1),
+        "seed": integer(src, "[monte_carlo] seed", table.get("seed", 0)),
+    }
+    mc: dict[str, dict] = {}
+    for mname, entry in table.items():
+        if mname in ("samples", "seed"):
+            continue
+        name = check_name(src, "monte_carlo", mname, vehicle)
+        if name in grid:
+            raise ScenarioError(f"{src}: [monte_carlo] {mname} is also in [grid]; "
+                                f"sweep a name in one table only")
+        mc[name] = mc_distribution(src, mname, entry)
+    out["monte_carlo"] = mc
+    return out
+
+
+def _check_axes(src: str, names: list[str]) -> None:
+    """Refuse a field swept with its alias, and road seeds without road classes."""
+    for alias, members in ALIASES.items():
+        clash = [m for m in members if m in names]
+        if alias in names and clash:
+            raise ScenarioError(f"{src}: {clash[0]} and its alias {alias} are both swept; "
+                                f"use one of them")
+    if "road_seed" in names and "road_class" not in names:
+        raise ScenarioError(f"{src}: road_seed is swept but road_class is not; add road_class "
+                            f"to [grid] or [monte_carlo]")
+
+
+def _iso_road(src: str, value: Any, names: list[str]) -> dict[str, float]:
+    """The [road] table: options of the ISO 8608 roads (road_class must be swept)."""
+    table = _checks.table(f"{src}: [road]", value, error=ScenarioError)
+    _checks.keys(f"{src}: [road]", table, _ROAD_KEYS, error=ScenarioError)
+    road = {k: number(src, f"[road] {k}", v, "m" if k in _ROAD_LENGTHS else "cycles/m",
+                       **_ROAD_LIMITS.get(k, {}))
+            for k, v in table.items()}
+    if "road_class" not in names:
+        raise ScenarioError(f"{src}: [road] applies to ISO 8608 roads; sweep road_class "
+                            f"too (e.g. [grid] road_class = [\"C\"])")
+    return road
+
+
+def _controller_options(src: str, value: Any, controllers: tuple[str, ...],
+                        sc: Any) -> dict[str, dict]:
+    """The [controller_options.NAME] tables, checked merged over the scenario's options."""
+    opts: dict[str, dict] = {}
+    table = _checks.table(f"{src}: [controller_options]", value, error=ScenarioError)
+    _checks.keys(f"{src}: [controller_options]", table, controllers,
+                 what="key (one of the sweep's controllers)", error=ScenarioError)
+    for cname, o in table.items():
+        where = f"[controller_options.{cname}]"
+        _checks.table(f"{src}: {where}", o, error=ScenarioError)
+        merged = {**sc.controller_options.get(cname, {}), **o}
+        _sections.check_controller(src, where, cname, sc.vehicle, merged)
+        opts[cname] = dict(o)
+    return opts
+
+
+def _check_size(src: str, sw: Sweep) -> None:
+    """Refuse a run of too many steps, or a sweep of too many runs (before expanding)."""
+    timestep = float(sw.scenario.model.timestep)
+    steps = sw.run_duration / timestep
+    if steps > MAX_STEPS_PER_RUN:
+        raise ScenarioError(f"{src}: duration {sw.run_duration:g} s is {steps:.3g} steps of "
+                            f"{timestep:g} s per run; the limit is {MAX_STEPS_PER_RUN} steps")
+    if sw.n_runs > MAX_RUNS:
+        hours = sw.cpu_seconds() / 3600.0
+        raise ScenarioError(f"{src}: the sweep expands to {sw.n_runs} runs (about {hours:.3g} "
+                            f"CPU hours); the limit is {MAX_RUNS} runs per sweep file")
+
+
+def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None) -> Sweep:
     """Check a sweep mapping (a parsed TOML document) and build the :class:`Sweep`.
 
-    The number of runs is checked before anything is expanded: a sweep of more
-    than :data:`MAX_RUNS` runs is refused with its count and estimated CPU time.
+    One parser per table (the base scenario and ``x0``, ``controllers``, the
+    run options, ``[grid]``, ``[monte_carlo]``, ``[road]``,
+    ``[controller_options]``); the header and the controller checks are the
+    ones scenario files share (:mod:`halfcar_mj._sections`). The number of
+    runs is checked before anything is expanded: a sweep of more than
+    :data:`MAX_RUNS` runs is refused with its count and estimated CPU time.
 
     Parameters
     ----------
@@ -412,117 +363,38 @@ def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None
         Naming ``source`` and the offending key, for any unknown key or bad value.
     """
     from halfcar_mj import __version__
-    from halfcar_mj.controllers import CONTROLLERS, make
 
     src = source
     if not isinstance(data, dict):
         raise ScenarioError(f"{src}: a sweep must be a table, got {type(data).__name__}")
-    _check_keys(src, "", data, _TOP_KEYS)
+    _checks.keys(f"{src}:", data, _TOP_KEYS, error=ScenarioError)
     for req in ("scenario", "controllers"):
         if req not in data:
             raise ScenarioError(f"{src}: missing required key {req!r}")
     kw: dict[str, Any] = {"source": src}
-    kw["name"] = _string(src, "name", data.get("name", Path(src).stem), empty=False)
-    kw["description"] = _string(src, "description", data.get("description", ""))
-    sc = _load_base(src, data["scenario"], base_dir)
-    if "x0" in data:
-        x0 = _checks.vector(f"{src}: x0", data["x0"], 8, "Table 1 state", error=ScenarioError)
-        sc = dataclasses.replace(sc, x0=tuple(float(v) for v in x0))
-    kw["scenario"] = sc
-    ctrls = data["controllers"]
-    if not (isinstance(ctrls, list) and ctrls and all(isinstance(c, str) for c in ctrls)):
-        raise _fail(src, "controllers", "a non-empty list of controller names", ctrls)
-    for c in ctrls:
-        if c not in CONTROLLERS:
-            raise _fail(src, "controllers", f"names from {list(CONTROLLERS)}", c)
-    if len(set(ctrls)) != len(ctrls):
-        raise _fail(src, "controllers", "a list without repeated names", ctrls)
-    kw["controllers"] = tuple(ctrls)
-    if "duration" in data:
-        kw["duration"] = _number(src, "duration", data["duration"], "s", low=0.0, strict=True)
-    kw["design"] = _checks.choice(f"{src}: design", data.get("design", "nominal"),
-                                  ("nominal", "perturbed"), error=ScenarioError)
-    if "batch_size" in data:
-        kw["batch_size"] = _count(src, "batch_size", data["batch_size"])
-
-    grid: dict[str, list] = {}
-    if "grid" in data:
-        for gname, value in _table(src, "[grid]", data["grid"]).items():
-            _check_name(src, "grid", gname, sc.vehicle_name)
-            grid[gname] = _grid_values(src, gname, value)
-    mc: dict[str, dict] = {}
+    kw["name"], kw["description"] = _sections.header(src, data, empty=False)
+    sc = kw["scenario"] = _base(src, data, base_dir)
+    kw["controllers"] = _controller_names(src, data["controllers"])
+    kw.update(_run_options(src, data))
+    kw["grid"] = _grid(src, data.get("grid", {}), sc.vehicle_name)
     if "monte_carlo" in data:
-        table = _table(src, "[monte_carlo]", data["monte_carlo"])
-        kw["samples"] = _integer(src, "[monte_carlo] samples", table.get("samples"), low=1)
-        kw["seed"] = _integer(src, "[monte_carlo] seed", table.get("seed", 0))
-        for mname, value in table.items():
-            if mname in ("samples", "seed"):
-                continue
-            _check_name(src, "monte_carlo", mname, sc.vehicle_name)
-            if mname in grid:
-                raise ScenarioError(f"{src}: [monte_carlo] {mname} is also in [grid]; "
-                                    f"sweep a name in one table only")
-            mc[mname] = _mc_distribution(src, mname, value)
-    names = list(grid) + list(mc)
-    for alias, members in ALIASES.items():
-        clash = [m for m in members if m in names]
-        if alias in names and clash:
-            raise ScenarioError(f"{src}: {clash[0]} and its alias {alias} are both swept; "
-                                f"use one of them")
-    if "road_seed" in names and "road_class" not in names:
-        raise ScenarioError(f"{src}: road_seed is swept but road_class is not; add road_class "
-                            f"to [grid] or [monte_carlo]")
-    kw["grid"], kw["monte_carlo"] = grid, mc
-
+        kw.update(_monte_carlo(src, data["monte_carlo"], sc.vehicle_name, kw["grid"]))
+    names = list(kw["grid"]) + list(kw.get("monte_carlo", {}))
+    _check_axes(src, names)
     if "road" in data:
-        table = _table(src, "[road]", data["road"])
-        _check_keys(src, "[road] ", table, _ROAD_KEYS)
-        road = {k: _number(src, f"[road] {k}", v, "m" if k in _ROAD_LENGTHS else "cycles/m",
-                           **_ROAD_LIMITS.get(k, {}))
-                for k, v in table.items()}
-        if "road_class" not in names:
-            raise ScenarioError(f"{src}: [road] applies to ISO 8608 roads; sweep road_class "
-                                f"too (e.g. [grid] road_class = [\"C\"])")
-        kw["road"] = road
-
-    opts: dict[str, dict] = {}
-    if "controller_options" in data:
-        for cname, o in _table(src, "[controller_options]", data["controller_options"]).items():
-            if cname not in kw["controllers"]:
-                raise ScenarioError(f"{src}: [controller_options] unknown key {cname!r}; "
-                                    f"expected one of the controllers {list(kw['controllers'])}")
-            _table(src, f"[controller_options.{cname}]", o)
-            merged = {**sc.controller_options.get(cname, {}), **o}
-            try:
-                make(cname, sc.vehicle, **merged)
-            except (ParameterError, TypeError, ValueError) as exc:
-                first = str(exc).strip().splitlines()[0] if str(exc).strip() else repr(exc)
-                raise ScenarioError(f"{src}: [controller_options.{cname}] {first}") from None
-            opts[cname] = dict(o)
-    kw["controller_options"] = opts
-    kw["engine"] = _checks.choice(f"{src}: engine", data.get("engine", "mujoco"),
-                                  ("mujoco", "linear", "auto"), error=ScenarioError)
-    if "linear_tolerance" in data:
-        kw["linear_tolerance"] = _number(src, "linear_tolerance", data["linear_tolerance"],
-                                         low=0.0, strict=True)
-        if kw["linear_tolerance"] >= 1.0 or kw["engine"] != "auto":
-            raise _fail(src, "linear_tolerance",
-                        "a relative tolerance in (0, 1), with engine = \"auto\"",
-                        data["linear_tolerance"])
+        kw["road"] = _iso_road(src, data["road"], names)
+    kw["controller_options"] = _controller_options(
+        src, data.get("controller_options", {}), kw["controllers"], sc)
     defining = {k: v for k, v in data.items() if k not in _EXECUTION_KEYS}
-    kw["definition"] = canonical({"sweep": defining, "scenario": scenario_dict(sc),
+    for table in ("grid", "monte_carlo"):
+        if table in defining:
+            defining[table] = stored_names(defining[table], sc.vehicle_name)
+    kw["definition"] = canonical({"sweep": defining,
+                                  "scenario": _stored_scenario(scenario_dict(sc)),
                                   "version": __version__})
     kw["text"] = kw["definition"]
     sw = Sweep(**kw)
-    steps = sw.run_duration / float(sc.model.timestep)
-    if steps > MAX_STEPS_PER_RUN:
-        raise ScenarioError(f"{src}: duration {sw.run_duration:g} s is {steps:.3g} steps of "
-                            f"{sc.model.timestep:g} s per run; the limit is "
-                            f"{MAX_STEPS_PER_RUN} steps")
-    if sw.n_runs > MAX_RUNS:
-        hours = sw.cpu_seconds() / 3600.0
-        raise ScenarioError(f"{src}: the sweep expands to {sw.n_runs} runs (about {hours:.3g} "
-                            f"CPU hours); the limit is {MAX_RUNS} runs per sweep file")
+    _check_size(src, sw)
     return sw
 
 
@@ -537,8 +409,7 @@ def canonical(obj) -> str:
     obj : Any
         A JSON-able value (TOML dates and times are written as their ISO text).
     """
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False,
-                      default=str)
+    return _io.json_text(obj, canonical=True)
 
 
 def run_key(spec: dict) -> str:
@@ -560,6 +431,10 @@ def run_key(spec: dict) -> str:
 
     defining = {k: spec[k] for k in ("scenario", "params", "design_params", "controller",
                                      "controller_options", "speed", "road", "duration")}
+    defining["scenario"] = _stored_scenario(defining["scenario"])
+    vehicle = defining["scenario"].get("vehicle", {}).get("type", "pitch")
+    for part in ("params", "design_params"):
+        defining[part] = stored_names(defining[part], vehicle)
     defining["version"] = spec.get("version", __version__)
     engine = spec.get("engine", "mujoco")
     if engine != "mujoco":  # mujoco runs keep the keys they had before engines existed
@@ -567,6 +442,35 @@ def run_key(spec: dict) -> str:
         if engine == "auto":
             defining["linear_tolerance"] = spec.get("linear_tolerance", 1e-9)
     return hashlib.sha256(canonical(defining).encode()).hexdigest()
+
+
+def stored_names(fields: dict, vehicle: str) -> dict:
+    """``fields`` with the field names that stored keys were hashed with (``body_mass``).
+
+    The pitch, roll and full cars' ``sprung_mass`` was ``body_mass`` when the
+    stored run keys and sweep definitions were first hashed; hashing the old name
+    keeps every results file resumable. Only the hash input is translated.
+
+    Parameters
+    ----------
+    fields : dict
+        Field names (or swept names) to values.
+    vehicle : str
+        The vehicle the names belong to.
+    """
+    old = {new: o for o, new in params_class(vehicle).RENAMED.items()}
+    if not any(k in old for k in fields):
+        return fields
+    return {old.get(k, k): v for k, v in fields.items()}
+
+
+def _stored_scenario(scenario: dict) -> dict:
+    """A scenario dict with its ``vehicle`` table in the stored names (:func:`stored_names`)."""
+    table = scenario.get("vehicle")
+    if not isinstance(table, dict):
+        return scenario
+    vehicle = table.get("type", "pitch")
+    return {**scenario, "vehicle": stored_names(table, vehicle)}
 
 
 def _members(name: str) -> tuple[str, ...]:
@@ -594,12 +498,15 @@ def _cases(sw: Sweep) -> Iterator[dict[str, tuple[str, Any]]]:
     grid_names = list(sw.grid)
     points = itertools.product(*(sw.grid[n] for n in grid_names)) if grid_names else [()]
     draws = range(sw.samples) if sw.samples else [None]
+    # Each draw is seeded by its name as first written (body_mass), so draws never change.
+    seeded = stored_names({n: n for n in sw.monte_carlo}, sw.scenario.vehicle_name)
+    seed_name = {new: old for old, new in seeded.items()}
     for point in points:
         for i in draws:
             case = dict(zip(grid_names, point))
             if i is not None:
                 for name in sorted(sw.monte_carlo):
-                    case[name] = _mc_draw(sw.monte_carlo[name], sw.seed, i, name)
+                    case[name] = _mc_draw(sw.monte_carlo[name], sw.seed, i, seed_name[name])
             yield case
 
 
@@ -703,6 +610,8 @@ def iter_specs(sw: Sweep) -> Iterator[dict]:
         if road_class is None:
             road = dict(sc.road_spec)
         else:
+            if road_length is None:  # pragma: no cover (_road_extent sets it for ISO roads)
+                raise RuntimeError(f"{sw.source}: no ISO 8608 road length was worked out")
             road = {"kind": "iso8608", "road_class": road_class, "seed": road_seed,
                     "length": float(road_length), "start": road_start}
             road.update({k: v for k, v in sw.road.items() if k not in ("length", "start")})

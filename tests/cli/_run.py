@@ -27,7 +27,7 @@ scenario = "seed"
 controllers = ["passive", "lqr"]
 duration = 0.3
 [grid]
-body_mass = { relative = [-0.1, 0.0, 0.1] }
+sprung_mass = { relative = [-0.1, 0.0, 0.1] }
 """
 #: A sweep of 6 runs of 2 s (three controllers, two Monte-Carlo samples).
 SMALL_SWEEP = """
@@ -40,7 +40,7 @@ speed = [15.0]
 [monte_carlo]
 samples = 2
 seed = 7
-body_mass = { relative = 0.2 }
+sprung_mass = { relative = 0.2 }
 road_seed = { range = [0, 100] }
 """
 

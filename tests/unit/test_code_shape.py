@@ -46,10 +46,7 @@ MANY_PARAMETERS: dict[str, str] = {
 }
 
 #: Work in progress: functions that still break a limit (the list may only shrink).
-PENDING: set[str] = {
-    "scenario.py:parse_scenario",  # line 465: 85 lines of code (limit 80)
-    "sweep/spec.py:parse_sweep",  # line 388: 109 lines of code (limit 80)
-}
+PENDING: set[str] = set()  # every entry fixed
 
 
 def _code_lines(node: ast.FunctionDef | ast.AsyncFunctionDef, source: list[str]) -> int:
