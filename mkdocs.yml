@@ -86,6 +86,7 @@ nav:
       - Skyhook, groundhook, semi-active: controllers/skyhook.md
       - H∞: controllers/hinf.md
       - MPC: controllers/mpc.md
+      - Learned policy: controllers/learned.md
   - Roads and metrics: roads-metrics.md
   - The seed paper: seed-paper.md
   - Validation: validation.md

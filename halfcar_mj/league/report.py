@@ -177,6 +177,7 @@ def markdown(res: dict) -> str:
                      "yes" if t["feasible"] else "no"])
     lines += table(["controller", "tuned values", "found at evaluation", "train a_wk",
                     "train feasible"], rows)
+    lines += _learned_lines(res)
     lines += ["", "## Events (test set, single runs)", ""]
     ev_rows = []
     for r in res["ranking"]:
@@ -192,6 +193,26 @@ def markdown(res: dict) -> str:
               f"({runs['failed']} failed), workers: {runs['workers']}. Files: pareto.png, "
               f"tuning.png, tuning.csv, league.json.", ""]
     return "\n".join(lines)
+
+
+def _learned_lines(res: dict) -> list[str]:
+    """The learned policy's training budget, from its file (it is not tuned here)."""
+    if "learned" not in res["tuned"]:
+        return []
+    from halfcar_mj.controllers.learned import LearnedPolicy
+    from halfcar_mj.params import default_params
+
+    pol = LearnedPolicy(default_params(res["vehicle"]))
+    m = pol.metadata
+    return ["", "## The learned policy", "",
+            f"`learned` is the shipped policy `{pol.policy}`: {m['algorithm']} "
+            f"(stable-baselines3 {m.get('stable_baselines3', '?')}), seed {m['seed']}, "
+            f"{m['timesteps']} environment steps, {num(m['train_seconds'])} s of training "
+            f"on {m.get('torch_threads', 1)} thread (`scripts/train --export`). It observes "
+            f"the vehicle's state ({', '.join(m['observation'])}; no road preview), acts every "
+            f"{num(m['control_dt'])} s, and was trained on ISO 8608 classes "
+            f"{', '.join(m['road_classes'])} at {m['speed_range'][0]:g}-"
+            f"{m['speed_range'][1]:g} m/s; the league does not tune it."]
 
 
 def write(res: dict, out) -> list[Path]:

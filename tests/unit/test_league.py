@@ -88,11 +88,26 @@ def test_start_point_is_the_controller_default():
     assert np.allclose(lqr.K, make("lqr", None).K, rtol=1e-12)
 
 
+def test_default_controllers_are_those_that_support_the_vehicle(monkeypatch):
+    from halfcar_mj.controllers.learned import LearnedPolicy
+    from halfcar_mj.league import LeagueOptions
+
+    monkeypatch.setitem(space.VEHICLES, "learned", ("quarter",))
+    monkeypatch.setattr(LearnedPolicy, "vehicles", ("quarter",))
+    assert "learned" in LeagueOptions(vehicle="quarter").controllers
+    pitch = LeagueOptions(vehicle="pitch").controllers
+    assert "learned" not in pitch and set(pitch) == set(space.LEAGUE_CONTROLLERS) - {"learned"}
+    with pytest.raises(ParameterError, match="learned supports only the quarter car"):
+        LeagueOptions(vehicle="pitch", controllers=("lqr", "learned"))
+
+
 def test_supported_vehicles_are_refused_clearly(monkeypatch):
     from halfcar_mj.controllers.mpc import MPC
     from halfcar_mj.params import VEHICLES
 
-    for name in space.SPACES:  # every controller runs on every vehicle today
+    for name in space.SPACES:  # every designed controller runs on every vehicle today
+        if name == "learned":  # where a policy is shipped (its own tests)
+            continue
         assert space.VEHICLES[name] == VEHICLES
         for vehicle in VEHICLES:
             space.check_supported(name, vehicle)
@@ -217,7 +232,6 @@ def test_measures_take_the_worst_corner():
 @pytest.mark.parametrize("kw, needle", [
     ({"vehicle": "bus"}, "--vehicle must be one of"),
     ({"controllers": ("lqr", "pid")}, "unknown controller 'pid'"),
-    ({"controllers": ()}, "at least one controller"),
     ({"controllers": ("lqr", "lqr")}, "twice"),
     ({"train": "nope"}, "--train must be one of"),
     ({"budget": 0}, "--budget must be an integer >= 1"),
