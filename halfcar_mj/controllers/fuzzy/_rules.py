@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
 
 #: Default number of points of the discretised input universe on [-1, 1].
@@ -65,23 +66,12 @@ def _symmetric_linspace(n: int) -> np.ndarray:
 
 
 def _show(value: Any) -> str:
-    # One-line, bounded representation of an offending value for error messages.
-    if isinstance(value, np.ndarray):
-        text = np.array2string(value, separator=", ", threshold=12, max_line_width=10**6)
-    else:
-        text = repr(value)
-    text = " ".join(text.split())
-    return text if len(text) <= 120 else text[:117] + "..."
-
-
-def _is_real(value: Any) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
-        value, (bool, np.bool_)
-    )
+    # The shared message form (halfcar_mj._checks.show), cut at 120 characters.
+    return _checks.show(value, width=120)
 
 
 def _positive(name: str, value: Any, unit: str = "") -> float:
-    if not _is_real(value) or not math.isfinite(float(value)) or float(value) <= 0.0:
+    if not _checks.is_number(value) or not math.isfinite(float(value)) or float(value) <= 0.0:
         unit_text = f" (in {unit})" if unit else ""
         raise ParameterError(f"{name} must be a finite number > 0{unit_text}, got {_show(value)}")
     return float(value)
@@ -124,7 +114,7 @@ def _sigmas(name: str, value: Any, centers: np.ndarray) -> np.ndarray:
         spacing = (centers[-1] - centers[0]) / (n - 1)
         return np.full(n, crossing_sigma(spacing))
     expected = f"{name} must be a finite number >= {_MIN_SIGMA:g} or a sequence of {n} of them"
-    if _is_real(value):
+    if _checks.is_number(value):
         arr = np.full(n, float(value))
     else:
         try:
