@@ -38,6 +38,7 @@ def figure(rows: int = 1, cols: int = 1, height: float = 3.6, width: float = WID
     (Figure, numpy.ndarray of Axes)
         The axes flattened in row order.
     """
+    # lazy: matplotlib is heavy and only the figures need it
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(width, height))

@@ -21,7 +21,13 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+import re
+import subprocess
+import sys
+import warnings
 from typing import Any
+
+from halfcar_mj.errors import RenderError
 
 #: Backend chosen at import (None when the user set MUJOCO_GL or none loads).
 CHOSEN: str | None = None
@@ -120,8 +126,6 @@ def probe(backend: str, timeout: float = 60.0) -> bool:
     timeout : float
         Seconds before the probe counts as failed.
     """
-    import subprocess
-    import sys
 
     env = {**os.environ, "MUJOCO_GL": backend}
     if backend in ("egl", "osmesa"):
@@ -138,7 +142,6 @@ def probe(backend: str, timeout: float = 60.0) -> bool:
 
 def _detail(caught: list, exc: BaseException | None) -> str:
     """The first line the backend gave: a GLFW warning's text, else the exception's."""
-    import re
 
     for w in caught:
         text = str(w.message)
@@ -177,7 +180,6 @@ def failure_message(detail: str = "") -> str:
 @contextlib.contextmanager
 def _captured():
     """Collect the backend's Python warnings (GLFW's) instead of printing them."""
-    import warnings
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -200,13 +202,12 @@ def gl_context(width: int, height: int):
     GLContext
         MuJoCo's context object (``make_current()``, ``free()``).
     """
-    from halfcar_mj.errors import RenderError
-
     problem = _problem()
     if problem:
         raise RenderError(problem)
     with _captured() as caught:
         try:
+            # lazy: MuJoCo's GL context only after MUJOCO_GL is set (this module's job)
             from mujoco.rendering.classic import gl_context as glc
         except Exception as exc:
             raise RenderError(failure_message(_detail(caught, exc))) from None
@@ -246,9 +247,8 @@ def mjr_context(model, font_scale: int):
     font_scale : int
         MuJoCo font scale (%).
     """
+    # lazy: MuJoCo is imported only after MUJOCO_GL is set (this module's job)
     import mujoco
-
-    from halfcar_mj.errors import RenderError
 
     with _captured() as caught:
         try:

@@ -78,7 +78,7 @@ from typing import Any
 
 import numpy as np
 
-from halfcar_mj import _checks, _sections, cost
+from halfcar_mj import _checks, _sections, cost, road
 from halfcar_mj._names import CONTROLLERS, did_you_mean
 from halfcar_mj.errors import ParameterError, ScenarioError
 from halfcar_mj.model import GEOMETRIES, ModelOptions
@@ -174,7 +174,6 @@ class Scenario:
 
     def road(self):
         """Build the road profile (:class:`halfcar_mj.road.RoadProfile`)."""
-        from halfcar_mj import road
 
         spec = dict(self.road_spec)
         kind = spec.pop("kind")
@@ -746,7 +745,6 @@ def with_vehicle(scenario, vehicle: str) -> Scenario:
     if not any(data["x0"]):
         data.pop("x0")
     else:
-        from halfcar_mj.params import params_class
 
         data["x0"], note = map_initial_state(sc.x0, sc.vehicle, params_class(vehicle)())
         notes.append(note)

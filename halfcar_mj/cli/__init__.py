@@ -32,6 +32,7 @@ class _Version(argparse.Action):
         super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
 
     def __call__(self, parser, namespace, values, option_string=None):
+        # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
         import halfcar_mj
 
         print(f"halfcar {halfcar_mj.__version__}")
@@ -80,6 +81,7 @@ def main(argv: list[str] | None = None) -> int:
 
     argv = default_action(argv)
     args = build_parser().parse_args(argv)
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj._progress import quiet_scope
 
     try:

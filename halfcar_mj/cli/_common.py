@@ -265,8 +265,10 @@ def with_timestep(scenario, timestep: float | None, vehicle: str | None = None):
     vehicle : str or None
         ``--vehicle``: the scenario on that vehicle's defaults.
     """
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     import dataclasses
 
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj.scenario import load_scenario, with_vehicle
 
     if vehicle:

@@ -54,6 +54,7 @@ def _vehicle(args: argparse.Namespace) -> str | None:
         return args.vehicle
     if getattr(args, "scenario", None) is None:
         return None
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj.scenario import load_scenario
 
     return load_scenario(args.scenario).vehicle_name
@@ -74,9 +75,11 @@ def video_options(args: argparse.Namespace) -> VideoOptions:
     if args.camera is not None:
         vehicle = _vehicle(args)
         if vehicle is not None:
+            # lazy: imported when a command runs (`halfcar --help` loads no numpy)
             from halfcar_mj.render.display import check_camera
 
             check_camera(args.camera, vehicle)
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj.render.options import VideoOptions
 
     fields = dict(width=args.width, height=args.height, fps=args.fps, seconds=args.seconds,

@@ -20,6 +20,7 @@ def _flags(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Compute the responses of the flags ``args``; print the table, write bode.png/json/md."""
     out = check_folder("--out", args.out)
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj import frequency
     from halfcar_mj.params import VehicleParams
 

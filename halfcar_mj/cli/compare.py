@@ -30,6 +30,7 @@ def _flags(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the comparison the flags ``args`` ask for; print J and the claims, write the report."""
     out = check_folder("--out", args.out)
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj.cli._common import with_timestep
     from halfcar_mj.compare import compare
 

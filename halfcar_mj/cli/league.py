@@ -38,8 +38,10 @@ def run(args: argparse.Namespace) -> int:
 
     ``args`` holds the parsed flags.
     """
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from pathlib import Path
 
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj._progress import shown
     from halfcar_mj.league import LeagueOptions, report, run_league
 

@@ -14,9 +14,11 @@ def _flags(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Design, run and tabulate into the folder ``args.out``; print the table."""
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj.cli._output import check_folder
 
     out = check_folder("--out", args.out)
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj._progress import status
     from halfcar_mj.compare import mathworks
 

@@ -27,6 +27,7 @@ def run(args: argparse.Namespace) -> int:
 
     ``args`` holds the parsed flags.
     """
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj import render
     from halfcar_mj.cli._common import with_timestep
     from halfcar_mj.errors import ParameterError

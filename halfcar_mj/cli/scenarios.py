@@ -13,6 +13,7 @@ def _flags(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print each shipped scenario with its description (``args``: no flags are read)."""
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj.scenario import load_scenario, shipped_scenarios
 
     for name in shipped_scenarios():

@@ -70,6 +70,7 @@ def run(args) -> int:
     args : argparse.Namespace
         ``sweep_file``, ``out``, ``workers``, ``scheduler``, ``add``, ``quiet``.
     """
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj.sweep import cap_workers, load_sweep, run_sweep
 
     sw = load_sweep(args.sweep_file)
@@ -105,6 +106,7 @@ def run_report(args) -> int:
     args : argparse.Namespace
         ``db``, ``out``, ``csv``.
     """
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj.sweep import report
 
     res = report(args.db, args.out, args.csv)

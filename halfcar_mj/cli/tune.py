@@ -26,6 +26,7 @@ def run(args: argparse.Namespace) -> int:
     """
     if args.out:
         check_file("--out", args.out)
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj.cli._common import with_timestep
     from halfcar_mj.tune import describe, tune_fuzzy
 

@@ -34,6 +34,7 @@ def run(args: argparse.Namespace) -> int:
     """
     if args.json:
         check_file("--json", args.json)
+    # lazy: a command imports its library only when it runs (`halfcar --help` loads no numpy)
     from halfcar_mj import validate as checks
     from halfcar_mj._progress import status
     from halfcar_mj.params import params_class

@@ -69,6 +69,7 @@ __all__ = [
 
 
 def _set_ffmpeg() -> None:
+    # lazy: mediapy and imageio-ffmpeg only for video files
     import imageio_ffmpeg
     import mediapy
 

@@ -45,6 +45,7 @@ def force_name(corner: str) -> str:
 
 
 def _quantities(results) -> list[tuple[str, list]]:
+    # lazy: render.display (MuJoCo's scene) only when a chart is drawn
     from halfcar_mj.render.display import result_layout
 
     rows = [("bounce z_c (mm)", [r.z_c * 1e3 for r in results])]
@@ -77,6 +78,7 @@ class StripChart:
     """
 
     def __init__(self, results, size: tuple[int, int], span: float, vertical: bool) -> None:
+        # lazy: matplotlib is heavy and only the figures need it
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 

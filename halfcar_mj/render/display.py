@@ -673,6 +673,7 @@ class DisplayScene:
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = high
         flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = False
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = high
+        # lazy: the GL backend is chosen (and probed) only when a scene is first drawn
         from halfcar_mj import _gl
 
         self.context = _gl.mjr_context(m, font_scale)

@@ -35,6 +35,7 @@ MAX_EXAGGERATE = 100.0
 @functools.cache
 def frame_limit() -> tuple[int, int]:
     """Largest frame (width, height) in pixels: the scene's offscreen buffer."""
+    # lazy: halfcar_mj.model imports MuJoCo; the options are checked without it
     from halfcar_mj.model import build_spec
 
     spec = build_spec()

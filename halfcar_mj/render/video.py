@@ -35,6 +35,7 @@ SUFFIX = {"mp4": ".mp4", "gif": ".gif", "webp": ".webp"}
 
 def ffmpeg_exe() -> str:
     """Path of the ffmpeg that imageio-ffmpeg ships (it has libx264 and libwebp)."""
+    # lazy: mediapy and imageio-ffmpeg only for video files
     import imageio_ffmpeg
 
     return imageio_ffmpeg.get_ffmpeg_exe()
@@ -47,6 +48,7 @@ def check_results(results) -> list:
     ----------
     results : SimResult or list of SimResult
     """
+    # lazy: halfcar_mj.simulate (and MuJoCo) only when a video is planned
     from halfcar_mj.simulate import SimResult
 
     if isinstance(results, SimResult):
@@ -377,6 +379,7 @@ def write_png(image: np.ndarray, path) -> Path:
     -------
     Path
     """
+    # lazy: Pillow only for the poster image
     from PIL import Image
 
     out = check_png(path)

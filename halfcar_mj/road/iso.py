@@ -87,6 +87,7 @@ def iso8608_coherence(n: Any, track_width: float) -> np.ndarray:
         Magnitude-squared coherence ``gamma2(n)`` in [0, 1] (dimensionless),
         same shape as ``n``.
     """
+    # lazy: scipy.special only for the coherence function
     from scipy.special import k1
 
     b = _checks.number("track_width", track_width, "m", low=0.0, strict=True)

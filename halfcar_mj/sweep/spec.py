@@ -18,10 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from halfcar_mj import _checks, _io, _sections
+from halfcar_mj import __version__, _checks, _io, _sections
 from halfcar_mj._names import CONTROLLERS
 from halfcar_mj.errors import ScenarioError
 from halfcar_mj.params import params_class
+from halfcar_mj.road import DEFAULT_DS, DEFAULT_LENGTH, MAX_SAMPLES
+from halfcar_mj.scenario import load_scenario, shipped_scenarios
 from halfcar_mj.sweep.axes import (
     ALIASES,
     MAX_RUNS,
@@ -189,7 +191,6 @@ def load_sweep(path) -> Sweep:
 
 
 def _load_base(src: str, value, base_dir: Path | None):
-    from halfcar_mj.scenario import load_scenario, shipped_scenarios
 
     if not isinstance(value, str) or not value:
         raise fail(src, "scenario", "a shipped scenario name or a TOML path", value)
@@ -362,7 +363,6 @@ def parse_sweep(data: dict, source: str = "<dict>", base_dir: Path | None = None
     ScenarioError
         Naming ``source`` and the offending key, for any unknown key or bad value.
     """
-    from halfcar_mj import __version__
 
     src = source
     if not isinstance(data, dict):
@@ -427,7 +427,6 @@ def run_key(spec: dict) -> str:
     spec : dict
         A run spec (see :func:`expand`).
     """
-    from halfcar_mj import __version__
 
     defining = {k: spec[k] for k in ("scenario", "params", "design_params", "controller",
                                      "controller_options", "speed", "road", "duration")}
@@ -560,7 +559,6 @@ def _road_extent(sw: Sweep) -> tuple[float | None, float | None]:
 
     Refuses (before any road is built) roads of more than ``road.MAX_SAMPLES`` samples.
     """
-    from halfcar_mj.road import DEFAULT_DS, DEFAULT_LENGTH, MAX_SAMPLES
 
     length, start = sw.road.get("length"), sw.road.get("start")
     if "road_class" not in sw.grid and "road_class" not in sw.monte_carlo:
@@ -598,7 +596,6 @@ def iter_specs(sw: Sweep) -> Iterator[dict]:
     sw : Sweep
         The parsed sweep to expand.
     """
-    from halfcar_mj import __version__
 
     sc = sw.scenario
     nominal = sc.vehicle.to_dict()
