@@ -68,6 +68,7 @@ nav:
       - Python API tour: guide/python-api.md
       - Scenarios: guide/scenarios.md
       - Engines: guide/engines.md
+      - Nonlinear suspension: guide/suspension.md
       - Many cars, sweeps and the league: guide/sweeps.md
       - Video: guide/video.md
       - Reinforcement learning: guide/rl.md

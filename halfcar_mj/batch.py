@@ -101,7 +101,8 @@ def _build(index: int, a: RunArgs, every: int, used: set) -> _Car:
         if id(ctrl) in used:
             ctrl = copy.deepcopy(ctrl)
         used.add(id(ctrl))
-        car = Vehicle(cache.physics_model(a.plant, a.road, a.opts), a.plant)
+        car = Vehicle(cache.physics_model(a.plant, a.road, a.opts), a.plant,
+                      suspension=a.opts.suspension)
         p = plan(car, ctrl, a.drive(every), a.road, options=a.opts)
         return _Car(index, a, every, p)
     except HalfcarError as exc:
@@ -304,10 +305,14 @@ def _on_mujoco(resolved: list, ids: Sequence[int], nthread: int,
                     for i in members[start : start + batch_size]]
             by_shape: dict[tuple, list[_Car]] = {}  # e.g. an anti-roll bar or not
             for c in cars:  # one Batch per model structure (one thread: no Batch)
-                shape = () if nthread == 1 else kernel.model_shape(c.plan.car.model)
+                # mujoco.batch steps whole steps (no mj_step1/mj_step2 split): cars with
+                # nonlinear suspension elements run one by one, in run_one's loop.
+                one_by_one = nthread == 1 or c.plan.car.elements is not None
+                shape = () if one_by_one else kernel.model_shape(c.plan.car.model)
                 by_shape.setdefault(shape, []).append(c)
-            for chunk in by_shape.values():
-                for c, res in zip(chunk, _run_chunk(chunk, nthread)):
+            for shape, chunk in by_shape.items():
+                threads = 1 if shape == () else nthread
+                for c, res in zip(chunk, _run_chunk(chunk, threads)):
                     results[c.index] = res
     return results
 

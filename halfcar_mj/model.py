@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -27,6 +28,7 @@ from halfcar_mj import _checks
 from halfcar_mj.analytic import equilibrium_map
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import GRAVITY, params_or_default
+from halfcar_mj.suspension import Suspension, element_force, per_corner
 from halfcar_mj.vehicles import Layout, layout
 
 #: Height of the CG above the road at static equilibrium (m, visual choice).
@@ -91,6 +93,13 @@ class ModelOptions:
         car's mass matrix still depends on its roll angle). Same element
         names, sensors and actuator meaning; the ``*_travel`` sensors then
         read the deflection from equilibrium (m) instead of the tendon length.
+    suspension : Suspension, tuple of Suspension, or None
+        Nonlinear suspension elements (:mod:`halfcar_mj.suspension`): damper and
+        spring curves, bump and rebound stops; one for every corner, or one per
+        corner in the vehicle's corner order. None (default): the linear
+        suspension. The engine applies them exactly (between ``mj_step1`` and
+        ``mj_step2``); controllers are still designed on the linear model, and
+        the linear engine refuses them.
     """
 
     u_max: float | tuple[float, ...] = 3000.0
@@ -99,6 +108,7 @@ class ModelOptions:
     timestep: float = 0.001
     integrator: str = "Euler"
     geometry: str = "spatial"
+    suspension: Any = None
 
     def __post_init__(self) -> None:
         u = _checks.vector("u_max", self.u_max, None, "N", low=0.0, strict=True, broadcast=True)
@@ -112,6 +122,22 @@ class ModelOptions:
         object.__setattr__(self, "timestep", float(self.timestep))
         _checks.choice("integrator", self.integrator, tuple(_INTEGRATORS))
         _checks.choice("geometry", self.geometry, GEOMETRIES)
+        if self.suspension is not None:
+            if not isinstance(self.suspension, Suspension):
+                object.__setattr__(self, "suspension", tuple(self.suspension))
+            per_corner(self.suspension, 1 if isinstance(self.suspension, Suspension)
+                       else len(self.suspension))  # the entries' types
+            if self.integrator == "RK4" and not self.linear_suspension:
+                raise ParameterError("suspension elements need a one-stage integrator "
+                                     "(Euler, implicitfast or implicit: mj_step1/mj_step2), "
+                                     "got integrator 'RK4'")
+
+    @property
+    def linear_suspension(self) -> bool:
+        """True when no nonlinear suspension element is set."""
+        s = self.suspension
+        items = [] if s is None else [s] if isinstance(s, Suspension) else list(s)
+        return all(x.linear for x in items)
 
     def forces(self, n: int) -> tuple[float, ...]:
         """u_max for ``n`` actuators (one number, or equal numbers, serve any count).
@@ -520,7 +546,7 @@ class Vehicle:
         Corner positions from the CG (m).
     """
 
-    def __init__(self, model: mujoco.MjModel, params) -> None:
+    def __init__(self, model: mujoco.MjModel, params, suspension=None) -> None:
         lay = layout(params)
         self.model = model
         self.params = params
@@ -541,6 +567,14 @@ class Vehicle:
         self.susp_tendon = np.array(
             [model.tendon(c.element("suspension")).id for c in lay.corners])
         self.tire_damping = np.array([c.tire_damping for c in lay.corners], dtype=float)
+        #: Nonlinear suspension elements per corner (None: the linear suspension).
+        self.elements = per_corner(suspension, lay.n_corners)
+        ids = self.susp_tendon
+        self.susp_k = model.tendon_stiffness[ids].copy()
+        self.susp_c = model.tendon_damping[ids].copy()
+        loads = np.array([c.static_suspension_load for c in lay.corners], dtype=float)
+        #: Suspension tendon lengths at static equilibrium, m (the spring carries the load).
+        self.susp_eq = model.tendon_lengthspring[ids, 0] - loads / self.susp_k
         self.P, self.V = lay.state_maps()
         self.R = lay.road_map()
         self.P_inv = np.linalg.inv(self.P)
@@ -550,6 +584,40 @@ class Vehicle:
         self.corner_y = lay.corner_y
         self.tracks = lay.corner_tracks
         self.reset()
+
+    def add_element_forces(self, qfrc: np.ndarray) -> np.ndarray:
+        """Add the nonlinear suspension elements' generalized forces to ``qfrc`` (N, N m).
+
+        Reads the suspension tendons' length, velocity and Jacobian of the current
+        state, so call it after ``mj_step1`` (or ``mj_forward``). The force of each
+        element minus the linear spring and damper MuJoCo's tendon applies
+        (:func:`halfcar_mj.suspension.element_force`) enters as a tendon force
+        through the tendon's Jacobian.
+
+        Parameters
+        ----------
+        qfrc : numpy.ndarray, shape (nv,)
+            Added to in place (``data.qfrc_applied``).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_c,)
+            The added force per corner, N (resisting extension).
+        """
+        m, d, ids = self.model, self.data, self.susp_tendon
+        forces = np.zeros(len(ids))
+        if self.elements is None:
+            return forces
+        delta = d.ten_length[ids] - self.susp_eq
+        v = d.ten_velocity[ids]
+        for c, s in enumerate(self.elements):
+            if s.linear:
+                continue
+            f = float(element_force(s, delta[c], v[c], self.susp_k[c], self.susp_c[c]))
+            adr, nnz = m.ten_J_rowadr[ids[c]], m.ten_J_rownnz[ids[c]]
+            qfrc[m.ten_J_colind[adr:adr + nnz]] -= d.ten_J[adr:adr + nnz] * f
+            forces[c] = f
+        return forces
 
     # --------------------------------------------------------------- writes
     def reset(self, s_cg: float = 0.0) -> None:

@@ -78,7 +78,7 @@ from typing import Any
 
 import numpy as np
 
-from halfcar_mj import _checks, _sections, cost, road
+from halfcar_mj import _checks, _sections, cost, road, suspension
 from halfcar_mj._names import CONTROLLERS, did_you_mean
 from halfcar_mj.errors import ParameterError, ScenarioError
 from halfcar_mj.model import GEOMETRIES, ModelOptions
@@ -329,6 +329,12 @@ def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
     if "geometry" in kw:
         _checks.choice(f"{src}: [model] geometry", kw["geometry"], GEOMETRIES,
                        error=ScenarioError)
+    if "suspension" in kw:
+        try:
+            kw["suspension"] = suspension.from_table(kw["suspension"], n_corners,
+                                                     "[model] suspension")
+        except ParameterError as exc:
+            raise ScenarioError(f"{src}: {exc}") from None
     try:
         opts = ModelOptions(**kw)
         # One limit per actuator, so that equal scenarios compare (and hash) equal.

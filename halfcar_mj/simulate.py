@@ -150,7 +150,8 @@ def simulate(  # noqa: PLR0913
 
 def _on_mujoco(a: RunArgs, ctrl: Controller, every: int) -> SimResult:
     """A resolved run on the cached physics model, stepped by the kernel."""
-    car = Vehicle(cache.physics_model(a.plant, a.road, a.opts), a.plant)
+    car = Vehicle(cache.physics_model(a.plant, a.road, a.opts), a.plant,
+                  suspension=a.opts.suspension)
     # The model is the options' own: its stability verdict may be cached under them.
     p = plan(car, ctrl, a.drive(every), a.road, options=a.opts)
     states, sensors = kernel.run_one(p)

@@ -43,6 +43,7 @@ Every check runs on either suspension geometry (``geometry``, see
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -53,12 +54,13 @@ import scipy.linalg
 
 from halfcar_mj import _checks
 from halfcar_mj import road as roads
-from halfcar_mj.analytic import discretize, euler_map, matrices
+from halfcar_mj.analytic import discretize, euler_map, matrices, output_matrices
 from halfcar_mj.controllers import make
 from halfcar_mj.model import GEOMETRIES, ModelOptions, Vehicle, build_model
 from halfcar_mj.params import VehicleParams, check_params, params_or_default
 from halfcar_mj.simulate import Drive, run
-from halfcar_mj.vehicles import layout
+from halfcar_mj.suspension import Curve, Stop, Suspension
+from halfcar_mj.vehicles import layout, suffixed
 
 
 @dataclass(frozen=True)
@@ -207,7 +209,8 @@ def continuous_fd(car: Vehicle, eps: float = 1e-6):
 
 
 def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
-             finite: bool = False, timestep: float | None = None) -> Validation:
+             finite: bool = False, timestep: float | None = None,
+             nonlinear: bool = False) -> Validation:
     """Run every check for one parameter set (see the module docstring).
 
     Parameters
@@ -225,6 +228,10 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
     timestep : float, optional
         Physics timestep of check 5, s (default :data:`TIME_DOMAIN_DT`, 0.1 ms; a
         very stiff vehicle needs a smaller one).
+    nonlinear : bool
+        Also run check 9 (nonlinear suspension elements against solve_ivp of the
+        same nonlinear ODE, :func:`nonlinear_elements`), about 5 s.
+
 
     Returns
     -------
@@ -306,7 +313,141 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
         err, detail = finite_amplitude(p, geometry)
         checks.append(Check(8, f"finite amplitude: {FINITE_BUMP * 100:g} cm bump vs Euler map",
                             err, finite_bound(p, geometry), detail))
+    # 9. nonlinear suspension elements against solve_ivp of the nonlinear ODE
+    if _checks.boolean("nonlinear", nonlinear):
+        err, detail = nonlinear_elements(p)
+        checks.append(Check(9, "nonlinear elements: damper/spring curves and stops vs "
+                               "solve_ivp", err, NONLINEAR_BOUND, detail))
     return Validation(p, checks)
+
+
+#: Bound of check 9: max |error| / peak per state (the issue's 1 % at 0.1 ms).
+NONLINEAR_BOUND = 1e-2
+#: Bump of check 9 (m): large enough that every element's every branch acts.
+NONLINEAR_BUMP = 0.08
+
+
+def check_suspension(peak_travel: float, peak_rate: float) -> Suspension:
+    """The elements of check 9, scaled to a vehicle's linear response on the bump.
+
+    An asymmetric digressive damper (rebound twice bump, knees at 30 % of the
+    peak rate), a progressive spring (stiffer past 40 % of the peak travel), and
+    stops whose clearances are 50 % (bump) and 60 % (rebound) of the peak travel.
+
+    Parameters
+    ----------
+    peak_travel : float
+        Largest |travel| of the linear passive car on the bump, m.
+    peak_rate : float
+        Largest |travel rate|, m/s.
+    """
+    v1, d1 = 0.3 * peak_rate, 0.4 * peak_travel
+    return Suspension(
+        damper=Curve(rebound=((v1, 2400.0 * v1), (3 * v1, 2400.0 * v1 + 1200.0 * 2 * v1)),
+                     bump=((v1, 1200.0 * v1), (3 * v1, 1200.0 * v1 + 600.0 * 2 * v1))),
+        spring=Curve(rebound=((d1, 20000.0 * d1), (2 * d1, 20000.0 * d1 + 40000.0 * d1))),
+        bump_stop=Stop(0.5 * peak_travel, 2e5, 1000.0),
+        rebound_stop=Stop(0.6 * peak_travel, 2e5, 1000.0))
+
+
+def _reference_force(s: Suspension, d: np.ndarray, v: np.ndarray, k: np.ndarray,
+                     c: np.ndarray) -> np.ndarray:
+    """Check 9's own evaluation of the elements (not the engine's): N per corner."""
+    out = np.zeros_like(d)
+    for i in range(d.size):
+        f = 0.0
+        for curve, x, lin in ((s.spring, d[i], k[i]), (s.damper, v[i], c[i])):
+            if curve is None:
+                continue
+            xs, fs = curve.table()
+            j = int(np.clip(np.searchsorted(xs, x) - 1, 0, xs.size - 2))
+            f += fs[j] + (fs[j + 1] - fs[j]) * (x - xs[j]) / (xs[j + 1] - xs[j]) - lin * x
+        if s.rebound_stop is not None and d[i] > s.rebound_stop.clearance:
+            st = s.rebound_stop
+            f += max(st.stiffness * (d[i] - st.clearance) + st.damping * v[i], 0.0)
+        if s.bump_stop is not None and d[i] < -s.bump_stop.clearance:
+            st = s.bump_stop
+            f -= max(st.stiffness * (-d[i] - st.clearance) - st.damping * v[i], 0.0)
+        out[i] = f
+    return out
+
+
+def nonlinear_elements(params, dt: float = 1e-4,
+                       elements: Callable[[float, float], Suspension] = check_suspension,
+                       ) -> tuple[float, str]:
+    """Check 9: MuJoCo with nonlinear elements against solve_ivp of the nonlinear ODE.
+
+    The MuJoCo model uses the ``joint`` geometry (its suspensions exactly linear in
+    the joints, so the elements are the only nonlinearity) at ``dt``; the elements
+    are :func:`check_suspension`, scaled to the vehicle. The reference is
+    x' = A x + B1 w - B F(delta, v), with delta and v the travel and travel rate of
+    the analytic outputs (:func:`halfcar_mj.analytic.output_matrices`) and F
+    evaluated by :func:`_reference_force`, written apart from the engine's.
+
+    Parameters
+    ----------
+    params : vehicle parameters
+    dt : float
+        Physics timestep, s.
+    elements : callable, optional
+        ``elements(peak_travel, peak_rate) -> Suspension``, the elements checked
+        (:func:`check_suspension` by default), given the linear car's peaks on the bump.
+
+    Returns
+    -------
+    error : float
+        Largest over the states of max |error| / peak.
+    detail : str
+        The worst state and the share of time each element's branch acted.
+    """
+    p = check_params(params)
+    lay = layout(p)
+    speed, duration, s_start = 5.0, 3.0, 5.0
+    bump = _bump_road(lay, NONLINEAR_BUMP, 2.0, 8.0, 40.0, ds=0.01)
+    drive = Drive(speed, duration, np.zeros(lay.n_states), s_start)
+    linear_car = Vehicle(build_model(p, bump, ModelOptions(timestep=dt, geometry="joint")), p)
+    lin = run(linear_car, make("passive", p), drive)
+    assert lin.travel is not None and lin.corner_velocity is not None
+    assert lin.wheel_velocity is not None
+    rate = lin.corner_velocity - lin.wheel_velocity
+    s = elements(float(np.abs(lin.travel).max()), float(np.abs(rate).max()))
+    opts = ModelOptions(timestep=dt, geometry="joint", suspension=s)
+    car = Vehicle(build_model(p, bump, opts), p, suspension=s)
+    res = run(car, make("passive", p), drive)
+    A, B, B1 = matrices(p)
+    C, _, _, names = output_matrices(p)
+    rows = {n: i for i, n in enumerate(names)}
+    Ct = C[[rows[suffixed("travel", c.name)] for c in lay.corners]]
+    Cv = (C[[rows[suffixed("body_vel", c.name)] for c in lay.corners]]
+          - C[[rows[suffixed("wheel_vel", c.name)] for c in lay.corners]])
+    k = np.array([c.spring_stiffness for c in lay.corners])
+    c_lin = np.array([c.damping for c in lay.corners])
+    t = res.t
+
+    def rhs(tt, x):
+        s_axle = s_start + speed * tt + car.axle_x
+        z, slope = car.road.under(s_axle, car.tracks)
+        w = speed * slope if lay.relative_state else np.concatenate([z, speed * slope])
+        return A @ x + B1 @ w - B @ _reference_force(s, Ct @ x, Cv @ x, k, c_lin)
+
+    cell_time = float(car.road.s[1] - car.road.s[0]) / speed
+    sol = scipy.integrate.solve_ivp(rhs, (t[0], t[-1]), np.zeros(lay.n_states), t_eval=t,
+                                    method="LSODA", rtol=1e-8, atol=1e-12, max_step=cell_time)
+    x_ref = sol.y.T
+    peak = np.abs(x_ref).max(axis=0)
+    moving = peak > 1e-9 * peak.max()
+    rel = np.abs(res.x - x_ref).max(axis=0)[moving] / peak[moving]
+    worst = int(np.flatnonzero(moving)[np.argmax(rel)])
+    d_ref, v_ref = x_ref @ Ct.T, x_ref @ Cv.T
+    assert s.damper is not None and s.spring is not None
+    assert s.bump_stop is not None and s.rebound_stop is not None
+    acted = {"damper knee": np.abs(v_ref) > s.damper.rebound[0][0],
+             "spring knee": d_ref > s.spring.rebound[0][0],
+             "bump stop": d_ref < -s.bump_stop.clearance,
+             "rebound stop": d_ref > s.rebound_stop.clearance}
+    share = ", ".join(f"{n} {100 * a.any(axis=1).mean():.1f} %" for n, a in acted.items())
+    return float(rel.max()), (f"joint geometry, dt={res.dt:g} s; worst "
+                              f"{lay.state_names[worst]}; time acting: {share}")
 
 
 #: Height of check 8's bump (m).

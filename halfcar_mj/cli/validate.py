@@ -24,11 +24,14 @@ def _flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--finite", action="store_true",
                    help="also run check 8: a 5 cm bump against the exact Euler map, the "
                         "geometry's nonlinearity (default: off)")
+    p.add_argument("--nonlinear", action="store_true",
+                   help="also run check 9: damper and spring curves and bump/rebound stops "
+                        "against solve_ivp of the nonlinear ODE, 0.1 ms (default: off)")
     add_quiet(p)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run checks 1-7 (1-8 with ``--finite``) on the vehicle of the flags ``args``.
+    """Run checks 1-7 (8 with ``--finite``, 9 with ``--nonlinear``) on the flags' vehicle.
 
     Exit 0 when all pass, 1 when one fails, 2 on bad input or output.
     """
@@ -41,10 +44,11 @@ def run(args: argparse.Namespace) -> int:
 
     cls: Any = params_class(args.vehicle)  # a parameter class, each with from_file
     params = cls.from_file(args.params) if args.params else cls()
-    checks_run = "checks 1-8" if args.finite else "checks 1-7"
+    extra = [n for n, on in (("8", args.finite), ("9", args.nonlinear)) if on]
+    checks_run = "checks 1-7" + "".join(f", {n}" for n in extra)
     with status(f"checking the {args.vehicle} car ({checks_run}, {args.geometry} geometry)"):
         result = checks.validate(params, geometry=args.geometry, finite=args.finite,
-                                 **timestep_option(args))
+                                 nonlinear=args.nonlinear, **timestep_option(args))
     print(result.table())
     if args.json:
         write_json("--json", args.json, result.to_dict())

@@ -123,7 +123,9 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
     qfrc = p.qfrc if damped else np.zeros((1, m.nv))
     data = (states, sensors, d.qpos, d.qvel, d.act, d.ctrl, d.mocap_pos.reshape(-1),
             d.qfrc_applied, d.sensordata)
-    if p.state_gain is not None:
+    if car.elements is not None:  # nonlinear elements: mj_step1, forces, mj_step2
+        chunk = _python_chunk(p, states, sensors, elements=True)
+    elif p.state_gain is not None:
         gain = np.ascontiguousarray(p.state_gain)
 
         def chunk(k0, k1):
@@ -199,8 +201,14 @@ def statespace_law(p: Plan) -> tuple[np.ndarray, ...] | None:
     return tuple(np.ascontiguousarray(m) for m in law)
 
 
-def _python_chunk(p: Plan, states: np.ndarray, sensors: np.ndarray):
-    """The loop of :func:`run_one` for a controller called from Python, as chunk(k0, k1)."""
+def _python_chunk(p: Plan, states: np.ndarray, sensors: np.ndarray, elements: bool = False):
+    """The loop of :func:`run_one` in Python (a Python controller, or nonlinear elements).
+
+    With ``elements`` each step is ``mj_step1``, the elements' forces
+    (:meth:`~halfcar_mj.model.Vehicle.add_element_forces`) on top of the step's
+    tire-damping row in ``qfrc_applied``, then ``mj_step2``: the forces of the state
+    MuJoCo integrates, as ``mj_step`` would compute its own.
+    """
     car, ctrl = p.car, p.ctrl
     m, d = car.model, car.data
     every, mocap, qfrc = p.control_every, p.mocap, p.qfrc
@@ -209,17 +217,26 @@ def _python_chunk(p: Plan, states: np.ndarray, sensors: np.ndarray):
     step, get_state, spec = mujoco.mj_step, mujoco.mj_getState, STATE_SPEC
     obs_dot, obs, n_c = p.obs_map.dot, p.obs, car.layout.n_corners
 
+    step1, step2, add = mujoco.mj_step1, mujoco.mj_step2, car.add_element_forces
+
     def chunk(k0: int, k1: int) -> None:
         for k in range(k0, k1):
             mocap_pos[:] = mocap[k]
             if qfrc is not None:
                 qfrc_applied[:] = qfrc[k]
+            elif elements:
+                qfrc_applied[:] = 0.0
             row = states[k]
             get_state(m, d, row, spec)
             if k % every == 0:
                 obs_dot(row, obs)
                 ctrl_buf[:] = check_command(ctrl, ctrl(obs), n_c) if k == 0 else ctrl(obs)
-            step(m, d)
+            if elements:
+                step1(m, d)
+                add(qfrc_applied)
+                step2(m, d)
+            else:
+                step(m, d)
             sensors[k] = sensordata
 
     return chunk

@@ -118,6 +118,9 @@ def linear_refusal(args: RunArgs, ctrl, exact: bool = False) -> str | None:
     if o.unilateral_tires:
         return ("the linear engine cannot represent unilateral tires (a wheel that lifts off "
                 "is not linear): use engine='mujoco'")
+    if not o.linear_suspension:
+        return ("the linear engine cannot represent nonlinear suspension elements (damper "
+                "and spring curves, bump and rebound stops): use engine='mujoco'")
     if o.integrator != "Euler":
         return (f"the linear engine reproduces MuJoCo's Euler step only, got integrator "
                 f"{o.integrator!r}: use engine='mujoco'")

@@ -1,0 +1,157 @@
+"""Nonlinear suspension elements: curves, stops, and how the engine applies them."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from halfcar_mj import road as roads
+from halfcar_mj.batch import simulate_many
+from halfcar_mj.errors import ParameterError
+from halfcar_mj.model import ModelOptions
+from halfcar_mj.params import VEHICLES, default_params
+from halfcar_mj.simulate import simulate
+from halfcar_mj.suspension import Curve, Stop, Suspension, element_force, per_corner
+from halfcar_mj.vehicles import layout
+
+DAMPER = Curve(rebound=((0.1, 300.0), (0.5, 900.0)), bump=((0.1, 150.0), (0.5, 400.0)))
+SPRING = Curve(rebound=((0.02, 500.0), (0.05, 1600.0)))
+FULL = Suspension(damper=DAMPER, spring=SPRING, bump_stop=Stop(0.01, 8e4, 500.0),
+                  rebound_stop=Stop(0.015, 8e4, 500.0))
+
+
+def test_curve_is_piecewise_linear_through_zero_with_its_end_slopes():
+    np.testing.assert_allclose(DAMPER([0.0, 0.05, 0.1, 0.3, 0.9]),
+                               [0.0, 150.0, 300.0, 600.0, 1500.0])
+    np.testing.assert_allclose(DAMPER([-0.05, -0.1, -0.9]), [-75.0, -150.0, -650.0])
+    np.testing.assert_allclose(SPRING(-0.05), -SPRING(0.05))  # no bump branch: mirrored
+
+
+@pytest.mark.parametrize("kw, needle", [
+    ({"rebound": ()}, "at least one"),
+    ({"rebound": ((0.0, 1.0),)}, "x must be > 0 and increasing"),
+    ({"rebound": ((0.2, 1.0), (0.1, 2.0))}, "x must be > 0 and increasing"),
+    ({"rebound": ((0.1, 5.0), (0.2, 4.0))}, "not decreasing"),
+    ({"rebound": ((0.1, float("nan")),)}, "finite"),
+    ({"rebound": "stiff"}, r"\(x, force\) pairs"),
+])
+def test_bad_curves_are_refused_in_one_line(kw, needle):
+    with pytest.raises(ParameterError, match=needle) as exc:
+        Curve(**kw)
+    assert "\n" not in str(exc.value)
+
+
+def test_element_force_signs_and_stops_only_push():
+    k, c = 20000.0, 1500.0
+    assert element_force(FULL, 0.0, 0.0, k, c) == 0.0  # the static equilibrium stands
+    only_damper = Suspension(damper=DAMPER)
+    assert element_force(only_damper, 0.0, 0.3, k, c) == pytest.approx(600.0 - c * 0.3)
+    rebound = Suspension(rebound_stop=Stop(0.01, 1e5, 1e3))
+    assert element_force(rebound, 0.02, 0.0, k, c) == pytest.approx(1000.0)
+    assert element_force(rebound, 0.011, -5.0, k, c) == 0.0  # separating fast: no pull
+    bump = Suspension(bump_stop=Stop(0.01, 1e5, 1e3))
+    assert element_force(bump, -0.02, 0.0, k, c) == pytest.approx(-1000.0)
+    assert element_force(bump, -0.005, -1.0, k, c) == 0.0  # inside the clearance
+
+
+def test_per_corner_refusals_and_linear_is_none():
+    assert per_corner(Suspension(), 2) is None
+    assert per_corner(FULL, 2) == (FULL, FULL)
+    with pytest.raises(ParameterError, match="one Suspension or 4"):
+        per_corner((FULL, FULL), 4)
+    with pytest.raises(ParameterError, match="RK4"):
+        ModelOptions(integrator="RK4", suspension=FULL)
+
+
+@pytest.mark.parametrize("vehicle", VEHICLES)
+def test_elements_keep_the_static_equilibrium(vehicle):
+    p = default_params(vehicle)
+    opts = ModelOptions(suspension=FULL)
+    res = simulate("passive", "quarter-bump", params=p, model_options=opts, duration=0.5,
+                   road=roads.flat(length=200.0), x0=np.zeros(layout(p).n_states))
+    assert np.abs(res.x).max() < 1e-12
+
+
+def test_elements_change_the_run_and_the_stops_hold():
+    lin = simulate("passive", "quarter-bump")
+    stop = Suspension(bump_stop=Stop(0.01, 4e5), rebound_stop=Stop(0.01, 4e5))
+    nl = simulate("passive", "quarter-bump", model_options=ModelOptions(suspension=stop))
+    assert np.abs(lin.travel).max() > 0.03
+    assert np.abs(nl.travel).max() < 0.75 * np.abs(lin.travel).max()
+
+
+def test_linear_engine_refuses_and_auto_steps_mujoco():
+    opts = ModelOptions(suspension=FULL)
+    with pytest.raises(ParameterError, match="nonlinear suspension elements"):
+        simulate("lqr", "quarter-bump", model_options=opts, engine="linear")
+    assert simulate("lqr", "quarter-bump", model_options=opts, engine="auto",
+                    duration=0.5).engine == "mujoco"
+
+
+def test_simulate_many_runs_element_cars_one_by_one_and_equals_simulate():
+    opts = ModelOptions(suspension=FULL)
+    runs = [dict(controller=c, scenario="quarter-bump", duration=1.0, model_options=opts)
+            for c in ("passive", "lqr", "skyhook")]
+    for r, res in zip(runs, simulate_many(runs, threads=2)):
+        one = simulate(**r)
+        np.testing.assert_array_equal(res.qpos, one.qpos)
+        np.testing.assert_array_equal(res.u, one.u)
+
+
+SCENARIO = """
+name = "quarter-stops"
+speed = 10.0
+duration = 2.0
+[vehicle]
+type = "quarter"
+[road]
+kind = "bump"
+amplitude = 0.08
+length = 60.0
+[model.suspension]
+damper = { rebound = [[0.1, 300.0], [0.5, 900.0]], bump = [[0.1, 150.0], [0.5, 400.0]] }
+bump_stop = { clearance = 0.01, stiffness = 4e5, damping = 500.0 }
+rebound_stop = { clearance = 0.01, stiffness = 4e5 }
+"""
+
+
+def test_a_scenario_file_sets_the_elements(tmp_path):
+    from halfcar_mj.scenario import load_scenario
+
+    path = tmp_path / "stops.toml"
+    path.write_text(SCENARIO)
+    sc = load_scenario(path)
+    s = sc.model.suspension
+    assert isinstance(s, Suspension) and s.bump_stop == Stop(0.01, 4e5, 500.0)
+    assert s.rebound_stop == Stop(0.01, 4e5) and s.damper == DAMPER and s.spring is None
+    res = simulate("passive", path)
+    lin = simulate("passive", path, model_options=ModelOptions())
+    assert np.abs(res.travel).max() < np.abs(lin.travel).max()
+    sc.to_dict()  # the report writes it
+
+
+@pytest.mark.parametrize("edit, needle", [
+    ("clearance = 0.01, stiffness = 4e5, damping", "rebound_stop needs"),
+    ("bump_stop = {", "bump_stop = { k = 1.0, "),
+    ("[[0.1, 300.0], [0.5, 900.0]]", "[[0.5, 300.0], [0.1, 900.0]]"),
+])
+def test_bad_suspension_tables_are_refused_in_one_line(tmp_path, edit, needle):
+    from halfcar_mj.errors import ScenarioError
+    from halfcar_mj.scenario import load_scenario
+
+    text = SCENARIO
+    if edit.startswith("clearance"):  # drop the rebound stop's stiffness
+        text = text.replace("rebound_stop = { clearance = 0.01, stiffness = 4e5 }",
+                            "rebound_stop = { clearance = 0.01 }")
+        pattern = "rebound_stop needs stiffness"
+    elif edit.startswith("bump_stop"):
+        text = text.replace(edit, needle)
+        pattern = "unknown .*'k'"
+    else:
+        text = text.replace(edit, needle)
+        pattern = "damper.rebound: x must be > 0 and increasing"
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError, match=pattern) as exc:
+        load_scenario(path)
+    assert "\n" not in str(exc.value)
