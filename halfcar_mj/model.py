@@ -533,6 +533,9 @@ class Vehicle:
         A model from :func:`build_model`.
     params : vehicle parameters
         The parameters it was built from (for the state maps).
+    suspension : Suspension or sequence of Suspension, optional
+        Nonlinear suspension elements (:mod:`halfcar_mj.suspension`; the model's
+        ``ModelOptions.suspension``), applied by the engine's loop.
 
     Attributes
     ----------

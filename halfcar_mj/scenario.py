@@ -213,6 +213,12 @@ class Scenario:
         model = {k: getattr(self.model, k) for k in ModelOptions.__dataclass_fields__}
         if model["geometry"] == "spatial":  # the default: stored runs keep their hash
             del model["geometry"]
+        if model["suspension"] is None:  # the default: stored runs keep their hash
+            del model["suspension"]
+        else:
+            s = model["suspension"]
+            model["suspension"] = ([dataclasses.asdict(x) for x in s] if isinstance(s, tuple)
+                                   else dataclasses.asdict(s))
         return {
             "name": self.name, "description": self.description, "speed": self.speed,
             "duration": self.duration, "s_start": self.s_start, "control_dt": self.control_dt,
@@ -329,7 +335,7 @@ def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
     if "geometry" in kw:
         _checks.choice(f"{src}: [model] geometry", kw["geometry"], GEOMETRIES,
                        error=ScenarioError)
-    if "suspension" in kw:
+    if kw.get("suspension") is not None:  # (to_dict writes None; TOML has no None)
         try:
             kw["suspension"] = suspension.from_table(kw["suspension"], n_corners,
                                                      "[model] suspension")

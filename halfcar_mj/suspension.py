@@ -247,11 +247,13 @@ _ELEMENT_KEYS = ("damper", "spring", "bump_stop", "rebound_stop")
 def _one(name: str, table: Any) -> Suspension:
     _checks.table(name, table)
     _checks.keys(name, table, _ELEMENT_KEYS)
+    table = {k: v for k, v in table.items() if v is not None}  # to_dict's absent elements
     kw: dict[str, Any] = {}
     for key in ("damper", "spring"):
         if key in table:
             sub = _checks.table(f"{name}.{key}", table[key])
             _checks.keys(f"{name}.{key}", sub, _CURVE_KEYS)
+            sub = {k: v for k, v in sub.items() if v is not None}
             if "rebound" not in sub:
                 raise ParameterError(f"{name}.{key} needs rebound = [[x, force], ...]")
             try:
@@ -292,7 +294,7 @@ def from_table(value: Any, n_corners: int, name: str = "suspension"):
     -------
     Suspension or tuple of Suspension
     """
-    if isinstance(value, list):
+    if isinstance(value, list | tuple):
         if len(value) != n_corners:
             raise ParameterError(f"{name} must be one table or {n_corners} (one per corner), "
                                  f"got {len(value)}")

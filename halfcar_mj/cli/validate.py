@@ -31,7 +31,7 @@ def _flags(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run checks 1-7 (8 with ``--finite``, 9 with ``--nonlinear``) on the flags' vehicle.
+    """Run checks 1-7 (8 with ``--finite``, 9 with ``--nonlinear``) on the flags ``args``.
 
     Exit 0 when all pass, 1 when one fails, 2 on bad input or output.
     """

@@ -155,3 +155,19 @@ def test_bad_suspension_tables_are_refused_in_one_line(tmp_path, edit, needle):
     with pytest.raises(ScenarioError, match=pattern) as exc:
         load_scenario(path)
     assert "\n" not in str(exc.value)
+
+
+def test_scenario_with_elements_round_trips_through_to_dict(tmp_path):
+    import dataclasses
+    import json
+
+    from halfcar_mj.scenario import load_scenario, parse_scenario
+
+    path = tmp_path / "stops.toml"
+    path.write_text(SCENARIO)
+    sc = load_scenario(path)
+    per = dataclasses.replace(sc, model=dataclasses.replace(sc.model, suspension=(FULL,)))
+    for s in (sc, per):
+        data = json.loads(json.dumps(s.to_dict()))  # as a sweep worker receives it
+        data = {k: v for k, v in data.items() if v is not None and k != "source"}
+        assert parse_scenario(data, "round trip").model.suspension == s.model.suspension
