@@ -19,8 +19,13 @@ def _flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--train", default="iso-train", help="training road set")
     p.add_argument("--test", default="iso-test", help="test road set (held-out seeds)")
     p.add_argument("--budget", type=int, default=10,
-                   help="objective evaluations per controller (each: every training road)")
-    p.add_argument("--seed", type=int, default=0, help="optimiser seed")
+                   help="cap on the objective evaluations of each search (each: every "
+                        "training road); a search stops earlier once converged (at "
+                        "evaluation k >= 8, at most 1 %% better than at ceil(0.75 k))")
+    p.add_argument("--seed", type=int, default=0, help="first optimiser seed")
+    p.add_argument("--seeds", type=int, default=3,
+                   help="optimiser seeds per controller (SEED, SEED+1, ...); the test set "
+                        "ranks the best seed's tuned point")
     p.add_argument("--travel-limit", type=float, default=0.1, help="peak travel limit, m")
     p.add_argument("--force-budget", type=float, default=1000.0, help="RMS force budget, N")
     p.add_argument("--duration", type=float, metavar="S",
@@ -48,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
 
     names = tuple(args.controllers.split(",")) if args.controllers else ()
     opts = LeagueOptions(vehicle=args.vehicle, controllers=names, train=args.train,
-                         test=args.test, budget=args.budget, seed=args.seed,
+                         test=args.test, budget=args.budget, seed=args.seed, seeds=args.seeds,
                          travel_limit=args.travel_limit, force_budget=args.force_budget,
                          duration=args.duration, sweep_points=args.sweep_points)
     out = check_folder("--out", args.out)

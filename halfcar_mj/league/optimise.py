@@ -18,10 +18,18 @@ the objective; two infeasible ones by their total constraint violation; a
 failed run (diverged, refused design) loses to everything. The sequence of
 candidates depends only on the seed and the results, not on the budget, so a
 larger budget extends a shorter search.
+
+Stopping (:func:`converged_at`): a search ends at evaluation ``k >=``
+:data:`MIN_EVALUATIONS` (8) once its best feasible objective improved by at
+most :data:`TOLERANCE` (1 %) over the last 25 % of its evaluations,
+``best(k) >= 0.99 best(ceil(0.75 k))``, or at the budget cap; an infeasible
+best never counts as converged. Because the candidates do not depend on the
+budget, the stopping point does not either (below the cap).
 """
 
 from __future__ import annotations
 
+import math
 import zlib
 
 import numpy as np
@@ -109,3 +117,149 @@ class OnePlusOne:
         if not first:
             self.sigma = float(np.clip(self.sigma * (_UP if better else _DOWN), *SIGMA_RANGE))
         return better
+
+
+#: Fewest evaluations before the convergence rule may stop a search.
+MIN_EVALUATIONS: int = 8
+#: Largest relative improvement of the best feasible objective over the last
+#: :data:`WINDOW` of the evaluations for a search to count as converged (1 %).
+TOLERANCE: float = 0.01
+#: Share of the evaluations that make the convergence window (the last 25 %).
+WINDOW: float = 0.25
+
+
+def best_so_far(history: list[dict]) -> list[float | None]:
+    """The best feasible objective after each evaluation (None while none is feasible).
+
+    Parameters
+    ----------
+    history : list of dict
+        Evaluated candidates in order, as for :func:`rank_key`.
+
+    Returns
+    -------
+    list of float or None
+        Entry ``k - 1`` is the smallest objective among the feasible
+        candidates of evaluations 1 .. k, in the objective's unit.
+    """
+    out: list[float | None] = []
+    best: float | None = None
+    for h in history:
+        if rank_key(h)[0] == 0 and (best is None or float(h["objective"]) < best):
+            best = float(h["objective"])
+        out.append(best)
+    return out
+
+
+def window_start(k: int) -> int:
+    """The evaluation ``ceil((1 - WINDOW) k)`` the convergence rule compares evaluation k with.
+
+    Parameters
+    ----------
+    k : int
+        Evaluations done (>= 1).
+    """
+    return max(1, math.ceil((1.0 - WINDOW) * k))
+
+
+def improvement(bests: list[float | None], k: int) -> float | None:
+    """Relative improvement of the best feasible objective over the last 25 % of k evaluations.
+
+    Parameters
+    ----------
+    bests : list of float or None
+        :func:`best_so_far` of the history.
+    k : int
+        Evaluations done (1 .. len(bests)).
+
+    Returns
+    -------
+    float or None
+        ``1 - best(k) / best(ceil(0.75 k))`` (>= 0; 0.01 is 1 %); None when
+        best(k) is not feasible, inf when only best(k) is (the search became
+        feasible inside the window).
+    """
+    now, then = bests[k - 1], bests[window_start(k) - 1]
+    if now is None:
+        return None
+    if then is None:
+        return math.inf
+    return 1.0 - now / then if then > 0.0 else 0.0
+
+
+def converged_at(history: list[dict], minimum: int = MIN_EVALUATIONS,
+                 tolerance: float = TOLERANCE) -> int | None:
+    """The first evaluation at which the convergence rule stops the search (None: never).
+
+    The rule: stop at evaluation ``k >= minimum`` when the best feasible
+    objective has improved by at most ``tolerance`` over the last 25 %, i.e.
+    ``best(k) >= (1 - tolerance) best(ceil(0.75 k))``; an infeasible best never
+    counts as converged (nor one that became feasible inside the window).
+
+    Parameters
+    ----------
+    history : list of dict
+        Evaluated candidates in order, as for :func:`rank_key`.
+    minimum : int
+        Fewest evaluations (default :data:`MIN_EVALUATIONS`).
+    tolerance : float
+        Largest relative improvement (default :data:`TOLERANCE`, 1 %).
+    """
+    bests = best_so_far(history)
+    for k in range(max(1, minimum), len(bests) + 1):
+        d = improvement(bests, k)
+        if d is not None and d <= tolerance:
+            return k
+    return None
+
+
+def convergence(history: list[dict], cap: int, fixed: bool = False) -> dict:
+    """The verdict on one search: converged (and where), capped, or nothing to tune.
+
+    Parameters
+    ----------
+    history : list of dict
+        The search's evaluated candidates in order (it stopped at the rule or at ``cap``).
+    cap : int
+        The budget cap (evaluations).
+    fixed : bool
+        The controller has no free parameter (one evaluation, nothing to converge).
+
+    Returns
+    -------
+    dict
+        ``verdict`` (``"converged"``, ``"capped"`` or ``"fixed"``), ``converged``
+        (bool), ``at`` (the stopping evaluation, None unless converged),
+        ``evaluations`` (done), ``cap``, ``improvement`` (over the last 25 %
+        of the evaluations done, relative; None for an infeasible best) and
+        ``window`` (the evaluation it is measured from).
+    """
+    k = len(history)
+    at = None if fixed else converged_at(history)
+    verdict = "fixed" if fixed else "converged" if at is not None else "capped"
+    d = improvement(best_so_far(history), k) if k else None
+    return {"verdict": verdict, "converged": at is not None, "at": at, "evaluations": k,
+            "cap": int(cap), "improvement": d, "window": window_start(k) if k else None}
+
+
+def spread(values: list[float | None]) -> dict:
+    """Spread of the tuned training objective over the optimiser seeds.
+
+    Parameters
+    ----------
+    values : list of float or None
+        Each seed's best feasible objective (None: that seed found no feasible point).
+
+    Returns
+    -------
+    dict
+        ``n`` (seeds), ``feasible`` (seeds with a feasible best), ``min``, ``max``
+        (over those, in the objective's unit; None if none) and ``relative``
+        (``(max - min) / min``; None unless at least one is feasible).
+    """
+    ok = [float(v) for v in values if v is not None]
+    if not ok:
+        return {"n": len(values), "feasible": 0, "min": None, "max": None, "relative": None}
+    lo, hi = min(ok), max(ok)
+    return {"n": len(values), "feasible": len(ok), "min": lo, "max": hi,
+            "relative": (hi - lo) / lo if lo > 0.0 else 0.0}

@@ -45,6 +45,16 @@ with its best member: a controller joins a tie only if its paired interval to
 the tie's first controller contains 0, so no chain of small steps ties
 controllers that differ. Each row says
 which rule put the controller where it stands (``decided_by``).
+
+This paired rule is the stronger form of "a rank is a number only where the
+neighbours' t-intervals do not overlap": with the same seeds and the same
+Student-t quantile, the sample standard deviation of the differences is at
+most the sum of the two controllers' (triangle inequality), so two marginal
+intervals that do not overlap always give a paired interval that excludes 0;
+the paired rule in addition resolves neighbours whose marginal intervals
+overlap but whose per-seed differences keep one sign. Each row also records
+whether its marginal interval overlaps the previous row's
+(``marginal_overlap``), so a report can show where the two rules part.
 """
 
 from __future__ import annotations
@@ -210,6 +220,15 @@ def _tied(a: dict, b: dict, level: float) -> tuple[bool, dict]:
     return bool(ci["low"] <= 0.0 <= ci["high"]), ci
 
 
+def _overlap(a: dict, b: dict, level: float) -> bool | None:
+    """Whether the marginal t-intervals of a's and b's mean comfort overlap (None: one seed)."""
+    ia = t_interval(list(a["comfort_per_seed"].values()), level)
+    ib = t_interval(list(b["comfort_per_seed"].values()), level)
+    if ia["half_width"] is None or ib["half_width"] is None:
+        return None
+    return bool(ia["low"] <= ib["high"] and ib["low"] <= ia["high"])
+
+
 def rank(entries: list[dict], level: float = LEVEL) -> list[dict]:
     """Order controllers by the league rule, with ranks, ties and the reason for each place.
 
@@ -230,7 +249,9 @@ def rank(entries: list[dict], level: float = LEVEL) -> list[dict]:
         ``tied_with_previous`` (bool: in the same tie as the controller above),
         ``rank_text`` (``"2"`` or ``"2="``),
         ``vs_previous`` (the paired comfort interval to the one above, m/s^2,
-        None for the first of its group) and ``decided_by`` (one sentence: the
+        None for the first of its group), ``marginal_overlap`` (whether its
+        marginal comfort interval overlaps the one above's; None for the first
+        row or with one seed) and ``decided_by`` (one sentence: the
         rule that put it there).
     """
     level = _level(level)
@@ -257,6 +278,7 @@ def rank(entries: list[dict], level: float = LEVEL) -> list[dict]:
         r["rank"] = head["rank"] if tied else i + 1
         r["tied_with_previous"] = tied
         r["vs_previous"] = d
+        r["marginal_overlap"] = _overlap(prev, r, level) if i else None
         unresolved = [c.name for c in r["constraints"] if c.status == "unresolved"]
         if r["feasible"]:
             why = ("meets every constraint"

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from halfcar_mj import _figure, _io
 from halfcar_mj._table import num, table
-from halfcar_mj.league import ranking
+from halfcar_mj.league import optimise, ranking
 
 #: Files :func:`write` makes in the output folder.
 FILES: tuple[str, ...] = ("report.md", "league.json", "pareto.png", "tuning.png", "tuning.csv")
@@ -73,17 +73,73 @@ def decided_by_lines(res: dict) -> list[str]:
     return table(["rank", "controller", "why it stands there"], rows)
 
 
+def _histories(res: dict) -> dict[str, dict[str, list[dict]]]:
+    """Per controller, per optimiser seed (as text), the tuning history."""
+    if "histories" in res:
+        return res["histories"]
+    return {c: {str(res["options"]["seed"]): h} for c, h in res["history"].items()}
+
+
 def _tuning_csv(res: dict) -> str:
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["controller", "evaluation", "parameters", "status", "feasible", "objective",
-                "dtl", "travel", "force", "violation", "incumbent", "sigma", "error"])
-    for c, hist in res["history"].items():
-        for h in hist:
-            w.writerow([c, h["evaluation"], json.dumps(h["values"], sort_keys=True), h["status"],
-                        h["feasible"], h["objective"], h["dtl"], h["travel"], h["force"],
-                        h["violation"], h["incumbent"], h["sigma"], h["error"] or ""])
+    w.writerow(["controller", "seed", "evaluation", "parameters", "status", "feasible",
+                "objective", "dtl", "travel", "force", "violation", "incumbent", "sigma",
+                "error"])
+    for c, per_seed in _histories(res).items():
+        for seed, hist in per_seed.items():
+            for h in hist:
+                w.writerow([c, seed, h["evaluation"], json.dumps(h["values"], sort_keys=True),
+                            h["status"], h["feasible"], h["objective"], h["dtl"], h["travel"],
+                            h["force"], h["violation"], h["incumbent"], h["sigma"],
+                            h["error"] or ""])
     return buf.getvalue()
+
+
+def _pct(x) -> str:
+    if x is None:
+        return "-"
+    return "∞ (became feasible)" if x == float("inf") else f"{100.0 * x:.2f} %"
+
+
+def convergence_lines(res: dict) -> list[str]:
+    """Per controller and optimiser seed: converged or capped, where, final improvement.
+
+    Parameters
+    ----------
+    res : dict
+        League results from :func:`halfcar_mj.league.run_league`.
+    """
+    rows = []
+    best_seed = {c: t.get("seed") for c, t in res["tuned"].items()}
+    for c, per_seed in res.get("convergence", {}).items():
+        for seed, v in per_seed.items():
+            verdict = {"converged": f"converged at {v['at']}",
+                       "capped": f"capped at {v['cap']}",
+                       "fixed": "nothing to tune (one evaluation)"}[v["verdict"]]
+            rows.append([c, seed + (" (best)" if int(seed) == best_seed[c] else ""), verdict,
+                         v["evaluations"], v["window"] or "-", _pct(v["improvement"])])
+    return table(["controller", "optimiser seed", "verdict", "evaluations",
+                  "window from evaluation", "improvement over last 25 %"], rows)
+
+
+def spread_lines(res: dict) -> list[str]:
+    """Per controller: the tuned training a_wk over the optimiser seeds (min, max, spread).
+
+    Parameters
+    ----------
+    res : dict
+        League results from :func:`halfcar_mj.league.run_league`.
+    """
+    rows = []
+    for c, sp in res.get("seed_spread", {}).items():
+        rel = "-" if sp["relative"] is None else f"{100.0 * sp['relative']:.2f} %"
+        rows.append([c, f"{sp['feasible']} of {sp['n']}",
+                     "-" if sp["min"] is None else num(sp["min"]),
+                     "-" if sp["max"] is None else num(sp["max"]), rel,
+                     res["tuned"][c].get("seed", "-")])
+    return table(["controller", "seeds feasible", "min train a_wk", "max train a_wk",
+                  "(max - min) / min", "seed used for the test"], rows)
 
 
 def _pareto(res: dict, path: Path) -> None:
@@ -113,23 +169,37 @@ def _pareto(res: dict, path: Path) -> None:
 
 
 def _tuning_plot(res: dict, path: Path) -> None:
-    fig, axes = _figure.figure(1, 1, height=4.0)
-    ax = axes[0]
-    for c, hist in res["history"].items():
-        best, xs, ys = None, [], []
-        for h in hist:
-            if h["status"] == "ok" and h["feasible"] and (best is None or h["objective"] < best):
-                best = h["objective"]
-            if best is not None:
-                xs.append(h["evaluation"])
-                ys.append(best)
-        if xs:
-            ax.plot(xs, ys, "o-" if len(xs) < 30 else "-", ms=3, label=c)
-    ax.set_xlabel("evaluation (each: every training road once)")
-    ax.set_ylabel("best feasible mean a_wk, m/s²")
-    ax.legend(fontsize=7, ncol=3)
-    fig.suptitle(f"Tuning histories on {res['train']['name']} (same optimiser, budget "
-                 f"{res['options']['budget']})", fontsize=9)
+    """One panel per controller: best feasible a_wk so far per evaluation, one line per seed.
+
+    The stop point of each search is marked: a filled circle where the
+    convergence rule stopped it, a cross where it reached the cap.
+    """
+    hists = _histories(res)
+    n = max(1, len(hists))
+    cols = min(3, n)
+    rows = -(-n // cols)
+    fig, axes = _figure.figure(rows, cols, height=2.4 * rows + 0.8, sharex=False)
+    conv = res.get("convergence", {})
+    for ax, (c, per_seed) in zip(axes, hists.items(), strict=False):
+        for seed, hist in per_seed.items():
+            bests = optimise.best_so_far(hist)
+            xs = [h["evaluation"] for h, b in zip(hist, bests, strict=True) if b is not None]
+            ys = [b for b in bests if b is not None]
+            if not xs:
+                continue
+            line, = ax.plot(xs, ys, "-", lw=1.2, label=f"seed {seed}")
+            v = conv.get(c, {}).get(seed, {})
+            done = v.get("verdict") == "converged"
+            ax.plot(xs[-1], ys[-1], "o" if done else "x", color=line.get_color(), ms=6,
+                    mfc=line.get_color() if done else "none")
+        ax.set_title(c, fontsize=8)
+        ax.set_xlabel("evaluation", fontsize=7)
+        ax.set_ylabel("best feasible a_wk, m/s²", fontsize=7)
+        ax.legend(fontsize=6)
+    for ax in list(axes)[n:]:
+        ax.set_visible(False)
+    fig.suptitle(f"Tuning on {res['train']['name']}: best-so-far per evaluation (o: converged, "
+                 f"x: capped at {res['options']['budget']})", fontsize=9)
     _figure.save(fig, path)
 
 
@@ -147,8 +217,13 @@ def markdown(res: dict) -> str:
              f"Trained on `{res['train']['name']}` ({len(res['train']['cases'])} roads), "
              f"tested on `{res['test']['name']}` ({len(res['test']['cases'])} roads; held-out "
              f"seeds: {res['held_out']['seeds']}, held-out speeds: {res['held_out']['speeds']}). "
-             f"Every controller tuned by the same seeded (1+1)-ES (seed {o['seed']}) with "
-             f"{o['budget']} evaluations, each one run per training road.", "",
+             f"Every controller tuned by the same seeded (1+1)-ES, once per optimiser seed "
+             f"({_seed_text(o)}), each search until it converged (at evaluation k ≥ "
+             f"{optimise.MIN_EVALUATIONS}, best(k) ≥ (1 − {optimise.TOLERANCE:g}) "
+             f"best(⌈0.75 k⌉): at most {100 * optimise.TOLERANCE:g} % better over the last "
+             f"25 %, with a feasible best) or reached the cap of {o['budget']} evaluations, "
+             f"each one run per training road. The test set ranks each controller's point "
+             f"from its best seed (the best training score, feasible first).", "",
              f"Objective: mean ISO 2631-1 Wk-weighted RMS CG acceleration a_wk. Constraints: "
              f"mean RMS dynamic tire load ≤ passive's ({num(ref['dtl'])} on the training "
              f"set), peak travel ≤ {num(o['travel_limit'])} m, RMS force ≤ "
@@ -161,7 +236,12 @@ def markdown(res: dict) -> str:
              f"\"unresolved\" and counted as met. Travel and force are compared with the "
              f"fixed limits (worst road). Ranks: by a_wk among the controllers that meet "
              f"every constraint, then the others; neighbours whose paired a_wk difference has "
-             f"an interval containing 0 are tied (\"2=\"). "
+             f"an interval containing 0 are tied (\"2=\"). A rank is printed as a number "
+             f"only where that paired interval excludes 0: this is the paired, stronger form "
+             f"of \"the neighbours' intervals do not overlap\" (the seeds are common to all "
+             f"controllers; non-overlapping marginal intervals always imply a paired "
+             f"interval that excludes 0, and the paired test also resolves differences the "
+             f"marginal intervals hide{_overlap_text(res)}). "
              f"(`halfcar_mj.league.ranking`.)", "",
              "## Ranking on the test set", "",
              "a_wk and dtl: mean over the ISO seeds of each seed's mean over the (class, speed) "
@@ -177,6 +257,17 @@ def markdown(res: dict) -> str:
                      "yes" if t["feasible"] else "no"])
     lines += table(["controller", "tuned values", "found at evaluation", "train a_wk",
                     "train feasible"], rows)
+    if res.get("convergence"):
+        lines += ["", "## Convergence of the tuning", "",
+                  "Per search: converged (the rule above stopped it) or capped (it reached "
+                  "the budget without meeting the rule), and the final relative improvement "
+                  "of its best feasible training a_wk over the last 25 % of its evaluations "
+                  "(from the window's first evaluation to the last). tuning.png shows every "
+                  "curve and its stop point.", "", *convergence_lines(res), "",
+                  "## Spread over the optimiser seeds", "",
+                  "The tuned training a_wk (mean over the training roads, m/s²) of each "
+                  "seed's best feasible point. The test set uses the best seed's.", "",
+                  *spread_lines(res)]
     lines += _learned_lines(res)
     lines += ["", "## Events (test set, single runs)", ""]
     ev_rows = []
@@ -193,6 +284,22 @@ def markdown(res: dict) -> str:
               f"({runs['failed']} failed), workers: {runs['workers']}. Files: pareto.png, "
               f"tuning.png, tuning.csv, league.json.", ""]
     return "\n".join(lines)
+
+
+def _seed_text(o: dict) -> str:
+    n = o.get("seeds", 1)
+    seeds = [o["seed"] + i for i in range(n)]
+    return f"seed{'s' if n > 1 else ''} {', '.join(map(str, seeds))}"
+
+
+def _overlap_text(res: dict) -> str:
+    parted = [r["controller"] for r in res["ranking"]
+              if r["status"] == "ok" and r.get("marginal_overlap")
+              and r.get("vs_previous") is not None and not r["tied_with_previous"]]
+    if not parted:
+        return "; here the two rules agree"
+    return (f"; here the marginal intervals overlap but the paired one excludes 0 for "
+            f"{', '.join(parted)} against the controller above")
 
 
 def _learned_lines(res: dict) -> list[str]:

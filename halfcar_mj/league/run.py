@@ -41,6 +41,8 @@ from halfcar_mj.vehicles import layout
 MAX_BUDGET: int = 1000
 #: Largest number of points of a trade-off sweep.
 MAX_SWEEP_POINTS: int = 50
+#: Largest number of optimiser seeds per controller.
+MAX_SEEDS: int = 20
 
 
 @dataclass(frozen=True)
@@ -58,10 +60,17 @@ class LeagueOptions:
     train, test : str
         Road-set names (:data:`halfcar_mj.league.roadsets.ROADSETS`).
     budget : int
-        Objective evaluations per controller (1 .. :data:`MAX_BUDGET`); one
-        evaluation runs every training case once.
+        Cap on the objective evaluations of each search (1 .. :data:`MAX_BUDGET`);
+        one evaluation runs every training case once. A search stops earlier
+        when it has converged (:func:`halfcar_mj.league.optimise.converged_at`:
+        at evaluation k >= 8, at most 1 % better than at ceil(0.75 k)).
     seed : int
-        Seed of the optimiser (>= 0).
+        First seed of the optimiser (>= 0).
+    seeds : int
+        Optimiser seeds per controller, ``seed, seed + 1, ...`` (1 ..
+        :data:`MAX_SEEDS`, default 3): each controller is tuned once per seed,
+        and the test set ranks the best seed's tuned point (the seed with the
+        best training score, feasible first).
     travel_limit : float
         Largest peak suspension travel, m (default 0.1).
     force_budget : float
@@ -85,6 +94,7 @@ class LeagueOptions:
     test: str = "iso-test"
     budget: int = 10
     seed: int = 0
+    seeds: int = 3
     travel_limit: float = 0.1
     force_budget: float = 1000.0
     duration: float | None = None
@@ -107,6 +117,7 @@ class LeagueOptions:
         _checks.choice("--test", self.test, roadsets.ROADSETS)
         _checks.integer("--budget", self.budget, low=1, high=MAX_BUDGET)
         _checks.integer("--seed", self.seed, low=0)
+        _checks.integer("--seeds", self.seeds, low=1, high=MAX_SEEDS)
         _checks.number("--travel-limit", self.travel_limit, "m", low=0.0, strict=True)
         _checks.number("--force-budget", self.force_budget, "N", low=0.0, strict=True)
         _checks.number("--duration", self.duration, "s", low=0.0, strict=True, allow_none=True)
@@ -132,7 +143,7 @@ def count_runs(opts: LeagueOptions, n_train: int, n_test: int) -> int:
     """
     tuned = [c for c in opts.controllers if c != "passive"]
     sweeps = sum(opts.sweep_points for c in ("lqr", "hinf") if c in opts.controllers)
-    return (n_train * (1 + opts.budget * len(tuned))
+    return (n_train * (1 + opts.budget * len(tuned) * opts.seeds)
             + n_test * (1 + len(tuned) + sweeps))
 
 
@@ -148,6 +159,9 @@ class _Runner:
         self.seconds = 0.0
 
     def run(self, batches: list[list[dict]]) -> None:
+        seen: set[str] = set()  # a run asked twice (the same point of two seeds) runs once
+        batches = [[s for s in b if not (s["key"] in seen or seen.add(s["key"]))]
+                   for b in batches]
         keys = [s["key"] for b in batches for s in b]
         done = self._stored(keys)
         todo = [[s for s in b if s["key"] not in done] for b in batches]
@@ -344,34 +358,8 @@ def _league(opts, params, lay, train, test, runner, log) -> dict:
     ref = evaluate.training_score(ref_m, None, opts.travel_limit, opts.force_budget)
     ref_dtl = ref["dtl"]
     tuned = [c for c in opts.controllers if c != "passive"]
-    searches = {c: optimise.OnePlusOne(space.start(c), opts.seed, c) for c in tuned}
-    history: dict[str, list[dict]] = {c: [] for c in tuned}
-    for gen in range(opts.budget):
-        asked = {}
-        for c in tuned:
-            if gen >= 1 and not space.SPACES[c]:
-                continue
-            z = searches[c].ask()
-            vals = space.values(c, z)
-            o = space.options(c, vals, nc, opts.travel_limit)
-            asked[c] = (vals, o, spec(c, o, train.cases, "tune"))
-        runner.run([a[2] for a in asked.values()])
-        for c, (vals, o, specs) in asked.items():
-            keys = [s["key"] for s in specs]
-            score = evaluate.training_score(runner.measures(keys), ref_dtl, opts.travel_limit,
-                                            opts.force_budget)
-            better = searches[c].tell(score)
-            errs = runner.errors(keys)
-            history[c].append({"evaluation": gen + 1, "values": vals, "options": o, **score,
-                               "incumbent": better, "sigma": searches[c].sigma,
-                               "error": errs[0] if errs else None})
-        log(f"generation {gen + 1}/{opts.budget}: {len(asked)} candidates, "
-            f"{runner.counts['new']} runs new, {runner.counts['stored']} stored")
-    best = {}
-    for c in tuned:
-        h = history[c]
-        i = min(range(len(h)), key=lambda k: optimise.rank_key(h[k]))
-        best[c] = h[i]
+    tuning = _tune(opts, tuned, train, runner, log, spec, ref_dtl, nc)
+    best = {c: tuning[c]["best"] for c in tuned}
     # Test: tuned points and the trade-off sweeps.
     test_specs = {c: spec(c, best[c]["options"], test.cases, "test") for c in tuned}
     sweeps = _sweep_specs(opts, best, nc, test, spec)
@@ -391,11 +379,72 @@ def _league(opts, params, lay, train, test, runner, log) -> dict:
             "dtl", {}).get("mean")},
         "spaces": {c: [asdict(f) for f in space.SPACES[c]] for c in tuned},
         "control_dt": {c: space.CONTROL_DT[c] for c in ["passive", *tuned]},
-        "history": history, "tuned": {c: {k: best[c][k] for k in (
+        "history": {c: tuning[c]["histories"][str(tuning[c]["best_seed"])] for c in tuned},
+        "histories": {c: tuning[c]["histories"] for c in tuned},
+        "convergence": {c: tuning[c]["convergence"] for c in tuned},
+        "seed_spread": {c: tuning[c]["spread"] for c in tuned},
+        "tuned": {c: {"seed": tuning[c]["best_seed"], **{k: best[c][k] for k in (
             "evaluation", "values", "options", "status", "feasible", "objective", "dtl",
-            "travel", "force", "violation")} for c in tuned},
+            "travel", "force", "violation")}} for c in tuned},
         "results": tests, "sweeps": curves, "ranking": ranking,
     }
+
+
+def _tune(opts, tuned, train, runner, log, spec, ref_dtl, nc) -> dict[str, dict]:
+    """Tune every controller once per optimiser seed until converged or capped.
+
+    One generation asks every search still going for its next candidate; a
+    search stops when :func:`optimise.converged_at` says so or at the cap
+    (``opts.budget``); a controller without free parameters is evaluated once.
+    Returns per controller its histories and convergence verdicts (keyed by
+    the seed as text), the best seed (feasible first, then the training
+    objective; the lower seed on a tie), its best point and the seed spread.
+    """
+    seeds = [opts.seed + i for i in range(opts.seeds)]
+    searches = {(c, s): optimise.OnePlusOne(space.start(c), s, c) for c in tuned for s in seeds}
+    history: dict[tuple[str, int], list[dict]] = {k: [] for k in searches}
+    going = set(searches)
+    for gen in range(opts.budget):
+        asked = {}
+        for key in sorted(going):
+            c = key[0]
+            vals = space.values(c, searches[key].ask())
+            o = space.options(c, vals, nc, opts.travel_limit)
+            asked[key] = (vals, o, spec(c, o, train.cases, "tune"))
+        if not asked:
+            break
+        runner.run([a[2] for a in asked.values()])
+        for key, (vals, o, specs) in asked.items():
+            keys = [s["key"] for s in specs]
+            score = evaluate.training_score(runner.measures(keys), ref_dtl, opts.travel_limit,
+                                            opts.force_budget)
+            better = searches[key].tell(score)
+            errs = runner.errors(keys)
+            h = history[key]
+            h.append({"evaluation": gen + 1, "values": vals, "options": o, **score,
+                      "incumbent": better, "sigma": searches[key].sigma,
+                      "error": errs[0] if errs else None})
+            if not space.SPACES[key[0]] or optimise.converged_at(h) is not None:
+                going.discard(key)
+        log(f"generation {gen + 1}/{opts.budget}: {len(asked)} candidates "
+            f"({len(going)} searches going), {runner.counts['new']} runs new, "
+            f"{runner.counts['stored']} stored")
+    out = {}
+    for c in tuned:
+        bests = {}
+        for s in seeds:
+            h = history[(c, s)]
+            bests[s] = h[min(range(len(h)), key=lambda k, h=h: optimise.rank_key(h[k]))]
+        top = min(seeds, key=lambda s: (optimise.rank_key(bests[s]), s))
+        fixed = not space.SPACES[c]
+        out[c] = {
+            "histories": {str(s): history[(c, s)] for s in seeds},
+            "convergence": {str(s): optimise.convergence(history[(c, s)], opts.budget, fixed)
+                            for s in seeds},
+            "best_seed": top, "best": bests[top],
+            "spread": optimise.spread([b["objective"] if optimise.rank_key(b)[0] == 0 else None
+                                       for b in bests.values()])}
+    return out
 
 
 def _sweep_specs(opts, best, nc, test, spec) -> dict[str, list]:

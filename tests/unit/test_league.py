@@ -173,6 +173,68 @@ def test_rank_key_feasibility_first():
         optimise.OnePlusOne([0.5], 0, "x").tell(ok)
 
 
+def _hist(objectives, feasible=True):
+    """A tuning history whose candidates have these objectives (None: a failed run)."""
+    return [{"status": "failed"} if v is None else
+            {"status": "ok", "feasible": feasible, "objective": float(v),
+             "violation": 0.0 if feasible else 0.3} for v in objectives]
+
+
+def test_convergence_rule_stops_once_the_last_quarter_gains_at_most_one_percent():
+    # best-so-far 1.0, 0.8, 0.7, 0.65, 0.64, 0.639, ... : at k = 8, ceil(6) = 6 and
+    # best(6) = 0.639, best(8) = 0.6385 (0.08 % better): converged at 8, the minimum.
+    h = _hist([1.0, 0.8, 0.7, 0.65, 0.64, 0.639, 0.9, 0.6385, 0.5])
+    bests = optimise.best_so_far(h)
+    assert bests[:3] == [1.0, 0.8, 0.7] and bests[6] == 0.639
+    assert optimise.window_start(8) == 6 and optimise.window_start(9) == 7
+    assert optimise.converged_at(h) == 8
+    v = optimise.convergence(h[:8], cap=12)
+    assert v["verdict"] == "converged" and v["converged"] and v["at"] == 8
+    assert v["improvement"] == pytest.approx(1.0 - 0.6385 / 0.639)
+    # why a minimum: below 4 evaluations the window ceil(0.75 k) is k itself (no gain)
+    assert optimise.window_start(2) == 2 and optimise.window_start(3) == 3
+    assert optimise.converged_at(h, minimum=1) == 1
+    # k = 4 against 3: 7 %; k = 5 against 4: 1.5 %; k = 6 against 5: 0.16 %, stop
+    assert optimise.converged_at(h, minimum=4) == 6
+
+
+def test_convergence_rule_does_not_stop_a_search_that_keeps_improving():
+    h = _hist([1.0 * 0.97 ** k for k in range(12)])  # 3 % better every evaluation
+    assert optimise.converged_at(h) is None
+    v = optimise.convergence(h, cap=12)
+    assert v["verdict"] == "capped" and not v["converged"] and v["at"] is None
+    assert v["evaluations"] == 12 and v["window"] == 9
+    assert v["improvement"] == pytest.approx(1.0 - 0.97 ** 11 / 0.97 ** 8)
+    assert v["improvement"] > optimise.TOLERANCE
+    # at k = 8 the rule compares with evaluation 6: a 1.1 % gain goes on, a 0.9 % gain stops
+    assert optimise.converged_at(_hist([2.0] * 5 + [1.0, 1.0, 0.989]), minimum=8) is None
+    assert optimise.converged_at(_hist([2.0] * 5 + [1.0, 1.0, 0.991]), minimum=8) == 8
+
+
+def test_an_infeasible_best_never_counts_as_converged():
+    flat = _hist([0.5] * 12, feasible=False)  # no progress at all, but never feasible
+    assert optimise.best_so_far(flat) == [None] * 12
+    assert optimise.converged_at(flat) is None
+    v = optimise.convergence(flat, cap=12)
+    assert v["verdict"] == "capped" and v["improvement"] is None
+    assert optimise.converged_at(_hist([None] * 12)) is None  # failed runs neither
+    # a search that becomes feasible inside the window has not converged there
+    late = flat[:7] + _hist([0.4] * 5)
+    assert optimise.improvement(optimise.best_so_far(late), 8) == math.inf
+    assert optimise.converged_at(late) == 10  # window start ceil(7.5) = 8 is feasible
+    fixed = optimise.convergence(_hist([0.4]), cap=12, fixed=True)
+    assert fixed["verdict"] == "fixed" and not fixed["converged"]
+
+
+def test_seed_spread():
+    sp = optimise.spread([0.40, 0.44, 0.41])
+    assert sp == {"n": 3, "feasible": 3, "min": 0.40, "max": 0.44,
+                  "relative": pytest.approx(0.1)}
+    part = optimise.spread([None, 0.5, None])
+    assert part["feasible"] == 1 and part["relative"] == 0.0 and part["min"] == 0.5
+    assert optimise.spread([None, None])["relative"] is None
+
+
 def test_reflect():
     z = optimise.reflect(np.array([-0.25, 1.25, 0.5, 2.5]))
     assert np.allclose(z, [0.25, 0.75, 0.5, 0.5])
@@ -238,6 +300,8 @@ def test_measures_take_the_worst_corner():
     ({"budget": 10**9}, "--budget must be an integer <= 1000"),
     ({"travel_limit": 0.0}, "--travel-limit must be > 0"),
     ({"sweep_points": -1}, "--sweep-points must be an integer >= 0"),
+    ({"seeds": 0}, "--seeds must be an integer >= 1, got 0"),
+    ({"seeds": 21}, "--seeds must be an integer <= 20"),
 ])
 def test_league_options_refuse_bad_input(kw, needle):
     with pytest.raises(ParameterError, match=needle):
@@ -246,7 +310,11 @@ def test_league_options_refuse_bad_input(kw, needle):
 
 def test_same_budget_counted_for_every_tuned_controller():
     o = LeagueOptions(controllers=("passive", "lqr", "hinf"), budget=7, sweep_points=4)
-    assert count_runs(o, 14, 34) == 14 * (1 + 7 * 2) + 34 * (1 + 2 + 8)
+    assert o.seeds == 3  # the default: three optimiser seeds per controller
+    assert count_runs(o, 14, 34) == 14 * (1 + 7 * 2 * 3) + 34 * (1 + 2 + 8)
+    one = LeagueOptions(controllers=("passive", "lqr", "hinf"), budget=7, sweep_points=4,
+                        seeds=1)
+    assert count_runs(one, 14, 34) == 14 * (1 + 7 * 2) + 34 * (1 + 2 + 8)
 
 
 def test_spec_key_ignores_labels():
