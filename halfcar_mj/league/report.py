@@ -195,7 +195,11 @@ def _tuning_plot(res: dict, path: Path) -> None:
         ax.set_title(c, fontsize=8)
         ax.set_xlabel("evaluation", fontsize=7)
         ax.set_ylabel("best feasible a_wk, m/s²", fontsize=7)
-        ax.legend(fontsize=6)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=6)
+        else:  # every seed's best is infeasible (or nothing was tuned): nothing to draw
+            ax.text(0.5, 0.5, "no feasible point", ha="center", va="center",
+                    transform=ax.transAxes, fontsize=8)
     for ax in list(axes)[n:]:
         ax.set_visible(False)
     fig.suptitle(f"Tuning on {res['train']['name']}: best-so-far per evaluation (o: converged, "

@@ -511,7 +511,8 @@ def _rank(opts, tests, names) -> list[dict]:
                   "constraints": [k.to_dict() for k in e["constraints"]],
                   "feasible": e["feasible"], "rank": e["rank"], "rank_text": e["rank_text"],
                   "tied_with_previous": e["tied_with_previous"],
-                  "vs_previous": e["vs_previous"], "decided_by": e["decided_by"]})
+                  "vs_previous": e["vs_previous"], "decided_by": e["decided_by"],
+                  "marginal_overlap": e["marginal_overlap"]})
         d = evaluate.paired_difference(e["comfort_per_seed"], lead)
         r["vs_leader"] = d
         r["tied_with_leader"] = e is ranked[0] or (d["half_width"] is not None

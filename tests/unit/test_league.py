@@ -331,3 +331,81 @@ def test_every_parameter_is_documented(module):
     from tests.unit.test_docs import _undocumented
 
     assert _undocumented(module) == []
+
+
+# ------------------------------------------------------------------- seeds and ranking
+
+
+def _groups(res) -> list[set[str]]:
+    """The ranking as ordered groups: a printed number is a group of one, a tie shares one."""
+    out: list[set[str]] = []
+    last = None
+    for r in res["ranking"]:
+        if r["status"] != "ok":
+            continue
+        if r["rank"] == last:
+            out[-1].add(r["controller"])
+        else:
+            out.append({r["controller"]})
+        last = r["rank"]
+    return out
+
+
+def _bound_gap(res, c) -> float:
+    """How far below the training tire-load bound a controller's tuned point is (relative)."""
+    limit = (1.0 + evaluate.DTL_TOLERANCE) * res["reference"]["train"]["dtl"]
+    return 1.0 - res["tuned"][c]["dtl"] / limit
+
+
+@pytest.mark.slow
+def test_another_optimiser_seed_gives_the_same_ranking_where_numbers_are_printed(tmp_path):
+    """Seeds 0-2 against seeds 3-5 on the quarter car's smoke league (cap 12).
+
+    Measured (December 17): the order and the ties agree for every controller whose
+    test-set constraint verdict is the same in both leagues. Skyhook's does not: its
+    tuned c_sky sits on the training tire-load bound (0.997 and 1.006 of passive's
+    tire load on the three training roads, against the bound 1.01), its test tire load is +0.9 % (unresolved, counted as met)
+    with seeds 0-2 and +1.8 % (exceeded) with seeds 3-5, which moves it from first to
+    below every feasible controller. The test checks that this is the only way the
+    ranking changes: a verdict flips only for a point within 2 % of the bound.
+    """
+    from halfcar_mj.league import run_league
+
+    base = {"vehicle": "quarter", "controllers": ("passive", "skyhook", "hinf", "lqr"),
+            "train": "smoke-train", "test": "smoke-test", "budget": 12, "sweep_points": 0}
+    db = tmp_path / "l.sqlite"
+    a = run_league(LeagueOptions(**base, seed=0, seeds=3), db, workers=0)
+    b = run_league(LeagueOptions(**base, seed=3, seeds=3), db, workers=0)
+    feas_a = {r["controller"]: r["feasible"] for r in a["ranking"]}
+    feas_b = {r["controller"]: r["feasible"] for r in b["ranking"]}
+    assert set(feas_a) == set(feas_b) == set(base["controllers"])
+    flipped = {c for c in feas_a if feas_a[c] != feas_b[c]}
+    for c in flipped:  # only a point on the tire-load bound may change its verdict
+        assert max(_bound_gap(a, c), _bound_gap(b, c)) < 0.02, c
+    ga = [g - flipped for g in _groups(a) if g - flipped]
+    gb = [g - flipped for g in _groups(b) if g - flipped]
+    where_a = {c: i for i, g in enumerate(ga) for c in g}
+    where_b = {c: i for i, g in enumerate(gb) for c in g}
+    # Controllers that both leagues separate are in the same order (ties may differ).
+    for x in where_a:
+        for y in where_a:
+            if where_a[x] < where_a[y] and where_b[x] != where_b[y]:
+                assert where_b[x] < where_b[y], (_groups(a), _groups(b))
+    if not flipped:  # then a number printed in both leagues is the same number
+        num_a = {r["controller"]: r["rank"] for r in a["ranking"] if "=" not in r["rank_text"]}
+        num_b = {r["controller"]: r["rank"] for r in b["ranking"] if "=" not in r["rank_text"]}
+        assert all(num_a[c] == num_b[c] for c in set(num_a) & set(num_b))
+    # Three optimiser seeds per league; each records its verdicts and spread.
+    for res, seeds in ((a, ["0", "1", "2"]), (b, ["3", "4", "5"])):
+        for c in ("skyhook", "hinf", "lqr"):
+            v = res["convergence"][c]
+            assert list(v) == seeds
+            assert all(x["evaluations"] == (x["at"] or 12) for x in v.values())
+            assert all(x["verdict"] in ("converged", "capped") for x in v.values())
+            sp = res["seed_spread"][c]
+            assert sp["n"] == 3 and res["tuned"][c]["objective"] == sp["min"]  # best seed
+            assert str(res["tuned"][c]["seed"]) in seeds
+    assert b["runs"]["stored"] > 0  # the passive runs and the default points are reused
+    # The same league again reuses every stored run.
+    again = run_league(LeagueOptions(**base, seed=3, seeds=3), db, workers=0)
+    assert again["runs"]["new"] == 0 and again["ranking"] == b["ranking"]

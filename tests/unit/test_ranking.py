@@ -111,6 +111,28 @@ def test_a_tie_is_with_its_best_member_not_a_chain():
     assert "not tied with a" in out[2]["decided_by"]
 
 
+def test_the_paired_rule_is_stronger_than_non_overlapping_intervals():
+    # b is 0.01 worse than a on every seed while both vary by +-0.05 from seed to seed:
+    # their marginal intervals overlap, the paired one excludes 0 -> a number, not a tie.
+    spread = np.array([0.05, -0.05, 0.03, -0.03, 0.0])
+    a = 0.9 + spread
+    out = rank([_entry("a", a), _entry("b", a + 0.01)])
+    assert out[1]["marginal_overlap"] is True and out[0]["marginal_overlap"] is None
+    assert [r["rank_text"] for r in out] == ["1", "2"]
+    # Whenever the marginal intervals do not overlap, the paired interval excludes 0.
+    rng = np.random.default_rng(5)
+    apart = parted = 0
+    for _ in range(200):
+        x = rng.normal(1.0, 0.1, 5)
+        y = x * rng.normal(1.0, 0.2, 5) + rng.normal(0.0, 0.15)
+        r = rank([_entry("x", np.abs(x)), _entry("y", np.abs(y))])
+        if r[1]["marginal_overlap"] is False:
+            apart += 1
+            assert not r[1]["tied_with_previous"]
+        parted += r[1]["marginal_overlap"] is True and not r[1]["tied_with_previous"]
+    assert apart >= 5 and parted >= 5  # both cases drawn (12 and 33 with this seed)
+
+
 def test_rank_refuses_bad_input():
     with pytest.raises(ParameterError, match="dtl seeds must be those of the reference"):
         relative_constraint("dtl", {1: 1.0}, {2: 1.0})
