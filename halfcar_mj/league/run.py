@@ -160,8 +160,11 @@ class _Runner:
 
     def run(self, batches: list[list[dict]]) -> None:
         seen: set[str] = set()  # a run asked twice (the same point of two seeds) runs once
-        batches = [[s for s in b if not (s["key"] in seen or seen.add(s["key"]))]
-                   for b in batches]
+        unique = []
+        for b in batches:
+            unique.append([s for s in b if s["key"] not in seen])
+            seen.update(s["key"] for s in b)
+        batches = unique
         keys = [s["key"] for b in batches for s in b]
         done = self._stored(keys)
         todo = [[s for s in b if s["key"] not in done] for b in batches]
@@ -431,10 +434,7 @@ def _tune(opts, tuned, train, runner, log, spec, ref_dtl, nc) -> dict[str, dict]
             f"{runner.counts['stored']} stored")
     out = {}
     for c in tuned:
-        bests = {}
-        for s in seeds:
-            h = history[(c, s)]
-            bests[s] = h[min(range(len(h)), key=lambda k, h=h: optimise.rank_key(h[k]))]
+        bests = {s: min(history[(c, s)], key=optimise.rank_key) for s in seeds}
         top = min(seeds, key=lambda s: (optimise.rank_key(bests[s]), s))
         fixed = not space.SPACES[c]
         out[c] = {

@@ -28,8 +28,16 @@ def test_small_league_runs_ranks_and_resumes(tmp_path):
         assert (out / name).is_file(), name
     assert not part_files(tmp_path, out)
     res = json.loads((out / "league.json").read_text())
-    # The same budget for every tuned controller; passive is the untuned reference.
+    # The same cap for every tuned controller and seed (3 < the 8 the convergence rule
+    # needs: every search is capped); passive is the untuned reference.
     assert {c: len(h) for c, h in res["history"].items()} == {"lqr": 3, "skyhook": 3}
+    assert {c: sorted(h) for c, h in res["histories"].items()} == {
+        "lqr": ["0", "1", "2"], "skyhook": ["0", "1", "2"]}
+    for per_seed in res["convergence"].values():
+        assert [v["verdict"] for v in per_seed.values()] == ["capped"] * 3
+    report = (out / "report.md").read_text()
+    assert "## Convergence of the tuning" in report and "capped at 3" in report
+    assert "## Spread over the optimiser seeds" in report and "seeds 0, 1, 2" in report
     assert res["held_out"] == {"seeds": True, "speeds": True}
     ranks = [r["controller"] for r in res["ranking"]]
     assert sorted(ranks) == ["lqr", "passive", "skyhook"]
@@ -42,15 +50,23 @@ def test_small_league_runs_ranks_and_resumes(tmp_path):
     con = sqlite3.connect(str(out / "league.sqlite"))
     n_runs = con.execute("SELECT count(*) FROM runs").fetchone()[0]
     con.close()
-    # passive on 3 train + 4 test roads; 2 tuned x 3 evaluations x 3 training roads;
-    # 2 tuned points and 2 LQR sweep points on the 4 test roads: every run stored once.
-    assert n_runs == 3 + 4 + 2 * 3 * 3 + 2 * 4 + 2 * 4
+    # passive on 3 train + 4 test roads; 2 tuned x (the default point, shared by the 3
+    # seeds, + 3 seeds x 2 evaluations) x 3 training roads; 2 tuned points and 2 LQR sweep
+    # points on the 4 test roads: every run stored once.
+    assert n_runs == 3 + 4 + 2 * (1 + 3 * 2) * 3 + 2 * 4 + 2 * 4
     # Resume: nothing is run again and the results are the same.
     proc2 = halfcar(*SMALL, "--out", out)
     assert proc2.returncode == 0, proc2.stderr
     assert "0 runs new" in proc2.stdout
     res2 = json.loads((out / "league.json").read_text())
     assert res2["ranking"] == res["ranking"]
+    # A fourth seed adds only its own runs: 2 tuned x 2 evaluations x 3 training roads
+    # (and the test runs of a tuned point that changes).
+    proc3 = halfcar(*SMALL, "--seeds", "4", "--out", out)
+    assert proc3.returncode == 0, proc3.stderr
+    res3 = json.loads((out / "league.json").read_text())
+    assert 12 <= res3["runs"]["new"] <= 12 + 2 * 4 + 2 * 4
+    assert res3["runs"]["stored"] >= n_runs - 2 * 4 - 2 * 4
     print(f"small league: {first:.1f} s")
 
 
@@ -64,6 +80,7 @@ def test_small_league_runs_ranks_and_resumes(tmp_path):
     (("--budget", "0"), "--budget must be an integer >= 1, got 0"),
     (("--budget", "100000000"), "--budget must be an integer <= 1000"),
     (("--workers", "-1"), "--workers must be an integer >= 0"),
+    (("--seeds", "0"), "--seeds must be an integer >= 1, got 0"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, args, needle):
     proc = halfcar("league", "--train", "smoke-train", "--test", "smoke-test", "--out",

@@ -364,10 +364,11 @@ def test_another_optimiser_seed_gives_the_same_ranking_where_numbers_are_printed
     Measured (December 17): the order and the ties agree for every controller whose
     test-set constraint verdict is the same in both leagues. Skyhook's does not: its
     tuned c_sky sits on the training tire-load bound (0.997 and 1.006 of passive's
-    tire load on the three training roads, against the bound 1.01), its test tire load is +0.9 % (unresolved, counted as met)
-    with seeds 0-2 and +1.8 % (exceeded) with seeds 3-5, which moves it from first to
-    below every feasible controller. The test checks that this is the only way the
-    ranking changes: a verdict flips only for a point within 2 % of the bound.
+    tire load on the three training roads, against the bound 1.01), its test tire load
+    is +0.9 % (unresolved, counted as met) with seeds 0-2 and +1.8 % (exceeded) with
+    seeds 3-5, which moves it from first to below every feasible controller. The test
+    checks that this is the only way the ranking changes: a verdict flips only for a
+    point within 2 % of the bound.
     """
     from halfcar_mj.league import run_league
 
