@@ -178,7 +178,9 @@ def _tuning_plot(res: dict, path: Path) -> None:
     n = max(1, len(hists))
     cols = min(3, n)
     rows = -(-n // cols)
-    fig, axes = _figure.figure(rows, cols, height=2.4 * rows + 0.8, sharex=False)
+    height = 2.4 * rows + 0.8
+    fig, axes = _figure.figure(rows, cols, height=height, sharex=False)
+    fig.subplots_adjust(top=1 - 0.7 / height, hspace=0.6)  # room for the panel titles
     conv = res.get("convergence", {})
     for ax, (c, per_seed) in zip(axes, hists.items(), strict=False):
         for seed, hist in per_seed.items():
