@@ -173,6 +173,68 @@ def test_rank_key_feasibility_first():
         optimise.OnePlusOne([0.5], 0, "x").tell(ok)
 
 
+def _hist(objectives, feasible=True):
+    """A tuning history whose candidates have these objectives (None: a failed run)."""
+    return [{"status": "failed"} if v is None else
+            {"status": "ok", "feasible": feasible, "objective": float(v),
+             "violation": 0.0 if feasible else 0.3} for v in objectives]
+
+
+def test_convergence_rule_stops_once_the_last_quarter_gains_at_most_one_percent():
+    # best-so-far 1.0, 0.8, 0.7, 0.65, 0.64, 0.639, ... : at k = 8, ceil(6) = 6 and
+    # best(6) = 0.639, best(8) = 0.6385 (0.08 % better): converged at 8, the minimum.
+    h = _hist([1.0, 0.8, 0.7, 0.65, 0.64, 0.639, 0.9, 0.6385, 0.5])
+    bests = optimise.best_so_far(h)
+    assert bests[:3] == [1.0, 0.8, 0.7] and bests[6] == 0.639
+    assert optimise.window_start(8) == 6 and optimise.window_start(9) == 7
+    assert optimise.converged_at(h) == 8
+    v = optimise.convergence(h[:8], cap=12)
+    assert v["verdict"] == "converged" and v["converged"] and v["at"] == 8
+    assert v["improvement"] == pytest.approx(1.0 - 0.6385 / 0.639)
+    # why a minimum: below 4 evaluations the window ceil(0.75 k) is k itself (no gain)
+    assert optimise.window_start(2) == 2 and optimise.window_start(3) == 3
+    assert optimise.converged_at(h, minimum=1) == 1
+    # k = 4 against 3: 7 %; k = 5 against 4: 1.5 %; k = 6 against 5: 0.16 %, stop
+    assert optimise.converged_at(h, minimum=4) == 6
+
+
+def test_convergence_rule_does_not_stop_a_search_that_keeps_improving():
+    h = _hist([1.0 * 0.97 ** k for k in range(12)])  # 3 % better every evaluation
+    assert optimise.converged_at(h) is None
+    v = optimise.convergence(h, cap=12)
+    assert v["verdict"] == "capped" and not v["converged"] and v["at"] is None
+    assert v["evaluations"] == 12 and v["window"] == 9
+    assert v["improvement"] == pytest.approx(1.0 - 0.97 ** 11 / 0.97 ** 8)
+    assert v["improvement"] > optimise.TOLERANCE
+    # at k = 8 the rule compares with evaluation 6: a 1.1 % gain goes on, a 0.9 % gain stops
+    assert optimise.converged_at(_hist([2.0] * 5 + [1.0, 1.0, 0.989]), minimum=8) is None
+    assert optimise.converged_at(_hist([2.0] * 5 + [1.0, 1.0, 0.991]), minimum=8) == 8
+
+
+def test_an_infeasible_best_never_counts_as_converged():
+    flat = _hist([0.5] * 12, feasible=False)  # no progress at all, but never feasible
+    assert optimise.best_so_far(flat) == [None] * 12
+    assert optimise.converged_at(flat) is None
+    v = optimise.convergence(flat, cap=12)
+    assert v["verdict"] == "capped" and v["improvement"] is None
+    assert optimise.converged_at(_hist([None] * 12)) is None  # failed runs neither
+    # a search that becomes feasible inside the window has not converged there
+    late = flat[:7] + _hist([0.4] * 5)
+    assert optimise.improvement(optimise.best_so_far(late), 8) == math.inf
+    assert optimise.converged_at(late) == 10  # window start ceil(7.5) = 8 is feasible
+    fixed = optimise.convergence(_hist([0.4]), cap=12, fixed=True)
+    assert fixed["verdict"] == "fixed" and not fixed["converged"]
+
+
+def test_seed_spread():
+    sp = optimise.spread([0.40, 0.44, 0.41])
+    assert sp == {"n": 3, "feasible": 3, "min": 0.40, "max": 0.44,
+                  "relative": pytest.approx(0.1)}
+    part = optimise.spread([None, 0.5, None])
+    assert part["feasible"] == 1 and part["relative"] == 0.0 and part["min"] == 0.5
+    assert optimise.spread([None, None])["relative"] is None
+
+
 def test_reflect():
     z = optimise.reflect(np.array([-0.25, 1.25, 0.5, 2.5]))
     assert np.allclose(z, [0.25, 0.75, 0.5, 0.5])
@@ -238,6 +300,8 @@ def test_measures_take_the_worst_corner():
     ({"budget": 10**9}, "--budget must be an integer <= 1000"),
     ({"travel_limit": 0.0}, "--travel-limit must be > 0"),
     ({"sweep_points": -1}, "--sweep-points must be an integer >= 0"),
+    ({"seeds": 0}, "--seeds must be an integer >= 1, got 0"),
+    ({"seeds": 21}, "--seeds must be an integer <= 20"),
 ])
 def test_league_options_refuse_bad_input(kw, needle):
     with pytest.raises(ParameterError, match=needle):
@@ -246,7 +310,11 @@ def test_league_options_refuse_bad_input(kw, needle):
 
 def test_same_budget_counted_for_every_tuned_controller():
     o = LeagueOptions(controllers=("passive", "lqr", "hinf"), budget=7, sweep_points=4)
-    assert count_runs(o, 14, 34) == 14 * (1 + 7 * 2) + 34 * (1 + 2 + 8)
+    assert o.seeds == 3  # the default: three optimiser seeds per controller
+    assert count_runs(o, 14, 34) == 14 * (1 + 7 * 2 * 3) + 34 * (1 + 2 + 8)
+    one = LeagueOptions(controllers=("passive", "lqr", "hinf"), budget=7, sweep_points=4,
+                        seeds=1)
+    assert count_runs(one, 14, 34) == 14 * (1 + 7 * 2) + 34 * (1 + 2 + 8)
 
 
 def test_spec_key_ignores_labels():
@@ -263,3 +331,82 @@ def test_every_parameter_is_documented(module):
     from tests.unit.test_docs import _undocumented
 
     assert _undocumented(module) == []
+
+
+# ------------------------------------------------------------------- seeds and ranking
+
+
+def _groups(res) -> list[set[str]]:
+    """The ranking as ordered groups: a printed number is a group of one, a tie shares one."""
+    out: list[set[str]] = []
+    last = None
+    for r in res["ranking"]:
+        if r["status"] != "ok":
+            continue
+        if r["rank"] == last:
+            out[-1].add(r["controller"])
+        else:
+            out.append({r["controller"]})
+        last = r["rank"]
+    return out
+
+
+def _bound_gap(res, c) -> float:
+    """How far below the training tire-load bound a controller's tuned point is (relative)."""
+    limit = (1.0 + evaluate.DTL_TOLERANCE) * res["reference"]["train"]["dtl"]
+    return 1.0 - res["tuned"][c]["dtl"] / limit
+
+
+@pytest.mark.slow
+def test_another_optimiser_seed_gives_the_same_ranking_where_numbers_are_printed(tmp_path):
+    """Seeds 0-2 against seeds 3-5 on the quarter car's smoke league (cap 12).
+
+    Measured (December 17): the order and the ties agree for every controller whose
+    test-set constraint verdict is the same in both leagues. Skyhook's does not: its
+    tuned c_sky sits on the training tire-load bound (0.997 and 1.006 of passive's
+    tire load on the three training roads, against the bound 1.01), its test tire load
+    is +0.9 % (unresolved, counted as met) with seeds 0-2 and +1.8 % (exceeded) with
+    seeds 3-5, which moves it from first to below every feasible controller. The test
+    checks that this is the only way the ranking changes: a verdict flips only for a
+    point within 2 % of the bound.
+    """
+    from halfcar_mj.league import run_league
+
+    base = {"vehicle": "quarter", "controllers": ("passive", "skyhook", "hinf", "lqr"),
+            "train": "smoke-train", "test": "smoke-test", "budget": 12, "sweep_points": 0}
+    db = tmp_path / "l.sqlite"
+    a = run_league(LeagueOptions(**base, seed=0, seeds=3), db, workers=0)
+    b = run_league(LeagueOptions(**base, seed=3, seeds=3), db, workers=0)
+    feas_a = {r["controller"]: r["feasible"] for r in a["ranking"]}
+    feas_b = {r["controller"]: r["feasible"] for r in b["ranking"]}
+    assert set(feas_a) == set(feas_b) == set(base["controllers"])
+    flipped = {c for c in feas_a if feas_a[c] != feas_b[c]}
+    for c in flipped:  # only a point on the tire-load bound may change its verdict
+        assert max(_bound_gap(a, c), _bound_gap(b, c)) < 0.02, c
+    ga = [g - flipped for g in _groups(a) if g - flipped]
+    gb = [g - flipped for g in _groups(b) if g - flipped]
+    where_a = {c: i for i, g in enumerate(ga) for c in g}
+    where_b = {c: i for i, g in enumerate(gb) for c in g}
+    # Controllers that both leagues separate are in the same order (ties may differ).
+    for x in where_a:
+        for y in where_a:
+            if where_a[x] < where_a[y] and where_b[x] != where_b[y]:
+                assert where_b[x] < where_b[y], (_groups(a), _groups(b))
+    if not flipped:  # then a number printed in both leagues is the same number
+        num_a = {r["controller"]: r["rank"] for r in a["ranking"] if "=" not in r["rank_text"]}
+        num_b = {r["controller"]: r["rank"] for r in b["ranking"] if "=" not in r["rank_text"]}
+        assert all(num_a[c] == num_b[c] for c in set(num_a) & set(num_b))
+    # Three optimiser seeds per league; each records its verdicts and spread.
+    for res, seeds in ((a, ["0", "1", "2"]), (b, ["3", "4", "5"])):
+        for c in ("skyhook", "hinf", "lqr"):
+            v = res["convergence"][c]
+            assert list(v) == seeds
+            assert all(x["evaluations"] == (x["at"] or 12) for x in v.values())
+            assert all(x["verdict"] in ("converged", "capped") for x in v.values())
+            sp = res["seed_spread"][c]
+            assert sp["n"] == 3 and res["tuned"][c]["objective"] == sp["min"]  # best seed
+            assert str(res["tuned"][c]["seed"]) in seeds
+    assert b["runs"]["stored"] > 0  # the passive runs and the default points are reused
+    # The same league again reuses every stored run.
+    again = run_league(LeagueOptions(**base, seed=3, seeds=3), db, workers=0)
+    assert again["runs"]["new"] == 0 and again["ranking"] == b["ranking"]
