@@ -282,12 +282,14 @@ def bench_mpc(repeats: int = 2) -> dict:
 
 
 def bench_league() -> dict:
-    """Seconds of the smoke league (every controller, pitch car, budget 3, in process)."""
+    """Seconds of the smoke league (every controller, pitch car, budget 3, one optimiser
+    seed as when the target was set; the league's default is 3 seeds), in process."""
     import tempfile
 
     from halfcar_mj.league.run import LeagueOptions, run_league
 
-    opts = LeagueOptions(vehicle="pitch", train="smoke-train", test="smoke-test", budget=3)
+    opts = LeagueOptions(vehicle="pitch", train="smoke-train", test="smoke-test", budget=3,
+                         seeds=1)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         run_league(opts, Path(tmp) / "league.sqlite", workers=0)
