@@ -13,7 +13,9 @@ from pathlib import Path
 
 from halfcar_mj import _figure, _io
 from halfcar_mj._table import num, table
+from halfcar_mj.controllers.learned import LearnedPolicy
 from halfcar_mj.league import optimise, ranking
+from halfcar_mj.params import default_params
 
 #: Files :func:`write` makes in the output folder.
 FILES: tuple[str, ...] = ("report.md", "league.json", "pareto.png", "tuning.png", "tuning.csv")
@@ -312,8 +314,6 @@ def _learned_lines(res: dict) -> list[str]:
     """The learned policy's training budget, from its file (it is not tuned here)."""
     if "learned" not in res["tuned"]:
         return []
-    from halfcar_mj.controllers.learned import LearnedPolicy
-    from halfcar_mj.params import default_params
 
     pol = LearnedPolicy(default_params(res["vehicle"]))
     m = pol.metadata
