@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -13,6 +12,7 @@ from halfcar_mj.controllers.learned import LearnedPolicy, policy_dir, shipped_po
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import VEHICLES, default_params
 from halfcar_mj.simulate import simulate
+from tests._scripts import load_script
 
 
 def _fake_policy(path: Path, vehicle: str, n_in: int, n_out: int, seed: int = 0) -> Path:
@@ -73,20 +73,12 @@ def test_shipped_policy_records_its_training(name):
     assert (policy_dir() / f"{name}.npz").stat().st_size < 200_000
 
 
-def _train_script():
-    path = Path(__file__).resolve().parents[2] / "scripts" / "train.py"
-    spec = importlib.util.spec_from_file_location("halfcar_train", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.slow
 def test_numpy_actor_equals_the_torch_actor(tmp_path):
     pytest.importorskip("torch", reason="torch is not installed (optional rl extra)")
     pytest.importorskip("stable_baselines3",
                         reason="stable_baselines3 is not installed (optional rl extra)")
-    train = _train_script()
+    train = load_script("train")
     done = train.train_export("quarter", timesteps=512, seed=0, path=tmp_path / "p.npz",
                               n_envs=2, net_arch=(16, 16))
     worst = train.check_export(done["model"], done["normaliser"], tmp_path / "p.npz",

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+
+from tests._scripts import load_script
 
 pytest.importorskip("gymnasium", reason="gymnasium is in the dev extra")
 pytest.importorskip(
@@ -14,17 +13,9 @@ pytest.importorskip(
     reason="stable_baselines3 is not installed (optional extra: pip install -e '.[rl]')")
 
 
-def _script():
-    path = Path(__file__).resolve().parents[2] / "scripts" / "train.py"
-    spec = importlib.util.spec_from_file_location("halfcar_train", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.slow
 def test_sac_trains_a_few_hundred_steps_and_saves(tmp_path):
-    train = _script()
+    train = load_script("train")
     out = tmp_path / "policy.zip"
     res = train.train("sac", timesteps=300, seed=0, eval_episodes=1, out=out,
                       net_arch=(32, 32), episode_length=0.5)
