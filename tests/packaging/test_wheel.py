@@ -65,6 +65,11 @@ def test_wheel_holds_models_scenarios_and_licence(wheel: Path):
         assert shipped, folder
         for toml in shipped:
             assert f"halfcar_mj/{folder}/{toml.name}" in names, f"{folder}/{toml.name} missing"
+    # the PEP 561 marker, the shipped policies and road files (package data)
+    assert "halfcar_mj/py.typed" in names
+    for data in sorted((ROOT / "halfcar_mj" / "data").rglob("*.*")):
+        rel = data.relative_to(ROOT).as_posix()
+        assert rel in names, f"{rel} missing from the wheel"
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), sorted(names)[-10:]
     meta = next(n for n in names if n.endswith(".dist-info/METADATA"))
     text = zipfile.ZipFile(wheel).read(meta).decode()
