@@ -578,6 +578,10 @@ class Vehicle:
         loads = np.array([c.static_suspension_load for c in lay.corners], dtype=float)
         #: Suspension tendon lengths at static equilibrium, m (the spring carries the load).
         self.susp_eq = model.tendon_lengthspring[ids, 0] - loads / self.susp_k
+        # Each suspension tendon's Jacobian row in data.ten_J and its columns (the
+        # sparsity is the model's: fixed for the run).
+        self._susp_jac = [(slice(a, a + n), model.ten_J_colind[a:a + n].copy())
+                          for a, n in zip(model.ten_J_rowadr[ids], model.ten_J_rownnz[ids])]
         self.P, self.V = lay.state_maps()
         self.R = lay.road_map()
         self.P_inv = np.linalg.inv(self.P)
@@ -607,7 +611,7 @@ class Vehicle:
         numpy.ndarray, shape (n_c,)
             The added force per corner, N (resisting extension).
         """
-        m, d, ids = self.model, self.data, self.susp_tendon
+        d, ids = self.data, self.susp_tendon
         forces = np.zeros(len(ids))
         if self.elements is None:
             return forces
@@ -617,8 +621,8 @@ class Vehicle:
             if s.linear:
                 continue
             f = float(element_force(s, delta[c], v[c], self.susp_k[c], self.susp_c[c]))
-            adr, nnz = m.ten_J_rowadr[ids[c]], m.ten_J_rownnz[ids[c]]
-            qfrc[m.ten_J_colind[adr:adr + nnz]] -= d.ten_J[adr:adr + nnz] * f
+            rows, cols = self._susp_jac[c]
+            qfrc[cols] -= d.ten_J[rows] * f
             forces[c] = f
         return forces
 
