@@ -18,10 +18,10 @@ from halfcar_mj.params import VEHICLES, check_params, current_names, params_clas
 from halfcar_mj.vehicles import layout
 
 __all__ = ["EVENTS", "KWARGS_DOC", "OBSERVATION_GROUPS", "EnvConfig", "make_config",
-           "obs_size"]
+           "n_outputs", "obs_size"]
 
 #: Observation groups an environment can be asked for, in the order they are stacked.
-OBSERVATION_GROUPS = ("state", "sensors")
+OBSERVATION_GROUPS = ("state", "sensors", "outputs")
 #: Road events that may be added to an episode's random road.
 EVENTS = ("bump", "pothole", "step")
 
@@ -64,9 +64,20 @@ KWARGS_DOC = """
     episode_length : float, optional
         Episode duration in s (default 5); the episode is truncated after it.
     observation : sequence of str, optional
-        Observation groups stacked in this order: "state" (the vehicle's state,
-        n values; pitch car: Table 1) and "sensors" (1 + angles + n_c values).
+        Observation groups, stacked in the order of :data:`OBSERVATION_GROUPS`:
+        "state" (the vehicle's state, n values; pitch car: Table 1), "sensors"
+        (1 + angles + n_c values) and "outputs" (H-infinity's measurements,
+        ``output_history`` x 2 n_c values: see ``output_history``).
         Default ("state",).
+    output_history : int, optional
+        Measurements stacked by the "outputs" group (default 4), newest first:
+        y_k, y_(k-1), ... with y = [suspension travel per corner (m), body-corner
+        vertical acceleration per corner (m/s^2)] = Cm x + Dm u_prev, exactly
+        :class:`~halfcar_mj.controllers.HInf`'s noise-free measurement (its
+        ``Cm``, ``Dm`` of the nominal ``params``; u_prev is the force applied over
+        the last control period, 0 at the episode's start). Samples before the
+        start are 0 (the car stood in equilibrium). One sample alone cannot
+        give the velocities; a few let a memoryless policy difference them.
     preview_points : int, optional
         Road heights ahead of each wheel appended to the observation (default 0).
     preview_distance : float, optional
@@ -99,6 +110,7 @@ class EnvConfig:
     preview_distance: float
     travel_limit: float
     s_start: float = 5.0
+    output_history: int = 4
 
     @property
     def frame_skip(self) -> int:
@@ -186,6 +198,7 @@ def make_config(  # noqa: PLR0913
     preview_points: int = 0,
     preview_distance: float = 2.0,
     travel_limit: float = 0.08,
+    output_history: int = 4,
 ) -> EnvConfig:
     """Check the environment's keyword arguments and freeze them.
 
@@ -224,7 +237,15 @@ def make_config(  # noqa: PLR0913
         preview_distance=_real("preview_distance", preview_distance, "m", low=0.0,
                                strict=True),
         travel_limit=_real("travel_limit", travel_limit, "m", low=0.0, strict=True),
+        output_history=integer("output_history", output_history, low=1),
     )
+
+
+def n_outputs(cfg: EnvConfig) -> int:
+    """Length of the "outputs" group under ``cfg`` (0 when it is not observed)."""
+    if "outputs" not in cfg.observation:
+        return 0
+    return 2 * layout(cfg.params).n_corners * cfg.output_history
 
 
 def obs_size(cfg: EnvConfig) -> int:
@@ -232,7 +253,8 @@ def obs_size(cfg: EnvConfig) -> int:
     lay = layout(cfg.params)
     n_sensors = 1 + lay.has_pitch + lay.has_roll + lay.n_corners
     return (lay.n_states * ("state" in cfg.observation)
-            + n_sensors * ("sensors" in cfg.observation) + lay.n_corners * cfg.preview_points)
+            + n_sensors * ("sensors" in cfg.observation) + n_outputs(cfg)
+            + lay.n_corners * cfg.preview_points)
 
 
 make_config.__doc__ = (make_config.__doc__ or "") + "\n" + KWARGS_DOC

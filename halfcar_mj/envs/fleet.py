@@ -27,7 +27,7 @@ from halfcar_mj.controllers.base import obs_layout
 from halfcar_mj.engine import cache, kernel
 from halfcar_mj.engine.checks import DIVERGENCE_WARNINGS
 from halfcar_mj.engine.plan import observation_map, road_arrays
-from halfcar_mj.envs.config import EnvConfig, obs_size
+from halfcar_mj.envs.config import EnvConfig, n_outputs, obs_size
 from halfcar_mj.envs.reward import TERMS, charge_termination, reward_terms, weights
 from halfcar_mj.errors import SimulationError
 from halfcar_mj.model import ModelOptions, RoadSampler, Vehicle, build_model
@@ -139,10 +139,25 @@ class Fleet:
         self.tires = np.ones((n, 2, nc))  # per car and corner: k_t (N/m), static load (N)
         self.k_tire, self.static = self.tires[:, 0], self.tires[:, 1]
         self.preview = np.zeros((n, cfg.episode_steps + 1, nc * cfg.preview_points))
+        self.u_last = np.zeros((n, nc))  # forces applied over the last control period, N
+        self._outputs_init(cfg, n)
         self.rows = np.arange(n)
         # Tire damping can only appear through the parameters (nominal or scaled).
         self.damped = any(c.tire_damping for c in lay.corners) or any(
             "tire_damping" in name for name, _, _ in cfg.param_scale)
+
+    def _outputs_init(self, cfg: EnvConfig, n: int) -> None:
+        """H-infinity's measurement map and the measurement history of the "outputs" group."""
+        self.n_out = n_outputs(cfg)
+        if not self.n_out:
+            return
+        # lazy: halfcar_mj.controllers.hinf imports python-control (~1 s), which only
+        # the "outputs" group needs (for H-infinity's own measurement map)
+        from halfcar_mj.controllers.hinf import vehicle_plant
+
+        _, _, self.meas_C, self.meas_D = vehicle_plant(cfg.params)
+        self.y_hist = np.zeros((n, cfg.episode_steps + 1, self.meas_C.shape[0]))
+        self.y_seen = np.full(n, -1, dtype=np.int64)  # last control step observed
 
     def _model(self, params, road) -> mujoco.MjModel:
         opts = ModelOptions(u_max=self.cfg.u_max, timestep=self.cfg.timestep)
@@ -228,6 +243,7 @@ class Fleet:
         cfg = self.cfg
         sel = self.rows if ids is None else ids
         u = np.clip(action, -self.u_max, self.u_max)
+        self.u_last[sel] = u
         comfort = self.stepper.advance(u, ids, self.k, cfg.frame_skip,
                                        (self.mocap_vals, self.qfrc_vals if self.damped else None))
         self.steps[sel] += 1
@@ -295,9 +311,56 @@ class Fleet:
             parts.append(np.column_stack([
                 sensors[:, self.acc_adr] + self.gravity_z,
                 sensors[:, self.ang_adr], x[:, self.ol.travel_rate]]))
+        if self.n_out:
+            parts.append(self.outputs(sel, x, self.u_last[sel]))
         if cfg.preview_points:
             parts.append(self.preview[sel, self.steps[sel]])
         return np.concatenate(parts, axis=1)
+
+    def outputs(self, sel: np.ndarray, x: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
+        """The "outputs" group of cars ``sel``: their last measurements, newest first.
+
+        y_k = Cm x_k + Dm u_(k-1), H-infinity's noise-free measurement (suspension
+        travel per corner, m, then body-corner acceleration per corner, m/s^2;
+        :func:`halfcar_mj.controllers.hinf.vehicle_plant`), is recorded at the
+        car's control step k; the group is [y_k, y_(k-1), ..., y_(k-h+1)]
+        (h = ``output_history``), with 0 before the episode's start. Call it at
+        every control step of an episode (both environments do, through their
+        observation), else the history would have holes: that raises.
+
+        Parameters
+        ----------
+        sel : numpy.ndarray of int
+            The cars.
+        x : numpy.ndarray, shape (len(sel), ObsLayout.size)
+            Their :meth:`table1` observations.
+        u_prev : numpy.ndarray, shape (len(sel), n_c)
+            The forces applied over the last control period, N (ignored at step 0:
+            no force before the start).
+
+        Returns
+        -------
+        numpy.ndarray, shape (len(sel), output_history * 2 n_c)
+
+        Raises
+        ------
+        SimulationError
+            If a car was stepped without being observed since its last observation.
+        """
+        steps = self.steps[sel]
+        gap = (steps > 0) & (steps != self.y_seen[sel]) & (steps != self.y_seen[sel] + 1)
+        if np.any(gap):
+            i = int(np.flatnonzero(gap)[0])
+            raise SimulationError(
+                f"the outputs group of car {int(sel[i])} has no measurement at control step "
+                f"{int(steps[i]) - 1}: observe() must follow every control step")
+        u = np.where((steps > 0)[:, None], u_prev, 0.0)
+        self.y_hist[sel, steps] = x[:, self.ol.x] @ self.meas_C.T + u @ self.meas_D.T
+        self.y_seen[sel] = steps
+        back = steps[:, None] - np.arange(self.cfg.output_history)[None, :]
+        past = self.y_hist[sel[:, None], np.maximum(back, 0)]
+        past[back < 0] = 0.0
+        return past.reshape(len(sel), -1)
 
 
 def check_data(d: mujoco.MjData) -> None:

@@ -162,6 +162,9 @@ class ActiveSuspensionEnv(gym.Env):
             col += 1 + na
             out[col:col + ol.n_corners] = x[0, ol.travel_rate]
             col += ol.n_corners
+        if fleet.n_out:
+            out[col:col + fleet.n_out] = fleet.outputs(np.zeros(1, dtype=np.int64), x, self._u)[0]
+            col += fleet.n_out
         if cfg.preview_points:
             out[col:] = fleet.preview[0, fleet.steps[0]]
         return out.copy()

@@ -201,3 +201,60 @@ def test_early_termination_is_charged_the_steps_it_skips(vector):
     remaining = int(round(1.0 / 0.01)) - steps
     assert remaining > 0 and terms["travel"] > 1.0
     assert reward == pytest.approx(base * (1 + remaining), rel=1e-12)
+
+
+@pytest.mark.parametrize("vehicle", ["pitch", "quarter"])
+def test_outputs_group_is_hinf_measurement_history(vehicle):
+    """"outputs" = [y_k, ..., y_(k-h+1)], y = Cm x + Dm u_prev (HInf's map), 0 before the start."""
+    from halfcar_mj.controllers.hinf import vehicle_plant
+    from halfcar_mj.params import params_class
+
+    _, n_c, Cm, Dm = vehicle_plant(params_class(vehicle)())
+    env = ActiveSuspensionEnv(vehicle=vehicle, observation=("state", "outputs"),
+                              output_history=3, episode_length=0.2)
+    obs, _ = env.reset(seed=4)
+    n = Cm.shape[1]
+    assert env.observation_space.shape == (n + 3 * 2 * n_c,)
+    rng = np.random.default_rng(2)
+    ys, u_prev = [], np.zeros(n_c)
+    for k in range(12):
+        x = obs[:n]
+        ys.insert(0, Cm @ x + Dm @ u_prev)
+        expected = np.concatenate((ys + [np.zeros(2 * n_c)] * 3)[:3])
+        np.testing.assert_allclose(obs[n:], expected, rtol=0, atol=1e-12)
+        u_prev = rng.uniform(-4000, 4000, n_c)  # beyond u_max: the applied force is clipped
+        obs, *_ = env.step(u_prev)
+        u_prev = np.clip(u_prev, -3000.0, 3000.0)
+    assert np.abs(obs[n + n_c:n + 2 * n_c]).max() > 0.1  # the forces did move the body
+
+
+def test_outputs_group_of_the_vector_env_equals_the_single_env_and_needs_every_step():
+    from halfcar_mj.errors import SimulationError
+
+    kw = dict(observation=("outputs",), episode_length=0.1, output_history=2)
+    venv = ActiveSuspensionVectorEnv(2, **kw)
+    singles = [ActiveSuspensionEnv(**kw) for _ in range(2)]
+    obs, _ = venv.reset(seed=5)
+    ref = np.stack([e.reset(seed=5 + i)[0] for i, e in enumerate(singles)])
+    np.testing.assert_array_equal(obs, ref)
+    rng = np.random.default_rng(0)
+    for _ in range(14):  # past the end of the episode (10 steps): autoreset zeroes the history
+        act = rng.uniform(-3000, 3000, (2, 2))
+        obs, _, term, trunc, _ = venv.step(act)
+        for i, e in enumerate(singles):
+            o = e.step(act[i])[0] if e._fleet.steps[0] < 10 else e.reset()[0]
+            # y = C x on one row or on the batch: the products may round differently
+            np.testing.assert_allclose(obs[i], o, rtol=0, atol=1e-12)
+    fleet = venv._fleet
+    fleet.advance(np.zeros((2, 2)), None)
+    fleet.advance(np.zeros((2, 2)), None)  # stepped twice without an observation
+    with pytest.raises(SimulationError, match="observe\\(\\) must follow every control step"):
+        fleet.observe(fleet.rows)
+
+
+@pytest.mark.filterwarnings(*_CHECKER_ADVICE)
+def test_check_env_passes_with_the_outputs_group_and_rejects_a_bad_history():
+    check_env(ActiveSuspensionEnv(observation=("outputs",), episode_length=0.3),
+              skip_render_check=True)
+    with pytest.raises(ParameterError, match="output_history"):
+        ActiveSuspensionEnv(observation=("outputs",), output_history=0)
