@@ -6,6 +6,7 @@ car (zero force) on the same seeded evaluation episodes.
 
 Usage: scripts/train [--algo sac|ppo] [--vehicle quarter|pitch|roll|full] [--timesteps N]
                      [--seed S] [--out model.zip] [--export policy.npz] [--envs N]
+                     [--observation state|preview|outputs]
 
 ``--export`` (PPO only) trains with normalised observations (VecNormalize) and writes
 the actor for ``make("learned")`` (halfcar_mj.controllers.learned): the weights, the
@@ -13,6 +14,11 @@ frozen observation statistics, and the training record (seed, budget, wall time,
 reward, environment, package version). It then checks the numpy actor against the
 torch one on recorded observations (1e-6) and scores the policy and the passive
 car with ``simulate`` on held-out ISO 8608 class C roads.
+
+``--observation`` (with ``--export``) picks what the policy sees (:data:`OBSERVATIONS`):
+``state`` (the state vector, matched by LQR), ``preview`` (the state and the road
+ahead of each wheel, matched by preview LQR) or ``outputs`` (H-infinity's
+measurements only, the last four of them, matched by H-infinity).
 """
 
 from __future__ import annotations
@@ -93,13 +99,33 @@ def train(algo: str = "sac", timesteps: int = 20000, seed: int = 0, eval_episode
 #: Environment of an exported policy: the ISO-road task, states observed.
 EXPORT_ENV = {"road_classes": ("A", "B", "C"), "speed_range": (10.0, 25.0),
               "episode_length": 5.0, "observation": ("state",)}
+#: Road preview of the "preview" policies: 11 heights 0..2.5 m ahead of each wheel
+#: (0.25 m apart). 2.5 m is the pitch car's wheelbase: with it the policy sees the road
+#: from the rear wheel to 2.5 m ahead of the front one, as PreviewLQR(lookahead=2.5) does.
+PREVIEW = {"preview_points": 11, "preview_distance": 2.5}
+#: What each kind of exported policy observes (environment options over EXPORT_ENV).
+OBSERVATIONS: dict[str, dict] = {
+    "state": {"observation": ("state",)},
+    "preview": {"observation": ("state",), **PREVIEW},
+    "outputs": {"observation": ("outputs",), "output_history": 4},
+}
+#: Metadata keys that describe the environment (rewritten with the final record).
+ENV_KEYS = ("vehicle", "u_max", "control_dt", "observation", "observation_kind",
+            "preview_points", "preview_distance", "output_history", "road_classes",
+            "speed_range", "episode_length", "reward")
+
+
+def export_env(vehicle: str, observation: str = "state") -> dict:
+    """The environment options of an exported policy of ``vehicle`` observing ``observation``."""
+    return {**EXPORT_ENV, **OBSERVATIONS[observation], "vehicle": vehicle}
 #: Held-out evaluation roads: ISO 8608 seeds given explicitly (training draws its roads
 #: from the environment's generator, seeded by the training seed).
 HELD_OUT_SEEDS = tuple(range(90_000, 90_010))
 
 
 def train_export(vehicle: str, timesteps: int, seed: int, path: Path, n_envs: int = 4,
-                 net_arch: tuple[int, ...] = (64, 64), out: Path | None = None) -> dict:
+                 net_arch: tuple[int, ...] = (64, 64), out: Path | None = None,
+                 observation: str = "state") -> dict:
     """Train PPO on the ISO-road env of ``vehicle`` and export the actor to ``path``."""
     import stable_baselines3 as sb3
     import torch
@@ -109,7 +135,7 @@ def train_export(vehicle: str, timesteps: int, seed: int, path: Path, n_envs: in
     from halfcar_mj.envs.config import make_config
 
     torch.set_num_threads(1)
-    kwargs = {**EXPORT_ENV, "vehicle": vehicle}
+    kwargs = export_env(vehicle, observation)
     cfg = make_config(**kwargs)
     venv = DummyVecEnv([lambda i=i: make_env(seed=seed + i, **kwargs) for i in range(n_envs)])
     venv.seed(seed)
@@ -130,7 +156,9 @@ def train_export(vehicle: str, timesteps: int, seed: int, path: Path, n_envs: in
     env_record = {
         "vehicle": vehicle, "u_max": np.broadcast_to(cfg.u_max, n_c).tolist(),
         "control_dt": cfg.control_dt,
-        "observation": list(cfg.observation), "road_classes": list(cfg.road_classes),
+        "observation": list(cfg.observation), "observation_kind": observation,
+        "preview_points": cfg.preview_points, "preview_distance": cfg.preview_distance,
+        "output_history": cfg.output_history, "road_classes": list(cfg.road_classes),
         "speed_range": list(cfg.speed_range), "episode_length": cfg.episode_length,
         "reward": {"definition": "-(w_comfort mean a_z^2 + w_travel sum (d / travel_limit)^2"
                                  " + w_tire_load sum (dF / F_static)^2"
@@ -149,13 +177,14 @@ def train_export(vehicle: str, timesteps: int, seed: int, path: Path, n_envs: in
     return {"model": model, "normaliser": norm, "record": record, "path": path}
 
 
-def check_export(model, normaliser, path: Path, vehicle: str, n_obs: int = 500) -> float:
+def check_export(model, normaliser, path: Path, vehicle: str, n_obs: int = 500,
+                 observation: str = "state") -> float:
     """Largest |numpy action - torch action| on observations recorded in the env."""
     from halfcar_mj.controllers.learned import LearnedPolicy
     from halfcar_mj.params import default_params
 
     numpy_policy = LearnedPolicy(default_params(vehicle), policy=path)
-    env = make_env(seed=12345, **EXPORT_ENV, vehicle=vehicle)
+    env = make_env(seed=12345, **export_env(vehicle, observation))
     obs, _ = env.reset(seed=12345)
     worst = 0.0
     for _ in range(n_obs):
@@ -167,25 +196,35 @@ def check_export(model, normaliser, path: Path, vehicle: str, n_obs: int = 500) 
     return worst
 
 
+def held_out_roads(vehicle: str) -> tuple:
+    """The held-out evaluation of ``vehicle``: its parameters, scenario and ``(seed, road)``s.
+
+    ISO 8608 class C roads of the vehicle's ISO scenario (``iso-c``, 20 m/s; the roll
+    and full cars ``iso-c-full``), one per seed of :data:`HELD_OUT_SEEDS`.
+    """
+    from halfcar_mj import road as roads
+    from halfcar_mj.scenario import load_scenario
+
+    sc = load_scenario("iso-c-full" if vehicle in ("roll", "full") else "iso-c")
+    out = []
+    for s in HELD_OUT_SEEDS:
+        spec = {**sc.road_spec, "seed": s}
+        out.append((s, roads.make(spec.pop("kind"), **spec)))
+    return default_params(vehicle), sc, out
+
+
 def held_out_score(path: Path, vehicle: str) -> dict:
     """ISO 2631 a_wk (iso2631_awk) of the policy and of passive on held-out ISO C roads."""
     from halfcar_mj import metrics
-    from halfcar_mj import road as roads
     from halfcar_mj.controllers.learned import LearnedPolicy
-    from halfcar_mj.params import default_params
-    from halfcar_mj.scenario import load_scenario
+    from halfcar_mj.cost import bryson_weights
     from halfcar_mj.simulate import simulate
 
-    p = default_params(vehicle)
-    sc = load_scenario("iso-c-full" if vehicle in ("roll", "full") else "iso-c")
-    from halfcar_mj.cost import bryson_weights
-
+    p, sc, held_out = held_out_roads(vehicle)
     W, R = bryson_weights(layout(p).n_corners)  # a_wk does not depend on them
     out: dict = {"scenario": sc.name, "seeds": list(HELD_OUT_SEEDS), "learned": [],
                  "passive": []}
-    for s in HELD_OUT_SEEDS:
-        spec = {**sc.road_spec, "seed": s}
-        road = roads.make(spec.pop("kind"), **spec)
+    for _, road in held_out:
         for name in ("learned", "passive"):
             ctrl = LearnedPolicy(p, policy=path) if name == "learned" else "passive"
             r = simulate(ctrl, sc, params=p, road=road)
@@ -209,6 +248,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--export", type=Path, default=None,
                     help="PPO: train on normalised observations and export the actor (.npz)")
     ap.add_argument("--envs", type=int, default=4, help="parallel envs of --export")
+    ap.add_argument("--observation", choices=tuple(OBSERVATIONS), default="state",
+                    help="what an exported policy observes (default state)")
     args = ap.parse_args(argv)
     if args.timesteps < 1 or args.eval_episodes < 1 or args.envs < 1:
         print("train: --timesteps, --eval-episodes and --envs must be >= 1", file=sys.stderr)
@@ -220,14 +261,14 @@ def main(argv: list[str] | None = None) -> int:
         from halfcar_mj.controllers.learned import LearnedPolicy, export_sb3_policy
 
         done = train_export(args.vehicle, args.timesteps, args.seed, args.export, args.envs,
-                            out=args.out)
-        worst = check_export(done["model"], done["normaliser"], args.export, args.vehicle)
+                            out=args.out, observation=args.observation)
+        worst = check_export(done["model"], done["normaliser"], args.export, args.vehicle,
+                             observation=args.observation)
         score = held_out_score(args.export, args.vehicle)
         record = {**done["record"], "numpy_vs_torch_max_abs": worst, "held_out": score}
         env = {k: v for k, v in LearnedPolicy(
             default_params(args.vehicle), policy=args.export).metadata.items()
-            if k in ("vehicle", "u_max", "control_dt", "observation", "road_classes",
-                     "speed_range", "episode_length", "reward")}
+            if k in ENV_KEYS}
         export_sb3_policy(done["model"], env, done["normaliser"], args.export, record)
         print(json.dumps({**record, "path": str(args.export)}, indent=2))
         return 0 if worst <= 1e-6 else 1

@@ -217,7 +217,7 @@ def test_outputs_group_is_hinf_measurement_history(vehicle):
     assert env.observation_space.shape == (n + 3 * 2 * n_c,)
     rng = np.random.default_rng(2)
     ys, u_prev = [], np.zeros(n_c)
-    for k in range(12):
+    for _ in range(12):
         x = obs[:n]
         ys.insert(0, Cm @ x + Dm @ u_prev)
         expected = np.concatenate((ys + [np.zeros(2 * n_c)] * 3)[:3])

@@ -1,5 +1,10 @@
 """The shipped learned policies: each beats passive on held-out ISO 8608 class C roads.
 
+Every shipped file is checked, whatever it observes: the state policies
+(``ppo-<vehicle>``) and the pitch car's matched-information ones
+(``ppo-pitch-preview``: state and road preview; ``ppo-pitch-outputs``: H-infinity's
+measurements only).
+
 The roads are the training script's held-out seeds (``scripts/train.py``,
 ``HELD_OUT_SEEDS``), which training never draws: it draws its roads from the
 environment's generator. The score is ISO 2631-1's Wk-weighted RMS acceleration at
@@ -24,7 +29,7 @@ SEEDS = (90_000, 90_001, 90_002)
 
 @pytest.mark.parametrize("name", shipped_policies())
 def test_shipped_policy_beats_passive_on_held_out_iso_c_roads(name):
-    vehicle = name.split("-")[-1]
+    vehicle = name.split("-")[1]  # ppo-<vehicle>[-<observation kind>]
     p = default_params(vehicle)
     sc = load_scenario("iso-c-full" if vehicle in ("roll", "full") else "iso-c")
     W, R = bryson_weights(layout(p).n_corners)
