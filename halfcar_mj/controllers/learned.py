@@ -142,11 +142,21 @@ class LearnedPolicy:
         A shipped policy name (:func:`shipped_policies`) or a ``.npz`` path; the
         vehicle's :data:`DEFAULT_POLICY` when omitted.
 
+    Attributes
+    ----------
+    kind : str
+        What the policy observes, one of :data:`OBSERVATION_KINDS`.
+    n_obs : int
+        Length of its observation (:meth:`observe`).
+    preview_points, preview_distance, output_history
+        The preview window (points, m) and the measurements stacked, as trained.
+
     Raises
     ------
     ParameterError
-        Unknown policy, a file that is not an exported actor, or a policy trained
-        on another vehicle.
+        Unknown policy, a file that is not an exported actor, a policy trained
+        on another vehicle, or one whose observation cannot be built from the
+        loop (:func:`observation_kind`).
     """
 
     name = "learned"
