@@ -219,3 +219,16 @@ def test_numpy_actor_equals_the_torch_actor(tmp_path, vehicle, kind):
     worst = train.check_export(done["model"], done["normaliser"], tmp_path / "p.npz",
                                vehicle, n_obs=200, observation=kind)
     assert worst <= 1e-6
+
+
+def test_matched_script_rows_and_table():
+    """scripts/matched: every pair of the issue, the table's mean +- spread, bad --roads."""
+    matched = load_script("matched")
+    rows = {(sees, kind) for _, sees, name, _, kind in matched.ROWS if name == "learned"}
+    assert rows == {("full state", "state"), ("state + road preview", "preview"),
+                    ("outputs only", "outputs")}
+    result = {"rows": {"lqr": {"observes": "full state", "awk": [0.5, 0.7],
+                               "travel": [0.010, 0.012], "tire_load": [0.09, 0.11]}}}
+    line = matched.table(result).splitlines()[-1]
+    assert line == "| lqr | full state | 0.6 ± 0.14 | 11 ± 1.4 | 10 ± 1.4 |"
+    assert matched.main(["--roads", "0"]) == 2
