@@ -28,7 +28,14 @@ from halfcar_mj import _checks
 from halfcar_mj.analytic import equilibrium_map
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import GRAVITY, params_or_default
-from halfcar_mj.suspension import Suspension, element_force, per_corner
+from halfcar_mj.suspension import (
+    ElementArrays,
+    Suspension,
+    element_force,
+    no_elements,
+    per_corner,
+    tables,
+)
 from halfcar_mj.vehicles import Layout, layout
 
 #: Height of the CG above the road at static equilibrium (m, visual choice).
@@ -625,6 +632,27 @@ class Vehicle:
             qfrc[cols] -= d.ten_J[rows] * f
             forces[c] = f
         return forces
+
+    def element_arrays(self) -> ElementArrays:
+        """The elements packed for the compiled loop (:mod:`halfcar_mj.engine.compiled`).
+
+        What :meth:`add_element_forces` reads, as flat arrays built once per car:
+        the corners with elements, their curves and stops
+        (:func:`halfcar_mj.suspension.tables`), their tendons' equilibrium length
+        and linear k and c, their rows of the sparse tendon Jacobian, and views of
+        this car's data. No corner (the linear suspension) when there are none.
+        """
+        if self.elements is None:
+            return no_elements()
+        active = [c for c, s in enumerate(self.elements) if not s.linear]
+        ids = self.susp_tendon[active]
+        m, d = self.model, self.data
+        stops, n_knots, knots = tables([self.elements[c] for c in active])
+        jac = np.stack([m.ten_J_rowadr[ids], m.ten_J_rownnz[ids]], axis=1).astype(np.int64)
+        return ElementArrays(ids.astype(np.int64), self.susp_eq[active].copy(),
+                             self.susp_k[active].copy(), self.susp_c[active].copy(), stops,
+                             n_knots, knots, jac, m.ten_J_colind.astype(np.int64),
+                             d.ten_length, d.ten_velocity, d.ten_J, d.qfrc_applied)
 
     # --------------------------------------------------------------- writes
     def reset(self, s_cg: float = 0.0) -> None:

@@ -38,14 +38,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
 
-__all__ = ["Curve", "Stop", "Suspension", "element_force", "from_table", "per_corner"]
+__all__ = ["NO_STOP", "Curve", "ElementArrays", "Stop", "Suspension", "element_force",
+           "from_table", "no_elements", "per_corner", "tables"]
 
 
 def _branch(name: str, points: Any) -> tuple[tuple[float, float], ...]:
@@ -237,6 +238,98 @@ def element_force(s: Suspension, delta: Any, v: Any, k: float, c: float) -> np.n
         p = -delta - st.clearance
         f -= np.where(p > 0.0, np.maximum(st.stiffness * p - st.damping * v, 0.0), 0.0)
     return f
+
+
+#: The clearance of an absent stop in :func:`tables` (m): the travel never passes it.
+NO_STOP = np.inf
+
+
+def tables(elements: Sequence[Suspension]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The elements of some corners as flat arrays (what the compiled loop reads).
+
+    Parameters
+    ----------
+    elements : sequence of Suspension
+        One per corner that has elements.
+
+    Returns
+    -------
+    stops : numpy.ndarray, shape (n, 2, 3)
+        Per corner, the bump then the rebound stop: clearance (m; :data:`NO_STOP`
+        when the stop is absent), stiffness (N/m), damping (N s/m).
+    n_knots : numpy.ndarray of int64, shape (n, 2)
+        Per corner, the breakpoints of the spring then the damper curve
+        (:meth:`Curve.table`; 0 when the curve is absent).
+    knots : numpy.ndarray, shape (n, 2, 2, m)
+        Per corner and curve (spring, damper), the breakpoints x (m or m/s) then
+        the forces F (N) of :meth:`Curve.table`, padded with zeros to the longest.
+    """
+    n = len(elements)
+    stops = np.zeros((n, 2, 3))
+    stops[:, :, 0] = NO_STOP
+    curves = [[s.spring, s.damper] for s in elements]
+    longest = max([c.table()[0].size for row in curves for c in row if c is not None] + [0])
+    n_knots = np.zeros((n, 2), dtype=np.int64)
+    knots = np.zeros((n, 2, 2, longest))
+    for i, s in enumerate(elements):
+        for j, stop in enumerate((s.bump_stop, s.rebound_stop)):
+            if stop is not None:
+                stops[i, j] = (stop.clearance, stop.stiffness, stop.damping)
+        for j, curve in enumerate(curves[i]):
+            if curve is not None:
+                xs, fs = curve.table()
+                n_knots[i, j] = xs.size
+                knots[i, j, 0, : xs.size] = xs
+                knots[i, j, 1, : xs.size] = fs
+    return stops, n_knots, knots
+
+
+class ElementArrays(NamedTuple):
+    """One car's nonlinear elements as the compiled loop reads them (numba takes a tuple).
+
+    Built once per car (:meth:`halfcar_mj.model.Vehicle.element_arrays`); the last
+    four fields are live views of the car's MjData. Per-corner arrays hold only
+    the corners with elements (``n`` of them; 0: the linear suspension).
+
+    Attributes
+    ----------
+    tendon : numpy.ndarray of int64, shape (n,)
+        The corner's suspension tendon id.
+    eq, k, c : numpy.ndarray, shape (n,)
+        Tendon length at static equilibrium (m), and the linear spring rate (N/m)
+        and damping (N s/m) MuJoCo's tendon keeps.
+    stops, n_knots, knots : numpy.ndarray
+        The curves and stops, as :func:`tables` returns them.
+    jac : numpy.ndarray of int64, shape (n, 2)
+        The tendon's row in ``data.ten_J``: its first entry and its number of entries.
+    colind : numpy.ndarray of int64, shape (nJten,)
+        The model's ``ten_J_colind`` (the dof of each ``ten_J`` entry).
+    ten_length, ten_velocity, ten_J, qfrc_applied : numpy.ndarray
+        The data's fields (m, m/s, the sparse Jacobian, N or N m).
+    """
+
+    tendon: np.ndarray
+    eq: np.ndarray
+    k: np.ndarray
+    c: np.ndarray
+    stops: np.ndarray
+    n_knots: np.ndarray
+    knots: np.ndarray
+    jac: np.ndarray
+    colind: np.ndarray
+    ten_length: np.ndarray
+    ten_velocity: np.ndarray
+    ten_J: np.ndarray
+    qfrc_applied: np.ndarray
+
+
+def no_elements() -> ElementArrays:
+    """The :class:`ElementArrays` of a linear suspension (no corner; the loop calls mj_step)."""
+    ints, floats = np.zeros(0, dtype=np.int64), np.zeros(0)
+    return ElementArrays(ints, floats, floats, floats, np.zeros((0, 2, 3)),
+                         np.zeros((0, 2), dtype=np.int64), np.zeros((0, 2, 2, 0)),
+                         np.zeros((0, 2), dtype=np.int64), ints, floats, floats, floats,
+                         np.zeros(0))
 
 
 _CURVE_KEYS = ("rebound", "bump")

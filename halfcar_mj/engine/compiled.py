@@ -47,6 +47,84 @@ def _libmujoco() -> str:
 # the pointers travel as integers (MjModel._address, MjData._address).
 llvm.load_library_permanently(_libmujoco())
 _mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
+_mj_step1 = types.ExternalFunction("mj_step1", types.void(types.intp, types.intp))
+_mj_step2 = types.ExternalFunction("mj_step2", types.void(types.intp, types.intp))
+
+
+@numba.njit(cache=True)
+def _pwl(x, xs, fs, n):  # pragma: no cover - compiled
+    # suspension._pwl on the first n breakpoints, with numpy.interp's arithmetic inside
+    # them (its slope, and exact values at the knots) and the end segments' beyond.
+    last = n - 1
+    if x < xs[0]:
+        return fs[0] + (x - xs[0]) * (fs[1] - fs[0]) / (xs[1] - xs[0])
+    if x > xs[last]:
+        return fs[last] + (x - xs[last]) * (fs[last] - fs[last - 1]) / (xs[last] - xs[last - 1])
+    if x == xs[last]:
+        return fs[last]
+    lo, hi = 0, last  # xs[lo] <= x < xs[hi]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if xs[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    if x == xs[lo]:
+        return fs[lo]
+    slope = (fs[lo + 1] - fs[lo]) / (xs[lo + 1] - xs[lo])
+    return slope * (x - xs[lo]) + fs[lo]
+
+
+@numba.njit(cache=True)
+def element_force(el, i, delta, v):  # pragma: no cover - compiled
+    """:func:`halfcar_mj.suspension.element_force` of corner i of ``el``, N.
+
+    ``el`` is an :class:`~halfcar_mj.suspension.ElementArrays`; ``delta`` the
+    travel from static equilibrium (m) and ``v`` its rate (m/s), + extension.
+    The terms are summed in the order of the Python function.
+    """
+    f = 0.0
+    n = el.n_knots[i, 0]
+    if n:
+        f += _pwl(delta, el.knots[i, 0, 0], el.knots[i, 0, 1], n) - el.k[i] * delta
+    n = el.n_knots[i, 1]
+    if n:
+        f += _pwl(v, el.knots[i, 1, 0], el.knots[i, 1, 1], n) - el.c[i] * v
+    stop = el.stops[i, 1]  # rebound: clearance NO_STOP (inf) when absent
+    p = delta - stop[0]
+    if p > 0.0:
+        f += max(stop[1] * p + stop[2] * v, 0.0)
+    stop = el.stops[i, 0]  # bump
+    p = -delta - stop[0]
+    if p > 0.0:
+        f -= max(stop[1] * p - stop[2] * v, 0.0)
+    return f
+
+
+@numba.njit(cache=True)
+def add_element_forces(el):  # pragma: no cover - compiled
+    """:meth:`halfcar_mj.model.Vehicle.add_element_forces` on ``el``'s data (after mj_step1).
+
+    Each corner's force enters ``qfrc_applied`` as -J f through its tendon's
+    sparse Jacobian row.
+    """
+    for i in range(el.tendon.size):
+        t = el.tendon[i]
+        f = element_force(el, i, el.ten_length[t] - el.eq[i], el.ten_velocity[t])
+        a = el.jac[i, 0]
+        for j in range(a, a + el.jac[i, 1]):
+            el.qfrc_applied[el.colind[j]] -= el.ten_J[j] * f
+
+
+@numba.njit(cache=True)
+def _physics_step(mptr, dptr, el):  # pragma: no cover - compiled
+    # One MuJoCo step: mj_step, or with elements mj_step1, their forces, mj_step2.
+    if el.tendon.size:
+        _mj_step1(mptr, dptr)
+        add_element_forces(el)
+        _mj_step2(mptr, dptr)
+    else:
+        _mj_step(mptr, dptr)
 
 
 @numba.njit(cache=True)
@@ -104,34 +182,37 @@ def _road(k, mocap, qfrc, damped, mocap_pos, qfrc_applied):  # pragma: no cover 
 
 
 @numba.njit(cache=True)
-def _step(mptr, dptr, srow, sensordata):  # pragma: no cover - compiled
-    _mj_step(mptr, dptr)
+def _step(mptr, dptr, el, srow, sensordata):  # pragma: no cover - compiled
+    _physics_step(mptr, dptr, el)
     for i in range(sensordata.size):
         srow[i] = sensordata[i]
 
 
 @numba.njit(cache=True)
 def steps_linear(mptr, dptr, k0, k1, every, mocap, qfrc, damped, G, states, sensors, qpos,
-                 qvel, act, ctrl, mocap_pos, qfrc_applied,
-                 sensordata):  # pragma: no cover - compiled
+                 qvel, act, ctrl, mocap_pos, qfrc_applied, sensordata,
+                 el):  # pragma: no cover - compiled
     """Steps k0..k1 of one car under ctrl = G @ row every ``every`` steps.
 
     ``mocap`` (n, 3 nmocap) and ``qfrc`` (n, nv) are the road writes before each
     step (``qfrc`` read only when ``damped``); ``mocap_pos`` is the data's flat view;
-    ``states`` (n + 1, ns) and ``sensors`` (n, nsensordata) are written.
+    ``states`` (n + 1, ns) and ``sensors`` (n, nsensordata) are written. ``el``
+    (:class:`~halfcar_mj.suspension.ElementArrays`) holds the nonlinear suspension
+    elements: with any, each step is mj_step1, their forces, mj_step2 (the road's
+    ``qfrc`` row then must be written every step: ``damped``, zeros if undamped).
     """
     for k in range(k0, k1):
         row = states[k]
         _before(k, mocap, qfrc, damped, mocap_pos, qfrc_applied, row, qpos, qvel, act, ctrl)
         if k % every == 0:
             matvec(G, row, ctrl)
-        _step(mptr, dptr, sensors[k], sensordata)
+        _step(mptr, dptr, el, sensors[k], sensordata)
 
 
 @numba.njit(cache=True)
 def steps_fuzzy(mptr, dptr, k0, k1, every, mocap, qfrc, damped, obs_map, obs, u,
                 e_idx, de_idx, scales, fp, ip, states, sensors, qpos, qvel, act, ctrl,
-                mocap_pos, qfrc_applied, sensordata):  # pragma: no cover - compiled
+                mocap_pos, qfrc_applied, sensordata, el):  # pragma: no cover - compiled
     """:func:`steps_linear` with ctrl = fuzzy(obs_map @ row) (a FuzzyBank of one car)."""
     for k in range(k0, k1):
         row = states[k]
@@ -141,23 +222,24 @@ def steps_fuzzy(mptr, dptr, k0, k1, every, mocap, qfrc, damped, obs_map, obs, u,
             controller_forces_many(obs, e_idx, de_idx, scales, fp, ip, u)
             for i in range(ctrl.size):
                 ctrl[i] = u[0, i]
-        _step(mptr, dptr, sensors[k], sensordata)
+        _step(mptr, dptr, el, sensors[k], sensordata)
 
 
 @numba.njit(cache=True)
 def open_steps(mptr, dptr, k0, k1, mocap, qfrc, damped, mocap_pos, qfrc_applied, sensordata,
-               acc_adr, gravity_z):  # pragma: no cover - compiled
+               acc_adr, gravity_z, el):  # pragma: no cover - compiled
     """Steps k0..k1 of one car with its ctrl held; returns the sum of (a_z + g_z)^2.
 
     The environments' physics between two actions: the road of each step written
     as :func:`steps_linear` writes it, the body's vertical acceleration (sensor
     ``sensordata[acc_adr]``, gravity removed) squared and summed; then the road
-    of step k1 is written (the state the next observation sees).
+    of step k1 is written (the state the next observation sees). ``el``: the
+    nonlinear elements, as in :func:`steps_linear`.
     """
     comfort = 0.0
     for k in range(k0, k1):
         _road(k, mocap, qfrc, damped, mocap_pos, qfrc_applied)
-        _mj_step(mptr, dptr)
+        _physics_step(mptr, dptr, el)
         acc = sensordata[acc_adr] + gravity_z
         comfort += acc * acc
     mrow = mocap[k1]
@@ -191,7 +273,7 @@ def _ss_command(G, C, A, B, f, j, z, znew, row, ctrl):  # pragma: no cover - com
 @numba.njit(cache=True)
 def steps_statespace(mptr, dptr, k0, k1, every, mocap, qfrc, damped, G, C, A, B, f, z, znew,
                      states, sensors, qpos, qvel, act, ctrl, mocap_pos, qfrc_applied,
-                     sensordata):  # pragma: no cover - compiled
+                     sensordata, el):  # pragma: no cover - compiled
     """:func:`steps_linear` with a linear law with state: u = G row + C z + f[k // every],
     z <- A z + B row at every control instant (H-infinity, road preview)."""
     for k in range(k0, k1):
@@ -199,7 +281,7 @@ def steps_statespace(mptr, dptr, k0, k1, every, mocap, qfrc, damped, G, C, A, B,
         _before(k, mocap, qfrc, damped, mocap_pos, qfrc_applied, row, qpos, qvel, act, ctrl)
         if k % every == 0:
             _ss_command(G, C, A, B, f, k // every, z, znew, row, ctrl)
-        _step(mptr, dptr, sensors[k], sensordata)
+        _step(mptr, dptr, el, sensors[k], sensordata)
 
 
 @numba.njit(cache=True)

@@ -119,13 +119,10 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
     states = np.zeros((n + 1, p.ns))
     sensors = np.zeros((n, m.nsensordata))
     mocap = np.ascontiguousarray(p.mocap.reshape(n, -1))
-    damped = p.qfrc is not None
-    qfrc = p.qfrc if damped else np.zeros((1, m.nv))
+    qfrc, damped = road_forces(p.qfrc, car.elements is not None, n, m.nv)
     data = (states, sensors, d.qpos, d.qvel, d.act, d.ctrl, d.mocap_pos.reshape(-1),
-            d.qfrc_applied, d.sensordata)
-    if car.elements is not None:  # nonlinear elements: mj_step1, forces, mj_step2
-        chunk = _python_chunk(p, states, sensors, elements=True)
-    elif p.state_gain is not None:
+            d.qfrc_applied, d.sensordata, car.element_arrays())
+    if p.state_gain is not None:
         gain = np.ascontiguousarray(p.state_gain)
 
         def chunk(k0, k1):
@@ -146,7 +143,7 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
             compiled.steps_statespace(m._address, d._address, k0, k1, every, mocap, qfrc,
                                       damped, *law, z, znew, *data)
     else:
-        chunk = _python_chunk(p, states, sensors)
+        chunk = _python_chunk(p, states, sensors, elements=car.elements is not None)
     bounds = Bounds(car)
     with counted_warnings():
         for k0 in range(0, n, CHECK_EVERY):
@@ -157,6 +154,36 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
         mujoco.mj_getState(m, d, states[n], STATE_SPEC)
     check_diverged(d, states, t)
     return states, sensors
+
+
+def road_forces(qfrc: np.ndarray | None, elements: bool, n: int,
+                nv: int) -> tuple[np.ndarray, bool]:
+    """The applied-force rows the compiled loops write before each step, and whether to.
+
+    The loops add the nonlinear elements' forces to ``qfrc_applied``, so a car with
+    elements has its row written every step (zeros for undamped tires), as
+    :func:`_python_chunk` does; a car without them and undamped tires writes none.
+
+    Parameters
+    ----------
+    qfrc : numpy.ndarray, shape (n, nv), or None
+        Tire-damping forces per step (None: undamped tires).
+    elements : bool
+        The car has nonlinear suspension elements.
+    n, nv : int
+        Steps and MuJoCo dofs.
+
+    Returns
+    -------
+    rows : numpy.ndarray, shape (n, nv) or (1, nv)
+    damped : bool
+        The loops write row k before step k.
+    """
+    if qfrc is not None:
+        return qfrc, True
+    if elements:
+        return np.zeros((n, nv)), True
+    return np.zeros((1, nv)), False
 
 
 def statespace_law(p: Plan) -> tuple[np.ndarray, ...] | None:
@@ -571,10 +598,13 @@ def _ignore(message: str) -> None:
 class CarStepper:
     """One car on its MjData, advanced one control period at a time (the single env).
 
+    The compiled :func:`~halfcar_mj.engine.compiled.open_steps`, with the car's
+    nonlinear suspension elements (mj_step1, their forces, mj_step2) when it has any.
+
     Parameters
     ----------
     car : halfcar_mj.model.Vehicle
-        The car, its data at the episode's initial state.
+        The car, its data at the episode's initial state (its ``elements`` applied).
     mocap : numpy.ndarray, shape (n + 1, 3 nmocap)
         Mocap positions before each physics step of the episode.
     qfrc : numpy.ndarray, shape (n + 1, nv), or None
@@ -588,10 +618,11 @@ class CarStepper:
         self.car, self.k = car, 0
         self._open_steps = compiled.open_steps
         self._args = (m._address, d._address)
-        self._road = (np.ascontiguousarray(mocap), np.zeros((1, m.nv)) if qfrc is None else
-                      np.ascontiguousarray(qfrc), qfrc is not None)
+        rows, damped = road_forces(qfrc, car.elements is not None, mocap.shape[0], m.nv)
+        self._road = (np.ascontiguousarray(mocap), np.ascontiguousarray(rows), damped)
         self._data = (d.mocap_pos.reshape(-1), d.qfrc_applied, d.sensordata,
-                      int(m.sensor_adr[m.sensor("body_acc").id]) + 2, float(m.opt.gravity[2]))
+                      int(m.sensor_adr[m.sensor("body_acc").id]) + 2, float(m.opt.gravity[2]),
+                      car.element_arrays())
         self.row = np.empty(mujoco.mj_stateSize(m, STATE_SPEC))
 
     def advance(self, u: np.ndarray, steps: int) -> float:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from halfcar_mj import road as roads
 from halfcar_mj.batch import simulate_many
@@ -171,3 +173,108 @@ def test_scenario_with_elements_round_trips_through_to_dict(tmp_path):
         data = json.loads(json.dumps(s.to_dict()))  # as a sweep worker receives it
         data = {k: v for k, v in data.items() if v is not None and k != "source"}
         assert parse_scenario(data, "round trip").model.suspension == s.model.suspension
+
+
+# ------------------------------------------------------------- the compiled loop
+def _packed(s: Suspension, k: float, c: float):
+    """One corner's ElementArrays without a car (the force function reads no data)."""
+    from halfcar_mj.suspension import ElementArrays, tables
+
+    stops, n_knots, knots = tables([s])
+    z, none = np.zeros(1), np.zeros((1, 2), dtype=np.int64)
+    return ElementArrays(np.zeros(1, dtype=np.int64), z, np.array([k]), np.array([c]), stops,
+                         n_knots, knots, none, np.zeros(0, dtype=np.int64), z, z, z, z)
+
+
+_branch_pts = st.lists(st.tuples(st.floats(1e-3, 1.0), st.floats(0.0, 5e3)), min_size=1,
+                       max_size=4)
+
+
+def _curve(pts) -> Curve | None:
+    """A valid branch from drawn points (x sorted and distinct, F sorted), or None."""
+    xs = sorted({round(x, 6) for x, _ in pts})
+    fs = sorted(f for _, f in pts)[: len(xs)]
+    return Curve(rebound=tuple(zip(xs, fs))) if xs and xs[0] > 0 else None
+
+
+@settings(max_examples=60, deadline=None)
+@given(rebound=_branch_pts, bump=_branch_pts, spring=_branch_pts,
+       clearance=st.floats(1e-3, 0.05), stiff=st.floats(1e3, 1e6), damp=st.floats(0.0, 2e3),
+       points=st.lists(st.tuples(st.floats(-0.2, 0.2), st.floats(-2.0, 2.0)), min_size=1,
+                       max_size=20))
+def test_compiled_element_force_equals_element_force(rebound, bump, spring, clearance, stiff,
+                                                     damp, points):
+    """Every branch (both curves inside and beyond their knots, both stops engaged or not)
+    and the knots themselves: the compiled force is the Python one, bit for bit."""
+    from halfcar_mj.engine import compiled
+
+    damper = _curve(rebound)
+    b = _curve(bump)
+    if damper is not None and b is not None:
+        damper = Curve(rebound=damper.rebound, bump=b.rebound)
+    s = Suspension(damper=damper, spring=_curve(spring),
+                   bump_stop=Stop(clearance, stiff, damp),
+                   rebound_stop=Stop(1.5 * clearance, 2.0 * stiff, 0.5 * damp))
+    k, c = 2e4, 1.5e3
+    el = _packed(s, k, c)
+    knots = [(x, 0.3) for x in (s.spring.table()[0] if s.spring else ())]
+    knots += [(0.01, v) for v in (s.damper.table()[0] if s.damper else ())]
+    edges = [(clearance, 0.5), (-clearance, -0.5), (1.5 * clearance, 0.0), (0.0, 0.0)]
+    for delta, v in [*points, *knots, *edges]:
+        want = float(element_force(s, delta, v, k, c))
+        assert compiled.element_force(el, 0, delta, v) == want, (delta, v)
+
+
+class _PythonZero:
+    """u = 0 from Python: the run takes the Python loop (add_element_forces), not the compiled."""
+
+    name = "python-zero"
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+
+    def __call__(self, obs):
+        return np.zeros(self.n)
+
+    def reset(self) -> None:
+        pass
+
+
+ACTIVE = Suspension(  # scaled so that a 6 cm bump drives every branch of every element
+    damper=Curve(rebound=((0.05, 150.0), (0.3, 500.0)), bump=((0.05, 80.0), (0.3, 250.0))),
+    spring=Curve(rebound=((0.004, 120.0), (0.02, 900.0)), bump=((0.006, 100.0),)),
+    bump_stop=Stop(0.008, 6e4, 300.0), rebound_stop=Stop(0.006, 6e4, 300.0))
+
+
+@pytest.mark.parametrize("vehicle", VEHICLES)
+def test_compiled_loop_equals_the_python_loop_with_every_element_active(vehicle, monkeypatch):
+    """The compiled loop (mj_step1, the packed forces, mj_step2) against the Python loop
+    (Vehicle.add_element_forces between mujoco.mj_step1 and mj_step2), same car and road."""
+    from halfcar_mj.model import Vehicle
+
+    p = default_params(vehicle)
+    lay = layout(p)
+    kw = dict(params=p, model_options=ModelOptions(suspension=ACTIVE), duration=1.5,
+              road=roads.speed_bump(amplitude=0.06, bump_length=2.5, start=10.0, length=60.0))
+    fast = simulate("passive", "quarter-bump", **kw)
+    seen = []
+    add = Vehicle.add_element_forces
+
+    def recording(car, qfrc):
+        ids = car.susp_tendon
+        seen.append((car.data.ten_length[ids] - car.susp_eq, car.data.ten_velocity[ids].copy()))
+        return add(car, qfrc)
+
+    monkeypatch.setattr(Vehicle, "add_element_forces", recording)
+    slow = simulate(_PythonZero(lay.n_corners), "quarter-bump", **kw)
+    assert len(seen) == slow.qpos.shape[0]  # the Python loop ran, once per step
+    delta, v = (np.array(a) for a in zip(*seen))
+    # every branch acted at every corner: both curves past their knees, both stops
+    assert (v.max(axis=0) > 0.05).all() and (v.min(axis=0) < -0.05).all()
+    assert (delta.max(axis=0) > 0.006).all() and (delta.min(axis=0) < -0.008).all()
+    scale = np.abs(slow.qpos).max(axis=0) + 1e-300
+    assert np.abs(fast.qpos - slow.qpos).max(axis=0).max() <= 1e-12 * scale.max()
+    np.testing.assert_allclose(fast.qvel, slow.qvel, rtol=0,
+                               atol=1e-12 * np.abs(slow.qvel).max())
+    lin = simulate("passive", "quarter-bump", **{**kw, "model_options": ModelOptions()})
+    assert np.abs(lin.qpos - fast.qpos).max() > 1e-4  # the elements changed the run
