@@ -659,6 +659,14 @@ class CarStepper:
 class FleetStepper:
     """Many cars on one mujoco.batch.Batch, advanced one control period at a time.
 
+    With nonlinear suspension elements (``elements``) each car steps instead on its
+    own MjData through the :class:`CarStepper` given to :meth:`attach`, and its state,
+    sensors and warning counters are copied into the Batch's rows after each period
+    (``state``, ``sensordata`` and ``batch.warning`` read as in the Batch path).
+    ``mujoco.batch`` steps whole ``mj_step`` calls, with no ``mj_step1``/``mj_step2``
+    split; a persistent Batch's ``forward(stage=mjSTAGE_VEL)`` then ``step`` is
+    exact too, but measured slower per car-step than the compiled single-car loop.
+
     Parameters
     ----------
     model : mujoco.MjModel
@@ -667,12 +675,19 @@ class FleetStepper:
         Cars.
     threads : int
         Batch threads.
+    elements : bool, optional
+        The cars have nonlinear suspension elements (default False).
     """
 
-    def __init__(self, model: mujoco.MjModel, n: int, threads: int) -> None:
+    def __init__(self, model: mujoco.MjModel, n: int, threads: int,
+                 elements: bool = False) -> None:
         self.batch = mujoco.batch.Batch(model, n, threads)
         self.state = self.batch.state
-        self.sensordata = self.batch.bind("sensordata")
+        #: Per car, its own stepper (elements), else None.
+        self.cars: list[CarStepper | None] = [None] * n if elements else []
+        self.sensordata = (np.zeros((n, model.nsensordata)) if elements
+                           else self.batch.bind("sensordata"))
+        self._row = np.empty(mujoco.mj_stateSize(model, INTEGRATION))
         offs = offsets(model, INTEGRATION)
         self.sel = row_columns(model)
         self.ctrl_cols = offs["ctrl"] + np.arange(model.nu)
@@ -704,6 +719,13 @@ class FleetStepper:
         """
         mocap, qfrc = road
         sel = np.arange(self.state.shape[0]) if ids is None else ids
+        if self.cars:
+            comfort = np.array([self.car(int(i)).advance(u[j], steps)
+                                for j, i in enumerate(sel.tolist())])
+            k[sel] += steps
+            for i in sel.tolist():
+                self._copy(i)
+            return comfort
         rows = slice(None) if ids is None else ids[:, None]
         self.state[rows, self.ctrl_cols] = u
         comfort = np.zeros(sel.size)
@@ -719,3 +741,33 @@ class FleetStepper:
                 k[sel] += 1
         self.state[rows, self.mocap_cols] = mocap[sel, k[sel]]
         return comfort
+
+    def attach(self, i: int, car: CarStepper) -> None:
+        """Step car i on its own data from now on (a new episode; ``elements`` only).
+
+        Parameters
+        ----------
+        i : int
+            The car.
+        car : CarStepper
+            Its episode's stepper, its data at the initial state (after ``mj_forward``).
+        """
+        if not self.cars:
+            raise RuntimeError("FleetStepper.attach needs a stepper made with elements=True")
+        self.cars[i] = car
+        self._copy(i)
+
+    def car(self, i: int) -> CarStepper:
+        """Car i's own stepper (``elements``; after :meth:`attach`)."""
+        car = self.cars[i] if self.cars else None
+        if car is None:
+            raise RuntimeError(f"car {i} has no stepper of its own: attach one first")
+        return car
+
+    def _copy(self, i: int) -> None:
+        # Car i's state, sensors and warning counters into the Batch's rows.
+        car = self.car(i).car
+        mujoco.mj_getState(car.model, car.data, self._row, INTEGRATION)
+        self.state[i] = self._row
+        self.sensordata[i] = car.data.sensordata
+        self.batch.warning[i, :, 1] = [w.number for w in car.data.warning]

@@ -15,6 +15,7 @@ from halfcar_mj._checks import choice, integer, number
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.model import ModelOptions
 from halfcar_mj.params import VEHICLES, check_params, current_names, params_class
+from halfcar_mj.suspension import per_corner
 from halfcar_mj.vehicles import layout
 
 __all__ = ["EVENTS", "KWARGS_DOC", "OBSERVATION_GROUPS", "EnvConfig", "make_config",
@@ -73,6 +74,12 @@ KWARGS_DOC = """
         Distance covered by the preview points ahead of each wheel, m (default 2).
     travel_limit : float, optional
         Suspension travel limit, m (default 0.08); exceeding it terminates.
+    suspension : Suspension or sequence of Suspension, optional
+        Nonlinear suspension elements (:mod:`halfcar_mj.suspension`: damper and
+        spring curves, bump and rebound stops), one for every corner or one per
+        corner in ``layout.corners`` order, applied at every physics step as
+        :func:`halfcar_mj.simulate.simulate` applies them (default None: the
+        linear suspension).
 """
 
 
@@ -99,6 +106,7 @@ class EnvConfig:
     preview_distance: float
     travel_limit: float
     s_start: float = 5.0
+    suspension: Any = None
 
     @property
     def frame_skip(self) -> int:
@@ -186,6 +194,7 @@ def make_config(  # noqa: PLR0913
     preview_points: int = 0,
     preview_distance: float = 2.0,
     travel_limit: float = 0.08,
+    suspension: Any = None,
 ) -> EnvConfig:
     """Check the environment's keyword arguments and freeze them.
 
@@ -208,7 +217,8 @@ def make_config(  # noqa: PLR0913
     if not obs and n_prev == 0:
         raise ParameterError("observation is empty: give a group of "
                              f"{list(OBSERVATION_GROUPS)} or preview_points >= 1")
-    opts = ModelOptions(u_max=u_max, timestep=timestep)
+    opts = ModelOptions(u_max=u_max, timestep=timestep, suspension=suspension)
+    elements = per_corner(opts.suspension, layout(p).n_corners)  # None: all linear
     dt, length = _periods(control_dt, opts.timestep, episode_length)
     limits = opts.u_max if isinstance(opts.u_max, tuple) else (opts.u_max,)  # a tuple by now
     return EnvConfig(
@@ -224,6 +234,7 @@ def make_config(  # noqa: PLR0913
         preview_distance=_real("preview_distance", preview_distance, "m", low=0.0,
                                strict=True),
         travel_limit=_real("travel_limit", travel_limit, "m", low=0.0, strict=True),
+        suspension=elements,
     )
 
 

@@ -105,13 +105,20 @@ class Fleet:
         base = self._model(cfg.params, None)
         self.model = base
         self.models = [base] * n
-        self.stepper = kernel.FleetStepper(base, n, threads)
+        # Cars with nonlinear suspension elements step one by one on their own MjData
+        # (kernel.FleetStepper): mujoco.batch has no mj_step1/mj_step2 split.
+        self.elements = cfg.suspension is not None
+        self.stepper = kernel.FleetStepper(base, n, threads, self.elements)
         self.batch = self.stepper.batch
         self.state = self.stepper.state
         self.sensordata = self.stepper.sensordata
         self.sel = self.stepper.sel
-        car = Vehicle(base, cfg.params)
+        car = Vehicle(base, cfg.params, cfg.suspension)
         self.base_car = car
+        # The car each slot's episode copies on the shared model: one MjData for all
+        # when the Batch steps them, one each when they step on their own data.
+        self.slot_cars = [car] + [Vehicle(base, cfg.params, cfg.suspension) if self.elements
+                                  else car for _ in range(n - 1)]
         lay = car.layout
         ol = obs_layout(cfg.params)
         self.lay, self.ol = lay, ol
@@ -145,7 +152,8 @@ class Fleet:
             "tire_damping" in name for name, _, _ in cfg.param_scale)
 
     def _model(self, params, road) -> mujoco.MjModel:
-        opts = ModelOptions(u_max=self.cfg.u_max, timestep=self.cfg.timestep)
+        opts = ModelOptions(u_max=self.cfg.u_max, timestep=self.cfg.timestep,
+                            suspension=self.cfg.suspension)
         return build_model(params, road, opts) if self.render_models else cache.physics_model(
             params, road, opts)
 
@@ -176,11 +184,11 @@ class Fleet:
         params, road, speed, road_class, event = self.sample(rng)
         if self.shared_model:  # nominal car, no pictures: only the road changes
             model = self.model
-            car = copy.copy(self.base_car)
+            car = copy.copy(self.slot_cars[i])
             car.road = _ProfileSampler(road)
         else:
             model = self._model(params, road)
-            car = Vehicle(model, params)
+            car = Vehicle(model, params, cfg.suspension)
         n_phys = cfg.episode_steps * cfg.frame_skip + 1
         _, _, road_z, road_zdot, mocap, qfrc = road_arrays(car, speed, n_phys, cfg.s_start)
         self.mocap_vals[i] = mocap.reshape(n_phys, -1)
@@ -207,6 +215,19 @@ class Fleet:
         self.k[i] = 0
         self.steps[i] = 0
         self.batch.warning[i] = 0
+        if self.elements:
+            self.stepper.attach(i, kernel.CarStepper(car, self.mocap_vals[i],
+                                                     self.qfrc_vals[i] if self.damped else None))
+
+    def car_stepper(self, i: int) -> kernel.CarStepper:
+        """Car i's episode stepped on its own MjData (the single environment's path).
+
+        With nonlinear suspension elements, the one the fleet steps car i with.
+        """
+        if self.elements:
+            return self.stepper.car(i)
+        return kernel.CarStepper(self.episode(i).car, self.mocap_vals[i],
+                                 self.qfrc_vals[i] if self.damped else None)
 
     def episode(self, i: int) -> Episode:
         """Car i's episode (raises ``gym.error.ResetNeeded`` before its first start)."""

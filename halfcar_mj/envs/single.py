@@ -132,10 +132,8 @@ class ActiveSuspensionEnv(gym.Env):
         super().reset(seed=seed)
         fleet = self._fleet
         fleet.start(0, self.np_random)
-        ep = fleet.episode(0)
         # One car steps on its own MjData (the lean path); the fleet keeps the episode.
-        self._car = kernel.CarStepper(ep.car, fleet.mocap_vals[0],
-                                      fleet.qfrc_vals[0] if fleet.damped else None)
+        self._car = fleet.car_stepper(0)
         self._x = np.zeros((1, fleet.obs_maps.shape[1]))
         self._obs = np.zeros(obs_size(self.config))
         return self._observe(), self._info()

@@ -201,3 +201,101 @@ def test_early_termination_is_charged_the_steps_it_skips(vector):
     remaining = int(round(1.0 / 0.01)) - steps
     assert remaining > 0 and terms["travel"] > 1.0
     assert reward == pytest.approx(base * (1 + remaining), rel=1e-12)
+
+
+# ------------------------------------------------------ nonlinear suspension elements
+def _elements():
+    from halfcar_mj.suspension import Curve, Stop, Suspension
+
+    return Suspension(  # every branch acts on a class-C road with a bump
+        damper=Curve(rebound=((0.05, 150.0), (0.3, 500.0)), bump=((0.05, 80.0), (0.3, 250.0))),
+        spring=Curve(rebound=((0.004, 120.0), (0.02, 900.0))),
+        bump_stop=Stop(0.008, 6e4, 300.0), rebound_stop=Stop(0.006, 6e4, 300.0))
+
+
+class _Replay:
+    """A Python controller that replays the env's actions (simulate then takes its Python
+    loop, Vehicle.add_element_forces between mj_step1 and mj_step2)."""
+
+    name = "replay"
+
+    def __init__(self, actions) -> None:
+        self.actions, self.j = actions, 0
+
+    def __call__(self, obs):
+        u = self.actions[self.j]
+        self.j += 1
+        return u
+
+    def reset(self) -> None:
+        self.j = 0
+
+
+@pytest.mark.parametrize("scenario", ["quarter-bump", "seed", "seed-roll", "full-bump"])
+def test_episode_with_elements_follows_simulate_with_the_same_actions(scenario):
+    """The env applies the elements (its compiled loop) as simulate's Python loop does."""
+    import dataclasses
+
+    from halfcar_mj import load_scenario, simulate
+    from halfcar_mj.vehicles import layout
+
+    nominal = load_scenario(scenario).vehicle
+    lay = layout(nominal)
+    # param_scale (1, 1) takes the compiled-model path, whose road is the heightfield's.
+    scale = {dataclasses.fields(nominal)[0].name: (1.0, 1.0)}
+    kw = dict(params=nominal, param_scale=scale, episode_length=0.5, road_classes=("C",),
+              events=("bump",), event_probability=1.0)
+    env = ActiveSuspensionEnv(suspension=_elements(), **kw)
+    actions = np.random.default_rng(2).uniform(-800.0, 800.0, (60, lay.n_corners))
+    obs = [env.reset(seed=3)[0]]
+    for a in actions[:49]:
+        obs.append(env.step(a)[0])
+    ep = env._fleet.episodes[0]
+    assert ep.car.elements is not None and env._car is env._fleet.car_stepper(0)
+    run = dict(params=ep.params, road=ep.road, speed=ep.speed, duration=0.5, control_dt=0.01,
+               x0=np.zeros(lay.n_states))
+    ref = simulate(_Replay(actions), scenario, **run,
+                   model_options=ModelOptions(suspension=_elements()))
+    got = np.array(obs)
+    assert got.shape == ref.x[::10].shape
+    scale_x = np.abs(ref.x).max(axis=0)
+    np.testing.assert_allclose(got, ref.x[::10], rtol=0, atol=1e-12 * scale_x.max())
+    lin = simulate(_Replay(actions), scenario, **run, model_options=ModelOptions())
+    assert np.abs(lin.x - ref.x).max() > 1e-3 * scale_x.max()  # the elements acted
+    lin_env = ActiveSuspensionEnv(**kw)
+    lin_obs = [lin_env.reset(seed=3)[0]] + [lin_env.step(a)[0] for a in actions[:49]]
+    assert np.abs(np.array(lin_obs) - got).max() > 1e-3 * scale_x.max()
+
+
+@pytest.mark.parametrize(("vehicle", "param_scale"), [
+    ("pitch", None), ("full", {"front_spring_stiffness": (0.5, 1.5)})])
+def test_vector_env_with_elements_equals_single_envs(vehicle, param_scale):
+    kw = dict(episode_length=0.1, observation=("state", "sensors"), param_scale=param_scale,
+              vehicle=vehicle, suspension=_elements(), road_classes=("D",))
+    venv = ActiveSuspensionVectorEnv(num_envs=3, **kw)
+    singles = [ActiveSuspensionEnv(**kw) for _ in range(3)]
+    obs, _ = venv.reset(seed=10)
+    np.testing.assert_array_equal(obs, np.stack([e.reset(seed=10 + i)[0]
+                                                 for i, e in enumerate(singles)]))
+    rng = np.random.default_rng(1)
+    done = np.zeros(3, dtype=bool)
+    for _ in range(13):  # 10 steps end the episode; step 11 autoresets
+        act = rng.uniform(-2000, 2000, (3,) + venv.single_action_space.shape)
+        obs, rew, term, trunc, _ = venv.step(act)
+        for i, e in enumerate(singles):
+            if done[i]:
+                o, r = e.reset()[0], 0.0
+            else:
+                o, r, te, tr, _ = e.step(act[i])
+                assert (te, tr) == (term[i], trunc[i])
+            np.testing.assert_array_equal(obs[i], o)
+            assert rew[i] == r
+        done = term | trunc
+
+
+def test_suspension_option_is_checked_in_one_line():
+    with pytest.raises(ParameterError, match="one Suspension or 4") as exc:
+        ActiveSuspensionEnv(vehicle="full", suspension=(_elements(),) * 2)
+    assert "\n" not in str(exc.value)
+    with pytest.raises(ParameterError, match="must be a Suspension"):
+        ActiveSuspensionEnv(vehicle="quarter", suspension=("stiff",))
