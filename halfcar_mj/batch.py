@@ -21,6 +21,9 @@ How it works
   control step for all cars, fuzzy PD one compiled call per rule base, H-infinity
   and preview one compiled state-space update, any other controller called per
   car with its own observation).
+* Cars with nonlinear suspension elements (``ModelOptions.suspension``) run one
+  by one in the kernel's compiled single-car loop (mj_step1, the elements' forces,
+  mj_step2), bit-identical to :func:`simulate`.
 * ``engine = "linear"`` or ``"auto"`` sends runs to the linear engine
   (:mod:`halfcar_mj.engine.linear`, vectorised over cars), as
   :mod:`halfcar_mj.engine.proof` decides.
@@ -306,7 +309,9 @@ def _on_mujoco(resolved: list, ids: Sequence[int], nthread: int,
             by_shape: dict[tuple, list[_Car]] = {}  # e.g. an anti-roll bar or not
             for c in cars:  # one Batch per model structure (one thread: no Batch)
                 # mujoco.batch steps whole steps (no mj_step1/mj_step2 split): cars with
-                # nonlinear suspension elements run one by one, in run_one's loop.
+                # nonlinear suspension elements run one by one, in run_one's compiled loop
+                # (a persistent Batch's forward(stage=VEL), the forces, then step is exact
+                # too, but measured no faster per car-step: kernel.FleetStepper).
                 one_by_one = nthread == 1 or c.plan.car.elements is not None
                 shape = () if one_by_one else kernel.model_shape(c.plan.car.model)
                 by_shape.setdefault(shape, []).append(c)

@@ -13,7 +13,7 @@ import numpy as np
 import halfcar_mj  # noqa: F401  (GL backend before mujoco)
 
 SECTIONS = ("simulate", "batch", "env", "import", "mpc", "league", "sweep", "fuzzy",
-            "render", "compare")
+            "render", "compare", "elements")
 
 #: The scenario each vehicle's single runs are timed on.
 LOOP_SCENARIOS = {"quarter": "quarter-bump", "pitch": "seed", "roll": "seed-roll",
@@ -36,6 +36,8 @@ TARGETS = (
      "10^4 ISO runs of 10 s, 2 workers, engine auto (from 10^3), s"),
     ("sweep", "pitch.mujoco_1e4_s", "<=", 1200.0,
      "10^4 ISO runs of 10 s, 2 workers, engine mujoco (from 10^3), s"),
+    ("elements", "simulate_ratio", "<=", 1.5,
+     'simulate("passive", "seed") with all four suspension elements / linear'),
 )
 
 
@@ -230,6 +232,87 @@ def bench_env(n_steps: int = 300, n_envs: int = 64, repeats: int = 5) -> dict:
             "vector_envs": n_envs, "vector_steps_per_s": 100 * n_envs / t_vec,
             "open_loop_steps_per_s": 100 * n_envs / t_open,
             "vector_vs_open_loop": 1.0 / best}
+
+
+def _all_elements():
+    """The guide's element set (docs/guide/suspension.md) with a spring curve: all four."""
+    from halfcar_mj.suspension import Curve, Stop, Suspension
+
+    return Suspension(
+        damper=Curve(rebound=((0.1, 300.0), (0.5, 900.0)), bump=((0.1, 150.0), (0.5, 400.0))),
+        spring=Curve(rebound=((0.02, 500.0), (0.05, 1600.0))),
+        bump_stop=Stop(clearance=0.01, stiffness=4e5, damping=500.0),
+        rebound_stop=Stop(clearance=0.01, stiffness=4e5))
+
+
+class _PythonZero:
+    """u = 0 from Python: simulate takes its Python loop (the elements' reference path)."""
+
+    name = "python-zero"
+
+    def __init__(self, n: int) -> None:
+        self.u = np.zeros(n)
+
+    def __call__(self, obs):
+        return self.u
+
+    def reset(self) -> None:
+        pass
+
+
+def bench_elements(repeats: int = 5, n_cars: int = 16, n_steps: int = 300) -> dict:
+    """Nonlinear suspension elements (all four) against the linear suspension.
+
+    ``simulate_ratio``: ``simulate("passive", "seed")`` with the elements over the
+    same run linear, each pair back to back (the compiled loop: mj_step1, the
+    forces, mj_step2 against mj_step); ``python_loop_s``: the same run through the
+    Python loop (a Python controller), the elements' reference path. ``batch``:
+    ``simulate_many`` of ``n_cars`` seed runs on 2 threads, per car-step.
+    ``env``: the single env's step with the elements over without.
+    """
+    from halfcar_mj.batch import simulate_many
+    from halfcar_mj.envs import ActiveSuspensionEnv
+    from halfcar_mj.model import ModelOptions
+    from halfcar_mj.simulate import simulate
+
+    el, lin = ModelOptions(suspension=_all_elements()), ModelOptions()
+
+    def run(opts, controller="passive"):
+        return lambda: simulate(controller, "seed", model_options=opts)
+
+    run(el)()
+    run(lin)()
+    best, _, t_el = _paired(run(el), run(lin), repeats)
+    t_py = _min_time(run(el, _PythonZero(2)), 2)
+    steps = simulate("passive", "seed").t.size
+    out = {"steps": steps, "simulate_s": t_el, "linear_s": t_el / best, "simulate_ratio": best,
+           "python_loop_s": t_py, "python_vs_compiled": t_py / t_el}
+    runs = [dict(controller="lqr", scenario="seed", duration=4.0, model_options=o)
+            for o in (el,) * n_cars]
+    simulate_many(runs[:2], threads=2)
+    t_many = _min_time(lambda: simulate_many(runs, threads=2), 3)
+    t_many_lin = _min_time(lambda: simulate_many(
+        [{**r, "model_options": lin} for r in runs], threads=2), 3)
+    n_many = n_cars * int(round(4.0 / 0.001))
+    out["batch"] = {"cars": n_cars, "elements_us_per_car_step": t_many / n_many * 1e6,
+                    "linear_us_per_car_step": t_many_lin / n_many * 1e6,
+                    "ratio": t_many / t_many_lin}
+    acts = np.random.default_rng(0).uniform(-1000, 1000, (n_steps, 2))
+    envs = {k: ActiveSuspensionEnv(episode_length=10.0, suspension=s)
+            for k, s in (("elements", _all_elements()), ("linear", None))}
+
+    def episode(env):
+        def go():
+            env.reset(seed=0)
+            for a in acts:
+                env.step(a)
+        return go
+
+    for env in envs.values():
+        episode(env)()
+    best_env, _, t_env = _paired(episode(envs["elements"]), episode(envs["linear"]), repeats)
+    out["env"] = {"single_step_us": t_env / n_steps * 1e6, "ratio": best_env}
+    return out
 
 
 def bench_import(repeats: int = 7) -> dict:
@@ -546,7 +629,8 @@ def main() -> None:
     runners = {"simulate": bench_simulate, "batch": bench_batch, "env": bench_env,
                "import": bench_import, "mpc": bench_mpc, "league": bench_league,
                "sweep": bench_sweep, "fuzzy": bench_fuzzy, "compare": bench_compare,
-               "render": bench_render}  # render: 8 s at 30 fps, encoder start-up amortised
+               "render": bench_render,  # 8 s at 30 fps, encoder start-up amortised
+               "elements": bench_elements}
     results: dict = {}
     for section in wanted:
         t0 = time.perf_counter()

@@ -9,6 +9,14 @@ by name, on the model and data of the Python objects
 (``MjModel._address``, ``MjData._address``). MuJoCo's warnings still reach
 the Python handler and the data's counters, exactly as from the bindings.
 
+A car with nonlinear suspension elements (:mod:`halfcar_mj.suspension`) steps
+in the same loops as ``mj_step1``, the elements' forces into ``qfrc_applied``
+(:func:`add_element_forces`, on the arrays
+:meth:`halfcar_mj.model.Vehicle.element_arrays` packs once per car), then
+``mj_step2``: the Python reference's arithmetic (:func:`element_force` equals
+:func:`halfcar_mj.suspension.element_force` bit for bit, tested), at the cost of
+a linear car's step.
+
 The linear command is a plain sum in column order (:func:`matvec`);
 :func:`matvec_many` computes the same sums for many cars, so the batch path
 stays bit-identical to this one.

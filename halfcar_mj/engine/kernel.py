@@ -84,9 +84,12 @@ def row_columns(m: mujoco.MjModel) -> np.ndarray:
 def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
     """Step one planned car on its MjData; return its rows and sensors.
 
-    A linear controller (a ``state_gain``) and a plain fuzzy PD controller run
-    in the compiled loop of :mod:`halfcar_mj.engine.compiled`; any other
-    controller is called from a Python loop with its observation.
+    A linear controller (a ``state_gain``), a plain fuzzy PD controller and a
+    linear law with state (H-infinity, preview) run in the compiled loops of
+    :mod:`halfcar_mj.engine.compiled`, with the car's nonlinear suspension elements
+    if it has any; any other controller is called from a Python loop with its
+    observation (the elements then through
+    :meth:`~halfcar_mj.model.Vehicle.add_element_forces`).
 
     Parameters
     ----------
@@ -664,8 +667,10 @@ class FleetStepper:
     sensors and warning counters are copied into the Batch's rows after each period
     (``state``, ``sensordata`` and ``batch.warning`` read as in the Batch path).
     ``mujoco.batch`` steps whole ``mj_step`` calls, with no ``mj_step1``/``mj_step2``
-    split; a persistent Batch's ``forward(stage=mjSTAGE_VEL)`` then ``step`` is
-    exact too, but measured slower per car-step than the compiled single-car loop.
+    split. A persistent Batch's ``forward(stage=mjSTAGE_VEL)``, the forces, then
+    ``step`` is exact too (bit-identical to mj_step1/mj_step2 where measured), but
+    its forward and step alone took 12 µs per car-step on one thread (64 pitch
+    cars), against 13 µs for a whole compiled single-car run with the elements.
 
     Parameters
     ----------
