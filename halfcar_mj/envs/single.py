@@ -93,7 +93,9 @@ class ActiveSuspensionEnv(gym.Env):
 
     ## Version History
     * v0: initial version (halfcar_mj 0.1): quarter, pitch, roll and full car,
-      ISO 8608 roads with optional events, state / sensor / preview observations.
+      ISO 8608 roads with optional events, state / sensor / preview observations;
+      the ``suspension`` option (nonlinear suspension elements, off by default, so
+      default episodes are unchanged).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}

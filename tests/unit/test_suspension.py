@@ -278,3 +278,39 @@ def test_compiled_loop_equals_the_python_loop_with_every_element_active(vehicle,
                                atol=1e-12 * np.abs(slow.qvel).max())
     lin = simulate("passive", "quarter-bump", **{**kw, "model_options": ModelOptions()})
     assert np.abs(lin.qpos - fast.qpos).max() > 1e-4  # the elements changed the run
+
+
+class _Wrapped:
+    """A built controller called from Python: the run takes the Python loop."""
+
+    name = "wrapped"
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+
+    def prepare(self, ctx) -> None:
+        if hasattr(self.inner, "prepare"):
+            self.inner.prepare(ctx)
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def __call__(self, obs):
+        return self.inner(obs)
+
+
+@pytest.mark.parametrize("name", ["lqr", "fuzzy", "hinf", "preview"])
+def test_every_compiled_law_applies_the_elements_as_the_python_loop(name):
+    """steps_linear, steps_fuzzy and steps_statespace (H-infinity, preview) with elements
+    against the same controller called from the Python loop (add_element_forces)."""
+    from halfcar_mj.controllers import make
+
+    p = default_params("pitch")
+    kw = dict(params=p, model_options=ModelOptions(suspension=ACTIVE), duration=3.0)
+    fast = simulate(make(name, p), "seed", **kw)
+    slow = simulate(_Wrapped(make(name, p)), "seed", **kw)
+    peak = np.abs(slow.qpos).max()
+    assert np.abs(fast.qpos - slow.qpos).max() <= 1e-12 * peak
+    assert np.abs(fast.u - slow.u).max() <= 1e-12 * np.abs(slow.u).max()
+    lin = simulate(make(name, p), "seed", **{**kw, "model_options": ModelOptions()})
+    assert np.abs(lin.qpos - fast.qpos).max() > 0.1 * peak  # the elements acted
