@@ -84,9 +84,12 @@ def row_columns(m: mujoco.MjModel) -> np.ndarray:
 def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
     """Step one planned car on its MjData; return its rows and sensors.
 
-    A linear controller (a ``state_gain``) and a plain fuzzy PD controller run
-    in the compiled loop of :mod:`halfcar_mj.engine.compiled`; any other
-    controller is called from a Python loop with its observation.
+    A linear controller (a ``state_gain``), a plain fuzzy PD controller and a
+    linear law with state (H-infinity, preview) run in the compiled loops of
+    :mod:`halfcar_mj.engine.compiled`, with the car's nonlinear suspension elements
+    if it has any; any other controller is called from a Python loop with its
+    observation (the elements then through
+    :meth:`~halfcar_mj.model.Vehicle.add_element_forces`).
 
     Parameters
     ----------
@@ -119,13 +122,10 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
     states = np.zeros((n + 1, p.ns))
     sensors = np.zeros((n, m.nsensordata))
     mocap = np.ascontiguousarray(p.mocap.reshape(n, -1))
-    damped = p.qfrc is not None
-    qfrc = p.qfrc if damped else np.zeros((1, m.nv))
+    qfrc, damped = road_forces(p.qfrc, car.elements is not None, n, m.nv)
     data = (states, sensors, d.qpos, d.qvel, d.act, d.ctrl, d.mocap_pos.reshape(-1),
-            d.qfrc_applied, d.sensordata)
-    if car.elements is not None:  # nonlinear elements: mj_step1, forces, mj_step2
-        chunk = _python_chunk(p, states, sensors, elements=True)
-    elif p.state_gain is not None:
+            d.qfrc_applied, d.sensordata, car.element_arrays())
+    if p.state_gain is not None:
         gain = np.ascontiguousarray(p.state_gain)
 
         def chunk(k0, k1):
@@ -146,7 +146,7 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
             compiled.steps_statespace(m._address, d._address, k0, k1, every, mocap, qfrc,
                                       damped, *law, z, znew, *data)
     else:
-        chunk = _python_chunk(p, states, sensors)
+        chunk = _python_chunk(p, states, sensors, elements=car.elements is not None)
     bounds = Bounds(car)
     with counted_warnings():
         for k0 in range(0, n, CHECK_EVERY):
@@ -157,6 +157,36 @@ def run_one(p: Plan) -> tuple[np.ndarray, np.ndarray]:
         mujoco.mj_getState(m, d, states[n], STATE_SPEC)
     check_diverged(d, states, t)
     return states, sensors
+
+
+def road_forces(qfrc: np.ndarray | None, elements: bool, n: int,
+                nv: int) -> tuple[np.ndarray, bool]:
+    """The applied-force rows the compiled loops write before each step, and whether to.
+
+    The loops add the nonlinear elements' forces to ``qfrc_applied``, so a car with
+    elements has its row written every step (zeros for undamped tires), as
+    :func:`_python_chunk` does; a car without them and undamped tires writes none.
+
+    Parameters
+    ----------
+    qfrc : numpy.ndarray, shape (n, nv), or None
+        Tire-damping forces per step (None: undamped tires).
+    elements : bool
+        The car has nonlinear suspension elements.
+    n, nv : int
+        Steps and MuJoCo dofs.
+
+    Returns
+    -------
+    rows : numpy.ndarray, shape (n, nv) or (1, nv)
+    damped : bool
+        The loops write row k before step k.
+    """
+    if qfrc is not None:
+        return qfrc, True
+    if elements:
+        return np.zeros((n, nv)), True
+    return np.zeros((1, nv)), False
 
 
 def statespace_law(p: Plan) -> tuple[np.ndarray, ...] | None:
@@ -571,10 +601,13 @@ def _ignore(message: str) -> None:
 class CarStepper:
     """One car on its MjData, advanced one control period at a time (the single env).
 
+    The compiled :func:`~halfcar_mj.engine.compiled.open_steps`, with the car's
+    nonlinear suspension elements (mj_step1, their forces, mj_step2) when it has any.
+
     Parameters
     ----------
     car : halfcar_mj.model.Vehicle
-        The car, its data at the episode's initial state.
+        The car, its data at the episode's initial state (its ``elements`` applied).
     mocap : numpy.ndarray, shape (n + 1, 3 nmocap)
         Mocap positions before each physics step of the episode.
     qfrc : numpy.ndarray, shape (n + 1, nv), or None
@@ -588,10 +621,11 @@ class CarStepper:
         self.car, self.k = car, 0
         self._open_steps = compiled.open_steps
         self._args = (m._address, d._address)
-        self._road = (np.ascontiguousarray(mocap), np.zeros((1, m.nv)) if qfrc is None else
-                      np.ascontiguousarray(qfrc), qfrc is not None)
+        rows, damped = road_forces(qfrc, car.elements is not None, mocap.shape[0], m.nv)
+        self._road = (np.ascontiguousarray(mocap), np.ascontiguousarray(rows), damped)
         self._data = (d.mocap_pos.reshape(-1), d.qfrc_applied, d.sensordata,
-                      int(m.sensor_adr[m.sensor("body_acc").id]) + 2, float(m.opt.gravity[2]))
+                      int(m.sensor_adr[m.sensor("body_acc").id]) + 2, float(m.opt.gravity[2]),
+                      car.element_arrays())
         self.row = np.empty(mujoco.mj_stateSize(m, STATE_SPEC))
 
     def advance(self, u: np.ndarray, steps: int) -> float:
@@ -628,6 +662,16 @@ class CarStepper:
 class FleetStepper:
     """Many cars on one mujoco.batch.Batch, advanced one control period at a time.
 
+    With nonlinear suspension elements (``elements``) each car steps instead on its
+    own MjData through the :class:`CarStepper` given to :meth:`attach`, and its state,
+    sensors and warning counters are copied into the Batch's rows after each period
+    (``state``, ``sensordata`` and ``batch.warning`` read as in the Batch path).
+    ``mujoco.batch`` steps whole ``mj_step`` calls, with no ``mj_step1``/``mj_step2``
+    split. A persistent Batch's ``forward(stage=mjSTAGE_VEL)``, the forces, then
+    ``step`` is exact too (bit-identical to mj_step1/mj_step2 where measured), but
+    its forward and step alone took 12 µs per car-step on one thread (64 pitch
+    cars), against 13 µs for a whole compiled single-car run with the elements.
+
     Parameters
     ----------
     model : mujoco.MjModel
@@ -636,12 +680,19 @@ class FleetStepper:
         Cars.
     threads : int
         Batch threads.
+    elements : bool, optional
+        The cars have nonlinear suspension elements (default False).
     """
 
-    def __init__(self, model: mujoco.MjModel, n: int, threads: int) -> None:
+    def __init__(self, model: mujoco.MjModel, n: int, threads: int,
+                 elements: bool = False) -> None:
         self.batch = mujoco.batch.Batch(model, n, threads)
         self.state = self.batch.state
-        self.sensordata = self.batch.bind("sensordata")
+        #: Per car, its own stepper (elements), else None.
+        self.cars: list[CarStepper | None] = [None] * n if elements else []
+        self.sensordata = (np.zeros((n, model.nsensordata)) if elements
+                           else self.batch.bind("sensordata"))
+        self._row = np.empty(mujoco.mj_stateSize(model, INTEGRATION))
         offs = offsets(model, INTEGRATION)
         self.sel = row_columns(model)
         self.ctrl_cols = offs["ctrl"] + np.arange(model.nu)
@@ -673,6 +724,13 @@ class FleetStepper:
         """
         mocap, qfrc = road
         sel = np.arange(self.state.shape[0]) if ids is None else ids
+        if self.cars:
+            comfort = np.array([self.car(int(i)).advance(u[j], steps)
+                                for j, i in enumerate(sel.tolist())])
+            k[sel] += steps
+            for i in sel.tolist():
+                self._copy(i)
+            return comfort
         rows = slice(None) if ids is None else ids[:, None]
         self.state[rows, self.ctrl_cols] = u
         comfort = np.zeros(sel.size)
@@ -688,3 +746,33 @@ class FleetStepper:
                 k[sel] += 1
         self.state[rows, self.mocap_cols] = mocap[sel, k[sel]]
         return comfort
+
+    def attach(self, i: int, car: CarStepper) -> None:
+        """Step car i on its own data from now on (a new episode; ``elements`` only).
+
+        Parameters
+        ----------
+        i : int
+            The car.
+        car : CarStepper
+            Its episode's stepper, its data at the initial state (after ``mj_forward``).
+        """
+        if not self.cars:
+            raise RuntimeError("FleetStepper.attach needs a stepper made with elements=True")
+        self.cars[i] = car
+        self._copy(i)
+
+    def car(self, i: int) -> CarStepper:
+        """Car i's own stepper (``elements``; after :meth:`attach`)."""
+        car = self.cars[i] if self.cars else None
+        if car is None:
+            raise RuntimeError(f"car {i} has no stepper of its own: attach one first")
+        return car
+
+    def _copy(self, i: int) -> None:
+        # Car i's state, sensors and warning counters into the Batch's rows.
+        car = self.car(i).car
+        mujoco.mj_getState(car.model, car.data, self._row, INTEGRATION)
+        self.state[i] = self._row
+        self.sensordata[i] = car.data.sensordata
+        self.batch.warning[i, :, 1] = [w.number for w in car.data.warning]
