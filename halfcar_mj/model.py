@@ -29,6 +29,7 @@ from halfcar_mj.analytic import equilibrium_map
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import GRAVITY, params_or_default
 from halfcar_mj.suspension import Suspension, element_force, per_corner
+from halfcar_mj.tire import TIRES, add_treads, contact_parameters, envelope
 from halfcar_mj.vehicles import Layout, layout
 
 #: Height of the CG above the road at static equilibrium (m, visual choice).
@@ -100,6 +101,13 @@ class ModelOptions:
         suspension. The engine applies them exactly (between ``mj_step1`` and
         ``mj_step2``); controllers are still designed on the linear model, and
         the linear engine refuses them.
+    tire : str
+        Tire model: ``"point"`` (default) is a linear spring (and damper) from
+        the wheel centre to a road point placed under it; ``"contact"`` is a
+        wheel-shaped tread in MuJoCo contact with the road heightfield, under
+        the same spring (:mod:`halfcar_mj.tire`; it lifts off by itself, so
+        ``unilateral_tires`` must stay False). Tire loads then come from
+        MuJoCo's contact data; the linear engine refuses it.
     """
 
     u_max: float | tuple[float, ...] = 3000.0
@@ -109,6 +117,7 @@ class ModelOptions:
     integrator: str = "Euler"
     geometry: str = "spatial"
     suspension: Any = None
+    tire: str = "point"
 
     def __post_init__(self) -> None:
         u = _checks.vector("u_max", self.u_max, None, "N", low=0.0, strict=True, broadcast=True)
@@ -122,6 +131,10 @@ class ModelOptions:
         object.__setattr__(self, "timestep", float(self.timestep))
         _checks.choice("integrator", self.integrator, tuple(_INTEGRATORS))
         _checks.choice("geometry", self.geometry, GEOMETRIES)
+        _checks.choice("tire", self.tire, TIRES)
+        if self.tire == "contact" and self.unilateral_tires:
+            raise ParameterError("unilateral_tires must be False with tire 'contact' (a "
+                                 "contact tire lifts off by itself), got True")
         if self.suspension is not None:
             if not isinstance(self.suspension, Suspension):
                 object.__setattr__(self, "suspension", tuple(self.suspension))
@@ -316,6 +329,18 @@ def _body_inertia(lay: Layout) -> list[float]:
     return [1.0, 1.0, 1.0]
 
 
+def _bodies(spec: mujoco.MjSpec, lay: Layout) -> None:
+    """Place each corner's suspension top, wheel (with its mass) and road point."""
+    for c in lay.corners:
+        spec.site(c.element("suspension_top")).pos = [c.x, c.y, 0.0]
+        wheel = spec.body(c.element("wheel"))
+        wheel.pos = [c.x, c.y, WHEEL_RADIUS]
+        wheel.mass = c.unsprung_mass
+        wheel.inertia = [1.0, 1.0, 1.0]
+        wheel.explicitinertial = True
+        spec.body(c.element("road")).pos = [c.x, c.y, 0.0]
+
+
 def build_spec(params=None, road=None, options: ModelOptions | None = None) -> mujoco.MjSpec:
     """Return a vehicle's scene as an :class:`mujoco.MjSpec` with params, road and options applied.
 
@@ -341,15 +366,14 @@ def build_spec(params=None, road=None, options: ModelOptions | None = None) -> m
     chassis.inertia = _body_inertia(lay)
     chassis.explicitinertial = True
     travel = CG_HEIGHT - WHEEL_RADIUS
+    _bodies(spec, lay)
+    if o.tire == "contact":
+        add_treads(spec, lay, o.timestep, WHEEL_RADIUS)
     for c in lay.corners:
-        spec.site(c.element("suspension_top")).pos = [c.x, c.y, 0.0]
-        wheel = spec.body(c.element("wheel"))
-        wheel.pos = [c.x, c.y, WHEEL_RADIUS]
-        wheel.mass = c.unsprung_mass
-        wheel.inertia = [1.0, 1.0, 1.0]
-        wheel.explicitinertial = True
-        spec.body(c.element("road")).pos = [c.x, c.y, 0.0]
-        tire_load = c.static_suspension_load + c.unsprung_mass * GRAVITY
+        # The tire tendon carries the wheel; a contact tire's tread rests its own weight on the road.
+        tread = (contact_parameters(c.tire_stiffness, c.tire_damping, c.unsprung_mass,
+                                    o.timestep).tread_mass if o.tire == "contact" else 0.0)
+        tire_load = c.static_suspension_load + (c.unsprung_mass - tread) * GRAVITY
         springs = ((c.element("suspension"), c.spring_stiffness, c.damping,
                     c.static_suspension_load, travel, False),
                    (c.element("tire"), c.tire_stiffness, c.tire_damping, tire_load,
@@ -569,7 +593,22 @@ class Vehicle:
         self.tire_tendon = np.array([model.tendon(c.element("tire")).id for c in lay.corners])
         self.susp_tendon = np.array(
             [model.tendon(c.element("suspension")).id for c in lay.corners])
-        self.tire_damping = np.array([c.tire_damping for c in lay.corners], dtype=float)
+        #: True when the model has contact tires (treads on the heightfield, :mod:`halfcar_mj.tire`).
+        self.contact_tire = model.sensor_type.tolist().count(
+            int(mujoco.mjtSensor.mjSENS_CONTACT)) > 0
+        treads = [c.element("tread_z") for c in lay.corners] if self.contact_tire else []
+        dt = float(model.opt.timestep)
+        #: Static sinking of each tread into the road (m; :meth:`halfcar_mj.tire.ContactTire.penetration`).
+        self.tread_sink = np.array([contact_parameters(
+            c.tire_stiffness, c.tire_damping, c.unsprung_mass, dt).penetration(
+            c.static_suspension_load + c.unsprung_mass * GRAVITY) for c in lay.corners
+            if self.contact_tire])
+        self.tread_adr = np.array([model.joint(j).qposadr[0] for j in treads], dtype=int)
+        self.tread_dof = np.array([model.joint(j).dofadr[0] for j in treads], dtype=int)
+        # c_t * dz_r/dt applied on the wheels (point tires: the road point carries no
+        # velocity); a contact tire's tread moves with the road, so its tendon damps it.
+        self.tire_damping = np.array([0.0 if self.contact_tire else c.tire_damping
+                                      for c in lay.corners], dtype=float)
         #: Nonlinear suspension elements per corner (None: the linear suspension).
         self.elements = per_corner(suspension, lay.n_corners)
         ids = self.susp_tendon
@@ -627,12 +666,37 @@ class Vehicle:
         return forces
 
     # --------------------------------------------------------------- writes
-    def reset(self, s_cg: float = 0.0) -> None:
-        """Static equilibrium on the road (keyframe ``equilibrium``), CG at distance s_cg (m)."""
+    def reset(self, s_cg: float | None = None) -> None:
+        """Static equilibrium on the road (keyframe ``equilibrium``), CG at distance s_cg (m).
+
+        s_cg defaults to 0 for point tires and to the middle of the heightfield for
+        contact tires (a tread off the heightfield has no road under it).
+        """
+        if s_cg is None:
+            s_cg = float(np.mean(self.road.s[[0, -1]])) if self.contact_tire else 0.0
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("equilibrium").id)
         z, _ = self.road.under(s_cg + self.axle_x, self.tracks)
         self.place(s_cg, z, np.zeros(self.layout.n_corners))
+        self.seat_treads(s_cg, np.zeros(self.layout.n_corners))
         mujoco.mj_forward(self.model, self.data)
+
+    def seat_treads(self, s_cg: float, road_zdot: np.ndarray) -> None:
+        """Put each contact tire's tread on the road's envelope under its wheel (no-op otherwise).
+
+        Parameters
+        ----------
+        s_cg : float
+            Distance of the CG along the road, m.
+        road_zdot : numpy.ndarray
+            Road velocity under each wheel, m/s (the treads' vertical velocity).
+        """
+        if not self.contact_tire:
+            return
+        for j, (x, track) in enumerate(zip(self.axle_x, self.tracks)):
+            self.data.qpos[self.tread_adr[j]] = envelope(
+                self.road.s, self.road.tracks[track], s_cg + float(x), WHEEL_RADIUS
+            ) - self.tread_sink[j]
+        self.data.qvel[self.tread_dof] = road_zdot
 
     def place(self, s_cg: float, road_z: np.ndarray, road_zdot: np.ndarray) -> None:
         """Move the carrier to s_cg (m) and the road points to heights road_z (m).
@@ -675,6 +739,7 @@ class Vehicle:
         self.place(s_cg, road_z, road_zdot)
         self.set_state(x + equilibrium_map(self.params) @ np.asarray(road_z, dtype=float),
                        road_z)
+        self.seat_treads(s_cg, np.asarray(road_zdot, dtype=float))
         mujoco.mj_forward(self.model, self.data)
 
     # ---------------------------------------------------------------- reads

@@ -82,6 +82,7 @@ from halfcar_mj import _checks, _sections, cost, road, suspension
 from halfcar_mj._names import CONTROLLERS, did_you_mean
 from halfcar_mj.errors import ParameterError, ScenarioError
 from halfcar_mj.model import GEOMETRIES, ModelOptions
+from halfcar_mj.tire import TIRES
 from halfcar_mj.params import VEHICLES, VehicleParams, params_class
 from halfcar_mj.vehicles import layout
 
@@ -213,6 +214,8 @@ class Scenario:
         model = {k: getattr(self.model, k) for k in ModelOptions.__dataclass_fields__}
         if model["geometry"] == "spatial":  # the default: stored runs keep their hash
             del model["geometry"]
+        if model["tire"] == "point":  # the default: stored runs keep their hash
+            del model["tire"]
         if model["suspension"] is None:  # the default: stored runs keep their hash
             del model["suspension"]
         else:
@@ -335,6 +338,8 @@ def _model(src: str, table: dict, n_corners: int) -> ModelOptions:
     if "geometry" in kw:
         _checks.choice(f"{src}: [model] geometry", kw["geometry"], GEOMETRIES,
                        error=ScenarioError)
+    if "tire" in kw:
+        _checks.choice(f"{src}: [model] tire", kw["tire"], TIRES, error=ScenarioError)
     if kw.get("suspension") is not None:  # (to_dict writes None; TOML has no None)
         try:
             kw["suspension"] = suspension.from_table(kw["suspension"], n_corners,

@@ -109,7 +109,7 @@ def linear_refusal(args: RunArgs, ctrl, exact: bool = False) -> str | None:
     -------
     str or None
         A one-line reason naming what cannot be represented (unilateral tires,
-        an integrator other than Euler, a later model option, a controller
+        the contact tire, an integrator other than Euler, a later model option, a controller
         without a linear form; with ``exact`` a nonlinear geometry), or None.
     """
     o = args.opts
@@ -121,6 +121,9 @@ def linear_refusal(args: RunArgs, ctrl, exact: bool = False) -> str | None:
     if not o.linear_suspension:
         return ("the linear engine cannot represent nonlinear suspension elements (damper "
                 "and spring curves, bump and rebound stops): use engine='mujoco'")
+    if o.tire != "point":
+        return (f"the linear engine cannot represent tire {o.tire!r} (a tread in MuJoCo contact "
+                "with the road heightfield, which lifts off): use engine='mujoco'")
     if o.integrator != "Euler":
         return (f"the linear engine reproduces MuJoCo's Euler step only, got integrator "
                 f"{o.integrator!r}: use engine='mujoco'")

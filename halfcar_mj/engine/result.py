@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from halfcar_mj.model import ModelOptions
+from halfcar_mj.tire import contact_loads
 from halfcar_mj.vehicles import Layout
 
 if TYPE_CHECKING:
@@ -45,9 +46,11 @@ class SimResult:
     travel : (N, n_c) m, suspension deflection z_s - z_u
     tire_deflection : (N, n_c) m, z_u - z_r
     corner_velocity, wheel_velocity : (N, n_c) m/s, body-corner and wheel vertical velocity
-    tire_load : (N, n_c) N, tire normal load (static + dynamic)
+    tire_load : (N, n_c) N, tire normal load (static + dynamic); with contact tires the
+        road's vertical contact force on each tread (MuJoCo's contact data, 0 in the air)
     static_tire_load : (n_c,) N
-    wheel_off_ground : (N, n_c) bool, tire spring unloaded (unilateral tires only)
+    wheel_off_ground : (N, n_c) bool, tire spring unloaded (unilateral tires), or no
+        contact between tread and road (contact tires)
     actuator_power : (N, n_c) W, u * d(travel)/dt, power the actuators inject
     s_cg : (N,) m, distance of the CG along the road
     qpos, qvel : (N, nq), the MuJoCo joints in ``layout.joints`` order
@@ -283,12 +286,15 @@ def assemble(p: Plan, states: np.ndarray, sensors: np.ndarray, label: RunLabel) 
         acc["pitch"] = angacc[:, 1].copy()
     if "roll" in lay.body_dofs:
         acc["roll"] = angacc[:, 0].copy()
+    if car.contact_tire:  # MuJoCo's contact forces on the treads (0 off the road)
+        load, off = contact_loads(m, [c.element("tire_contact") for c in lay.corners], sensors)
+    else:
+        load = spring - car.tire_damping * (wheel_velocity - p.road_zdot)
+        off = (free - tire_len <= 0.0) & ~bilateral
     sig = Signals(
         t=p.t, s_cg=p.s_cg, qpos=qpos, qvel=qvel, road_z=p.road_z, road_zdot=p.road_zdot,
         u=np.hstack([sensor(f"{a}_force") for a in lay.actuator_names]), u_cmd=u_cmd.copy(),
-        body_acc=acc,
-        tire_load=spring - car.tire_damping * (wheel_velocity - p.road_zdot),
-        wheel_off_ground=(free - tire_len <= 0.0) & ~bilateral,
+        body_acc=acc, tire_load=load, wheel_off_ground=off,
     )
     rec = RunRecord(lay, (car.P, car.V, car.R), p.ctrl, car.params, p.speed,
                     float(m.opt.timestep), p.control_every, label)
