@@ -43,6 +43,7 @@ from halfcar_mj.engine.plan import Plan, RunArgs, control_every, make_controller
 from halfcar_mj.engine.result import RunFailure, SimResult
 from halfcar_mj.errors import HalfcarError, ParameterError, SimulationError
 from halfcar_mj.model import Vehicle
+from halfcar_mj.tire import road_key
 from halfcar_mj.vehicles import layout
 
 __all__ = ["MEMORY_LIMIT", "RunFailure", "simulate_many"]
@@ -308,7 +309,9 @@ def _on_mujoco(resolved: list, ids: Sequence[int], nthread: int,
                 # mujoco.batch steps whole steps (no mj_step1/mj_step2 split): cars with
                 # nonlinear suspension elements run one by one, in run_one's loop.
                 one_by_one = nthread == 1 or c.plan.car.elements is not None
-                shape = () if one_by_one else kernel.model_shape(c.plan.car.model)
+                # No per-car heightfield in mujoco.batch: contact tires batch per road.
+                shape = () if one_by_one else (kernel.model_shape(c.plan.car.model)
+                                               + road_key(c.plan.car.model))
                 by_shape.setdefault(shape, []).append(c)
             for shape, chunk in by_shape.items():
                 threads = 1 if shape == () else nthread

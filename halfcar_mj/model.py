@@ -370,10 +370,7 @@ def build_spec(params=None, road=None, options: ModelOptions | None = None) -> m
     if o.tire == "contact":
         add_treads(spec, lay, o.timestep, WHEEL_RADIUS)
     for c in lay.corners:
-        # The tire tendon carries the wheel; a contact tire's tread rests its own weight on the road.
-        tread = (contact_parameters(c.tire_stiffness, c.tire_damping, c.unsprung_mass,
-                                    o.timestep).tread_mass if o.tire == "contact" else 0.0)
-        tire_load = c.static_suspension_load + (c.unsprung_mass - tread) * GRAVITY
+        tire_load = c.static_suspension_load + c.unsprung_mass * GRAVITY
         springs = ((c.element("suspension"), c.spring_stiffness, c.damping,
                     c.static_suspension_load, travel, False),
                    (c.element("tire"), c.tire_stiffness, c.tire_damping, tire_load,
@@ -593,22 +590,19 @@ class Vehicle:
         self.tire_tendon = np.array([model.tendon(c.element("tire")).id for c in lay.corners])
         self.susp_tendon = np.array(
             [model.tendon(c.element("suspension")).id for c in lay.corners])
-        #: True when the model has contact tires (treads on the heightfield, :mod:`halfcar_mj.tire`).
+        #: True when the model has contact tires (:mod:`halfcar_mj.tire`).
         self.contact_tire = model.sensor_type.tolist().count(
             int(mujoco.mjtSensor.mjSENS_CONTACT)) > 0
         treads = [c.element("tread_z") for c in lay.corners] if self.contact_tire else []
         dt = float(model.opt.timestep)
-        #: Static sinking of each tread into the road (m; :meth:`halfcar_mj.tire.ContactTire.penetration`).
+        #: Static sinking of each tread into the road, m (``ContactTire.penetration``).
         self.tread_sink = np.array([contact_parameters(
             c.tire_stiffness, c.tire_damping, c.unsprung_mass, dt).penetration(
             c.static_suspension_load + c.unsprung_mass * GRAVITY) for c in lay.corners
             if self.contact_tire])
         self.tread_adr = np.array([model.joint(j).qposadr[0] for j in treads], dtype=int)
         self.tread_dof = np.array([model.joint(j).dofadr[0] for j in treads], dtype=int)
-        # c_t * dz_r/dt applied on the wheels (point tires: the road point carries no
-        # velocity); a contact tire's tread moves with the road, so its tendon damps it.
-        self.tire_damping = np.array([0.0 if self.contact_tire else c.tire_damping
-                                      for c in lay.corners], dtype=float)
+        self.tire_damping = np.array([c.tire_damping for c in lay.corners], dtype=float)
         #: Nonlinear suspension elements per corner (None: the linear suspension).
         self.elements = per_corner(suspension, lay.n_corners)
         ids = self.susp_tendon
@@ -693,10 +687,11 @@ class Vehicle:
         if not self.contact_tire:
             return
         for j, (x, track) in enumerate(zip(self.axle_x, self.tracks)):
-            self.data.qpos[self.tread_adr[j]] = envelope(
-                self.road.s, self.road.tracks[track], s_cg + float(x), WHEEL_RADIUS
-            ) - self.tread_sink[j]
-        self.data.qvel[self.tread_dof] = road_zdot
+            s = s_cg + float(x)
+            self.data.qpos[self.tread_adr[j]] = (
+                envelope(self.road.s, self.road.tracks[track], s, WHEEL_RADIUS)
+                - float(self.road.height(s, track)) - self.tread_sink[j])
+        self.data.qvel[self.tread_dof] = 0.0
 
     def place(self, s_cg: float, road_z: np.ndarray, road_zdot: np.ndarray) -> None:
         """Move the carrier to s_cg (m) and the road points to heights road_z (m).

@@ -82,8 +82,8 @@ from halfcar_mj import _checks, _sections, cost, road, suspension
 from halfcar_mj._names import CONTROLLERS, did_you_mean
 from halfcar_mj.errors import ParameterError, ScenarioError
 from halfcar_mj.model import GEOMETRIES, ModelOptions
-from halfcar_mj.tire import TIRES
 from halfcar_mj.params import VEHICLES, VehicleParams, params_class
+from halfcar_mj.tire import TIRES
 from halfcar_mj.vehicles import layout
 
 _TOP_KEYS = {

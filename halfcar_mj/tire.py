@@ -1,65 +1,71 @@
 """The contact tire: a wheel-shaped tread in MuJoCo contact with the road heightfield.
 
 ``ModelOptions(tire="contact")`` replaces the point-follower tire (a spring
-from the wheel centre to a road point placed under it) by a *tread*: a body of
-small mass m_c on its own vertical slide under the carrier, whose geom is a
-cylinder of the wheel's radius that collides with the ``road`` heightfield.
-The tire spring k_t and damper c_t stay exact in the ``<corner>_tire`` tendon,
-which now runs from the wheel centre to the tread's lowest point; the contact
-is a hard, frictionless (``condim=1``) constraint that keeps the tread on the
-road's envelope and lets it leave the road (lift-off) when the spring no longer
-pushes. The road points stay where they are and define z_r of the state, but
-exert no force.
+from the wheel centre to a road point placed under it) by a *tread*: a light
+body (mass m_c, gravity-compensated) on a vertical slide under each road
+point, whose geom is a cylinder of the wheel's radius that collides with the
+``road`` heightfield, frictionless (``condim=1``). The tire spring k_t and
+damper c_t stay exact in the ``<corner>_tire`` tendon, which now runs from
+the wheel centre to the tread's lowest point. The contact is hard: it keeps
+the tread on the road's envelope (the circle's, so a cleat is met before the
+wheel centre is over it) and lets it leave the road when the spring no
+longer pushes (lift-off). The road points still define z_r of the state; they
+carry the tread but exert no force of their own. The guide
+(``docs/guide/tire.md``) has the measurements.
 
 Why not a soft contact derived from k_t on the wheel itself
 -----------------------------------------------------------
-MuJoCo's soft constraint for one contact row on a body of inverse mass A = 1/m
-(the wheel's slide is a child of the carrier, so its dof is decoupled in M and
-J M^-1 J' = n_z^2 / m) gives, with impedance d, solref direct (-K, -B) and
-MuJoCo's scaling k = K / dmax^2, b = B / dmax, R = (1 - d) / d * A::
+For one contact row on a body of inverse mass A = 1/m (each wheel's slide is
+a child of the carrier, so its dof is decoupled in M: J M^-1 J' = n_z^2 / m),
+MuJoCo solves a1 + d (b v + k r) = (1 - d) a0 with R = (1 - d) / d * A and,
+for solref direct (-K, -B), k = K / dmax^2, b = B / dmax. So::
 
     f = d m (a_ref - a0),   a_ref = -b v - k d r
       = m (-K r - B v) - d m a0
 
-so a constant small d is a spring m K and damper m B plus a reduction of every
-other force on the wheel by (1 - d). But MuJoCo collides a convex geom with a
-heightfield prism by prism, one contact per prism it penetrates, and the rows
-add: n rows of one wheel give n d m (a_ref - a0) / (1 + (n - 1) d). Measured
-(cylinder of radius 0.3 m, one row cell, static load 3532 N, per-contact
-parameters derived for k_t = 190 kN/m): 7-8 contacts and a deflection of
-0.095 x m g / k_t at ds = 0.02 m, 4-5 contacts and 0.15-0.16 x at ds = 0.05
-m. The force is a sum of per-prism depths, so it depends on the grid and is
-not linear in the deflection. The count drops out only for n d >> 1, the hard
-regime, where the contact sets the wheel's acceleration and is no spring at
-all. Hence the hard contact on a light tread, and the spring in a tendon.
+With a constant small d this is a spring m K and a damper m B, and it also
+takes (1 - d) off every other force on the wheel. But MuJoCo collides a
+convex geom with a heightfield one prism at a time, one contact per prism
+it penetrates, and the rows add: n rows of one wheel give
+n d m (a_ref - a0) / (1 + (n - 1) d). Measured with a cylinder of radius
+0.3 m in one row cell, a static load of 3532 N and per-contact parameters
+derived for k_t = 190 kN/m: 7-8 contacts and a deflection of 0.095 x m g / k_t
+at ds = 0.02 m; 4-5 contacts and 0.15-0.16 x at ds = 0.05 m. The force is a
+sum of per-prism depths, so it depends on the grid and is not linear in the
+deflection. The count drops out only when n d >> 1, the hard regime. There
+the contact sets the wheel's acceleration and is not a spring at all. Hence
+the hard contact on a light tread, with the spring in a tendon.
 
 Derivation of the contact's parameters (:func:`contact_parameters`)
 -------------------------------------------------------------------
-- Impedance d = dmin = dmax = 0.999: the contact is hard, so any number of
-  prism contacts gives the same total force. From d a_ref + (1 - d) a0 = 0
-  the static penetration is (1 - d) W tau^2 / m_c (W the tire load, tau
-  below): about 2e-5 m (0.1 % of the tire's deflection) at dt = 1 ms, deep
-  enough that the finite differences of the stability check (1e-6) keep the
-  contact, and shallow enough to leave the deflection m g / k_t.
+- k_t and c_t are the tendon's stiffness and damping, exactly as for the
+  point tire. The static deflection is m g / k_t plus the contact's
+  penetration.
+- Impedance d = dmin = dmax = 0.999 (hard), so any number of prism contacts
+  carries the same total force. From d a_ref + (1 - d) a0 = 0 with one row
+  the static penetration is (1 - d) W tau^2 / m_c (W the tire load). That is
+  1.9e-5 m for the quarter car at dt = 1 ms (0.1 % of its 18.6 mm
+  deflection), and less with several rows. It is deep enough that the
+  stability check's finite differences (1e-6) keep the contact.
 - solref = (tau, 1): time constant tau = 2 dt (the smallest MuJoCo accepts,
-  ``refsafe``) and damping ratio 1. The tread follows the road's envelope
-  through a critically damped second-order filter, omega_n = 1 / tau
-  (500 rad/s = 80 Hz at dt = 1 ms): |H| = 1 / (1 + (omega tau)^2), 0.985 at the
-  10 Hz wheel hop.
-- Tread mass m_c = max(0.01 m_u, 4 k_t dt^2, 2 c_t dt), taken out of the
-  wheel's mass (the unsprung mass stays m_u and the static tire load is the
-  point tire's). The bounds keep the tread's free oscillation on the tire
-  spring stable and accurate under the explicit step (omega dt <= 0.5 for k_t,
-  c_t dt / m_c <= 0.5 for c_t; MuJoCo's Euler treats only joint damping
-  implicitly). Larger than 0.1 m_u is refused (a smaller timestep is needed).
-- k_t and c_t: the tendon's stiffness and damping, exactly as the point tire's.
+  ``refsafe``) and damping ratio 1.
+- Tread mass m_c = max(4 k_t dt^2, 2 c_t dt): the smallest for which the
+  tread's free oscillation on the tire spring stays accurate under the
+  explicit step (omega dt <= 0.5 for k_t, c_t dt / m_c <= 0.5 for c_t; Euler
+  treats only joint damping implicitly). More than 0.1 m_u is refused: use a
+  smaller timestep. The tread is gravity-compensated (``gravcomp=1``) and the
+  wheel keeps m_u, so the static tire load is the point tire's. Its inertia
+  enters the contact force of every step (see :func:`contact_loads`).
 
-Road velocity: the carrier moves the car kinematically (mocap), so the
-contact's velocity term sees the tread's vertical velocity only, not the
-road's V dz/ds under it. It makes the tread lag the envelope by the filter
-above (a steady climb of slope g at speed V sinks the tread by 2 tau V g;
-5 mm on a 6 % ramp at 20 m/s) but it does not touch the tire damping: c_t acts
-in the tendon on (wheel - tread) velocity, and the tread moves with the road.
+Road velocity: the carrier and the road points move kinematically (mocap),
+so MuJoCo sees no velocity from the car's travel. The tread is a child of the
+road point, so the contact's velocity term sees the tread's velocity relative
+to the road under the wheel centre. That is the true normal velocity where
+the circle touches the road under its centre, and it misses V dz/ds where the
+circle touches a feature ahead or behind (the cleat's edges). The tire damper
+c_t gets the road velocity as the point tire does: c_t dz_r/dt applied to the
+wheel. In the air the tread is still carried by the road point. It then
+follows the road and not the wheel; only its small mass m_c sees this.
 """
 
 from __future__ import annotations
@@ -78,8 +84,10 @@ TIRES: tuple[str, ...] = ("point", "contact")
 CONTACT_IMPEDANCE = 0.999
 #: The contact's time constant in physics steps (MuJoCo's smallest, refsafe).
 TIMECONST_STEPS = 2.0
-#: Smallest tread mass as a fraction of the unsprung mass.
-TREAD_MASS_FRACTION = 0.01
+#: Smallest tread mass, kg (the tire spring and damper set it above this).
+MIN_TREAD_MASS = 0.01
+#: Window of the tire load's moving average, s (:func:`contact_loads`).
+LOAD_WINDOW = 0.005
 #: Largest tread mass as a fraction of the unsprung mass (else a smaller dt is needed).
 TREAD_MASS_LIMIT = 0.1
 #: Half width of the tread cylinder (m), as the visual tire.
@@ -144,8 +152,7 @@ def contact_parameters(tire_stiffness: float, tire_damping: float, unsprung_mass
         If the tread would need more than :data:`TREAD_MASS_LIMIT` of m_u.
     """
     dt = float(timestep)
-    m_c = max(TREAD_MASS_FRACTION * unsprung_mass, 4.0 * tire_stiffness * dt ** 2,
-              2.0 * tire_damping * dt)
+    m_c = max(4.0 * tire_stiffness * dt ** 2, 2.0 * tire_damping * dt, MIN_TREAD_MASS)
     if m_c > TREAD_MASS_LIMIT * unsprung_mass:
         raise ParameterError(
             f"timestep {dt:g} s is too coarse for the contact tire (k_t {tire_stiffness:g} "
@@ -179,14 +186,16 @@ def add_treads(spec: mujoco.MjSpec, lay, timestep: float, radius: float) -> None
     spec.option.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     road = spec.geom("road")
     road.conaffinity, road.contype, road.condim = 1, 0, 1
-    carrier = spec.body("carrier")
     for c in lay.corners:
         p = contact_parameters(c.tire_stiffness, c.tire_damping, c.unsprung_mass, timestep)
-        spec.body(c.element("wheel")).mass = c.unsprung_mass - p.tread_mass
-        tread = carrier.add_body(name=c.element("tread"), pos=[c.x, c.y, radius])
+        # A child of the road point: its slide measures the tread from the road under the
+        # wheel centre, and the road's motion carries it (no road velocity in the contact).
+        tread = spec.body(c.element("road")).add_body(name=c.element("tread"),
+                                                      pos=[0.0, 0.0, radius])
         tread.mass = p.tread_mass
         tread.inertia = [1.0, 1.0, 1.0]
         tread.explicitinertial = True
+        tread.gravcomp = 1.0  # its weight is no part of the tire load
         tread.add_joint(name=c.element("tread_z"), type=mujoco.mjtJoint.mjJNT_SLIDE,
                         axis=[0.0, 0.0, 1.0])
         tread.add_geom(name=c.element("tread_geom"), type=mujoco.mjtGeom.mjGEOM_CYLINDER,
@@ -212,6 +221,18 @@ def contact_loads(model: mujoco.MjModel, names, sensors: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray]:
     """Tire loads and lift-off from the recorded contact sensors of a contact-tire model.
 
+    The raw force is the vertical component of MuJoCo's net contact force on
+    each tread (the ``<corner>_tire_contact`` sensor: contact count and net
+    force), 0 in a step without contact. It carries the tread's inertia
+    m_c q'' of every step, which the hard contact makes impulsive (a step
+    without contact, then one with twice the load: quarter car, ISO C at 20 m/s,
+    RMS 1725 N against the point tire's 1019 N). The load returned is its
+    centred moving average over :data:`LOAD_WINDOW` (5 ms; 0.4 % attenuation
+    at 10 Hz, first zero at 200 Hz), which conserves the impulse: 988 N on that
+    road. A wheel is off the ground where no step of the window had a contact,
+    and its load there is exactly 0; an average of forces that only push is
+    never negative.
+
     Parameters
     ----------
     model : mujoco.MjModel
@@ -223,21 +244,25 @@ def contact_loads(model: mujoco.MjModel, names, sensors: np.ndarray
     Returns
     -------
     load : numpy.ndarray, shape (N, n_c)
-        The road's upward force on each tread, N: the net contact force's
-        vertical component, 0 where there is no contact (never negative: a
-        contact only pushes).
+        Tire load, N (>= 0).
     off : numpy.ndarray of bool, shape (N, n_c)
-        True where a tread has no contact with the road.
+        True where a tread had no contact with the road over the window.
     """
-    load = np.empty((len(sensors), len(names)))
-    off = np.empty((len(sensors), len(names)), dtype=bool)
+    n = len(sensors)
+    w = max(1, int(round(LOAD_WINDOW / float(model.opt.timestep))))
+    kernel = np.ones(w)
+    count = np.convolve(np.ones(n), kernel, "same")
+    load = np.empty((n, len(names)))
+    off = np.empty((n, len(names)), dtype=bool)
     for j, name in enumerate(names):
         sid = model.sensor(name).id
         adr = int(model.sensor_adr[sid])
-        found = sensors[:, adr]
-        # netforce is the force geom1 (the tread) exerts on geom2 (the road), world frame.
-        load[:, j] = np.where(found > 0, -sensors[:, adr + 3], 0.0)
-        off[:, j] = found == 0
+        found = sensors[:, adr] > 0
+        # netforce: the force geom1 (the tread) exerts on geom2 (the road), world frame.
+        raw = np.where(found, np.maximum(-sensors[:, adr + 3], 0.0), 0.0)
+        load[:, j] = np.convolve(raw, kernel, "same") / count
+        off[:, j] = np.convolve(found.astype(float), kernel, "same") == 0.0
+    load[off] = 0.0
     return load, off
 
 
