@@ -664,14 +664,18 @@ class Vehicle:
         """Static equilibrium on the road (keyframe ``equilibrium``), CG at distance s_cg (m).
 
         s_cg defaults to 0 for point tires and to the middle of the heightfield for
-        contact tires (a tread off the heightfield has no road under it).
+        contact tires (a tread off the heightfield has no road under it). Contact
+        tires also put the joints at the equilibrium on the road there (the point
+        tires' joints stay at the keyframe: their linear springs do not care).
         """
         if s_cg is None:
             s_cg = float(np.mean(self.road.s[[0, -1]])) if self.contact_tire else 0.0
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("equilibrium").id)
         z, _ = self.road.under(s_cg + self.axle_x, self.tracks)
         self.place(s_cg, z, np.zeros(self.layout.n_corners))
-        self.seat_treads(s_cg, np.zeros(self.layout.n_corners))
+        if self.contact_tire:  # on the road: a tread under a wheel held above it would not touch
+            self.set_state(equilibrium_map(self.params) @ z, z)
+            self.seat_treads(s_cg, np.zeros(self.layout.n_corners))
         mujoco.mj_forward(self.model, self.data)
 
     def seat_treads(self, s_cg: float, road_zdot: np.ndarray) -> None:

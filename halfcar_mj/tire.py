@@ -230,8 +230,8 @@ def contact_loads(model: mujoco.MjModel, names, sensors: np.ndarray
     centred moving average over :data:`LOAD_WINDOW` (5 ms; 0.4 % attenuation
     at 10 Hz, first zero at 200 Hz), which conserves the impulse: 988 N on that
     road. A wheel is off the ground where no step of the window had a contact,
-    and its load there is exactly 0; an average of forces that only push is
-    never negative.
+    and its load there is exactly 0. The contact only pushes, so the load is
+    never negative (not clipped: the validation's lift-off check tests it).
 
     Parameters
     ----------
@@ -259,7 +259,7 @@ def contact_loads(model: mujoco.MjModel, names, sensors: np.ndarray
         adr = int(model.sensor_adr[sid])
         found = sensors[:, adr] > 0
         # netforce: the force geom1 (the tread) exerts on geom2 (the road), world frame.
-        raw = np.where(found, np.maximum(-sensors[:, adr + 3], 0.0), 0.0)
+        raw = np.where(found, -sensors[:, adr + 3], 0.0)
         load[:, j] = np.convolve(raw, kernel, "same") / count
         off[:, j] = np.convolve(found.astype(float), kernel, "same") == 0.0
     load[off] = 0.0

@@ -36,6 +36,13 @@ of :mod:`halfcar_mj.params`) and returns a
    angle (measured ~1e-5) and the spatial tendons turn with pitch and roll
    (measured up to ~1e-3), so those get stated looser bounds.
 
+10. Contact tire (``contact=True``, :func:`contact_tire`; ``tire="contact"``,
+   :mod:`halfcar_mj.tire`): the static deflection after a 2 cm drop onto a flat
+   road against m g / k_t (2 %); RMS body acceleration on an ISO 8608 class C
+   road at 20 m/s against the point tire (5 %); and lift-off over a step
+   down: the tire load from MuJoCo's contact data is 0 in the air and never
+   negative.
+
 Every check runs on either suspension geometry (``geometry``, see
 :class:`halfcar_mj.model.ModelOptions`).
 """
@@ -210,7 +217,7 @@ def continuous_fd(car: Vehicle, eps: float = 1e-6):
 
 def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
              finite: bool = False, timestep: float | None = None,
-             nonlinear: bool = False) -> Validation:
+             nonlinear: bool = False, contact: bool = False) -> Validation:
     """Run every check for one parameter set (see the module docstring).
 
     Parameters
@@ -231,7 +238,8 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
     nonlinear : bool
         Also run check 9 (nonlinear suspension elements against solve_ivp of the
         same nonlinear ODE, :func:`nonlinear_elements`), about 5 s.
-
+    contact : bool
+        Also run checks 10 (the contact tire, :func:`contact_tire`), about 5-20 s.
 
     Returns
     -------
@@ -318,7 +326,110 @@ def validate(params=None, time_domain: bool = True, geometry: str = "spatial",
         err, detail = nonlinear_elements(p)
         checks.append(Check(9, "nonlinear elements: damper/spring curves and stops vs "
                                "solve_ivp", err, NONLINEAR_BOUND, detail))
+    # 10. the contact tire against m g / k_t, the point tire and lift-off
+    if _checks.boolean("contact", contact):
+        checks.extend(contact_tire(p))
     return Validation(p, checks)
+
+
+#: Bounds of checks 10: static deflection and ISO C RMS body acceleration (relative).
+CONTACT_STATIC_BOUND = 0.02
+CONTACT_ISO_BOUND = 0.05
+#: The ISO 8608 run of check 10: road class, seed, speed (m/s) and duration (s).
+CONTACT_ISO_RUN = ("C", 1, 20.0, 10.0)
+
+
+def contact_tire(params) -> list[Check]:
+    """Checks 10: the contact tire (:mod:`halfcar_mj.tire`), for any vehicle.
+
+    - Static deflection: the car dropped 2 cm onto a flat road, 5 s passive;
+      the deflection L0 - (z_wheel_centre - z_road) of each tire (L0 its unloaded
+      radius), averaged over the last second, against static load / k_t.
+    - ISO 8608 class C at 20 m/s, 10 s, passive: RMS body vertical acceleration
+      with the contact tire against the point tire.
+    - Lift-off: a step down deeper than twice the largest static deflection
+      (plus 2 cm) at 20 m/s: the contact tire's load (MuJoCo's contact force,
+      :func:`halfcar_mj.tire.contact_loads`) is 0 wherever a wheel is off the
+      ground and never negative; a run in which no wheel lifts off fails.
+
+    Parameters
+    ----------
+    params : vehicle parameters
+        Any class of :mod:`halfcar_mj.params`.
+
+    Returns
+    -------
+    list of Check
+    """
+    p = check_params(params)
+    return [_contact_static(p), _contact_iso(p), _contact_liftoff(p)]
+
+
+def _contact_static(p) -> Check:
+    model = build_model(p, options=ModelOptions(tire="contact"))
+    car = Vehicle(model, p)
+    car.reset()
+    lay, d = car.layout, car.data
+    lifted = list(car.qpos_adr[[0]]) + list(car.qpos_adr[lay.n_body:]) + list(car.tread_adr)
+    d.qpos[lifted] += 0.02  # the whole car 2 cm up, treads in the air
+    sites = [model.site(c.element("wheel_center")).id for c in lay.corners]
+    free = model.tendon_lengthspring[car.tire_tendon, 0]
+    steps = int(round(1.0 / model.opt.timestep))
+    mujoco.mj_step(model, d, nstep=4 * steps)
+    defl = np.zeros(lay.n_corners)
+    for _ in range(steps):
+        mujoco.mj_step(model, d)
+        defl += free - (d.site_xpos[sites, 2] - car.road_heights())
+    defl /= steps
+    expected = lay.static_tire_load / np.array([c.tire_stiffness for c in lay.corners])
+    rel = np.abs(defl / expected - 1.0)
+    return Check(10, "contact tire: static deflection vs m g / k_t", float(rel.max()),
+                 CONTACT_STATIC_BOUND, "; ".join(f"{c.name or 'wheel'} {1e3 * x:.3f} mm vs "
+                                                 f"{1e3 * e:.3f}" for c, x, e in
+                                                 zip(lay.corners, defl, expected)))
+
+
+def _contact_iso(p) -> Check:
+    lay = layout(p)
+    road_class, seed, speed, duration = CONTACT_ISO_RUN
+    iso = roads.iso8608(road_class, seed, length=speed * duration + 30.0,
+                        track_width=_track_width(lay))
+    rms = {}
+    for tire in ("point", "contact"):
+        opts = ModelOptions(tire=tire)
+        car = Vehicle(build_model(p, iso, opts), p)
+        res = run(car, make("passive", p), Drive(speed, duration, np.zeros(lay.n_states), 5.0),
+                  model_options=opts)
+        rms[tire] = float(np.sqrt(np.mean(res.z_c_acc ** 2)))
+    err = abs(rms["contact"] / rms["point"] - 1.0)
+    return Check(10, f"contact tire: RMS body acc, ISO {road_class} {speed:g} m/s", err,
+                 CONTACT_ISO_BOUND, f"{rms['contact']:.4f} vs point {rms['point']:.4f} m/s^2")
+
+
+def _track_width(lay) -> float | None:
+    """The track width of a two-track vehicle (its ISO road then has two tracks), else None."""
+    if all(c.track == "left" for c in lay.corners):
+        return None
+    return float(np.ptp(lay.corner_y))
+
+
+def _contact_liftoff(p) -> Check:
+    lay = layout(p)
+    k_t = np.array([c.tire_stiffness for c in lay.corners])
+    depth = 2.0 * float((lay.static_tire_load / k_t).max()) + 0.02
+    ds = 0.01
+    s = np.arange(4501) * ds
+    drop = roads.RoadProfile("step-down", np.where(s < 15.0, 0.0, -depth), ds)
+    opts = ModelOptions(tire="contact")
+    car = Vehicle(build_model(p, drop, opts), p)
+    res = run(car, make("passive", p), Drive(20.0, 1.5, np.zeros(lay.n_states), 5.0),
+              model_options=opts)
+    off, load = res.wheel_off_ground, res.tire_load
+    err = max(0.0, -float(load.min())) + (float(np.abs(load[off]).max()) if off.any() else 0.0)
+    return Check(10, f"contact tire: lift-off, {100 * depth:.3g} cm step down",
+                 err if off.any() else math.inf, 0.0,
+                 f"N; 20 m/s; {int(off.sum())} wheel-steps off the ground, min load "
+                 f"{float(load.min()):.3g} N" if off.any() else "no wheel lifted off")
 
 
 #: Bound of check 9: max |error| / peak per state (the issue's 1 % at 0.1 ms).

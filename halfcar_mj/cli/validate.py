@@ -27,11 +27,14 @@ def _flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--nonlinear", action="store_true",
                    help="also run check 9: damper and spring curves and bump/rebound stops "
                         "against solve_ivp of the nonlinear ODE, 0.1 ms (default: off)")
+    p.add_argument("--contact", action="store_true",
+                   help="also run checks 10: the contact tire (tire = \"contact\") against "
+                        "m g / k_t, the point tire on an ISO C road, and lift-off (default: off)")
     add_quiet(p)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run checks 1-7 (8 with ``--finite``, 9 with ``--nonlinear``) on the flags ``args``.
+    """Run checks 1-7 (8 with ``--finite``, 9 with ``--nonlinear``, 10 with ``--contact``).
 
     Exit 0 when all pass, 1 when one fails, 2 on bad input or output.
     """
@@ -44,11 +47,13 @@ def run(args: argparse.Namespace) -> int:
 
     cls: Any = params_class(args.vehicle)  # a parameter class, each with from_file
     params = cls.from_file(args.params) if args.params else cls()
-    extra = [n for n, on in (("8", args.finite), ("9", args.nonlinear)) if on]
+    extra = [n for n, on in (("8", args.finite), ("9", args.nonlinear), ("10", args.contact))
+             if on]
     checks_run = "checks 1-7" + "".join(f", {n}" for n in extra)
     with status(f"checking the {args.vehicle} car ({checks_run}, {args.geometry} geometry)"):
         result = checks.validate(params, geometry=args.geometry, finite=args.finite,
-                                 nonlinear=args.nonlinear, **timestep_option(args))
+                                 nonlinear=args.nonlinear, contact=args.contact,
+                                 **timestep_option(args))
     print(result.table())
     if args.json:
         write_json("--json", args.json, result.to_dict())
