@@ -681,6 +681,10 @@ class Vehicle:
     def seat_treads(self, s_cg: float, road_zdot: np.ndarray) -> None:
         """Put each contact tire's tread on the road's envelope under its wheel (no-op otherwise).
 
+        A wheel held higher than its tire's unloaded radius above that envelope
+        gets its tread hanging at that radius under it, in the air (the joints
+        must be set first).
+
         Parameters
         ----------
         s_cg : float
@@ -690,11 +694,14 @@ class Vehicle:
         """
         if not self.contact_tire:
             return
+        free = self.model.tendon_lengthspring[self.tire_tendon, 0]
+        wheel = WHEEL_RADIUS + self.data.qpos[self.qpos_adr[self.layout.n_body:]]
         for j, (x, track) in enumerate(zip(self.axle_x, self.tracks)):
             s = s_cg + float(x)
+            ground = envelope(self.road.s, self.road.tracks[track], s, WHEEL_RADIUS)
             self.data.qpos[self.tread_adr[j]] = (
-                envelope(self.road.s, self.road.tracks[track], s, WHEEL_RADIUS)
-                - float(self.road.height(s, track)) - self.tread_sink[j])
+                max(ground - self.tread_sink[j], float(wheel[j] - free[j]))
+                - float(self.road.height(s, track)))
         self.data.qvel[self.tread_dof] = 0.0
 
     def place(self, s_cg: float, road_z: np.ndarray, road_zdot: np.ndarray) -> None:

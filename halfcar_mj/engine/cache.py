@@ -24,6 +24,7 @@ while it writes a road into it) and bounded (least recently used first out).
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
 import threading
 from collections import OrderedDict
@@ -111,7 +112,8 @@ def physics_model(plant, road, options) -> mujoco.MjModel:
     The first call for a (parameters, options, heightfield shape) compiles
     :func:`halfcar_mj.model.physics_spec`; later calls write the road's
     heightfield into the cached model (the dynamics never read it: the engine
-    samples the road from it before the loop). The returned model is shared
+    samples the road from it before the loop); a contact tire's model collides
+    with it, so each road gets its own model. The returned model is shared
     by later calls of this thread: read its road before the next call.
 
     Parameters
@@ -126,7 +128,9 @@ def physics_model(plant, road, options) -> mujoco.MjModel:
     """
 
     h = heightfield(layout(plant), road)
-    key = (*model_key(plant, options), h.nrow, h.ncol)
+    key: tuple = (*model_key(plant, options), h.nrow, h.ncol)
+    if getattr(options, "tire", "point") == "contact":  # its contact reads the heightfield
+        key += (hashlib.sha256(h.data.tobytes()).hexdigest(), h.size, h.pos)
     models = _caches()["models"]
     model = models.get(key)
     if model is None:
