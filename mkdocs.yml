@@ -69,6 +69,7 @@ nav:
       - Scenarios: guide/scenarios.md
       - Engines: guide/engines.md
       - Nonlinear suspension: guide/suspension.md
+      - Contact tire: guide/tire.md
       - Many cars, sweeps and the league: guide/sweeps.md
       - Video: guide/video.md
       - Reinforcement learning: guide/rl.md

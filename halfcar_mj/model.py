@@ -716,6 +716,8 @@ class Vehicle:
         d.mocap_pos[self.road_mocap, 0] = s_cg + self.axle_x
         d.mocap_pos[self.road_mocap, 2] = road_z
         d.qfrc_applied[self.wheel_dof] = self.tire_damping * road_zdot
+        if self.contact_tire:  # the tendon's other end, on the tread (see plan's road arrays)
+            d.qfrc_applied[self.tread_dof] = -self.tire_damping * road_zdot
 
     def set_state(self, x: np.ndarray, road_z: np.ndarray) -> None:
         """Set joint positions and velocities from a state x and the road heights."""

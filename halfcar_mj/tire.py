@@ -226,7 +226,7 @@ def contact_loads(model: mujoco.MjModel, names, sensors: np.ndarray
     force), 0 in a step without contact. It carries the tread's inertia
     m_c q'' of every step, which the hard contact makes impulsive (a step
     without contact, then one with twice the load: quarter car, ISO C at 20 m/s,
-    RMS 1725 N against the point tire's 1019 N). The load returned is its
+    RMS 1729 N against the point tire's 1019 N). The load returned is its
     centred moving average over :data:`LOAD_WINDOW` (5 ms; 0.4 % attenuation
     at 10 Hz, first zero at 200 Hz), which conserves the impulse: 988 N on that
     road. A wheel is off the ground where no step of the window had a contact,

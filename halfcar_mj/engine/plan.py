@@ -567,6 +567,9 @@ def road_arrays(car: Vehicle, speed: float, n: int, s_start: float):
     if np.any(car.tire_damping):
         qfrc = np.zeros((n, m.nv))
         qfrc[:, car.wheel_dof] = car.tire_damping * road_zdot
+        # A contact tire's tendon ends on its tread (a child of the road point): the
+        # damper's road-velocity term acts on the tread too, with the opposite sign.
+        qfrc[:, car.tread_dof] = -car.tire_damping * road_zdot if car.contact_tire else 0.0
     return t, s_cg, road_z, road_zdot, mocap, qfrc
 
 
