@@ -63,7 +63,7 @@ from halfcar_mj import _checks
 from halfcar_mj import road as roads
 from halfcar_mj.analytic import discretize, euler_map, matrices, output_matrices
 from halfcar_mj.controllers import make
-from halfcar_mj.model import GEOMETRIES, ModelOptions, Vehicle, build_model
+from halfcar_mj.model import GEOMETRIES, WHEEL_RADIUS, ModelOptions, Vehicle, build_model
 from halfcar_mj.params import VehicleParams, check_params, params_or_default
 from halfcar_mj.simulate import Drive, run
 from halfcar_mj.suspension import Curve, Stop, Suspension
@@ -342,7 +342,7 @@ CONTACT_ISO_RUN = ("C", 1, 20.0, 10.0)
 def contact_tire(params) -> list[Check]:
     """Checks 10: the contact tire (:mod:`halfcar_mj.tire`), for any vehicle.
 
-    - Static deflection: the car dropped 2 cm onto a flat road, 5 s passive;
+    - Static deflection: the car dropped 2 cm onto a flat road, 5 s passive at 5 m/s;
       the deflection L0 - (z_wheel_centre - z_road) of each tire (L0 its unloaded
       radius), averaged over the last second, against static load / k_t.
     - ISO 8608 class C at 20 m/s, 10 s, passive: RMS body vertical acceleration
@@ -366,21 +366,18 @@ def contact_tire(params) -> list[Check]:
 
 
 def _contact_static(p) -> Check:
-    model = build_model(p, options=ModelOptions(tire="contact"))
+    opts = ModelOptions(tire="contact")
+    model = build_model(p, roads.flat(length=200.0), opts)
     car = Vehicle(model, p)
-    car.reset()
-    lay, d = car.layout, car.data
-    lifted = list(car.qpos_adr[[0]]) + list(car.qpos_adr[lay.n_body:]) + list(car.tread_adr)
-    d.qpos[lifted] += 0.02  # the whole car 2 cm up, treads in the air
-    sites = [model.site(c.element("wheel_center")).id for c in lay.corners]
+    lay = car.layout
+    dq = np.zeros(lay.nq)
+    dq[[0, *range(lay.n_body, lay.nq)]] = 0.02  # the whole car 2 cm up, treads in the air
+    x0 = np.concatenate([car.P @ dq, np.zeros(lay.nq)])
+    res = run(car, make("passive", p), Drive(5.0, 5.0, x0, 50.0), model_options=opts)
+    last = res.t >= res.t[-1] - 1.0
     free = model.tendon_lengthspring[car.tire_tendon, 0]
-    steps = int(round(1.0 / model.opt.timestep))
-    mujoco.mj_step(model, d, nstep=4 * steps)
-    defl = np.zeros(lay.n_corners)
-    for _ in range(steps):
-        mujoco.mj_step(model, d)
-        defl += free - (d.site_xpos[sites, 2] - car.road_heights())
-    defl /= steps
+    wheel = WHEEL_RADIUS + res.qpos[last][:, lay.n_body:]  # wheel centre heights, m
+    defl = (free - (wheel - res.road[last])).mean(axis=0)
     expected = lay.static_tire_load / np.array([c.tire_stiffness for c in lay.corners])
     rel = np.abs(defl / expected - 1.0)
     return Check(10, "contact tire: static deflection vs m g / k_t", float(rel.max()),

@@ -34,7 +34,8 @@ def _flags(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run checks 1-7 (8 with ``--finite``, 9 with ``--nonlinear``, 10 with ``--contact``).
+    """Run checks 1-7 on the flags ``args`` (8 with ``--finite``, 9 with ``--nonlinear``,
+    10 with ``--contact``).
 
     Exit 0 when all pass, 1 when one fails, 2 on bad input or output.
     """
