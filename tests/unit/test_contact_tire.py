@@ -10,6 +10,8 @@ over a step) are in tests/validation/test_contact_tire.py.
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
@@ -185,3 +187,21 @@ def test_passive_and_lqr_on_every_vehicle(vehicle, name):
     lay = layout(default_params(vehicle))
     assert res.x.shape == (res.t.size, lay.n_states) and np.all(np.isfinite(res.x))
     assert res.tire_load.shape == (res.t.size, lay.n_corners) and res.tire_load.min() >= 0.0
+
+
+def test_tire_damper_sees_the_road_velocity_as_the_point_tire_does():
+    """On a steady 2 % ramp at 10 m/s with c_t = 2000 N s/m, both tires carry the same load.
+
+    The damper's road-velocity term c_t dz_r/dt (400 N here) enters on the wheel
+    and, for the contact tire, with the opposite sign on the tread.
+    """
+    p = dataclasses.replace(QuarterCarParams(), tire_damping=2000.0)
+    s = np.arange(8001) * 0.01
+    ramp = RoadProfile("ramp", 0.02 * np.maximum(s - 10.0, 0.0), 0.01)
+    loads = {}
+    for options in (ModelOptions(), CONTACT):
+        res = simulate("passive", "quarter-bump", params=p, duration=4.0, road=ramp,
+                       speed=10.0, x0=np.zeros(4), model_options=options)
+        loads[options.tire] = res.tire_load[-500:, 0].mean()
+    assert loads["contact"] == pytest.approx(loads["point"], rel=2e-3)
+    assert loads["point"] == pytest.approx(res.static_tire_load[0], rel=0.01)
