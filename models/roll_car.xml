@@ -16,6 +16,9 @@
   spring (and optional damper) tendon from the wheel centre to a mocap road point
   that the simulation loop places on the road under the wheel (a contact would
   not be a linear tire spring).
+  ModelOptions(tire="contact") adds, in code (halfcar_mj.tire), a tread per corner under
+  its road point: a wheel-sized cylinder in hard contact with the heightfield, on which
+  this tendon then ends.
 -->
 <mujoco model="roll car">
   <compiler angle="radian" autolimits="true"/>
