@@ -29,7 +29,7 @@ from halfcar_mj.analytic import equilibrium_map
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.params import GRAVITY, params_or_default
 from halfcar_mj.suspension import Suspension, element_force, per_corner
-from halfcar_mj.tire import TIRES, add_treads, contact_parameters, envelope
+from halfcar_mj.tire import TIRES, TREAD_HALF_WIDTH, add_treads, contact_parameters, envelope
 from halfcar_mj.vehicles import Layout, layout
 
 #: Height of the CG above the road at static equilibrium (m, visual choice).
@@ -398,7 +398,23 @@ def build_spec(params=None, road=None, options: ModelOptions | None = None) -> m
     key = spec.key("equilibrium")
     key.mpos = [0.0, 0.0, 0.0] + [v for c in lay.corners for v in (c.x, c.y, 0.0)]
     _heightfield(spec, lay, road)
+    if o.tire == "contact":
+        _check_tread_rows(lay, road)
     return spec
+
+
+def _check_tread_rows(lay: Layout, road) -> None:
+    """Refuse treads that would reach the rows where a two-track road blends its tracks."""
+    h = heightfield(lay, road)
+    if h.nrow != TWO_TRACK_ROWS:
+        return
+    inner = h.size[1] / (h.nrow - 1)
+    narrow = float(np.abs(lay.corner_y).min())
+    if narrow - TREAD_HALF_WIDTH <= inner:
+        raise ParameterError(
+            f"track width {2 * narrow:g} m is too narrow for contact tires on a two-track "
+            f"road: each tread ({TREAD_HALF_WIDTH:g} m half width) must sit beyond "
+            f"|y| = {inner:g} m")
 
 
 def _joint_suspensions(spec: mujoco.MjSpec, lay: Layout) -> None:

@@ -205,3 +205,12 @@ def test_tire_damper_sees_the_road_velocity_as_the_point_tire_does():
         loads[options.tire] = res.tire_load[-500:, 0].mean()
     assert loads["contact"] == pytest.approx(loads["point"], rel=2e-3)
     assert loads["point"] == pytest.approx(res.static_tire_load[0], rel=0.01)
+
+
+def test_treads_must_clear_the_blended_rows_of_a_two_track_road():
+    p = dataclasses.replace(default_params("roll"), track_width=0.6)
+    road = make("iso8608", road_class="C", seed=1, length=50.0, track_width=0.6)
+    build_model(p, road)  # the point tires sample the tracks' rows only
+    with pytest.raises(ParameterError, match="too narrow for contact tires") as err:
+        build_model(p, road, CONTACT)
+    assert "\n" not in str(err.value)
