@@ -93,7 +93,9 @@ class ActiveSuspensionEnv(gym.Env):
 
     ## Version History
     * v0: initial version (halfcar_mj 0.1): quarter, pitch, roll and full car,
-      ISO 8608 roads with optional events, state / sensor / preview observations.
+      ISO 8608 roads with optional events, state / sensor / preview observations;
+      the ``suspension`` option (nonlinear suspension elements, off by default, so
+      default episodes are unchanged).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -132,10 +134,8 @@ class ActiveSuspensionEnv(gym.Env):
         super().reset(seed=seed)
         fleet = self._fleet
         fleet.start(0, self.np_random)
-        ep = fleet.episode(0)
         # One car steps on its own MjData (the lean path); the fleet keeps the episode.
-        self._car = kernel.CarStepper(ep.car, fleet.mocap_vals[0],
-                                      fleet.qfrc_vals[0] if fleet.damped else None)
+        self._car = fleet.car_stepper(0)
         self._x = np.zeros((1, fleet.obs_maps.shape[1]))
         self._obs = np.zeros(obs_size(self.config))
         return self._observe(), self._info()
