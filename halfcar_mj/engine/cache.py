@@ -34,7 +34,8 @@ from typing import Any
 
 import mujoco
 
-from halfcar_mj.model import heightfield, physics_spec, write_heightfield
+from halfcar_mj.heightfield import heightfield, write_heightfield
+from halfcar_mj.model import physics_spec
 from halfcar_mj.scenario import Scenario, load_scenario, shipped_scenarios
 from halfcar_mj.vehicles import layout
 

@@ -8,7 +8,7 @@ with everything else a :func:`halfcar_mj.simulate.simulate` run does:
 
 * the road as MuJoCo sees it: the model's float32 heightfield, reproduced
   without compiling (:func:`road_sampler`, equal to
-  :class:`halfcar_mj.model.RoadSampler` of the compiled model), sampled under
+  :class:`halfcar_mj.heightfield.RoadSampler` of the compiled model), sampled under
   each wheel at every physics step, the tire damping fed the road velocity;
 * the same initial state (:meth:`halfcar_mj.model.Vehicle.start`: equilibrium
   on the road plus ``x0``);
@@ -65,7 +65,8 @@ from halfcar_mj.engine.result import (
     build_result,
 )
 from halfcar_mj.errors import ParameterError, SimulationError
-from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, heightfield, road_tracks
+from halfcar_mj.heightfield import RoadSampler, heightfield, road_tracks
+from halfcar_mj.model import WHEEL_RADIUS, ModelOptions
 from halfcar_mj.vehicles import Layout, layout
 
 __all__ = ["LINEAR_OPTIONS", "linear_refusal", "road_sampler", "simulate_linear",
@@ -165,7 +166,7 @@ def _controller_refusal(ctrl) -> str | None:
 
 # --------------------------------------------------------------------------------- road
 def road_sampler(params, road) -> RoadSampler:
-    """The :class:`~halfcar_mj.model.RoadSampler` of a vehicle on a road, without compiling.
+    """The :class:`~halfcar_mj.heightfield.RoadSampler` of a vehicle on a road, without compiling.
 
     The heightfield :func:`halfcar_mj.model.build_spec` writes is reproduced
     as MuJoCo's compiler stores it: float32 elevations, normalised to [0, 1]
