@@ -109,7 +109,17 @@ def heightfield(lay: Layout, road) -> Heightfield:
 
 
 def set_heightfield(spec: mujoco.MjSpec, lay: Layout, road) -> None:
-    """Write the road's tracks into the heightfield ``road`` of a spec."""
+    """Write the road's tracks into the heightfield ``road`` of a spec.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        A vehicle's scene (:func:`halfcar_mj.model.build_spec`), edited in place.
+    lay : Layout
+        The vehicle (one or two tracks, the road's width).
+    road : RoadProfile or None
+        The road; a flat 400 m road when None.
+    """
     h = heightfield(lay, road)
     hfield = spec.hfield("road")
     hfield.nrow, hfield.ncol = h.nrow, h.ncol
