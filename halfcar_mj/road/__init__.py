@@ -52,7 +52,10 @@ built from a ``numpy.random.Generator`` rather than an integer seed, and a road
 file that has changed since).
 
 Kinds (:data:`ROAD_KINDS`): ``flat``, ``bump`` (:func:`speed_bump`), ``step``,
-``sine``, ``chirp``, ``pothole``, ``iso8608``, and the measured roads read from
+``sine``, ``chirp``, ``pothole``, ``cleat`` (a short block with straight edges,
+:func:`cleat`; its grid needs only :data:`MIN_SAMPLES_PER_CLEAT` cells over it),
+``iso8608``, ``sum`` (the heights of several generated roads added on one grid,
+:func:`road_sum`), and the measured roads read from
 files, ``crg`` (OpenCRG, :func:`read_crg`) and ``profile`` (a CSV or NPZ table
 of distance and heights, :func:`read_profile`); see :mod:`halfcar_mj.road.files`.
 
@@ -89,8 +92,11 @@ from halfcar_mj.road.files import (
 from halfcar_mj.road.generators import (
     BUMP_SHAPES,
     CHIRP_SWEEPS,
+    CLEAT_DS,
+    MIN_SAMPLES_PER_CLEAT,
     SIDES,
     chirp,
+    cleat,
     flat,
     pothole,
     sine,
@@ -106,15 +112,16 @@ from halfcar_mj.road.iso import (
     iso8608_psd,
 )
 from halfcar_mj.road.profile import TRACKS, RoadProfile
-from halfcar_mj.road.registry import ROAD_KINDS, make, road_options
+from halfcar_mj.road.registry import ROAD_KINDS, SUM_PART_KINDS, make, road_options, road_sum
 from halfcar_mj.road.tracks import corner_track, corner_tracks, track_heights, track_slopes
 
 __all__ = [
-    "BUMP_SHAPES", "CHIRP_SWEEPS", "DEFAULT_DS", "DEFAULT_LENGTH", "ISO8608_GD0",
-    "ISO8608_N0", "ISO8608_N_UPPER", "MAX_SAMPLES", "MIN_SAMPLES_PER_FEATURE",
-    "MIN_SAMPLES_PER_ISO_WAVELENGTH", "PROFILE_COLUMNS", "ROAD_KINDS", "SIDES",
-    "SPACING_TOLERANCE", "TRACKS", "RoadProfile", "chirp", "corner_track", "corner_tracks",
-    "flat", "iso8608", "iso8608_coherence", "iso8608_psd", "make", "pothole", "read_crg",
-    "read_profile", "road_options", "sine", "speed_bump", "step", "track_heights",
+    "BUMP_SHAPES", "CHIRP_SWEEPS", "CLEAT_DS", "DEFAULT_DS", "DEFAULT_LENGTH",
+    "ISO8608_GD0", "ISO8608_N0", "ISO8608_N_UPPER", "MAX_SAMPLES", "MIN_SAMPLES_PER_CLEAT",
+    "MIN_SAMPLES_PER_FEATURE", "MIN_SAMPLES_PER_ISO_WAVELENGTH", "PROFILE_COLUMNS",
+    "ROAD_KINDS", "SIDES", "SPACING_TOLERANCE", "SUM_PART_KINDS", "TRACKS", "RoadProfile",
+    "chirp", "cleat", "corner_track", "corner_tracks", "flat", "iso8608",
+    "iso8608_coherence", "iso8608_psd", "make", "pothole", "read_crg", "read_profile",
+    "road_options", "road_sum", "sine", "speed_bump", "step", "track_heights",
     "track_slopes", "write_crg", "write_profile",
 ]

@@ -1,9 +1,10 @@
-"""Deterministic road events: flat, speed bump, step, sine, chirp and pothole.
+"""Deterministic road events: flat, speed bump, step, sine, chirp, pothole and cleat.
 
 Every constructor takes the total grid ``length`` (m) and spacing ``ds`` (m) (see
 :mod:`halfcar_mj.road._grid`) and refuses a ``ds`` that gives fewer than
 :data:`~halfcar_mj.road._grid.MIN_SAMPLES_PER_FEATURE` samples over the feature.
-Each profile's ``info`` holds its kind and every option, so
+A cleat, being short and sharp, has its own looser rule
+(:data:`MIN_SAMPLES_PER_CLEAT`). Each profile's ``info`` holds its kind and every option, so
 ``make(**profile.info)`` rebuilds it.
 """
 
@@ -17,6 +18,12 @@ from halfcar_mj import _checks
 from halfcar_mj.errors import ParameterError
 from halfcar_mj.road._grid import DEFAULT_DS, DEFAULT_LENGTH, _grid, _inside, _resolves
 from halfcar_mj.road.profile import RoadProfile
+
+#: Fewest grid cells over a cleat's length (:func:`cleat`): its edges are single
+#: cells at the default ``edge_length``, so 5 cells leave at least 3 on its top.
+MIN_SAMPLES_PER_CLEAT: int = 5
+#: Default grid spacing of :func:`cleat`, m: 10 cells over the default 10 cm.
+CLEAT_DS: float = 0.01
 
 #: Sides a one-sided event can sit under (:func:`speed_bump`, :func:`pothole`).
 SIDES: tuple[str, ...] = ("both", "left", "right")
@@ -384,3 +391,66 @@ def pothole(depth: float = 0.05, pothole_length: float = 0.6, start: float = 20.
             "length": length, "ds": ds, "s0": s0, "side": side}
     return _sided("pothole", z, side, ds, s0, info)
 
+
+
+def cleat(height: float = 0.05, cleat_length: float = 0.10, start: float = 20.0,
+          edge_length: float | None = None, length: float = DEFAULT_LENGTH,
+          ds: float = CLEAT_DS, *, s0: float = 0.0) -> RoadProfile:
+    """A cleat: a short raised block with straight edges, on a flat road.
+
+    The block stands on ``[start, start + cleat_length]`` and nowhere else. Its
+    edges are linear ramps of ``edge_length`` inside that span: the height
+    rises from 0 at ``start`` to ``height`` at ``start + edge_length``, stays
+    there, and falls back to 0 at ``start + cleat_length``. The default edge is
+    one grid cell, the sharpest edge the linearly interpolated heightfield can
+    hold, so the road is a rectangle as far as the grid can show one and the
+    same at every ``ds`` where the edges fall on samples. The area under it is
+    ``height * (cleat_length - edge_length)``.
+
+    Parameters
+    ----------
+    height : float, optional
+        Height of the block in m, >= 0 (default 0.05).
+    cleat_length : float, optional
+        Length of the block along the road in m, > 0 (default 0.10).
+    start : float, optional
+        Travel distance where the block begins in m (default 20).
+    edge_length : float or None, optional
+        Length of each edge ramp in m, from ``ds`` to ``cleat_length / 2``.
+        ``None`` (default): one cell, ``ds``.
+    length : float, optional
+        Grid length in m (default 100).
+    ds : float, optional
+        Grid spacing in m (default 0.01); at most ``cleat_length / 5``
+        (:data:`MIN_SAMPLES_PER_CLEAT`), otherwise refused.
+    s0 : float, optional
+        Travel distance of the first sample in m (default 0).
+
+    Returns
+    -------
+    RoadProfile
+        Named ``"cleat"``.
+
+    Raises
+    ------
+    ParameterError
+        For a bad value, a ``ds`` above ``cleat_length / 5``, an edge outside
+        ``[ds, cleat_length / 2]``, or a block outside the grid.
+    """
+    s, length, ds, s0 = _grid(length, ds, s0)
+    h = _checks.number("height", height, "m", low=0.0)
+    cl = _checks.number("cleat_length", cleat_length, "m", low=0.0, strict=True)
+    start = _checks.number("start", start, "m")
+    edge = _checks.number("edge_length", edge_length, "m", low=0.0, strict=True,
+                          allow_none=True)
+    _resolves("the cleat length", cl, ds, MIN_SAMPLES_PER_CLEAT)
+    ramp = ds if edge is None else edge
+    if not ds * (1.0 - 1e-9) <= ramp <= cl / 2.0 * (1.0 + 1e-9):
+        raise ParameterError(f"edge_length must be between ds = {ds:g} m and cleat_length / 2 "
+                             f"= {cl / 2.0:g} m, got {ramp:g}")
+    _inside("the cleat", start, start + cl, s)
+    x = np.minimum(s - start, start + cl - s) / ramp
+    z = h * np.clip(x, 0.0, 1.0)
+    info = {"kind": "cleat", "height": h, "cleat_length": cl, "start": start,
+            "edge_length": edge, "length": length, "ds": ds, "s0": s0}
+    return profile_from("cleat", z, ds, s0, info)

@@ -225,7 +225,9 @@ def test_road_kinds_include_the_file_kinds() -> None:
 
 @pytest.mark.parametrize("kind", GENERATED_KINDS)
 def test_make_by_name_round_trips_info(kind: str) -> None:
-    options = {"road_class": "B", "seed": 4} if kind == "iso8608" else {}
+    options: dict = {"iso8608": {"road_class": "B", "seed": 4},
+                     "sum": {"parts": [{"kind": "bump"}, {"kind": "cleat", "start": 40.0}]},
+                     }.get(kind, {})
     profile = road.make(kind, **options)
     assert profile.info["kind"] == kind
     json.dumps(profile.info)
