@@ -11,6 +11,9 @@ file                   content
 ``forces.png``         u_f and u_r vs time (Fig. 6)
 ``cost.png``           cost integrand x'Qx + u'Ru (dimensionless) and J vs time
 =====================  ======================================================
+
+On a nonlinear scenario :func:`plant_figure` draws the linear against the
+nonlinear plant (``linear_vs_nonlinear.png``, written by the report).
 """
 
 from __future__ import annotations
@@ -20,13 +23,16 @@ from pathlib import Path
 import numpy as np
 
 from halfcar_mj import _figure, cost, metrics
+from halfcar_mj.suspension import per_corner
 
-__all__ = ["PLOT_FILES", "road_figure", "motion_figure", "forces_figure", "cost_figure",
-           "write_plots"]
+__all__ = ["PLOT_FILES", "PLANT_RUNS", "road_figure", "motion_figure", "forces_figure",
+           "cost_figure", "plant_figure", "write_plots"]
 
 #: Plot name -> file name inside the report folder.
 PLOT_FILES: dict[str, str] = {"road": "road.png", "bounce_pitch": "bounce_pitch.png",
                               "forces": "forces.png", "cost": "cost.png"}
+#: Runs that :func:`plant_figure` draws when the comparison has them (else its first two).
+PLANT_RUNS: tuple[str, ...] = ("passive", "lqr")
 #: Most samples of a run drawn per curve.
 MAX_POINTS: int = 4000
 
@@ -161,6 +167,59 @@ def cost_figure(results: dict, Q, R, j_unit: str = "cost units"):
     a2.set_xlabel("time (s)")
     a1.set_title("Cost integrand and accumulated cost")
     a2.legend()
+    return fig
+
+
+def plant_figure(results: dict, linear: dict, suspension=None, t_event: float = 0.0):
+    """Body acceleration and suspension travel, linear (dashed) against nonlinear plant.
+
+    One panel for the body's vertical acceleration (m/s^2) and one per corner
+    for its suspension travel (mm, + extension), with the runs of
+    :data:`PLANT_RUNS` (or the first two): solid on the nonlinear plant, dashed
+    on the linear one, one colour per run. Where a corner has stops, their
+    clearances are dotted lines.
+
+    Parameters
+    ----------
+    results : dict of str to SimResult
+        The runs on the nonlinear plant, by label.
+    linear : dict of str to SimResult
+        The same runs on the linear plant, by label.
+    suspension : Suspension or tuple of Suspension, optional
+        The model's suspension elements (for the stop clearances).
+    t_event : float
+        Time of the first road event in s (a dotted line; none at 0).
+    """
+    labels = [k for k in PLANT_RUNS if k in results and k in linear]
+    if not labels:
+        labels = [k for k in results if k in linear][:2]
+    first = results[labels[0]]
+    corners = _corner_labels(first)
+    fig, axes = _figure.figure(1 + len(corners), height=2.6 * (1 + len(corners)))
+    for i, label in enumerate(labels):
+        colour = f"C{i}"
+        for plant, r, ls in (("nonlinear", results[label], "-"),
+                             ("linear", linear[label], "--")):
+            k = _every(r)
+            axes[0].plot(r.t[k], r.z_c_acc[k], ls, color=colour, lw=1.0,
+                         label=f"{label}, {plant} plant")
+            for j, ax in enumerate(axes[1:]):
+                ax.plot(r.t[k], r.travel[k, j] * 1e3, ls, color=colour, lw=1.0)
+    stops = per_corner(suspension, len(corners)) if suspension is not None else None
+    for j, (ax, corner) in enumerate(zip(axes[1:], corners)):
+        ax.set_ylabel(f"{corner} travel (mm)")
+        s = stops[j] if stops is not None else None
+        for stop, sign in ((getattr(s, "bump_stop", None), -1.0),
+                           (getattr(s, "rebound_stop", None), 1.0)):
+            if stop is not None:
+                ax.axhline(sign * stop.clearance * 1e3, color="0.3", lw=0.8, ls=":")
+    axes[0].set_ylabel("body acceleration (m/s²)")
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title("Linear (dashed) and nonlinear (solid) plant; dotted: stop clearances")
+    if t_event > 0:
+        for a in axes:
+            a.axvline(t_event, color="0.5", lw=0.8, ls=":")
+    axes[0].legend(fontsize=8)
     return fig
 
 

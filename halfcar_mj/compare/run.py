@@ -5,8 +5,12 @@ with :func:`halfcar_mj.metrics.summary` (the cost J with the scenario's Q, R)
 and :func:`halfcar_mj.compare.extra.extra_metrics`, takes the passive modes
 (:func:`halfcar_mj.modal.modal_analysis`) and, for a scenario that carries the
 seed's events (:func:`halfcar_mj.compare.claims.applicability`), judges the
-seed paper's claims. It returns a :class:`Comparison`; with ``out`` it also
-writes the report folder (:func:`halfcar_mj.compare.write.write_report`).
+seed paper's claims. On a scenario whose model has nonlinear options
+(:func:`halfcar_mj.compare.plant.nonlinear_features`) it also runs every
+controller on the linear plant (:func:`halfcar_mj.compare.plant.linear_plant`)
+and gives how far each metric moved (``Comparison.plant_change``). It returns a
+:class:`Comparison`; with ``out`` it also writes the report folder
+(:func:`halfcar_mj.compare.write.write_report`).
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from halfcar_mj import metrics as M
 from halfcar_mj.compare import claims as C
 from halfcar_mj.compare.claims import TUNED_LABEL
 from halfcar_mj.compare.extra import extra_metrics
+from halfcar_mj.compare.plant import linear_plant, nonlinear_features, plant_change
 from halfcar_mj.compare.write import POSTER_FILE, write_report
 from halfcar_mj.controllers import CONTROLLERS, LQR, make
 from halfcar_mj.errors import ParameterError
@@ -73,6 +78,19 @@ class Comparison:
         Files written, by name (empty without ``out``).
     seconds : float
         Wall time of :func:`compare`, s.
+    nonlinear : tuple of str
+        What makes the scenario's model nonlinear
+        (:func:`~halfcar_mj.compare.plant.nonlinear_features`); empty for a
+        linear model, and then the ``linear_*`` fields and ``plant_change`` are
+        empty too.
+    linear_results : dict of str to SimResult
+        The same runs on the linear plant
+        (:func:`~halfcar_mj.compare.plant.linear_plant`), by label.
+    linear_metrics, linear_extra : dict of str to dict
+        Their ``metrics.summary`` and ``extra_metrics``.
+    plant_change : dict of str to dict of str to dict
+        Per label and metric, the linear value, the nonlinear value and the
+        change (:func:`~halfcar_mj.compare.plant.plant_change`).
     """
 
     scenario: Any
@@ -89,9 +107,14 @@ class Comparison:
     R: np.ndarray = field(default_factory=lambda: np.zeros((2, 2)))
     files: dict = field(default_factory=dict)
     seconds: float = 0.0
+    nonlinear: tuple = ()
+    linear_results: dict = field(default_factory=dict)
+    linear_metrics: dict = field(default_factory=dict)
+    linear_extra: dict = field(default_factory=dict)
+    plant_change: dict = field(default_factory=dict)
 
 
-def render_video(results: dict, path: Path, video) -> Path:
+def render_video(results: dict, path: Path, video, linear: dict | None = None) -> Path:
     """Render the runs side by side to ``path``, and the poster beside it (the renderer calls).
 
     Parameters
@@ -102,6 +125,9 @@ def render_video(results: dict, path: Path, video) -> Path:
         ``.mp4`` file to write.
     video : VideoOptions
         Video options (:class:`halfcar_mj.render.VideoOptions`).
+    linear : dict of str to SimResult, optional
+        The same runs on the linear plant: their traces are drawn faint over
+        the nonlinear runs' in the charts.
 
     Returns
     -------
@@ -111,8 +137,10 @@ def render_video(results: dict, path: Path, video) -> Path:
     from halfcar_mj import render
 
     runs = list(results.values())
-    render.poster(runs, path.with_name(POSTER_FILE), video, labels=list(results))
-    return render.compare_video(runs, path, video)
+    reference = None if not linear else [linear[k] for k in results]
+    render.poster(runs, path.with_name(POSTER_FILE), video, labels=list(results),
+                  reference=reference)
+    return render.compare_video(runs, path, video, reference=reference)
 
 
 def _names(controllers) -> list[str]:
@@ -150,6 +178,37 @@ def _judge(sc, results, metrics, extra, modes, tuned: bool) -> tuple[tuple, tupl
     return claims, claims_tuned, ""
 
 
+def _runs(sc, names: list[str], tuning: dict | None) -> dict:
+    """Every controller's run on ``sc``, and the tuned fuzzy run with ``tuning``."""
+    results = {name: simulate(name, sc) for name in names}
+    if tuning is not None:
+        r = simulate("fuzzy", sc, controller_options=tuning["tuned"]["options"])
+        results[TUNED_LABEL] = dataclasses.replace(r, controller=TUNED_LABEL)
+    return results
+
+
+def _linear_twin(sc, names: list[str], tuning: dict | None, scores: tuple[dict, dict]
+                 ) -> dict:
+    """The :class:`Comparison` fields of the runs on the linear plant (none for a linear model).
+
+    The same controllers (the tuned fuzzy gains too, not tuned again) on
+    :func:`~halfcar_mj.compare.plant.linear_plant`, scored as the nonlinear runs
+    are; ``scores`` is (summaries, extra) of the nonlinear runs.
+    """
+    features = nonlinear_features(sc.model)
+    if not features:
+        return {}
+    lin = linear_plant(sc)
+    Q, R = lin.weights()
+    results = _runs(lin, names, tuning)
+    summaries = {k: M.summary(r, Q, R) for k, r in results.items()}
+    extra = {k: extra_metrics(r, Q, R) for k, r in results.items()}
+    units = M.metric_units(next(iter(results.values())).layout)
+    change = plant_change(*scores, summaries, extra, units)
+    return {"nonlinear": features, "linear_results": results, "linear_metrics": summaries,
+            "linear_extra": extra, "plant_change": change}
+
+
 def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: bool = False,
             *, tune_maxiter: int = 40, video=None) -> Comparison:
     """Run controllers on one scenario; optionally write the report folder.
@@ -172,6 +231,15 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: b
         Video options (see :func:`render_video`); when given with ``out``,
         ``compare.mp4`` is rendered too.
 
+    Notes
+    -----
+    On a scenario whose model has nonlinear options (suspension elements, a
+    contact tire) every run is repeated on the linear plant (the same options
+    with ``suspension = None`` and ``tire = "point"``) and the
+    :class:`Comparison` holds both (``linear_results``, ``plant_change``). The
+    model-based controllers (LQR, H∞, MPC, preview) are designed on the
+    linearisation at equilibrium for both plants.
+
     Returns
     -------
     Comparison
@@ -183,14 +251,11 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: b
     for note in sc.notes:  # e.g. how with_vehicle mapped x0; also in the report
         print(f"note: {note}", file=sys.stderr)
     Q, R = sc.weights()
-    results = {name: simulate(name, sc) for name in names}
-    tuning = None
-    if tuned:
-        tuning = tune_fuzzy(sc, maxiter=tune_maxiter)
-        r = simulate("fuzzy", sc, controller_options=tuning["tuned"]["options"])
-        results[TUNED_LABEL] = dataclasses.replace(r, controller=TUNED_LABEL)
+    tuning = tune_fuzzy(sc, maxiter=tune_maxiter) if tuned else None
+    results = _runs(sc, names, tuning)
     summaries = {k: M.summary(r, Q, R) for k, r in results.items()}
     extra = {k: extra_metrics(r, Q, R) for k, r in results.items()}
+    twin = _linear_twin(sc, names, tuning, (summaries, extra))
     modes = modal_analysis(sc.vehicle)
     claims, claims_tuned, note = _judge(sc, results, summaries, extra, modes, tuned)
     lqr_x0 = None
@@ -202,9 +267,10 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: b
         lqr_x0 = float(x0 @ lqr.S @ x0)
     data = Comparison(scenario=sc, results=results, metrics=summaries, extra=extra,
                       modes=modes, claims=claims, claims_tuned=claims_tuned, claims_note=note,
-                      tuning=tuning, lqr_x0_cost=lqr_x0, Q=Q, R=R)
+                      tuning=tuning, lqr_x0_cost=lqr_x0, Q=Q, R=R, **twin)
     files: dict = {}
     if out is not None:
-        render = None if video is None else (lambda path: render_video(results, path, video))
+        render = None if video is None else (
+            lambda path: render_video(results, path, video, data.linear_results))
         files = write_report(data, Path(out), render)
     return dataclasses.replace(data, files=files, seconds=time.perf_counter() - t_start)

@@ -10,7 +10,17 @@ file                   content
 ``compare.mp4``        with a video only (``halfcar compare --video``)
 ``poster.png``         with the video: the frame of the first road event
 ``report.md``          the claims table, assumptions, modes, metric table, plots
+``<run>-linear.csv``   nonlinear scenarios only: the run on the linear plant
+``linear_vs_nonlinear  nonlinear scenarios only: body acceleration and travel,
+.png``                 linear against nonlinear plant
 =====================  ======================================================
+
+On a scenario whose model has nonlinear options ``metrics.json`` has a
+``plant_change`` entry (None otherwise): what is nonlinear (``nonlinear``), the
+linear plant it is compared with (``linear_plant``), the controllers designed
+on the linearisation (``model_based``), the linear runs' metrics
+(``linear_runs``) and, per run and metric, ``{linear, nonlinear, change,
+relative}`` (``runs``; :func:`halfcar_mj.compare.plant.change`).
 
 :func:`write_report` stages the CSVs, plots and video in a hidden folder
 (:func:`halfcar_mj._io.staged_dir`) and moves them into place only when all of
@@ -32,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from halfcar_mj import _io, _table
+from halfcar_mj import _figure, _io, _table
 from halfcar_mj.compare import claims as C
 from halfcar_mj.compare.claims import TUNED_LABEL
 from halfcar_mj.compare.extra import (
@@ -42,7 +52,8 @@ from halfcar_mj.compare.extra import (
     SETTLING_DWELL,
     event_time,
 )
-from halfcar_mj.compare.plots import PLOT_FILES, write_plots
+from halfcar_mj.compare.plant import MODEL_BASED, PLANT_FIGURE, nonlinear_features, section
+from halfcar_mj.compare.plots import PLOT_FILES, plant_figure, write_plots
 from halfcar_mj.errors import HalfcarError
 from halfcar_mj.metrics import metric_descriptions, metric_units
 from halfcar_mj.scenario import first_event
@@ -68,8 +79,8 @@ VIDEO_FILE = "compare.mp4"
 #: The still of the first road event, written with the video.
 POSTER_FILE = "poster.png"
 #: Fixed file names a report may hold besides the per-run ``<run>.csv``.
-REPORT_FILES: tuple[str, ...] = (*PLOT_FILES.values(), VIDEO_FILE, POSTER_FILE, "metrics.json",
-                                 "report.md")
+REPORT_FILES: tuple[str, ...] = (*PLOT_FILES.values(), PLANT_FIGURE, VIDEO_FILE, POSTER_FILE,
+                                 "metrics.json", "report.md")
 
 
 # --------------------------------------------------------------------------- CSV, JSON
@@ -192,9 +203,31 @@ def metrics_json(data, files: list[str] | None = None) -> dict:
         "claims_tuned": list(data.claims_tuned),
         "claims_note": data.claims_note,
         "tuning": data.tuning,
+        "plant_change": _plant_json(data),
         "files": list(files) if files is not None else [],
     }
     return _jsonable(doc)
+
+
+def _plant_json(data) -> dict | None:
+    """``metrics.json``'s ``plant_change``: the linear against the nonlinear plant, or None."""
+    if not data.plant_change:
+        return None
+    return {
+        "nonlinear": list(data.nonlinear),
+        "linear_plant": "the same scenario with suspension = None (the linear spring and "
+                        "damper) and tire = 'point'",
+        "model_based": list(MODEL_BASED),
+        "design": "the model-based controllers are designed on the linearisation at "
+                  "equilibrium, for both plants",
+        "change": "nonlinear - linear, in the metric's unit; relative = change / |linear|, "
+                  "null where the linear value is about 0 or a value is not finite",
+        "linear_runs": {label: {"metrics": data.linear_metrics[label],
+                                "extra": data.linear_extra[label],
+                                "csv": f"{label}-linear.csv"}
+                        for label in data.linear_results},
+        "runs": data.plant_change,
+    }
 
 
 # --------------------------------------------------------------------------- markdown
@@ -253,11 +286,23 @@ def assumptions(sc, results: dict) -> list[tuple[str, str]]:
     )))
     rows.append(("tires", "unilateral (can lift off)" if sc.model.unilateral_tires
                  else "bilateral linear springs (never lift off), as in the paper's equations"))
+    plant = _plant_row(sc)
+    if plant:
+        rows.append(("nonlinear plant", plant))
     ref = type(v)().to_dict()
     diff = {k: val for k, val in v.to_dict().items() if ref[k] != val}
     rows.append(("vehicle", "the defaults of " + type(v).__name__ + " (see its docstring)"
                  + (f", except {diff}" if diff else "")))
     return rows
+
+
+def _plant_row(sc) -> str:
+    """The nonlinear options of the model in words ("" for the linear plant)."""
+    features = nonlinear_features(sc.model)
+    if not features:
+        return ""
+    return ("; ".join(features) + " (`[model]`); the model-based controllers are designed on "
+            "the linearisation at equilibrium")
 
 
 def _road_rows(sc, results: dict) -> list[tuple[str, str]]:
@@ -480,6 +525,9 @@ def report_md(data, files: dict[str, str], video: str | None = None,
               EXTRA_DESCRIPTIONS[key]] for key, unit in EXTRA_UNITS.items()
              if key in data.extra[labels[0]]]
     L += _table.table(["metric", "unit", *labels, "meaning"], rows)
+    if data.plant_change:
+        L += ["", *section(data.nonlinear, data.plant_change, {**units, **EXTRA_UNITS},
+                           PLANT_FIGURE)]
     L += ["", "## Plots", "",
           f"![road under the wheels]({files['road']})", "",
           f"![bounce and pitch]({files['bounce_pitch']})", "",
@@ -491,7 +539,9 @@ def report_md(data, files: dict[str, str], video: str | None = None,
         L += [f"`{kept_video}` in this folder is from an earlier compare; this run rendered "
               "no video (use `--video`).", ""]
     L += ["## Files", "", "- `metrics.json`: everything above, machine-readable",
-          *[f"- `{lab}.csv`: columns {', '.join(CSV_COLUMNS)} (SI units)" for lab in labels], ""]
+          *[f"- `{lab}.csv`: columns {', '.join(CSV_COLUMNS)} (SI units)" for lab in labels],
+          *[f"- `{lab}-linear.csv`: the same run on the linear plant"
+            for lab in data.linear_results], ""]
     return "\n".join(L)
 
 
@@ -565,6 +615,8 @@ def write_report(data, out: Path, video: Callable[[Path], object] | None = None
         raise HalfcarError(f"--out {out} exists and is not a folder")
     labels = list(data.results)
     names = [f"{label}.csv" for label in labels] + list(PLOT_FILES.values())
+    if data.linear_results:
+        names += [f"{label}-linear.csv" for label in data.linear_results] + [PLANT_FIGURE]
     if video is not None:
         names += [VIDEO_FILE, POSTER_FILE]
     written = [*names, "metrics.json", "report.md"]
@@ -577,6 +629,12 @@ def write_report(data, out: Path, video: Callable[[Path], object] | None = None
         for label, r in data.results.items():
             write_csv(r, stage / f"{label}.csv")
         write_plots(data.results, data.scenario.name, data.Q, data.R, stage, t_event)
+        if data.linear_results:
+            for label, r in data.linear_results.items():
+                write_csv(r, stage / f"{label}-linear.csv")
+            _figure.save(plant_figure(data.results, data.linear_results,
+                                      data.scenario.model.suspension, t_event),
+                         stage / PLANT_FIGURE)
         if video is not None:
             video(stage / VIDEO_FILE)
         # Everything is staged: take the previous report out of service (its

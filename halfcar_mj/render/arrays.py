@@ -8,6 +8,7 @@ frame's time, then draw.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from functools import partial
 
 import numpy as np
 
@@ -30,15 +31,17 @@ def plan_runs(results, options: VideoOptions, labels, in_memory: bool = False) -
                       events=event_times(results))
 
 
-def compositor(plan: video.Plan) -> Compositor:
+def compositor(plan: video.Plan, reference=None) -> Compositor:
     """The compositor that draws the frames of ``plan`` (the caller closes it).
 
     Parameters
     ----------
     plan : Plan
         A checked plan.
+    reference : list of SimResult, optional
+        One run per pane, drawn faint in the charts (the linear plant's).
     """
-    return Compositor(plan.results, plan.labels, plan.options, plan.span)
+    return Compositor(plan.results, plan.labels, plan.options, plan.span, reference)
 
 
 def single_label(result, label: str | None) -> list[str]:
@@ -108,7 +111,7 @@ def frames(result, options: VideoOptions | None = None, *, label: str | None = N
 
 
 def compare_frames(results, options: VideoOptions | None = None, *, labels=None,
-                   **changes) -> np.ndarray:
+                   reference=None, **changes) -> np.ndarray:
     """The frames of :func:`render_compare` as an (F, H, W, 3) uint8 array.
 
     Parameters
@@ -119,6 +122,9 @@ def compare_frames(results, options: VideoOptions | None = None, *, labels=None,
         The look of the video; the whole frame is ``width`` x ``height``.
     labels : list of str, optional
         One label per pane (default: each run's controller name).
+    reference : list of SimResult, optional
+        One run per pane, drawn faint in the charts (the same controllers on
+        the linear plant).
     **changes
         Fields of :class:`VideoOptions` to change.
 
@@ -128,4 +134,4 @@ def compare_frames(results, options: VideoOptions | None = None, *, labels=None,
     """
     opts = options_from(options, changes)
     plan = plan_runs(results, opts, labels, in_memory=True)
-    return np.stack(list(video.iter_plan(plan, compositor)))
+    return np.stack(list(video.iter_plan(plan, partial(compositor, reference=reference))))

@@ -3,8 +3,11 @@
 Bounce z_c (mm), pitch (mrad, when the vehicle has it), roll (mrad, when the
 vehicle has it) and the actuator forces (kN, one line style per corner, named
 in the chart's title: ``f -  r --``) against time, one colour per run (its
-pane colour). :meth:`StripChart.paste` copies the static image
-into the frame and draws a cursor at the frame's time.
+pane colour). With ``reference`` runs (one per run: the same controllers on
+the linear plant, for a nonlinear scenario) their traces are drawn faint in
+the same colours under the runs', and the first chart's title says so.
+:meth:`StripChart.paste` copies the static image into the frame and draws a
+cursor at the frame's time.
 """
 
 from __future__ import annotations
@@ -17,6 +20,8 @@ COLOURS = np.array([[31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40]
                    dtype=np.uint8)
 CURSOR_RGB = np.array([20, 20, 20], dtype=np.uint8)
 _MAX_POINTS = 2000
+#: Opacity of a reference run's traces.
+REFERENCE_ALPHA: float = 0.45
 #: Line style of each corner's force (corner order), with its key in the title.
 _STYLES = ("-", "--", ":", "-.")
 
@@ -62,6 +67,23 @@ def _quantities(results) -> list[tuple[str, list]]:
     return rows
 
 
+def _draw(ax, results, series, span: float, alpha: float) -> None:
+    """One chart's lines: each run's series in its colour, up to ``span`` s."""
+    for i, y in enumerate(series):
+        r = results[i]
+        k = r.t <= span + r.dt
+        t = r.t[k]
+        y = np.asarray(y)[k]
+        step = max(1, len(t) // _MAX_POINTS)
+        colour = COLOURS[i % len(COLOURS)] / 255.0
+        if y.ndim == 2:
+            for j in range(y.shape[1]):
+                ax.plot(t[::step], y[::step, j], color=colour, lw=1.0 if j == 0 else 0.8,
+                        ls=_STYLES[j % len(_STYLES)], alpha=alpha)
+        else:
+            ax.plot(t[::step], y[::step], color=colour, lw=1.0, alpha=alpha)
+
+
 class StripChart:
     """The static strip chart of some runs, as an image, with a cursor per frame.
 
@@ -75,9 +97,16 @@ class StripChart:
         Simulated time shown on the x axis, 0..span s.
     vertical : bool
         Stack the charts in one column (beside the 3D view) rather than one row.
+    reference : list of SimResult, optional
+        One run per run of ``results`` (the same controller on another plant),
+        drawn faint in the same colour; ``reference_label`` names it in the
+        first chart's title.
+    reference_label : str
+        What the reference runs are (default ``"linear plant"``).
     """
 
-    def __init__(self, results, size: tuple[int, int], span: float, vertical: bool) -> None:
+    def __init__(self, results, size: tuple[int, int], span: float, vertical: bool,
+                 reference=None, reference_label: str = "linear plant") -> None:
         # lazy: matplotlib is heavy and only the figures need it
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -85,6 +114,9 @@ class StripChart:
         w, h = size
         dpi = 100.0
         rows = _quantities(results)
+        ref_rows = None if reference is None else _quantities(list(reference))
+        if ref_rows is not None:
+            rows[0] = (f"{rows[0][0]}  faint: {reference_label}", rows[0][1])
         n = len(rows)
         font = max(6.0, min(10.0, (h / n if vertical else h) / 18.0, w / (45.0 if vertical
                                                                            else 45.0 * n)))
@@ -92,20 +124,10 @@ class StripChart:
         canvas = FigureCanvasAgg(fig)  # the Agg canvas has buffer_rgba
         shape = (n, 1) if vertical else (1, n)
         axes = fig.subplots(*shape, squeeze=False).ravel()
-        for ax, (title, series) in zip(axes, rows):
-            for i, y in enumerate(series):
-                r = results[i]
-                k = r.t <= span + r.dt
-                t = r.t[k]
-                y = np.asarray(y)[k]
-                step = max(1, len(t) // _MAX_POINTS)
-                colour = COLOURS[i % len(COLOURS)] / 255.0
-                if y.ndim == 2:
-                    for j in range(y.shape[1]):
-                        ax.plot(t[::step], y[::step, j], color=colour, lw=1.0 if j == 0 else 0.8,
-                                ls=_STYLES[j % len(_STYLES)])
-                else:
-                    ax.plot(t[::step], y[::step], color=colour, lw=1.0)
+        for row, (ax, (title, series)) in enumerate(zip(axes, rows)):
+            if ref_rows is not None:
+                _draw(ax, list(reference), ref_rows[row][1], span, REFERENCE_ALPHA)
+            _draw(ax, results, series, span, 1.0)
             ax.set_xlim(0.0, span)
             ax.set_title(title, fontsize=font, pad=2)
             ax.tick_params(labelsize=font * 0.85, length=2, pad=1)

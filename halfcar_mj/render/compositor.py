@@ -175,9 +175,16 @@ class Compositor:
         Frame size, camera, quality, overlay, tiling, exaggeration.
     span : float, optional
         Simulated time on the charts' x axis, s (default: the shortest run).
+    reference : list of SimResult, optional
+        One run per pane, drawn faint in the charts (:class:`StripChart`): the
+        same controllers on the linear plant.
     """
 
-    def __init__(self, results, labels, options, span: float | None = None) -> None:
+    def __init__(self, results, labels, options, span: float | None = None,
+                 reference=None) -> None:
+        if reference is not None and len(reference) != len(results):
+            raise ParameterError(f"reference must give one run per result ({len(results)}), "
+                                 f"got {len(reference)}")
         self.options = options
         width, height = options.width, options.height
         self.width, self.height = width, height
@@ -244,7 +251,7 @@ class Compositor:
             if span is None:
                 span = min(r.duration for r in results)
             self.chart = StripChart(results, (x1 - x0, y1 - y0), span,
-                                    vertical=options.layout == "beside")
+                                    vertical=options.layout == "beside", reference=reference)
         self._stripes = len(self.panes) > 1
 
     def _finish(self, buf: np.ndarray, t: float) -> np.ndarray:

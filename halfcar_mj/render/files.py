@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 from halfcar_mj.render import video
@@ -12,11 +13,13 @@ from halfcar_mj.render.options import VideoOptions, options_from
 __all__ = ["compare_video", "poster", "render_compare", "render_video"]
 
 
-def _render_file(results, out, options: VideoOptions, labels, desc: str) -> Path:
+def _render_file(results, out, options: VideoOptions, labels, desc: str,
+                 reference=None) -> Path:
     """Check everything (the output folder too), then render the runs to ``out``."""
     plan = plan_runs(results, options, labels)
     video.check_out(out, options.format)
-    return video.write_video(video.iter_plan(plan, compositor, desc), out, options.fps,
+    make = partial(compositor, reference=reference)
+    return video.write_video(video.iter_plan(plan, make, desc), out, options.fps,
                              quality=options.quality, format=options.format)
 
 
@@ -49,7 +52,7 @@ def render_video(result, out, options: VideoOptions | None = None, *,
 
 
 def render_compare(results, out, options: VideoOptions | None = None, *, labels=None,
-                   **changes) -> Path:
+                   reference=None, **changes) -> Path:
     """Render several runs (same road, same instants) as panes of one video.
 
     Parameters
@@ -62,6 +65,9 @@ def render_compare(results, out, options: VideoOptions | None = None, *, labels=
         The look of the video; the whole video is ``width`` x ``height``.
     labels : list of str, optional
         One label per pane (default: each run's controller name).
+    reference : list of SimResult, optional
+        One run per pane, drawn faint in the charts (the same controllers on
+        the linear plant).
     **changes
         Fields of :class:`VideoOptions` to change.
 
@@ -70,10 +76,10 @@ def render_compare(results, out, options: VideoOptions | None = None, *, labels=
     Path
     """
     return _render_file(results, out, options_from(options, changes), labels,
-                        "rendering panes")
+                        "rendering panes", reference)
 
 
-def compare_video(results, out, options) -> Path:
+def compare_video(results, out, options, reference=None) -> Path:
     """``halfcar compare --video``: the runs side by side.
 
     Parameters
@@ -85,16 +91,19 @@ def compare_video(results, out, options) -> Path:
     options : VideoOptions or object
         The look of the video; an object with some of its field names as
         attributes (such as parsed CLI flags) is accepted too.
+    reference : list of SimResult, optional
+        One run per pane, drawn faint in the charts: on a nonlinear scenario,
+        the same controllers on the linear plant.
 
     Returns
     -------
     Path
     """
-    return render_compare(results, out, VideoOptions.from_attrs(options))
+    return render_compare(results, out, VideoOptions.from_attrs(options), reference=reference)
 
 
 def poster(results, path, options: VideoOptions | None = None, *, labels=None,
-           **changes) -> Path:
+           reference=None, **changes) -> Path:
     """Write a PNG of the moment the frontmost corner meets the first road event.
 
     On a road without events (random or flat), the middle of the run is shown.
@@ -109,6 +118,8 @@ def poster(results, path, options: VideoOptions | None = None, *, labels=None,
         The look of the frame (``fps``, ``seconds`` and ``slowmo`` do not matter).
     labels : list of str, optional
         One label per pane (default: each run's controller name).
+    reference : list of SimResult, optional
+        One run per pane, drawn faint in the charts (as in :func:`compare_video`).
     **changes
         Fields of :class:`VideoOptions` to change.
 
@@ -123,7 +134,7 @@ def poster(results, path, options: VideoOptions | None = None, *, labels=None,
     span = min(r.duration for r in results)
     t = events[0] + 0.15 if events else span / 2
     t = min(t, span - min(r.dt for r in results))
-    comp = compositor(plan)
+    comp = compositor(plan, reference)
     try:
         image = comp.frame(t)
     finally:
