@@ -37,9 +37,17 @@ def run(args: argparse.Namespace) -> int:
     scenario = with_timestep(args.scenario, args.timestep, args.vehicle)
     data = compare(scenario, args.controllers, out=out, tuned=args.tuned,
                    video=video_options(args) if args.video else None)
-    print(f"{'run':<12} {'J':>12}")
-    for label, m in data.metrics.items():
-        print(f"{label:<12} {m['J']:>12.5g}")
+    if data.plant_change:  # a nonlinear scenario: J on both plants
+        print(f"nonlinear plant ({'; '.join(data.nonlinear)}); the linear plant's J beside it")
+        print(f"{'run':<12} {'J':>12} {'J linear':>12} {'change':>8}")
+        for label, m in data.metrics.items():
+            c = data.plant_change[label]["J"]
+            rel = "" if c["relative"] is None else f"{100.0 * c['relative']:+.1f} %"
+            print(f"{label:<12} {m['J']:>12.5g} {c['linear']:>12.5g} {rel:>8}")
+    else:
+        print(f"{'run':<12} {'J':>12}")
+        for label, m in data.metrics.items():
+            print(f"{label:<12} {m['J']:>12.5g}")
     if data.claims_note:
         print(f"claims not judged: {data.claims_note}")
     for c in data.claims:

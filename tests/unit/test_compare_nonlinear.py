@@ -5,10 +5,13 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import tomllib
 
 import numpy as np
 import pytest
 
+import halfcar_mj  # noqa: F401  (chooses the GL backend before mujoco is imported)
+from halfcar_mj import render
 from halfcar_mj.compare import compare
 from halfcar_mj.compare.plant import (
     MODEL_BASED,
@@ -17,9 +20,13 @@ from halfcar_mj.compare.plant import (
     linear_plant,
     nonlinear_features,
 )
+from halfcar_mj.errors import ParameterError
+from halfcar_mj.render import VideoOptions
+from halfcar_mj.render.compositor import CHART_SHARE
 from halfcar_mj.scenario import load_scenario, parse_scenario
 from halfcar_mj.simulate import simulate
 from halfcar_mj.suspension import Stop, Suspension
+from tests.cli._run import read_video
 
 #: A quarter car over a 5 cm bump with an asymmetric damper and stops that the bump drives.
 QUARTER = {
@@ -40,11 +47,15 @@ def quarter():
     return parse_scenario(QUARTER, source="quarter-stops")
 
 
+#: A short, small video (as the render tests keep theirs).
+VIDEO = VideoOptions(width=160, height=120, fps=5, seconds=0.6, quiet=True)
+
+
 @pytest.fixture(scope="module")
 def report(tmp_path_factory, quarter):
-    """compare on the nonlinear scenario, with its report folder."""
+    """compare on the nonlinear scenario, with its report folder and video."""
     out = tmp_path_factory.mktemp("report")
-    return compare(quarter, ["passive", "lqr"], out=out), out
+    return compare(quarter, ["passive", "lqr"], out=out, video=VIDEO), out
 
 
 @pytest.fixture(scope="module")
@@ -151,6 +162,25 @@ def test_report_json_and_files_of_a_nonlinear_scenario(report):
     assert "nonlinear plant" in report  # the assumptions row
 
 
+def test_the_video_is_an_mp4_with_the_linear_runs_in_its_charts(report):
+    data, out = report
+    meta, video = read_video(out / "compare.mp4")
+    assert "h264" in meta["codec"] and video.shape == (3, 120, 160, 3)
+    runs = [data.results["passive"]]
+    ref = [data.linear_results["passive"]]
+    size = {"width": 320, "height": 240, "fps": 5, "seconds": 0.6, "quiet": True}
+    plain = render.compare_frames(runs, **size)
+    both = render.compare_frames(runs, reference=ref, **size)
+    diff = np.abs(both.astype(int) - plain.astype(int)).sum(axis=(0, 3))
+    rows = np.flatnonzero(diff.sum(axis=1))
+    assert rows.size > 0  # the faint linear traces and the title
+    chart_top = 240 - int(240 * CHART_SHARE["below"]) // 2 * 2  # the chart panel, below
+    assert rows.min() >= chart_top  # only the charts changed, not the 3D view
+    with pytest.raises(ParameterError, match=r"reference must give one run per result \(1\), "
+                                             r"got 2"):
+        render.compare_frames(runs, reference=ref * 2, **size)
+
+
 @pytest.mark.slow  # 7 controllers x 2 s of the pitch car in the Python loop, with designs
 def test_every_controller_runs_on_seed_nonlinear():
     sc = load_scenario("seed-nonlinear")
@@ -159,3 +189,43 @@ def test_every_controller_runs_on_seed_nonlinear():
         r = simulate(name, sc, duration=1.0)
         assert np.all(np.isfinite(r.x)), name
         assert r.travel.max() > 0.0, name
+
+
+QUARTER_TOML = """
+name = "quarter-stops"
+speed = 10.0
+duration = 1.5
+s_start = 5.0
+[vehicle]
+type = "quarter"
+[road]
+kind = "bump"
+amplitude = 0.05
+bump_length = 2.5
+start = 10.0
+length = 40.0
+[model.suspension]
+damper = { rebound = [[0.2, 300.0], [1.0, 700.0]], bump = [[0.2, 100.0], [1.0, 250.0]] }
+bump_stop = { clearance = 0.01, stiffness = 2e5, damping = 300.0 }
+rebound_stop = { clearance = 0.01, stiffness = 2e5 }
+[cost]
+x_max = [0.05, 0.01, 0.1, 1.0]
+u_max = 3000.0
+"""
+
+
+def test_the_cli_prints_j_on_both_plants(tmp_path, capsys, report):
+    from halfcar_mj.cli import main
+
+    path = tmp_path / "quarter-stops.toml"
+    path.write_text(QUARTER_TOML)
+    assert parse_scenario(tomllib.loads(QUARTER_TOML), source=str(path)) == \
+        dataclasses.replace(report[0].scenario, source=str(path))
+    assert main(["compare", "--scenario", str(path), "--controllers", "passive", "--out",
+                 str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "nonlinear plant (suspension elements: damper, bump_stop, rebound_stop)" in out
+    c = report[0].plant_change["passive"]["J"]
+    line = next(x for x in out.splitlines() if x.startswith("passive "))
+    assert line.split() == ["passive", f"{c['nonlinear']:.5g}", f"{c['linear']:.5g}",
+                            f"{100 * c['relative']:+.1f}", "%"]

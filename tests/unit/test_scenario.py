@@ -12,6 +12,7 @@ from halfcar_mj.scenario import (
     Scenario,
     load_scenario,
     parse_scenario,
+    scenario_dir,
     shipped_scenarios,
 )
 
@@ -45,6 +46,35 @@ def test_seed_scenario_values():
     assert sc.speed == 5.0 and sc.duration == 12.0
     assert sc.x0[:2] == (0.05, 0.05)
     assert sc.road_spec["kind"] == "bump" and sc.road_spec["amplitude"] == 0.1
+
+
+def test_seed_nonlinear_scenario_values():
+    sc = load_scenario("seed-nonlinear")
+    seed = load_scenario("seed")
+    assert (sc.speed, sc.s_start, sc.x0, sc.vehicle) == (seed.speed, seed.s_start, seed.x0,
+                                                          seed.vehicle)
+    assert (sc.x_max, sc.u_max) == (seed.x_max, seed.u_max)
+    s = sc.model.suspension
+    assert not sc.model.linear_suspension
+    assert (s.bump_stop.clearance, s.rebound_stop.clearance) == (0.05, 0.08)
+    rate = np.array([0.1, 0.2, 0.5, 1.0])
+    # rebound stiffer than bump, and digressive: the slope past the 0.2 m/s knee is lower
+    assert np.all(s.damper(rate) > -s.damper(-rate))
+    for sign in (1.0, -1.0):
+        f = np.abs(s.damper(sign * np.array([0.0, 0.2, 1.0])))
+        assert (f[2] - f[1]) / 0.8 < (f[1] - f[0]) / 0.2
+    # the seed's bump, then a 5 cm x 10 cm cleat, on one road
+    parts = sc.road_spec["parts"]
+    assert sc.road_spec["kind"] == "sum" and [p["kind"] for p in parts] == ["bump", "cleat"]
+    assert {k: parts[0][k] for k in ("amplitude", "bump_length", "start")} == \
+        {k: seed.road_spec[k] for k in ("amplitude", "bump_length", "start")}
+    assert (parts[1]["height"], parts[1]["cleat_length"]) == (0.05, 0.10)
+    road = sc.road()
+    np.testing.assert_array_equal(road.z[road.s < 50.0], seed.road().z[road.s < 50.0])
+    assert road.height(55.05) == pytest.approx(0.05)
+    # where the contact tire goes, once it is merged
+    text = (scenario_dir() / "seed-nonlinear.toml").read_text()
+    assert "# tire = \"contact\"" in text or "\ntire = \"contact\"" in text
 
 
 @pytest.mark.parametrize(
