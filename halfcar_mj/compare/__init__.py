@@ -6,6 +6,7 @@ module       what
 ``run``      :func:`compare` (returns a :class:`Comparison`), the renderer call
 ``claims``   the seed's claims: when they apply, noise floors, verdicts
 ``extra``    per-run numbers the claims need beyond ``metrics.summary``
+``plant``    linear against nonlinear plant: the linear twin, the change table
 ``plots``    the report's four figures
 ``write``    CSV, ``metrics.json``, ``report.md`` and the report folder
 ===========  ==============================================================
