@@ -176,7 +176,8 @@ def section(features: tuple[str, ...], changes: dict, units: dict, figure: str |
          "the same on both plants: **LQR, H∞, MPC and preview are designed on the "
          "linearisation at equilibrium** (the linear model), whichever plant they drive"
          + (f" (here: {', '.join(model_based)})" if model_based else "")
-         + "; passive, skyhook, groundhook, fuzzy and the semi-active laws use no model.", "",
+         + "; passive, skyhook, groundhook, hybrid, semi-active and fuzzy use no plant "
+         "model.", "",
          "Each cell is linear → nonlinear, with the relative change (or the absolute change "
          "Δ, in the metric's unit, where the linear value is about 0). The numbers are in "
          "`metrics.json` under `plant_change`; the linear runs' time series are in "

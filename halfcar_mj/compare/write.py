@@ -1,19 +1,24 @@
 """Writers of the compare report: per-run CSV, ``metrics.json``, ``report.md``, the folder.
 
-=====================  ======================================================
-file                   content
-=====================  ======================================================
-``metrics.json``       per run: metrics, extra metrics, controller settings;
-                       the scenario, the vehicle, the modal analysis, the claims
-``<run>.csv``          one per run (columns :data:`CSV_COLUMNS`, SI units)
-``*.png``              the plots (:mod:`halfcar_mj.compare.plots`)
-``compare.mp4``        with a video only (``halfcar compare --video``)
-``poster.png``         with the video: the frame of the first road event
-``report.md``          the claims table, assumptions, modes, metric table, plots
-``<run>-linear.csv``   nonlinear scenarios only: the run on the linear plant
-``linear_vs_nonlinear  nonlinear scenarios only: body acceleration and travel,
-.png``                 linear against nonlinear plant
-=====================  ======================================================
+============================  ===============================================
+file                          content
+============================  ===============================================
+``metrics.json``              per run: metrics, extra metrics, controller
+                              settings; the scenario, the vehicle, the modal
+                              analysis, the claims
+``<run>.csv``                 one per run (columns :data:`CSV_COLUMNS`, SI
+                              units)
+``*.png``                     the plots (:mod:`halfcar_mj.compare.plots`)
+``compare.mp4``               with a video only (``halfcar compare --video``)
+``poster.png``                with the video: the frame of the first road
+                              event
+``report.md``                 the claims table, assumptions, modes, metric
+                              table, plots
+``<run>-linear.csv``          nonlinear scenarios only: the run on the linear
+                              plant
+``linear_vs_nonlinear.png``   nonlinear scenarios only: body acceleration and
+                              travel, linear against nonlinear plant
+============================  ===============================================
 
 On a scenario whose model has nonlinear options ``metrics.json`` has a
 ``plant_change`` entry (None otherwise): what is nonlinear (``nonlinear``), the
