@@ -18,7 +18,8 @@ to its track; :func:`track_heights` and :func:`track_slopes` sample every
 corner at once). Every constructor builds a one-track road except
 :func:`speed_bump` / :func:`pothole` with ``side="left"`` or ``"right"`` (the
 event under one track, the other flat), :func:`iso8608` with a
-``track_width`` (two correlated random tracks, :func:`iso8608_coherence`), and
+``track_width`` (two correlated random tracks, :func:`iso8608_coherence`), a
+:func:`road_sum` with such a part, and
 the road files with two tracks: :func:`read_crg` with a ``track_width`` (the
 wheel paths of an OpenCRG surface) and :func:`read_profile` of a table with
 ``z_left`` and ``z_right`` columns.

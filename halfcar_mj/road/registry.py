@@ -72,6 +72,14 @@ def road_sum(parts: list, length: float = DEFAULT_LENGTH, ds: float = DEFAULT_DS
         Named after its parts (``"bump+cleat"``); ``info["parts"]`` holds every
         part's options, so ``make(**profile.info)`` rebuilds it.
 
+    Notes
+    -----
+    A scenario's ``[road]`` checks (the ``track_width`` it fills in for an
+    ``iso8608`` road on the roll and full cars, the refusal of ``side =
+    "right"`` on a one-track car) look at the top-level kind only: give an
+    ``iso8608`` part its own ``track_width`` for two tracks, and remember that
+    the quarter and pitch cars drive on the left track.
+
     Raises
     ------
     ParameterError
