@@ -166,7 +166,10 @@ def applicability(scenario) -> str:
         missing.append("no initial error (x0 = 0)")
     road = dict(scenario.road_spec)
     kind = road.get("kind")
-    if kind != "bump":
+    if kind == "sum" and any(isinstance(p, dict) and p.get("kind") == "bump"
+                             for p in road.get("parts", ())):
+        missing.append("more road events than the bump (road kind 'sum')")
+    elif kind != "bump":
         missing.append(f"no bump (road kind {kind!r})")
     elif float(road.get("amplitude", 0.1)) == 0.0:
         missing.append("a bump of zero height")

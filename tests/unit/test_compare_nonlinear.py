@@ -229,3 +229,12 @@ def test_the_cli_prints_j_on_both_plants(tmp_path, capsys, report):
     line = next(x for x in out.splitlines() if x.startswith("passive "))
     assert line.split() == ["passive", f"{c['nonlinear']:.5g}", f"{c['linear']:.5g}",
                             f"{100 * c['relative']:+.1f}", "%"]
+
+
+def test_the_seed_claims_say_why_they_are_not_judged_on_seed_nonlinear():
+    from halfcar_mj.compare.claims import applicability
+
+    why = applicability(load_scenario("seed-nonlinear"))
+    assert why == ("scenario 'seed-nonlinear' has more road events than the bump (road kind "
+                   "'sum'); the seed's claims concern an initial error followed by a bump")
+    assert applicability(load_scenario("seed")) == ""
