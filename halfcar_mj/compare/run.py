@@ -270,7 +270,10 @@ def compare(scenario="seed", controllers=DEFAULT_CONTROLLERS, out=None, tuned: b
                       tuning=tuning, lqr_x0_cost=lqr_x0, Q=Q, R=R, **twin)
     files: dict = {}
     if out is not None:
+        # the linear runs only when there are some: render_video(results, path, video)
+        # stays the call of a linear scenario
+        linear = {"linear": data.linear_results} if data.linear_results else {}
         render = None if video is None else (
-            lambda path: render_video(results, path, video, data.linear_results))
+            lambda path: render_video(results, path, video, **linear))
         files = write_report(data, Path(out), render)
     return dataclasses.replace(data, files=files, seconds=time.perf_counter() - t_start)
