@@ -126,3 +126,18 @@ parts = [
                           "road": {"kind": "cleat", "start": 10.0, "length": 30.0}},
                          source="cleat.toml")
     assert sc2.road().info["kind"] == "cleat"
+
+
+def test_a_quarter_car_runs_over_a_cleat_from_a_scenario() -> None:
+    from halfcar_mj.simulate import simulate
+
+    sc = parse_scenario({"vehicle": "quarter", "speed": 5.0, "duration": 0.5, "s_start": 9.0,
+                         "x0": [0.0, 0.0, 0.0, 0.0],
+                         "road": {"kind": "cleat", "start": 10.0, "length": 20.0}},
+                        source="cleat.toml")
+    r = simulate("passive", sc)
+    # the wheel meets the cleat at t = (10 - 9) / 5 = 0.2 s and is on it for 20 ms
+    assert r.road.max() == pytest.approx(0.05, rel=1e-6)
+    on = r.t[r.road[:, 0] > 0.025]
+    assert on.min() == pytest.approx(0.201, abs=0.002) and on.max() - on.min() < 0.02
+    assert r.tire_load.max() > 1.2 * r.tire_load[0, 0]  # the hit loads the tire
