@@ -46,6 +46,7 @@ from halfcar_mj.engine.plan import Plan, RunArgs, control_every, make_controller
 from halfcar_mj.engine.result import RunFailure, SimResult
 from halfcar_mj.errors import HalfcarError, ParameterError, SimulationError
 from halfcar_mj.model import Vehicle
+from halfcar_mj.tire import road_key
 from halfcar_mj.vehicles import layout
 
 __all__ = ["MEMORY_LIMIT", "RunFailure", "simulate_many"]
@@ -313,7 +314,9 @@ def _on_mujoco(resolved: list, ids: Sequence[int], nthread: int,
                 # (a persistent Batch's forward(stage=VEL), the forces, then step is exact
                 # too, but measured no faster per car-step: kernel.FleetStepper).
                 one_by_one = nthread == 1 or c.plan.car.elements is not None
-                shape = () if one_by_one else kernel.model_shape(c.plan.car.model)
+                # No per-car heightfield in mujoco.batch: contact tires batch per road.
+                shape = () if one_by_one else (kernel.model_shape(c.plan.car.model)
+                                               + road_key(c.plan.car.model))
                 by_shape.setdefault(shape, []).append(c)
             for shape, chunk in by_shape.items():
                 threads = 1 if shape == () else nthread

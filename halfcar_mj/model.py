@@ -27,6 +27,19 @@ import numpy as np
 from halfcar_mj import _checks
 from halfcar_mj.analytic import equilibrium_map
 from halfcar_mj.errors import ParameterError
+
+# ROAD_HALF_WIDTH, Heightfield, road_tracks and write_heightfield are re-exported: they
+# were this module's before halfcar_mj.heightfield held them.
+from halfcar_mj.heightfield import (  # noqa: F401
+    ROAD_HALF_WIDTH,
+    TWO_TRACK_ROWS,
+    Heightfield,
+    RoadSampler,
+    heightfield,
+    road_tracks,
+    set_heightfield,
+    write_heightfield,
+)
 from halfcar_mj.params import GRAVITY, params_or_default
 from halfcar_mj.suspension import (
     ElementArrays,
@@ -36,16 +49,13 @@ from halfcar_mj.suspension import (
     per_corner,
     tables,
 )
+from halfcar_mj.tire import TIRES, TREAD_HALF_WIDTH, add_treads, contact_parameters, envelope
 from halfcar_mj.vehicles import Layout, layout
 
 #: Height of the CG above the road at static equilibrium (m, visual choice).
 CG_HEIGHT = 0.8
 #: Height of the wheel centres above the road at static equilibrium (m), = wheel radius.
 WHEEL_RADIUS = 0.3
-#: Half width of the road heightfield (m); widened for wide tracks.
-ROAD_HALF_WIDTH = 1.5
-#: Rows of a two-track heightfield: rows with y > 0 hold the left track, y < 0 the right.
-TWO_TRACK_ROWS = 8
 #: Upper end of the tire spring's dead band when tires are unilateral (m).
 _LIFTOFF_LENGTH = 1.0e3
 
@@ -107,6 +117,13 @@ class ModelOptions:
         suspension. The engine applies them exactly (between ``mj_step1`` and
         ``mj_step2``); controllers are still designed on the linear model, and
         the linear engine refuses them.
+    tire : str
+        Tire model: ``"point"`` (default) is a linear spring (and damper) from
+        the wheel centre to a road point placed under it; ``"contact"`` is a
+        wheel-shaped tread in MuJoCo contact with the road heightfield, under
+        the same spring (:mod:`halfcar_mj.tire`; it lifts off by itself, so
+        ``unilateral_tires`` must stay False). Tire loads then come from
+        MuJoCo's contact data; the linear engine refuses it.
     """
 
     u_max: float | tuple[float, ...] = 3000.0
@@ -116,6 +133,7 @@ class ModelOptions:
     integrator: str = "Euler"
     geometry: str = "spatial"
     suspension: Any = None
+    tire: str = "point"
 
     def __post_init__(self) -> None:
         u = _checks.vector("u_max", self.u_max, None, "N", low=0.0, strict=True, broadcast=True)
@@ -129,6 +147,10 @@ class ModelOptions:
         object.__setattr__(self, "timestep", float(self.timestep))
         _checks.choice("integrator", self.integrator, tuple(_INTEGRATORS))
         _checks.choice("geometry", self.geometry, GEOMETRIES)
+        _checks.choice("tire", self.tire, TIRES)
+        if self.tire == "contact" and self.unilateral_tires:
+            raise ParameterError("unilateral_tires must be False with tire 'contact' (a "
+                                 "contact tire lifts off by itself), got True")
         if self.suspension is not None:
             if not isinstance(self.suspension, Suspension):
                 object.__setattr__(self, "suspension", tuple(self.suspension))
@@ -177,122 +199,6 @@ _INTEGRATORS = {
 }
 
 
-def road_tracks(road) -> tuple[np.ndarray, np.ndarray, float, float]:
-    """(z_left, z_right, s0, s_end) of a road profile; a flat 400 m road when None."""
-    if road is None:
-        z = np.zeros(401)
-        return z, z, -200.0, 200.0
-    left = np.asarray(getattr(road, "z_left", road.z), dtype=float)
-    right = np.asarray(getattr(road, "z_right", road.z), dtype=float)
-    s0 = float(road.s0)
-    if left.shape != right.shape:
-        raise ParameterError(f"road tracks must have the same length, got {left.shape} and "
-                             f"{right.shape}")
-    return left, right, s0, s0 + float(road.ds) * (len(left) - 1)
-
-
-@dataclass(frozen=True)
-class Heightfield:
-    """The road's heightfield as MuJoCo stores it (see :func:`heightfield`).
-
-    Attributes
-    ----------
-    nrow, ncol : int
-        Rows (across the road) and columns (along x).
-    size : tuple of float
-        MuJoCo's hfield ``size``: (half length, half width, elevation, base), m.
-    data : numpy.ndarray, shape (nrow * ncol,)
-        Heights normalised to [0, 1] (MuJoCo stores them as float32).
-    pos : tuple of float
-        Position of the ``road`` geom, m.
-    """
-
-    nrow: int
-    ncol: int
-    size: tuple[float, float, float, float]
-    data: np.ndarray
-    pos: tuple[float, float, float]
-
-
-def heightfield(lay: Layout, road) -> Heightfield:
-    """The heightfield that carries a road's tracks for a vehicle (columns along x).
-
-    Parameters
-    ----------
-    lay : Layout
-        The vehicle (its track decides one or two tracks, and the road's width).
-    road : RoadProfile or None
-        The road; a flat 400 m road when None.
-
-    Returns
-    -------
-    Heightfield
-
-    Raises
-    ------
-    ParameterError
-        If the road has fewer than 2 finite heights or the track is too narrow
-        for a two-track road.
-    """
-    left, right, s0, s_end = road_tracks(road)
-    if len(left) < 2 or not (np.all(np.isfinite(left)) and np.all(np.isfinite(right))):
-        raise ParameterError(f"road.z must hold >= 2 finite heights, got {len(left)} values")
-    two_track = any(c.track == "right" for c in lay.corners) and not np.array_equal(left, right)
-    if two_track:
-        half = max(ROAD_HALF_WIDTH, float(np.abs(lay.corner_y).max()) + 0.5)
-        inner = half / (TWO_TRACK_ROWS - 1)  # |y| of the rows next to the centre line
-        narrow = float(np.abs(lay.corner_y).min())
-        if narrow <= inner:
-            raise ParameterError(
-                f"track width {2 * narrow:g} m is too narrow for the two-track road: each "
-                f"wheel must sit beyond |y| = {inner:g} m"
-            )
-        nrow = TWO_TRACK_ROWS
-        rows = [right] * (nrow // 2) + [left] * (nrow // 2)
-    else:
-        half, nrow, rows = ROAD_HALF_WIDTH, 3, [left] * 3
-    z = np.concatenate(rows)
-    zmin = float(z.min())
-    elev = max(float(z.max()) - zmin, 1e-6)
-    return Heightfield(nrow, len(left), ((s_end - s0) / 2.0, half, elev, 0.2),
-                       (z - zmin) / elev, ((s0 + s_end) / 2.0, 0.0, zmin))
-
-
-def _heightfield(spec: mujoco.MjSpec, lay: Layout, road) -> None:
-    """Write the road's tracks into the heightfield ``road`` of a spec."""
-    h = heightfield(lay, road)
-    hfield = spec.hfield("road")
-    hfield.nrow, hfield.ncol = h.nrow, h.ncol
-    hfield.size = list(h.size)
-    hfield.userdata = h.data.tolist()
-    spec.geom("road").pos = list(h.pos)
-
-
-def write_heightfield(model: mujoco.MjModel, h: Heightfield) -> None:
-    """Write a heightfield of the same shape into a compiled model (no recompile).
-
-    Parameters
-    ----------
-    model : mujoco.MjModel
-        A model from :func:`build_spec` whose ``road`` hfield has ``h``'s rows and columns.
-    h : Heightfield
-
-    Raises
-    ------
-    ParameterError
-        If the model's heightfield has another shape.
-    """
-    hid = model.hfield("road").id
-    nrow, ncol = int(model.hfield_nrow[hid]), int(model.hfield_ncol[hid])
-    if (nrow, ncol) != (h.nrow, h.ncol):
-        raise ParameterError(f"heightfield must have {nrow} x {ncol} points, got "
-                             f"{h.nrow} x {h.ncol}")
-    adr = int(model.hfield_adr[hid])
-    model.hfield_data[adr : adr + nrow * ncol] = h.data  # float32, as the compiler stores it
-    model.hfield_size[hid] = h.size
-    model.geom_pos[model.geom("road").id] = h.pos
-
-
 def physics_spec(params=None, road=None, options: ModelOptions | None = None) -> mujoco.MjSpec:
     """:func:`build_spec` without the display textures (sky, asphalt).
 
@@ -323,6 +229,18 @@ def _body_inertia(lay: Layout) -> list[float]:
     return [1.0, 1.0, 1.0]
 
 
+def _bodies(spec: mujoco.MjSpec, lay: Layout) -> None:
+    """Place each corner's suspension top, wheel (with its mass) and road point."""
+    for c in lay.corners:
+        spec.site(c.element("suspension_top")).pos = [c.x, c.y, 0.0]
+        wheel = spec.body(c.element("wheel"))
+        wheel.pos = [c.x, c.y, WHEEL_RADIUS]
+        wheel.mass = c.unsprung_mass
+        wheel.inertia = [1.0, 1.0, 1.0]
+        wheel.explicitinertial = True
+        spec.body(c.element("road")).pos = [c.x, c.y, 0.0]
+
+
 def build_spec(params=None, road=None, options: ModelOptions | None = None) -> mujoco.MjSpec:
     """Return a vehicle's scene as an :class:`mujoco.MjSpec` with params, road and options applied.
 
@@ -348,14 +266,10 @@ def build_spec(params=None, road=None, options: ModelOptions | None = None) -> m
     chassis.inertia = _body_inertia(lay)
     chassis.explicitinertial = True
     travel = CG_HEIGHT - WHEEL_RADIUS
+    _bodies(spec, lay)
+    if o.tire == "contact":
+        add_treads(spec, lay, o.timestep, WHEEL_RADIUS)
     for c in lay.corners:
-        spec.site(c.element("suspension_top")).pos = [c.x, c.y, 0.0]
-        wheel = spec.body(c.element("wheel"))
-        wheel.pos = [c.x, c.y, WHEEL_RADIUS]
-        wheel.mass = c.unsprung_mass
-        wheel.inertia = [1.0, 1.0, 1.0]
-        wheel.explicitinertial = True
-        spec.body(c.element("road")).pos = [c.x, c.y, 0.0]
         tire_load = c.static_suspension_load + c.unsprung_mass * GRAVITY
         springs = ((c.element("suspension"), c.spring_stiffness, c.damping,
                     c.static_suspension_load, travel, False),
@@ -383,8 +297,24 @@ def build_spec(params=None, road=None, options: ModelOptions | None = None) -> m
 
     key = spec.key("equilibrium")
     key.mpos = [0.0, 0.0, 0.0] + [v for c in lay.corners for v in (c.x, c.y, 0.0)]
-    _heightfield(spec, lay, road)
+    set_heightfield(spec, lay, road)
+    if o.tire == "contact":
+        _check_tread_rows(lay, road)
     return spec
+
+
+def _check_tread_rows(lay: Layout, road) -> None:
+    """Refuse treads that would reach the rows where a two-track road blends its tracks."""
+    h = heightfield(lay, road)
+    if h.nrow != TWO_TRACK_ROWS:
+        return
+    inner = h.size[1] / (h.nrow - 1)
+    narrow = float(np.abs(lay.corner_y).min())
+    if narrow - TREAD_HALF_WIDTH <= inner:
+        raise ParameterError(
+            f"track width {2 * narrow:g} m is too narrow for contact tires on a two-track "
+            f"road: each tread ({TREAD_HALF_WIDTH:g} m half width) must sit beyond "
+            f"|y| = {inner:g} m")
 
 
 def _joint_suspensions(spec: mujoco.MjSpec, lay: Layout) -> None:
@@ -470,67 +400,6 @@ def build_model(
     return build_spec(params, road, options).compile()
 
 
-class RoadSampler:
-    """Road height under a point, read from the compiled model's heightfield.
-
-    The heightfield (float32 data in ``model.hfield_data``) is the one source of
-    truth: MuJoCo's triangles interpolate linearly between columns, and so does
-    this sampler, so it agrees with :func:`mujoco.mj_ray` onto the road. The
-    left track is the last row (y > 0), the right track the first; on a
-    one-track road every row is the same.
-    """
-
-    def __init__(self, model: mujoco.MjModel) -> None:
-        hid = model.hfield("road").id
-        gid = model.geom("road").id
-        nrow, ncol = int(model.hfield_nrow[hid]), int(model.hfield_ncol[hid])
-        adr = int(model.hfield_adr[hid])
-        data = np.asarray(model.hfield_data[adr : adr + nrow * ncol], dtype=float)
-        rx, ry, elev, _ = model.hfield_size[hid]
-        cx, _, cz = model.geom_pos[gid]
-        rows = data.reshape(nrow, ncol)
-        self.s = cx - rx + 2.0 * rx * np.arange(ncol) / (ncol - 1)
-        self.tracks = {"left": cz + elev * rows[-1], "right": cz + elev * rows[0]}
-        #: |y| beyond which a track's height does not depend on y (m).
-        self.track_inner_y = float(ry) / (nrow - 1) if nrow % 2 == 0 else 0.0
-        self.half_width = float(ry)
-        self.slopes = {k: np.diff(z) / np.diff(self.s) for k, z in self.tracks.items()}
-
-    @property
-    def z(self) -> np.ndarray:
-        """Heights of the left track at :attr:`s` (m)."""
-        return self.tracks["left"]
-
-    def height(self, s, track: str = "left") -> np.ndarray:
-        """Road height (m) at distance s (m) on a track; the edge value outside the field."""
-        return np.interp(s, self.s, self.tracks[track])
-
-    def slope(self, s, track: str = "left") -> np.ndarray:
-        """dz/ds of the segment containing s (right-continuous), 0 outside.
-
-        A distance within 1e-9 cells below a column counts as on it (as in
-        :meth:`halfcar_mj.road.RoadProfile.slope`): a wheel that reaches a column
-        at ``s_start + speed * k * dt`` with a rounding error below it gets the
-        segment it is entering, not the one it has left.
-        """
-        s = np.asarray(s, dtype=float)
-        slopes = self.slopes[track]
-        tol = 1e-9 * (self.s[-1] - self.s[0]) / (len(self.s) - 1)
-        i = np.searchsorted(self.s, s + tol, side="right") - 1
-        inside = (i >= 0) & (i < len(slopes))
-        return np.where(inside, slopes[np.clip(i, 0, len(slopes) - 1)], 0.0)
-
-    def under(self, s, tracks) -> tuple[np.ndarray, np.ndarray]:
-        """Heights (m) and slopes (1) at distances s (..., n_c) on each corner's track."""
-        s = np.asarray(s, dtype=float)
-        z = np.empty_like(s)
-        dz = np.empty_like(s)
-        for j, track in enumerate(tracks):
-            z[..., j] = self.height(s[..., j], track)
-            dz[..., j] = self.slope(s[..., j], track)
-        return z, dz
-
-
 class Vehicle:
     """Named read-outs and writes on a compiled vehicle (the dm_control "Physics").
 
@@ -576,6 +445,18 @@ class Vehicle:
         self.tire_tendon = np.array([model.tendon(c.element("tire")).id for c in lay.corners])
         self.susp_tendon = np.array(
             [model.tendon(c.element("suspension")).id for c in lay.corners])
+        #: True when the model has contact tires (:mod:`halfcar_mj.tire`).
+        self.contact_tire = model.sensor_type.tolist().count(
+            int(mujoco.mjtSensor.mjSENS_CONTACT)) > 0
+        treads = [c.element("tread_z") for c in lay.corners] if self.contact_tire else []
+        dt = float(model.opt.timestep)
+        #: Static sinking of each tread into the road, m (``ContactTire.penetration``).
+        self.tread_sink = np.array([contact_parameters(
+            c.tire_stiffness, c.tire_damping, c.unsprung_mass, dt).penetration(
+            c.static_suspension_load + c.unsprung_mass * GRAVITY) for c in lay.corners
+            if self.contact_tire])
+        self.tread_adr = np.array([model.joint(j).qposadr[0] for j in treads], dtype=int)
+        self.tread_dof = np.array([model.joint(j).dofadr[0] for j in treads], dtype=int)
         self.tire_damping = np.array([c.tire_damping for c in lay.corners], dtype=float)
         #: Nonlinear suspension elements per corner (None: the linear suspension).
         self.elements = per_corner(suspension, lay.n_corners)
@@ -655,12 +536,49 @@ class Vehicle:
                              d.ten_length, d.ten_velocity, d.ten_J, d.qfrc_applied)
 
     # --------------------------------------------------------------- writes
-    def reset(self, s_cg: float = 0.0) -> None:
-        """Static equilibrium on the road (keyframe ``equilibrium``), CG at distance s_cg (m)."""
+    def reset(self, s_cg: float | None = None) -> None:
+        """Static equilibrium on the road (keyframe ``equilibrium``), CG at distance s_cg (m).
+
+        s_cg defaults to 0 for point tires and to the middle of the heightfield for
+        contact tires (a tread off the heightfield has no road under it). Contact
+        tires also put the joints at the equilibrium on the road there (the point
+        tires' joints stay at the keyframe: their linear springs do not care).
+        """
+        if s_cg is None:
+            s_cg = float(np.mean(self.road.s[[0, -1]])) if self.contact_tire else 0.0
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("equilibrium").id)
         z, _ = self.road.under(s_cg + self.axle_x, self.tracks)
         self.place(s_cg, z, np.zeros(self.layout.n_corners))
+        if self.contact_tire:  # on the road: a tread under a wheel held above it would not touch
+            self.set_state(equilibrium_map(self.params) @ z, z)
+            self.seat_treads(s_cg, np.zeros(self.layout.n_corners))
         mujoco.mj_forward(self.model, self.data)
+
+    def seat_treads(self, s_cg: float, road_zdot: np.ndarray) -> None:
+        """Put each contact tire's tread on the road's envelope under its wheel (no-op otherwise).
+
+        A wheel held higher than its tire's unloaded radius above that envelope
+        gets its tread hanging at that radius under it, in the air (the joints
+        must be set first).
+
+        Parameters
+        ----------
+        s_cg : float
+            Distance of the CG along the road, m.
+        road_zdot : numpy.ndarray
+            Road velocity under each wheel, m/s (the treads' vertical velocity).
+        """
+        if not self.contact_tire:
+            return
+        free = self.model.tendon_lengthspring[self.tire_tendon, 0]
+        wheel = WHEEL_RADIUS + self.data.qpos[self.qpos_adr[self.layout.n_body:]]
+        for j, (x, track) in enumerate(zip(self.axle_x, self.tracks)):
+            s = s_cg + float(x)
+            ground = envelope(self.road.s, self.road.tracks[track], s, WHEEL_RADIUS)
+            self.data.qpos[self.tread_adr[j]] = (
+                max(ground - self.tread_sink[j], float(wheel[j] - free[j]))
+                - float(self.road.height(s, track)))
+        self.data.qvel[self.tread_dof] = 0.0
 
     def place(self, s_cg: float, road_z: np.ndarray, road_zdot: np.ndarray) -> None:
         """Move the carrier to s_cg (m) and the road points to heights road_z (m).
@@ -674,6 +592,8 @@ class Vehicle:
         d.mocap_pos[self.road_mocap, 0] = s_cg + self.axle_x
         d.mocap_pos[self.road_mocap, 2] = road_z
         d.qfrc_applied[self.wheel_dof] = self.tire_damping * road_zdot
+        if self.contact_tire:  # the tendon's other end, on the tread (see plan's road arrays)
+            d.qfrc_applied[self.tread_dof] = -self.tire_damping * road_zdot
 
     def set_state(self, x: np.ndarray, road_z: np.ndarray) -> None:
         """Set joint positions and velocities from a state x and the road heights."""
@@ -703,6 +623,7 @@ class Vehicle:
         self.place(s_cg, road_z, road_zdot)
         self.set_state(x + equilibrium_map(self.params) @ np.asarray(road_z, dtype=float),
                        road_z)
+        self.seat_treads(s_cg, np.asarray(road_zdot, dtype=float))
         mujoco.mj_forward(self.model, self.data)
 
     # ---------------------------------------------------------------- reads

@@ -8,7 +8,7 @@ with everything else a :func:`halfcar_mj.simulate.simulate` run does:
 
 * the road as MuJoCo sees it: the model's float32 heightfield, reproduced
   without compiling (:func:`road_sampler`, equal to
-  :class:`halfcar_mj.model.RoadSampler` of the compiled model), sampled under
+  :class:`halfcar_mj.heightfield.RoadSampler` of the compiled model), sampled under
   each wheel at every physics step, the tire damping fed the road velocity;
 * the same initial state (:meth:`halfcar_mj.model.Vehicle.start`: equilibrium
   on the road plus ``x0``);
@@ -65,7 +65,8 @@ from halfcar_mj.engine.result import (
     build_result,
 )
 from halfcar_mj.errors import ParameterError, SimulationError
-from halfcar_mj.model import WHEEL_RADIUS, ModelOptions, RoadSampler, heightfield, road_tracks
+from halfcar_mj.heightfield import RoadSampler, heightfield, road_tracks
+from halfcar_mj.model import WHEEL_RADIUS, ModelOptions
 from halfcar_mj.vehicles import Layout, layout
 
 __all__ = ["LINEAR_OPTIONS", "linear_refusal", "road_sampler", "simulate_linear",
@@ -109,7 +110,7 @@ def linear_refusal(args: RunArgs, ctrl, exact: bool = False) -> str | None:
     -------
     str or None
         A one-line reason naming what cannot be represented (unilateral tires,
-        an integrator other than Euler, a later model option, a controller
+        the contact tire, an integrator other than Euler, a later model option, a controller
         without a linear form; with ``exact`` a nonlinear geometry), or None.
     """
     o = args.opts
@@ -121,6 +122,9 @@ def linear_refusal(args: RunArgs, ctrl, exact: bool = False) -> str | None:
     if not o.linear_suspension:
         return ("the linear engine cannot represent nonlinear suspension elements (damper "
                 "and spring curves, bump and rebound stops): use engine='mujoco'")
+    if o.tire != "point":
+        return (f"the linear engine cannot represent tire {o.tire!r} (a tread in MuJoCo contact "
+                "with the road heightfield, which lifts off): use engine='mujoco'")
     if o.integrator != "Euler":
         return (f"the linear engine reproduces MuJoCo's Euler step only, got integrator "
                 f"{o.integrator!r}: use engine='mujoco'")
@@ -162,7 +166,7 @@ def _controller_refusal(ctrl) -> str | None:
 
 # --------------------------------------------------------------------------------- road
 def road_sampler(params, road) -> RoadSampler:
-    """The :class:`~halfcar_mj.model.RoadSampler` of a vehicle on a road, without compiling.
+    """The :class:`~halfcar_mj.heightfield.RoadSampler` of a vehicle on a road, without compiling.
 
     The heightfield :func:`halfcar_mj.model.build_spec` writes is reproduced
     as MuJoCo's compiler stores it: float32 elevations, normalised to [0, 1]
