@@ -12,7 +12,6 @@ from halfcar_mj.scenario import (
     Scenario,
     load_scenario,
     parse_scenario,
-    scenario_dir,
     shipped_scenarios,
 )
 
@@ -72,9 +71,7 @@ def test_seed_nonlinear_scenario_values():
     road = sc.road()
     np.testing.assert_array_equal(road.z[road.s < 50.0], seed.road().z[road.s < 50.0])
     assert road.height(55.05) == pytest.approx(0.05)
-    # where the contact tire goes, once it is merged
-    text = (scenario_dir() / "seed-nonlinear.toml").read_text()
-    assert "# tire = \"contact\"" in text or "\ntire = \"contact\"" in text
+    assert sc.model.tire == "contact"
 
 
 @pytest.mark.parametrize(
