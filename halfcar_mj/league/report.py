@@ -144,8 +144,31 @@ def spread_lines(res: dict) -> list[str]:
                   "(max - min) / min", "seed used for the test"], rows)
 
 
+def pareto_front(res: dict) -> list[str]:
+    """Controllers whose tuned test point no other one beats in a_wk, dtl and travel at once.
+
+    A point is dominated when another controller's is no worse in all three of
+    mean a_wk, mean RMS dynamic tire load and the largest peak travel, and
+    better in one; the front is the rest, in ranking order.
+
+    Parameters
+    ----------
+    res : dict
+        League results from :func:`halfcar_mj.league.run_league`.
+    """
+    pts = {r["controller"]: (r["comfort"]["mean"], r["dtl"]["mean"], r["travel_max"])
+           for r in res["ranking"] if r["status"] == "ok"}
+
+    def dominated(a):
+        return any(all(y <= x for x, y in zip(a, b, strict=True)) and b != a
+                   for b in pts.values())
+
+    return [c for c, p in pts.items() if not dominated(p)]
+
+
 def _pareto(res: dict, path: Path) -> None:
     fig, axes = _figure.figure(1, 2, height=4.4, sharex=False)
+    front = pareto_front(res)
     for ax, (m, label) in zip(axes, (("dtl", "RMS dynamic tire load / static (mean)"),
                                      ("travel", "peak suspension travel, m (mean over seeds)")),
                               strict=True):
@@ -160,13 +183,16 @@ def _pareto(res: dict, path: Path) -> None:
                 continue
             iso = res["results"][r["controller"]]["score"]["iso"]
             hw = iso["comfort"]["half_width"]
+            star = " (front)" if r["controller"] in front else ""
             ax.errorbar(iso[m]["mean"], iso["comfort"]["mean"], yerr=hw,
-                        fmt=_MARKERS[i % len(_MARKERS)], capsize=3, label=r["controller"])
+                        fmt=_MARKERS[i % len(_MARKERS)], capsize=3,
+                        label=r["controller"] + star)
         ax.set_xlabel(label)
         ax.set_ylabel("a_wk, m/s² (ISO 2631-1 Wk RMS)")
     axes[0].legend(fontsize=7, ncol=2)
     fig.suptitle(f"League on the {res['vehicle']} car, test set {res['test']['name']}: "
-                 f"tuned points (95 % CI over seeds), LQR / H∞ trade-off sweeps", fontsize=9)
+                 f"tuned points (95 % CI over seeds; front: not dominated in a_wk, dtl and "
+                 f"travel at once), LQR / H∞ trade-off sweeps", fontsize=9)
     _figure.save(fig, path)
 
 
@@ -257,7 +283,10 @@ def markdown(res: dict) -> str:
              "\"≈ leader\": the paired per-seed difference in a_wk to rank 1 has a 95 % CI "
              "that contains 0.", "",
              *ranking_lines(res), "", "## Why each controller stands where it does", "",
-             *decided_by_lines(res), "", "## Tuned parameters", ""]
+             *decided_by_lines(res), "", "## Pareto front", "",
+             "Not dominated in (mean a_wk, mean RMS dtl, largest peak travel) on the test "
+             "set by any other tuned controller (pareto.png): "
+             + ", ".join(pareto_front(res)) + ".", "", "## Tuned parameters", ""]
     rows = []
     for c, t in res["tuned"].items():
         vals = ", ".join(f"{k} = {num(v)}" for k, v in t["values"].items()) or "-"

@@ -15,7 +15,18 @@ name           cases
                bump and a pothole at 15 m/s; one-sided bump (roll, full)
 ``smoke-train`` class C x 20 m/s x seeds 0, 1 and a bump (3 s): for tests
 ``smoke-test`` class C x 15 m/s x seeds 100, 101, 102 and a bump (3 s)
+``paper-train`` classes A, B, C, D x speeds 15, 25 m/s x seeds 0, 1 (5 s); a
+               bump and a pothole at 15 m/s; one-sided bump (roll, full)
+``paper-test`` classes A, B, C, D x speeds 10, 20, 30 m/s x seeds
+               1000..1029 (30 per class and speed, 5 s); a bump and a
+               pothole at 20 m/s; one-sided bump (roll, full)
 =============  ===============================================================
+
+The paper sets (:data:`halfcar_mj.league.run.PRESETS` ``"paper"``) run 5 s
+per road: at the slowest test speed that is 50 m of road, five periods of the
+slowest body mode (about 1 Hz) and fifty of wheel hop (about 10 Hz); the
+seed-to-seed spread that a short road adds is what the 30 held-out seeds per
+(class, speed) measure, and it enters every interval.
 
 Test sets hold out the training sets' seeds and speeds (:func:`held_out`).
 Every road starts flat under the wheels: the random part fades in over 5 m
@@ -51,6 +62,11 @@ DEFINITIONS: dict[str, dict] = {
                     "duration": 3.0, "events": ("bump",)},
     "smoke-test": {"classes": ("C",), "speeds": (15.0,), "seeds": (100, 101, 102),
                    "event_speed": 15.0, "duration": 3.0, "events": ("bump",)},
+    "paper-train": {"classes": ("A", "B", "C", "D"), "speeds": (15.0, 25.0), "seeds": (0, 1),
+                    "event_speed": 15.0, "duration": 5.0, "events": ("bump", "pothole")},
+    "paper-test": {"classes": ("A", "B", "C", "D"), "speeds": (10.0, 20.0, 30.0),
+                   "seeds": tuple(range(1000, 1030)), "event_speed": 20.0, "duration": 5.0,
+                   "events": ("bump", "pothole")},
 }
 #: Road-set names.
 ROADSETS: tuple[str, ...] = tuple(DEFINITIONS)

@@ -126,6 +126,41 @@ class LeagueOptions:
         check_engine(self.engine, self.linear_tolerance)
 
 
+#: Named league settings: the LeagueOptions fields each sets (its one source; the CLI's
+#: ``--preset`` and :func:`preset` read it). ``"paper"``: every controller on the
+#: paper road sets (:mod:`.roadsets`), joint geometry so that ``engine="auto"`` can prove
+#: the linear engine exact (1e-9) where it is, a cap of 40 evaluations that the
+#: convergence rule stops earlier, 3 optimiser seeds (docs/guide/league-paper.md).
+PRESETS: dict[str, dict] = {
+    "paper": {"train": "paper-train", "test": "paper-test", "budget": 40, "seed": 0,
+              "seeds": 3, "travel_limit": 0.1, "force_budget": 1000.0, "duration": None,
+              "sweep_points": 5, "geometry": "joint", "engine": "auto",
+              "linear_tolerance": 1e-9},
+}
+#: Vehicles a preset runs (every one).
+PRESET_VEHICLES: tuple[str, ...] = VEHICLES
+
+
+def preset(name: str, vehicle: str, **changes) -> LeagueOptions:
+    """The league of a named setting for one vehicle.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PRESETS`.
+    vehicle : str
+        ``"quarter"``, ``"pitch"``, ``"roll"`` or ``"full"``.
+    **changes
+        LeagueOptions fields that replace the preset's (``seed=1``).
+
+    Returns
+    -------
+    LeagueOptions
+    """
+    _checks.choice("--preset", name, tuple(PRESETS))
+    return LeagueOptions(vehicle=vehicle, **{**PRESETS[name], **changes})
+
+
 def _vehicle(vehicle: str):
     p = default_params(vehicle)
     return p, layout(p)
@@ -337,13 +372,35 @@ def run_league(opts: LeagueOptions, db, *, workers: int | None = None,
                 out = _league(opts, params, lay, train, test, runner, log or (lambda s: None))
             finally:
                 cl.close_quietly(runner.client, runner.cluster)
+            cost = _cost(con, defn.definition_hash)
         finally:
             con.close()
     out["held_out"] = held
     out["runs"] = {**runner.counts, "total_keys": runner.counts["new"] + runner.counts["stored"],
                    "run_seconds": runner.seconds,
                    "wall_seconds": time.perf_counter() - t_start,
-                   "workers": runner.where}
+                   "workers": runner.where, "cost": cost}
+    return out
+
+
+def _cost(con, definition_hash: str) -> dict[str, dict]:
+    """Per controller: stored runs of the league, their CPU and wall seconds, engines used.
+
+    The seconds are those each run took when it ran (a resumed league's stored
+    runs keep theirs); ``engines`` counts the runs per engine (``None``: a run
+    that failed or was stored before engines were recorded).
+    """
+    q = ("SELECT r.controller, r.engine, count(*), sum(r.cpu_seconds), sum(r.seconds) "
+         "FROM runs r JOIN sweep_runs l ON l.key = r.key WHERE l.sweep_hash = ? "
+         "GROUP BY r.controller, r.engine")
+    out: dict[str, dict] = {}
+    for ctrl, engine, n, cpu, wall in con.execute(q, (definition_hash,)):
+        c = out.setdefault(ctrl, {"runs": 0, "cpu_seconds": 0.0, "seconds": 0.0,
+                                  "engines": {}})
+        c["runs"] += n
+        c["cpu_seconds"] += cpu or 0.0
+        c["seconds"] += wall or 0.0
+        c["engines"][str(engine)] = n
     return out
 
 
@@ -462,8 +519,10 @@ def _sweep_specs(opts, best, nc, test, spec) -> dict[str, list]:
         out["lqr"] = pts
     if "hinf" in best:
         betas = np.linspace(0.05, 0.95, k) if k > 1 else [0.5]
-        out["hinf"] = [(float(b), spec("hinf", {"beta": float(b)}, test.cases, "sweep"))
-                       for b in betas]
+        vals = dict(best["hinf"]["values"])  # the tuned weights, beta swept
+        out["hinf"] = [(float(b), spec("hinf", space.options("hinf", {**vals, "beta": float(b)},
+                                                             nc, opts.travel_limit),
+                                       test.cases, "sweep")) for b in betas]
     return out
 
 

@@ -121,7 +121,8 @@ def run_batch(specs: list[dict]) -> list[dict]:
     results), which equals :func:`run_case`'s metrics. A run that raises is
     returned with ``status = "failed"`` and its one-line error. ``seconds`` and
     ``cpu_seconds`` are the run's simulation plus its share of its group's
-    summary.
+    summary; ``engine`` and ``engine_deviation`` say which engine produced it
+    (:func:`halfcar_mj.simulate.simulate`'s result).
 
     Parameters
     ----------
@@ -130,6 +131,7 @@ def run_batch(specs: list[dict]) -> list[dict]:
     """
     worker = worker_name()
     outcome: dict[int, Outcome] = {}
+    engines: dict[int, dict] = {}  # the engine that produced each result, and its deviation
     pending: list[tuple] = []
     held = 0
     for i, spec in enumerate(specs):
@@ -140,11 +142,12 @@ def run_batch(specs: list[dict]) -> list[dict]:
             outcome[i] = ("failed", None, one_line(exc), time.perf_counter() - t0,
                           time.process_time() - c0)
             continue
+        engines[i] = {"engine": res.engine, "engine_deviation": res.engine_deviation}
         pending.append((i, res, weights, time.perf_counter() - t0, time.process_time() - c0))
         held += res.t.size
         if held >= _PENDING_SAMPLES:
             _summarise(pending, outcome)
             held = 0
     _summarise(pending, outcome)
-    return [result_row(spec, outcome[i], worker, spec.get("league", {}).get("name"), None)
-            for i, spec in enumerate(specs)]
+    return [result_row(spec, outcome[i], worker, spec.get("league", {}).get("name"), None,
+                       **engines.get(i, {})) for i, spec in enumerate(specs)]
