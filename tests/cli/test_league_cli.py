@@ -81,6 +81,9 @@ def test_small_league_runs_ranks_and_resumes(tmp_path):
     (("--budget", "100000000"), "--budget must be an integer <= 1000"),
     (("--workers", "-1"), "--workers must be an integer >= 0"),
     (("--seeds", "0"), "--seeds must be an integer >= 1, got 0"),
+    (("--preset", "paper", "--db", "x.sqlite"), "--db x.sqlite: not with --preset"),
+    (("--preset", "paper", "--budget", "0"), "--budget must be an integer >= 1, got 0"),
+    (("--preset", "papr"), "invalid choice: 'papr'"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, args, needle):
     proc = halfcar("league", "--train", "smoke-train", "--test", "smoke-test", "--out",
@@ -101,3 +104,25 @@ def test_dask_workers_give_the_in_process_results(tmp_path):
     rb = json.loads((tmp_path / "b" / "league.json").read_text())
     assert ra["ranking"] == rb["ranking"] and ra["history"] == rb["history"]
     assert rb["runs"]["workers"] == "1 local Dask workers"
+
+
+@pytest.mark.slow
+def test_a_preset_runs_each_vehicle_into_its_folder_and_writes_league_md(tmp_path):
+    """The paper preset with smoke roads on one vehicle: OUT/quarter/ and OUT/league.md."""
+    out = tmp_path / "paper"
+    proc = halfcar("league", "--preset", "paper", "--vehicle", "quarter", "--controllers",
+                   "passive,skyhook", "--train", "smoke-train", "--test", "smoke-test",
+                   "--budget", "2", "--seeds", "1", "--duration", "1", "--sweep-points", "0",
+                   "--workers", "0", "--quiet", "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    res = json.loads((out / "quarter" / "league.json").read_text())
+    o = res["options"]  # the preset's values, the flags' where given
+    assert (o["geometry"], o["engine"], o["train"], o["budget"]) == ("joint", "auto",
+                                                                      "smoke-train", 2)
+    cost = res["runs"]["cost"]
+    assert cost["skyhook"]["engines"].get("linear", 0) > 0  # auto proved the linear engine
+    assert sum(v["runs"] for v in cost.values()) == res["runs"]["new"]  # a fresh store
+    md = (out / "league.md").read_text()
+    assert "## quarter car" in md and "| skyhook |" in md
+    assert "Not run (no pitch/league.json, roll/league.json, full/league.json)" in md
+    assert not (out / "pitch").exists()

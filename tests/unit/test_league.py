@@ -326,7 +326,8 @@ def test_spec_key_ignores_labels():
 @pytest.mark.parametrize("module", ["halfcar_mj.league", "halfcar_mj.league.roadsets",
                                     "halfcar_mj.league.space", "halfcar_mj.league.optimise",
                                     "halfcar_mj.league.evaluate", "halfcar_mj.league.run",
-                                    "halfcar_mj.league.worker", "halfcar_mj.league.report"])
+                                    "halfcar_mj.league.worker", "halfcar_mj.league.report",
+                                    "halfcar_mj.league.paper"])
 def test_every_parameter_is_documented(module):
     from tests.unit.test_docs import _undocumented
 

@@ -105,6 +105,11 @@ def test_paper_league_runs_fit_and_the_run_limit_fires_before_anything_runs(tmp_
                                              r"limit 1000000"):
         run_league(big, db, workers=0)
     assert not db.exists()  # refused before the store was opened
+    # A road too long to hold in memory is refused before any road is made, too.
+    with pytest.raises(ParameterError, match="duration must be <= 600 s for a league road, "
+                                             "got 1e[+]06"):
+        run_league(preset("paper", "roll", duration=1e6), db, workers=0)
+    assert not db.exists()
 
 
 # --------------------------------------------------------------------------- H-infinity
