@@ -70,6 +70,7 @@ nav:
       - Engines: guide/engines.md
       - Nonlinear suspension: guide/suspension.md
       - Many cars, sweeps and the league: guide/sweeps.md
+      - The paper league: guide/league-paper.md
       - Video: guide/video.md
       - Reinforcement learning: guide/rl.md
       - Speed: guide/speed.md

@@ -83,7 +83,7 @@ def test_small_league_runs_ranks_and_resumes(tmp_path):
     (("--seeds", "0"), "--seeds must be an integer >= 1, got 0"),
     (("--preset", "paper", "--db", "x.sqlite"), "--db x.sqlite: not with --preset"),
     (("--preset", "paper", "--budget", "0"), "--budget must be an integer >= 1, got 0"),
-    (("--preset", "papr"), "invalid choice: 'papr'"),
+    (("--preset", "papr"), "--preset must be one of paper, got 'papr'"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, args, needle):
     proc = halfcar("league", "--train", "smoke-train", "--test", "smoke-test", "--out",
