@@ -70,7 +70,11 @@ nav:
       - Engines: guide/engines.md
       - Nonlinear suspension: guide/suspension.md
       - Many cars, sweeps and the league: guide/sweeps.md
-      - The paper league: guide/league-paper.md
+      - The paper league:
+          - guide/league-paper.md
+          - All results (league.md): league/league.md
+          - Quarter car report: league/quarter/report.md
+          - Pitch car report: league/pitch/report.md
       - Video: guide/video.md
       - Reinforcement learning: guide/rl.md
       - Speed: guide/speed.md
