@@ -75,6 +75,7 @@ nav:
           - All results (league.md): league/league.md
           - Quarter car report: league/quarter/report.md
           - Pitch car report: league/pitch/report.md
+          - Roll car report: league/roll/report.md
       - Video: guide/video.md
       - Reinforcement learning: guide/rl.md
       - Speed: guide/speed.md
