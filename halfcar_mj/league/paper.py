@@ -116,7 +116,7 @@ def vehicle_lines(res: dict) -> list[str]:
             f"roads. Report: [{v}/report.md]({v}/report.md); Pareto plot "
             f"[{v}/pareto.png]({v}/pareto.png); tuning curves [{v}/tuning.png]({v}/tuning.png).",
             "", *report.ranking_lines(res), "", *report.decided_by_lines(res), "",
-            "Pareto front (not dominated in mean a_wk, mean RMS dtl and largest peak travel "
+            "Pareto front (not dominated in mean a_wk, mean RMS dtl and mean peak travel "
             "at once): " + ", ".join(report.pareto_front(res)) + ".", "",
             f"Searches: {counts}.", "", *_cost_lines(res), ""]
 

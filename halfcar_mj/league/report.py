@@ -148,16 +148,19 @@ def pareto_front(res: dict) -> list[str]:
     """Controllers whose tuned test point no other one beats in a_wk, dtl and travel at once.
 
     A point is dominated when another controller's is no worse in all three of
-    mean a_wk, mean RMS dynamic tire load and the largest peak travel, and
-    better in one; the front is the rest, in ranking order.
+    mean a_wk, mean RMS dynamic tire load and mean peak travel over the test
+    seeds (the axes of ``pareto.png``), and better in one; the front is the
+    rest, in ranking order.
 
     Parameters
     ----------
     res : dict
         League results from :func:`halfcar_mj.league.run_league`.
     """
-    pts = {r["controller"]: (r["comfort"]["mean"], r["dtl"]["mean"], r["travel_max"])
+    iso = {r["controller"]: res["results"][r["controller"]]["score"]["iso"]
            for r in res["ranking"] if r["status"] == "ok"}
+    pts = {c: (s["comfort"]["mean"], s["dtl"]["mean"], s["travel"]["mean"])
+           for c, s in iso.items()}
 
     def dominated(a):
         return any(all(y <= x for x, y in zip(a, b, strict=True)) and b != a
@@ -191,8 +194,8 @@ def _pareto(res: dict, path: Path) -> None:
         ax.set_ylabel("a_wk, m/s² (ISO 2631-1 Wk RMS)")
     axes[0].legend(fontsize=7, ncol=2)
     fig.suptitle(f"League on the {res['vehicle']} car, test set {res['test']['name']}: "
-                 f"tuned points (95 % CI over seeds; front: not dominated in a_wk, dtl and "
-                 f"travel at once), LQR / H∞ trade-off sweeps", fontsize=9)
+                 f"tuned points (95 % CI; front: not dominated in a_wk, dtl, travel), "
+                 f"LQR / H∞ sweeps", fontsize=9)
     _figure.save(fig, path)
 
 
@@ -284,7 +287,7 @@ def markdown(res: dict) -> str:
              "that contains 0.", "",
              *ranking_lines(res), "", "## Why each controller stands where it does", "",
              *decided_by_lines(res), "", "## Pareto front", "",
-             "Not dominated in (mean a_wk, mean RMS dtl, largest peak travel) on the test "
+             "Not dominated in (mean a_wk, mean RMS dtl, mean peak travel) on the test "
              "set by any other tuned controller (pareto.png): "
              + ", ".join(pareto_front(res)) + ".", "", "## Tuned parameters", ""]
     rows = []

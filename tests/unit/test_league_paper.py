@@ -147,3 +147,19 @@ def test_hinf_options_build_a_valid_design_on_every_vehicle(vehicle):
         assert h.design.weights["noise_acc"] == o["noise_acc"]
         assert 0.0 < h.design.gamma < 10.0
         assert not np.allclose(_response(h), _response(default), rtol=1e-3)  # a new design
+
+
+def test_pareto_front_keeps_the_points_nothing_dominates():
+    from halfcar_mj.league import report
+
+    def entry(a, d, t):
+        return {"score": {"iso": {"comfort": {"mean": a}, "dtl": {"mean": d},
+                                  "travel": {"mean": t}}}}
+
+    pts = {"a": (1.0, 0.2, 0.05), "b": (0.9, 0.3, 0.05), "c": (1.1, 0.25, 0.06),
+           "d": (1.0, 0.2, 0.04)}
+    res = {"ranking": [{"controller": c, "status": "ok"} for c in pts] +
+           [{"controller": "x", "status": "failed"}],
+           "results": {c: entry(*p) for c, p in pts.items()}}
+    # c is worse than a in every measure; a is worse than d in travel only.
+    assert report.pareto_front(res) == ["b", "d"]
