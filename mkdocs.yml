@@ -76,6 +76,7 @@ nav:
           - Quarter car report: league/quarter/report.md
           - Pitch car report: league/pitch/report.md
           - Roll car report: league/roll/report.md
+          - Full car report: league/full/report.md
       - Video: guide/video.md
       - Reinforcement learning: guide/rl.md
       - Speed: guide/speed.md
