@@ -71,6 +71,13 @@ nav:
       - Nonlinear suspension: guide/suspension.md
       - Contact tire: guide/tire.md
       - Many cars, sweeps and the league: guide/sweeps.md
+      - The paper league:
+          - guide/league-paper.md
+          - All results (league.md): league/league.md
+          - Quarter car report: league/quarter/report.md
+          - Pitch car report: league/pitch/report.md
+          - Roll car report: league/roll/report.md
+          - Full car report: league/full/report.md
       - Video: guide/video.md
       - Reinforcement learning: guide/rl.md
       - Speed: guide/speed.md
