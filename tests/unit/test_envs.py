@@ -99,15 +99,8 @@ def test_travel_limit_violation_terminates():
     assert terminated and not truncated
 
 
-@pytest.mark.parametrize(("vehicle", "param_scale"), [
-    ("pitch", None), ("pitch", {"front_spring_stiffness": (0.5, 1.5)}), ("quarter", None),
-    ("full", {"front_spring_stiffness": (0.5, 1.5)})])
-def test_vector_env_equals_single_envs_with_next_step_autoreset(vehicle, param_scale):
-    kw = dict(episode_length=0.1, observation=("state", "sensors"), preview_points=2,
-              param_scale=param_scale, vehicle=vehicle)
-    venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", **kw)
-    assert isinstance(venv, ActiveSuspensionVectorEnv)
-    singles = [ActiveSuspensionEnv(**kw) for _ in range(3)]
+def _assert_vector_equals_singles(venv, singles) -> None:
+    """Step 3 cars 13 times (one autoreset each): every observation, reward and flag equal."""
     obs, _ = venv.reset(seed=10)
     ref = [e.reset(seed=10 + i)[0] for i, e in enumerate(singles)]
     np.testing.assert_array_equal(obs, np.stack(ref))
@@ -126,6 +119,18 @@ def test_vector_env_equals_single_envs_with_next_step_autoreset(vehicle, param_s
             np.testing.assert_array_equal(obs[i], o)
             assert rew[i] == r
         done = term | trunc
+
+
+@pytest.mark.parametrize(("vehicle", "param_scale"), [
+    ("pitch", None), ("pitch", {"front_spring_stiffness": (0.5, 1.5)}), ("quarter", None),
+    ("full", {"front_spring_stiffness": (0.5, 1.5)})])
+def test_vector_env_equals_single_envs_with_next_step_autoreset(vehicle, param_scale):
+    kw = dict(episode_length=0.1, observation=("state", "sensors"), preview_points=2,
+              param_scale=param_scale, vehicle=vehicle)
+    venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", **kw)
+    assert isinstance(venv, ActiveSuspensionVectorEnv)
+    singles = [ActiveSuspensionEnv(**kw) for _ in range(3)]
+    _assert_vector_equals_singles(venv, singles)
     assert venv.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
 
 
@@ -274,23 +279,7 @@ def test_vector_env_with_elements_equals_single_envs(vehicle, param_scale):
               vehicle=vehicle, suspension=_elements(), road_classes=("D",))
     venv = ActiveSuspensionVectorEnv(num_envs=3, **kw)
     singles = [ActiveSuspensionEnv(**kw) for _ in range(3)]
-    obs, _ = venv.reset(seed=10)
-    np.testing.assert_array_equal(obs, np.stack([e.reset(seed=10 + i)[0]
-                                                 for i, e in enumerate(singles)]))
-    rng = np.random.default_rng(1)
-    done = np.zeros(3, dtype=bool)
-    for _ in range(13):  # 10 steps end the episode; step 11 autoresets
-        act = rng.uniform(-2000, 2000, (3,) + venv.single_action_space.shape)
-        obs, rew, term, trunc, _ = venv.step(act)
-        for i, e in enumerate(singles):
-            if done[i]:
-                o, r = e.reset()[0], 0.0
-            else:
-                o, r, te, tr, _ = e.step(act[i])
-                assert (te, tr) == (term[i], trunc[i])
-            np.testing.assert_array_equal(obs[i], o)
-            assert rew[i] == r
-        done = term | trunc
+    _assert_vector_equals_singles(venv, singles)
 
 
 def test_suspension_option_is_checked_in_one_line():
