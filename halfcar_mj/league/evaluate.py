@@ -6,10 +6,20 @@ Per case (one run) four measures, the worst corner where there are several:
 suspension travel (m), ``force`` = RMS actuator force (N).
 
 Training objective: the mean comfort over the training set. Constraints (the
-same for every controller): mean ``dtl`` <= the passive car's mean ``dtl`` on
-the same set; the largest ``travel`` <= ``travel_limit``; the largest
-``force`` <= ``force_budget``. The violation is the sum of the relative
-excesses.
+same for every controller): the tire load ``dtl`` on the ISO roads at most
+``1 +`` :data:`DTL_TOLERANCE` times the passive car's, measured as the test
+set measures it (each seed's mean over its (class, speed) cells over
+passive's, averaged over the seeds; events do not enter it, as they do not on
+the test set); the largest ``travel`` <= ``travel_limit``; the largest
+``force`` <= ``force_budget`` (every road, events included). The violation is
+the sum of the relative excesses.
+
+Why the tire-load bound leaves the events out: the test set ranks tire load on
+its ISO seeds only. A training mean over every road let an event's lower tire
+load pay for an ISO excess: on the quarter car's smoke set, tuned skyhook, H∞
+and LQR were 1.7-5.8 % above passive on both ISO roads and 10-26 % below on
+the bump, inside the bound on the mean and 2-4 % above passive on the held-out
+ISO seeds, so a tuned point's test verdict hung on the events.
 
 Test: over the ISO cases, each seed's mean over the (class, speed) cells, then
 the mean over the seeds with a Student-t interval ``mean +- t(0.975, n-1)
@@ -50,37 +60,75 @@ def measures(metrics: dict, corners) -> dict[str, float]:
             "travel": worst("peak_travel"), "force": worst("rms_u")}
 
 
-def training_score(cases: list[dict], reference_dtl: float | None, travel_limit: float,
-                   force_budget: float) -> dict:
+def training_score(cases: list[dict | None], reference: list[dict] | None,
+                   travel_limit: float, force_budget: float) -> dict:
     """Objective, constraint values, feasibility and violation of one candidate.
 
     Parameters
     ----------
     cases : list of dict
-        Measures of every training case (from :func:`measures`); None entries
-        mean a failed run.
-    reference_dtl : float or None
-        Passive mean dtl on the training set (None: no tire-load constraint,
-        for the passive reference itself); a candidate may exceed it by
-        :data:`DTL_TOLERANCE`, the ranking's tolerance.
+        Measures of every training case (from :func:`measures`) with the
+        case's ``seed`` (None for an event) and ``group``; a None entry means
+        a failed run.
+    reference : list of dict or None
+        The passive car's cases on the same roads, in the same order (None:
+        no tire-load constraint, for the passive reference itself). A
+        candidate may exceed its tire load by :data:`DTL_TOLERANCE`, the
+        ranking's tolerance.
     travel_limit : float
         Largest peak travel, m.
     force_budget : float
         Largest RMS force, N.
+
+    Returns
+    -------
+    dict
+        ``status``, ``feasible``, ``objective`` (mean a_wk, m/s^2),
+        ``violation`` (sum of relative excesses), ``dtl`` (mean over every
+        case), ``dtl_ratio`` (the constrained ratio to passive; None without a
+        reference), ``travel`` (m) and ``force`` (N), the largest over the cases.
     """
-    if any(c is None for c in cases):
+    done = [c for c in cases if c is not None]
+    if len(done) != len(cases):
         return {"status": "failed", "feasible": False, "objective": None, "violation": None,
-                "dtl": None, "travel": None, "force": None}
-    comfort = float(np.mean([c["comfort"] for c in cases]))
-    dtl = float(np.mean([c["dtl"] for c in cases]))
-    travel = float(max(c["travel"] for c in cases))
-    force = float(max(c["force"] for c in cases))
+                "dtl": None, "dtl_ratio": None, "travel": None, "force": None}
+    comfort = float(np.mean([c["comfort"] for c in done]))
+    dtl = float(np.mean([c["dtl"] for c in done]))
+    travel = float(max(c["travel"] for c in done))
+    force = float(max(c["force"] for c in done))
     excess = [max(0.0, travel / travel_limit - 1.0), max(0.0, force / force_budget - 1.0)]
-    if reference_dtl is not None:  # the ranking's rule: passive's tire load plus its tolerance
-        excess.append(max(0.0, dtl / (reference_dtl * (1.0 + DTL_TOLERANCE)) - 1.0))
+    ratio = None
+    if reference is not None:  # the ranking's rule: passive's tire load plus its tolerance
+        ratio = dtl_ratio(done, reference)
+        excess.append(max(0.0, ratio / (1.0 + DTL_TOLERANCE) - 1.0))
     violation = float(sum(excess))
     return {"status": "ok", "feasible": violation == 0.0, "objective": comfort,
-            "violation": violation, "dtl": dtl, "travel": travel, "force": force}
+            "violation": violation, "dtl": dtl, "dtl_ratio": ratio, "travel": travel,
+            "force": force}
+
+
+def dtl_ratio(cases: list[dict], reference: list[dict]) -> float:
+    """Tire load against passive's, as the test set's constraint takes it.
+
+    The mean over the ISO seeds of each seed's mean ``dtl`` over its (class,
+    speed) cells divided by passive's (:func:`per_seed`); events are left out.
+    A set without ISO roads compares the means over every case.
+
+    Parameters
+    ----------
+    cases, reference : list of dict
+        The candidate's and the passive car's cases on the same roads, each
+        with ``seed`` (None for an event), ``group`` and ``dtl``.
+    """
+    if len(cases) != len(reference):
+        raise HalfcarError(f"tire load against passive needs the same roads, got "
+                           f"{len(cases)} and {len(reference)} cases")
+    iso = [(c, r) for c, r in zip(cases, reference, strict=True) if c.get("seed") is not None]
+    if not iso:
+        return float(np.mean([c["dtl"] for c in cases]) / np.mean([r["dtl"] for r in reference]))
+    mine = per_seed([c for c, _ in iso], "dtl")
+    ref = per_seed([r for _, r in iso], "dtl")
+    return float(np.mean([mine[k] / ref[k] for k in mine]))
 
 
 def t_interval(values, level: float = 0.95) -> dict:

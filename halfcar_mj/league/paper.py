@@ -58,11 +58,16 @@ def setting_lines(name: str) -> list[str]:
         f"the test set ranks the best seed's point (best training score, feasible first).",
         f"- Budget: at most {p['budget']} evaluations per search (one evaluation = every "
         f"training road once); a search stops earlier at evaluation k ≥ "
-        f"{optimise.MIN_EVALUATIONS} once its best feasible training a_wk improved by at "
-        f"most {100 * optimise.TOLERANCE:g} % over the last 25 % of its evaluations.",
+        f"{max(optimise.MIN_EVALUATIONS, optimise.window_length(p['budget']) + 1)} once its "
+        f"best feasible training a_wk improved by at most {100 * optimise.TOLERANCE:g} % "
+        f"over the last 25 % of the budget ({optimise.window_length(p['budget'])} "
+        f"evaluations). The best seed's point is then refined onto the constraint that "
+        f"bounds it: {optimise.REFINE_STEPS} bisection steps towards the nearest better, "
+        f"infeasible candidate.",
         f"- Objective: mean ISO 2631-1 Wk-weighted RMS CG acceleration a_wk over the "
-        f"training roads. Constraints: mean RMS dynamic tire load ≤ passive's (+ "
-        f"{100 * ranking.DTL_TOLERANCE:g} % on the test set), peak suspension travel ≤ "
+        f"training roads. Constraints: RMS dynamic tire load on the ISO roads ≤ passive's "
+        f"+ {100 * ranking.DTL_TOLERANCE:g} % (each seed's mean over its cells against "
+        f"passive's, on training as on test), peak suspension travel ≤ "
         f"{p['travel_limit']:g} m, RMS actuator force ≤ {p['force_budget']:g} N (worst "
         f"corner, worst road).",
         f"- Ranking: by test a_wk among the controllers meeting every constraint, then "

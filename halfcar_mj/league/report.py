@@ -144,6 +144,29 @@ def spread_lines(res: dict) -> list[str]:
                   "(max - min) / min", "seed used for the test"], rows)
 
 
+def refinement_lines(res: dict) -> list[str]:
+    """Per controller: the bisection onto its bound (start, end, bracket, improvement).
+
+    Parameters
+    ----------
+    res : dict
+        League results from :func:`halfcar_mj.league.run_league`.
+    """
+    rows = []
+    for c, r in res.get("refinement", {}).items():
+        if r is None:
+            rows.append([c, "-", "-", "-", "-", "-"])
+            continue
+        took = sum(st["accepted"] for st in r["steps"])
+        ratio = res["tuned"][c].get("dtl_ratio")
+        rows.append([c, num(r["start"]["objective"]), num(res["tuned"][c]["objective"]),
+                     f"{took} of {len(r['steps'])}",
+                     f"{num(r['first_gap'], 3)} → {num(r['gap'], 3)}",
+                     "-" if ratio is None else num(ratio, 4)])
+    return table(["controller", "train a_wk before", "after", "steps kept",
+                  "bracket (unit cube)", "train dtl / passive"], rows)
+
+
 def pareto_front(res: dict) -> list[str]:
     """Controllers whose tuned test point no other one beats in a_wk, dtl and travel at once.
 
@@ -240,6 +263,30 @@ def _tuning_plot(res: dict, path: Path) -> None:
     _figure.save(fig, path)
 
 
+def _tuning_lines(res: dict) -> list[str]:
+    """The report's convergence, seed-spread and refinement sections (none without tuning)."""
+    lines: list[str] = []
+    if res.get("convergence"):
+        lines += ["", "## Convergence of the tuning", "",
+                  "Per search: converged (the rule above stopped it) or capped (it reached "
+                  "the budget without meeting the rule), and the final relative improvement "
+                  "of its best feasible training a_wk over the last 25 % of the budget "
+                  "(from the window's first evaluation to the last). tuning.png shows every "
+                  "curve and its stop point.", "", *convergence_lines(res), "",
+                  "## Spread over the optimiser seeds", "",
+                  "The tuned training a_wk (mean over the training roads, m/s²) of each "
+                  "seed's best feasible point. The test set uses the best seed's, refined "
+                  "(below).", "",
+                  *spread_lines(res), "", "## Refinement onto the bound", "",
+                  "From the best seed's point, bisection towards the nearest candidate of any "
+                  "seed that had a better training a_wk but missed a constraint; a feasible "
+                  "midpoint that is better becomes the point, any other midpoint the far end. "
+                  "The final bracket is the distance (unit cube of the free parameters) "
+                  "left to the bound. \"-\": no candidate was better and infeasible (no "
+                  "constraint bounds the search).", "", *refinement_lines(res)]
+    return lines
+
+
 def markdown(res: dict) -> str:
     """The report text.
 
@@ -255,15 +302,20 @@ def markdown(res: dict) -> str:
              f"tested on `{res['test']['name']}` ({len(res['test']['cases'])} roads; held-out "
              f"seeds: {res['held_out']['seeds']}, held-out speeds: {res['held_out']['speeds']}). "
              f"Every controller tuned by the same seeded (1+1)-ES, once per optimiser seed "
-             f"({_seed_text(o)}), each search until it converged (at evaluation k ≥ "
-             f"{optimise.MIN_EVALUATIONS}, best(k) ≥ (1 − {optimise.TOLERANCE:g}) "
-             f"best(⌈0.75 k⌉): at most {100 * optimise.TOLERANCE:g} % better over the last "
-             f"25 %, with a feasible best) or reached the cap of {o['budget']} evaluations, "
-             f"each one run per training road. The test set ranks each controller's point "
-             f"from its best seed (the best training score, feasible first).", "",
+             f"({_seed_text(o)}), each search until it converged (best(k) ≥ (1 − "
+             f"{optimise.TOLERANCE:g}) best(k − {optimise.window_length(o['budget'])}): at "
+             f"most {100 * optimise.TOLERANCE:g} % better over the last 25 % of the budget, "
+             f"k ≥ {max(optimise.MIN_EVALUATIONS, optimise.window_length(o['budget']) + 1)}, "
+             f"with a feasible best) or reached the cap of {o['budget']} evaluations, "
+             f"each one run per training road. The best seed's point (the best training "
+             f"score, feasible first) is then refined onto the constraint that bounds it "
+             f"({optimise.REFINE_STEPS} bisection steps, below), and the test set ranks the "
+             f"refined point.", "",
              f"Objective: mean ISO 2631-1 Wk-weighted RMS CG acceleration a_wk. Constraints: "
-             f"mean RMS dynamic tire load ≤ passive's ({num(ref['dtl'])} on the training "
-             f"set), peak travel ≤ {num(o['travel_limit'])} m, RMS force ≤ "
+             f"RMS dynamic tire load on the ISO roads ≤ passive's + "
+             f"{100 * ranking.DTL_TOLERANCE:g} % (each seed's mean over its cells against "
+             f"passive's, as on the test set; passive's mean over every training road is "
+             f"{num(ref['dtl'])}), peak travel ≤ {num(o['travel_limit'])} m, RMS force ≤ "
              f"{num(o['force_budget'])} N (worst corner; largest over the roads for travel "
              f"and force).", "",
              f"On the test set the tire-load bound has a stated tolerance of "
@@ -297,17 +349,7 @@ def markdown(res: dict) -> str:
                      "yes" if t["feasible"] else "no"])
     lines += table(["controller", "tuned values", "found at evaluation", "train a_wk",
                     "train feasible"], rows)
-    if res.get("convergence"):
-        lines += ["", "## Convergence of the tuning", "",
-                  "Per search: converged (the rule above stopped it) or capped (it reached "
-                  "the budget without meeting the rule), and the final relative improvement "
-                  "of its best feasible training a_wk over the last 25 % of its evaluations "
-                  "(from the window's first evaluation to the last). tuning.png shows every "
-                  "curve and its stop point.", "", *convergence_lines(res), "",
-                  "## Spread over the optimiser seeds", "",
-                  "The tuned training a_wk (mean over the training roads, m/s²) of each "
-                  "seed's best feasible point. The test set uses the best seed's.", "",
-                  *spread_lines(res)]
+    lines += _tuning_lines(res)
     lines += _learned_lines(res)
     lines += ["", "## Events (test set, single runs)", ""]
     ev_rows = []

@@ -63,14 +63,15 @@ class LeagueOptions:
         Cap on the objective evaluations of each search (1 .. :data:`MAX_BUDGET`);
         one evaluation runs every training case once. A search stops earlier
         when it has converged (:func:`halfcar_mj.league.optimise.converged_at`:
-        at evaluation k >= 8, at most 1 % better than at ceil(0.75 k)).
+        at most 1 % better over the last ceil(budget / 4) evaluations, at k >= 8).
     seed : int
         First seed of the optimiser (>= 0).
     seeds : int
         Optimiser seeds per controller, ``seed, seed + 1, ...`` (1 ..
         :data:`MAX_SEEDS`, default 3): each controller is tuned once per seed,
         and the test set ranks the best seed's tuned point (the seed with the
-        best training score, feasible first).
+        best training score, feasible first) after its refinement onto the
+        constraint that bounds it (:class:`halfcar_mj.league.optimise.Bisection`).
     travel_limit : float
         Largest peak suspension travel, m (default 0.1).
     force_budget : float
@@ -258,6 +259,11 @@ class _Runner:
         return [evaluate.measures(rows[k]["metrics"], self.corners)
                 if rows[k]["status"] == "ok" else None for k in keys]
 
+    def training_cases(self, keys: list[str], cases) -> list[dict | None]:
+        """The measures of training runs with their case's ``seed`` and ``group`` (None: failed)."""
+        return [None if m is None else {**m, "seed": c.seed, "group": c.group}
+                for m, c in zip(self.measures(keys), cases, strict=True)]
+
     def errors(self, keys: list[str]) -> list[str]:
         rows = self.rows(keys)
         return [rows[k]["error"] for k in keys if rows[k]["status"] != "ok"]
@@ -411,14 +417,14 @@ def _league(opts, params, lay, train, test, runner, log) -> dict:
     ref_tr = spec("passive", {}, train.cases, "reference")
     ref_te = spec("passive", {}, test.cases, "test")
     runner.run([ref_tr, ref_te])
-    ref_m = runner.measures([s["key"] for s in ref_tr])
-    if any(m is None for m in ref_m):
+    ref_cases = runner.training_cases([s["key"] for s in ref_tr], train.cases)
+    if any(m is None for m in ref_cases):
         raise HalfcarError(f"the passive reference failed on the training set: "
                            f"{runner.errors([s['key'] for s in ref_tr])[0]}")
-    ref = evaluate.training_score(ref_m, None, opts.travel_limit, opts.force_budget)
-    ref_dtl = ref["dtl"]
+    ref = evaluate.training_score(ref_cases, None, opts.travel_limit, opts.force_budget)
     tuned = [c for c in opts.controllers if c != "passive"]
-    tuning = _tune(opts, tuned, train, runner, log, spec, ref_dtl, nc)
+    tuning = _tune(opts, tuned, train, runner, log, spec, ref_cases, nc)
+    _refine(opts, tuning, train, runner, log, spec, ref_cases, nc)
     best = {c: tuning[c]["best"] for c in tuned}
     # Test: tuned points and the trade-off sweeps.
     test_specs = {c: spec(c, best[c]["options"], test.cases, "test") for c in tuned}
@@ -443,14 +449,15 @@ def _league(opts, params, lay, train, test, runner, log) -> dict:
         "histories": {c: tuning[c]["histories"] for c in tuned},
         "convergence": {c: tuning[c]["convergence"] for c in tuned},
         "seed_spread": {c: tuning[c]["spread"] for c in tuned},
+        "refinement": {c: tuning[c]["refinement"] for c in tuned},
         "tuned": {c: {"seed": tuning[c]["best_seed"], **{k: best[c][k] for k in (
             "evaluation", "values", "options", "status", "feasible", "objective", "dtl",
-            "travel", "force", "violation")}} for c in tuned},
+            "dtl_ratio", "travel", "force", "violation")}} for c in tuned},
         "results": tests, "sweeps": curves, "ranking": ranking,
     }
 
 
-def _tune(opts, tuned, train, runner, log, spec, ref_dtl, nc) -> dict[str, dict]:
+def _tune(opts, tuned, train, runner, log, spec, ref_cases, nc) -> dict[str, dict]:
     """Tune every controller once per optimiser seed until converged or capped.
 
     One generation asks every search still going for its next candidate; a
@@ -476,15 +483,15 @@ def _tune(opts, tuned, train, runner, log, spec, ref_dtl, nc) -> dict[str, dict]
         runner.run([a[2] for a in asked.values()])
         for key, (vals, o, specs) in asked.items():
             keys = [s["key"] for s in specs]
-            score = evaluate.training_score(runner.measures(keys), ref_dtl, opts.travel_limit,
-                                            opts.force_budget)
+            score = evaluate.training_score(runner.training_cases(keys, train.cases), ref_cases,
+                                            opts.travel_limit, opts.force_budget)
             better = searches[key].tell(score)
             errs = runner.errors(keys)
             h = history[key]
             h.append({"evaluation": gen + 1, "values": vals, "options": o, **score,
                       "incumbent": better, "sigma": searches[key].sigma,
                       "error": errs[0] if errs else None})
-            if not space.SPACES[key[0]] or optimise.converged_at(h) is not None:
+            if not space.SPACES[key[0]] or optimise.converged_at(h, opts.budget) is not None:
                 going.discard(key)
         log(f"generation {gen + 1}/{opts.budget}: {len(asked)} candidates "
             f"({len(going)} searches going), {runner.counts['new']} runs new, "
@@ -502,6 +509,61 @@ def _tune(opts, tuned, train, runner, log, spec, ref_dtl, nc) -> dict[str, dict]
             "spread": optimise.spread([b["objective"] if optimise.rank_key(b)[0] == 0 else None
                                        for b in bests.values()])}
     return out
+
+
+def _refine(opts, tuning, train, runner, log, spec, ref_cases, nc) -> None:
+    """Bisect each controller's best point towards the constraint that bounds it (in place).
+
+    The bracket (:func:`optimise.nearest_better_infeasible`) runs from the best
+    feasible point of every seed to the nearest candidate of any seed that was
+    better but infeasible; :class:`optimise.Bisection` takes
+    :data:`optimise.REFINE_STEPS` steps on it, all controllers' steps batched
+    together. ``tuning[c]["best"]`` becomes the refined point and
+    ``tuning[c]["refinement"]`` records the bracket and every step (None where
+    nothing bounds the search: no such candidate, or no feasible best).
+    """
+    work = {}
+    for c, t in tuning.items():
+        t["refinement"] = None
+        if not space.SPACES[c]:
+            continue
+        best = t["best"]
+        cand = [(space.coords(c, h["values"]), h) for hist in t["histories"].values()
+                for h in hist]
+        far = optimise.nearest_better_infeasible(best, space.coords(c, best["values"]), cand)
+        if far is not None:
+            work[c] = optimise.Bisection(space.coords(c, best["values"]), far, best)
+            t["refinement"] = {"start": {k: best[k] for k in ("values", "objective",
+                                                             "dtl_ratio", "travel", "force")},
+                               "far": space.values(c, far), "first_gap": work[c].gap,
+                               "steps": []}
+    for step in range(optimise.REFINE_STEPS):
+        asked = {}
+        for c, b in work.items():
+            vals = space.values(c, b.ask())
+            o = space.options(c, vals, nc, opts.travel_limit)
+            asked[c] = (vals, o, spec(c, o, train.cases, "tune"))
+        if not asked:
+            return
+        runner.run([a[2] for a in asked.values()])
+        for c, (vals, o, specs) in asked.items():
+            keys = [x["key"] for x in specs]
+            score = evaluate.training_score(runner.training_cases(keys, train.cases), ref_cases,
+                                            opts.travel_limit, opts.force_budget)
+            n = len(tuning[c]["histories"][str(tuning[c]["best_seed"])])
+            entry = {"evaluation": n + step + 1, "values": vals, "options": o, **score,
+                     "refined": True}
+            accepted = work[c].tell(entry)
+            tuning[c]["refinement"]["steps"].append(
+                {**entry, "accepted": accepted, "gap": work[c].gap})
+            if accepted:
+                tuning[c]["best"] = entry
+        log(f"refinement {step + 1}/{optimise.REFINE_STEPS}: {len(asked)} controllers, "
+            f"{runner.counts['new']} runs new")
+    for c, b in work.items():
+        r = tuning[c]["refinement"]
+        r["gap"] = b.gap
+        r["improvement"] = 1.0 - float(b.best["objective"]) / float(r["start"]["objective"])
 
 
 def _sweep_specs(opts, best, nc, test, spec) -> dict[str, list]:

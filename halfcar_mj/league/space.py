@@ -175,6 +175,19 @@ def values(name: str, z) -> dict[str, float]:
     return {f.name: f.value(float(zi)) for f, zi in zip(SPACES[name], z, strict=True)}
 
 
+def coords(name: str, vals: dict) -> np.ndarray:
+    """The unit coordinates of the free parameters' values (the inverse of :func:`values`).
+
+    Parameters
+    ----------
+    name : str
+        Controller name.
+    vals : dict of str to float
+        A value per free parameter, inside its bounds.
+    """
+    return np.array([f.coord(float(vals[f.name])) for f in SPACES[name]], dtype=float)
+
+
 def options(name: str, vals: dict, n_corners: int, travel_limit: float) -> dict:
     """Options of :func:`halfcar_mj.controllers.make` for the free parameters' values.
 

@@ -51,9 +51,13 @@ def test_small_league_runs_ranks_and_resumes(tmp_path):
     n_runs = con.execute("SELECT count(*) FROM runs").fetchone()[0]
     con.close()
     # passive on 3 train + 4 test roads; 2 tuned x (the default point, shared by the 3
-    # seeds, + 3 seeds x 2 evaluations) x 3 training roads; 2 tuned points and 2 LQR sweep
-    # points on the 4 test roads: every run stored once.
-    assert n_runs == 3 + 4 + 2 * (1 + 3 * 2) * 3 + 2 * 4 + 2 * 4
+    # seeds, + 3 seeds x 2 evaluations) x 3 training roads; the refinement's bisection
+    # steps on the 3 training roads; 2 tuned points and 2 LQR sweep points on the 4 test
+    # roads: every run stored once.
+    steps = sum(len(r["steps"]) for r in res["refinement"].values() if r is not None)
+    assert steps == 2 * 5  # both tuned controllers had a better, infeasible candidate
+    assert "## Refinement onto the bound" in report
+    assert n_runs == 3 + 4 + 2 * (1 + 3 * 2) * 3 + steps * 3 + 2 * 4 + 2 * 4
     # Resume: nothing is run again and the results are the same.
     proc2 = halfcar(*SMALL, "--out", out)
     assert proc2.returncode == 0, proc2.stderr
@@ -61,12 +65,12 @@ def test_small_league_runs_ranks_and_resumes(tmp_path):
     res2 = json.loads((out / "league.json").read_text())
     assert res2["ranking"] == res["ranking"]
     # A fourth seed adds only its own runs: 2 tuned x 2 evaluations x 3 training roads
-    # (and the test runs of a tuned point that changes).
+    # (and, where the best point changes, its refinement and its test runs).
     proc3 = halfcar(*SMALL, "--seeds", "4", "--out", out)
     assert proc3.returncode == 0, proc3.stderr
     res3 = json.loads((out / "league.json").read_text())
-    assert 12 <= res3["runs"]["new"] <= 12 + 2 * 4 + 2 * 4
-    assert res3["runs"]["stored"] >= n_runs - 2 * 4 - 2 * 4
+    assert 12 <= res3["runs"]["new"] <= 12 + 2 * 5 * 3 + 2 * 4 + 2 * 4
+    assert res3["runs"]["stored"] >= n_runs - 2 * 5 * 3 - 2 * 4 - 2 * 4
     print(f"small league: {first:.1f} s")
 
 

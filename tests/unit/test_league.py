@@ -180,50 +180,111 @@ def _hist(objectives, feasible=True):
              "violation": 0.0 if feasible else 0.3} for v in objectives]
 
 
-def test_convergence_rule_stops_once_the_last_quarter_gains_at_most_one_percent():
-    # best-so-far 1.0, 0.8, 0.7, 0.65, 0.64, 0.639, ... : at k = 8, ceil(6) = 6 and
-    # best(6) = 0.639, best(8) = 0.6385 (0.08 % better): converged at 8, the minimum.
+def test_convergence_rule_stops_once_the_last_quarter_of_the_budget_gains_at_most_one_percent():
+    # best-so-far 1.0, 0.8, 0.7, 0.65, 0.64, 0.639, ... With a cap of 12 the window is
+    # ceil(3) = 3 evaluations: at k = 8, best(5) = 0.64 and best(8) = 0.6385 (0.23 % better):
+    # converged at 8, the minimum.
     h = _hist([1.0, 0.8, 0.7, 0.65, 0.64, 0.639, 0.9, 0.6385, 0.5])
     bests = optimise.best_so_far(h)
     assert bests[:3] == [1.0, 0.8, 0.7] and bests[6] == 0.639
-    assert optimise.window_start(8) == 6 and optimise.window_start(9) == 7
-    assert optimise.converged_at(h) == 8
+    assert optimise.window_length(12) == 3 and optimise.window_length(40) == 10
+    assert optimise.window_start(8, 12) == 5 and optimise.window_start(2, 12) == 1
+    assert optimise.converged_at(h, 12) == 8
     v = optimise.convergence(h[:8], cap=12)
     assert v["verdict"] == "converged" and v["converged"] and v["at"] == 8
-    assert v["improvement"] == pytest.approx(1.0 - 0.6385 / 0.639)
-    # why a minimum: below 4 evaluations the window ceil(0.75 k) is k itself (no gain)
-    assert optimise.window_start(2) == 2 and optimise.window_start(3) == 3
-    assert optimise.converged_at(h, minimum=1) == 1
-    # k = 4 against 3: 7 %; k = 5 against 4: 1.5 %; k = 6 against 5: 0.16 %, stop
-    assert optimise.converged_at(h, minimum=4) == 6
+    assert v["window"] == 5 and v["improvement"] == pytest.approx(1.0 - 0.6385 / 0.64)
+    # k = 4 against 1: 35 %; k = 5 against 2: 20 %; k = 6 against 3: 8.7 %; k = 7 against
+    # 4: 1.7 %; k = 8 against 5: 0.23 %, stop
+    assert optimise.converged_at(h, 12, minimum=1) == 8
+    # The window is a share of the cap: with a cap of 40 (10 evaluations) the same history
+    # is compared with evaluation 1 at k <= 11, where 0.5 / 1.0 is 50 % better.
+    assert optimise.converged_at(h, 40) is None
+    assert optimise.converged_at(h + _hist([0.5] * 10), 40) == 19
+
+
+def test_the_window_does_not_stop_a_stalled_search_that_is_still_improving():
+    """Two failures in a row (k = 8 against ceil(0.75 k) = 6) used to count as converged."""
+    # improving 5 % at evaluations 3, 6, 9, 12 ... (one success in three): at a cap of 40
+    # every window of 10 holds three improvements, so the search goes on to the cap.
+    objs = [1.0 * 0.95 ** (k // 3) for k in range(40)]
+    assert optimise.converged_at(_hist(objs), 40) is None
+    assert optimise.convergence(_hist(objs), cap=40)["verdict"] == "capped"
 
 
 def test_convergence_rule_does_not_stop_a_search_that_keeps_improving():
     h = _hist([1.0 * 0.97 ** k for k in range(12)])  # 3 % better every evaluation
-    assert optimise.converged_at(h) is None
+    assert optimise.converged_at(h, 12) is None
     v = optimise.convergence(h, cap=12)
     assert v["verdict"] == "capped" and not v["converged"] and v["at"] is None
     assert v["evaluations"] == 12 and v["window"] == 9
     assert v["improvement"] == pytest.approx(1.0 - 0.97 ** 11 / 0.97 ** 8)
     assert v["improvement"] > optimise.TOLERANCE
-    # at k = 8 the rule compares with evaluation 6: a 1.1 % gain goes on, a 0.9 % gain stops
-    assert optimise.converged_at(_hist([2.0] * 5 + [1.0, 1.0, 0.989]), minimum=8) is None
-    assert optimise.converged_at(_hist([2.0] * 5 + [1.0, 1.0, 0.991]), minimum=8) == 8
+    # at k = 8 the rule compares with evaluation 5: a 1.1 % gain goes on, a 0.9 % gain stops
+    assert optimise.converged_at(_hist([2.0] * 4 + [1.0, 1.0, 1.0, 0.989]), 12) is None
+    assert optimise.converged_at(_hist([2.0] * 4 + [1.0, 1.0, 1.0, 0.991]), 12) == 8
 
 
 def test_an_infeasible_best_never_counts_as_converged():
     flat = _hist([0.5] * 12, feasible=False)  # no progress at all, but never feasible
     assert optimise.best_so_far(flat) == [None] * 12
-    assert optimise.converged_at(flat) is None
+    assert optimise.converged_at(flat, 12) is None
     v = optimise.convergence(flat, cap=12)
     assert v["verdict"] == "capped" and v["improvement"] is None
-    assert optimise.converged_at(_hist([None] * 12)) is None  # failed runs neither
+    assert optimise.converged_at(_hist([None] * 12), 12) is None  # failed runs neither
     # a search that becomes feasible inside the window has not converged there
     late = flat[:7] + _hist([0.4] * 5)
-    assert optimise.improvement(optimise.best_so_far(late), 8) == math.inf
-    assert optimise.converged_at(late) == 10  # window start ceil(7.5) = 8 is feasible
+    assert optimise.improvement(optimise.best_so_far(late), 8, 12) == math.inf
+    assert optimise.converged_at(late, 12) == 11  # window start 11 - 3 = 8 is feasible
     fixed = optimise.convergence(_hist([0.4]), cap=12, fixed=True)
     assert fixed["verdict"] == "fixed" and not fixed["converged"]
+
+
+def _bounded(z):
+    """Objective 1 - z[0] (better to the right), feasible only at z[0] <= 0.6137."""
+    z = np.asarray(z, dtype=float)
+    f = float(1.0 - z[0] + 0.01 * np.sum(z[1:] ** 2))
+    ok = bool(z[0] <= 0.6137)
+    return {"status": "ok", "feasible": ok, "objective": f,
+            "violation": 0.0 if ok else float(z[0] - 0.6137)}
+
+
+def test_bisection_closes_on_the_bound_from_either_side_of_it():
+    cands = [(np.array([x, 0.3]), _bounded([x, 0.3])) for x in (0.2, 0.5, 0.9, 0.7)]
+    best_z = np.array([0.5, 0.3])
+    far = optimise.nearest_better_infeasible(_bounded(best_z), best_z, cands)
+    assert np.array_equal(far, [0.7, 0.3])  # the nearest of the better infeasible ones
+    b = optimise.Bisection(best_z, far, _bounded(best_z))
+    assert b.gap == pytest.approx(0.2)
+    while not b.done:
+        b.tell(_bounded(b.ask()))
+    assert b.gap == pytest.approx(0.2 / 2 ** optimise.REFINE_STEPS)
+    assert b.best["feasible"] and 0.6137 - b.gap <= b.best_z[0] <= 0.6137
+    # Started from another feasible point, it ends within one final gap of the same bound.
+    c = optimise.Bisection([0.3, 0.3], [0.9, 0.3], _bounded([0.3, 0.3]))
+    while not c.done:
+        c.tell(_bounded(c.ask()))
+    assert abs(c.best_z[0] - b.best_z[0]) <= max(b.gap, c.gap)
+    with pytest.raises(RuntimeError):
+        c.ask()
+    with pytest.raises(RuntimeError):
+        optimise.Bisection([0.3], [0.9], _bounded([0.3])).tell(_bounded([0.5]))
+
+
+def test_nothing_to_refine_without_a_better_infeasible_candidate():
+    best_z = np.array([0.5, 0.3])
+    worse = [(np.array([0.4, 0.3]), _bounded([0.4, 0.3]))]
+    failed = [(np.array([0.55, 0.3]), {"status": "failed"})]
+    assert optimise.nearest_better_infeasible(_bounded(best_z), best_z, worse + failed) is None
+    infeasible_best = {"status": "ok", "feasible": False, "objective": 0.1, "violation": 1.0}
+    assert optimise.nearest_better_infeasible(infeasible_best, best_z,
+                                              [(np.array([0.9, 0.3]), _bounded([0.9, 0.3]))]
+                                              ) is None
+
+
+def test_space_coords_invert_values():
+    for name in ("lqr", "hinf", "hybrid", "fuzzy"):
+        z = np.linspace(0.1, 0.9, len(space.SPACES[name]))
+        assert np.allclose(space.coords(name, space.values(name, z)), z, atol=1e-12)
 
 
 def test_seed_spread():
@@ -267,17 +328,53 @@ def test_per_seed_means_over_cells_and_paired_difference():
     assert d["mean"] == pytest.approx(0.75)
 
 
+def _cases(dtl, seeds=(0, 1), **change):
+    """Training cases on ISO seeds (one cell, "C@20"), then a bump, each with this tire load."""
+    base = {"comfort": 0.3, "travel": 0.05, "force": 500.0, **change}
+    iso = [{**base, "dtl": d, "seed": s, "group": "C@20"} for s, d in zip(seeds, dtl[:-1],
+                                                                          strict=True)]
+    return [*iso, {**base, "dtl": dtl[-1], "seed": None, "group": "bump"}]
+
+
 def test_training_score_constraints():
-    case = {"comfort": 0.3, "dtl": 0.10, "travel": 0.05, "force": 500.0}
-    s = evaluate.training_score([case, {**case, "comfort": 0.5}], 0.12, 0.1, 1000.0)
-    assert s["feasible"] and s["objective"] == pytest.approx(0.4) and s["violation"] == 0.0
-    s = evaluate.training_score([{**case, "travel": 0.15, "dtl": 0.18}], 0.12, 0.1, 1000.0)
+    ref = _cases([0.12, 0.12, 0.30])
+    case = _cases([0.10, 0.10, 0.30])
+    s = evaluate.training_score([*case[:1], {**case[1], "comfort": 0.5}, case[2]], ref, 0.1,
+                                1000.0)
+    assert s["feasible"] and s["objective"] == pytest.approx(1.1 / 3) and s["violation"] == 0.0
+    assert s["dtl_ratio"] == pytest.approx(0.10 / 0.12)
+    s = evaluate.training_score(_cases([0.18, 0.18, 0.30], travel=0.15), ref, 0.1, 1000.0)
     assert not s["feasible"] and s["violation"] == pytest.approx(0.5 + 0.18 / (0.12 * 1.01) - 1)
     # Tuning uses the ranking's tolerance on passive's tire load (1 %): inside, feasible.
-    assert evaluate.training_score([{**case, "dtl": 0.12 * 1.005}], 0.12, 0.1, 1000.0)["feasible"]
-    assert not evaluate.training_score([{**case, "dtl": 0.12 * 1.02}], 0.12, 0.1,
+    assert evaluate.training_score(_cases([0.12 * 1.005] * 2 + [0.3]), ref, 0.1,
+                                   1000.0)["feasible"]
+    assert not evaluate.training_score(_cases([0.12 * 1.02] * 2 + [0.3]), ref, 0.1,
                                        1000.0)["feasible"]
-    assert evaluate.training_score([case, None], 0.12, 0.1, 1000.0)["status"] == "failed"
+    assert evaluate.training_score([case[0], None, case[2]], ref, 0.1,
+                                   1000.0)["status"] == "failed"
+    assert evaluate.training_score(case, None, 0.1, 1000.0)["dtl_ratio"] is None
+
+
+def test_training_tire_load_is_judged_on_the_iso_roads_as_the_test_set_judges_it():
+    ref = _cases([0.10, 0.20, 0.50])
+    # 2 % over passive on both ISO roads, far under it on the bump: the mean over every road
+    # is under passive's, but the bound is on the ISO seeds (each seed's ratio, averaged).
+    s = evaluate.training_score(_cases([0.102, 0.204, 0.30]), ref, 0.1, 1000.0)
+    assert np.mean([0.102, 0.204, 0.30]) < np.mean([0.10, 0.20, 0.50])
+    assert s["dtl_ratio"] == pytest.approx(1.02) and not s["feasible"]
+    assert s["violation"] == pytest.approx(1.02 / 1.01 - 1.0)
+    # The seeds weigh alike (the ratio per seed, not of the sums), as on the test set.
+    assert evaluate.dtl_ratio(_cases([0.10, 0.22, 0.5]), ref) == pytest.approx(1.05)
+    # Two cells per seed: each seed's mean over its cells first.
+    two = [{"dtl": d, "seed": s, "group": g} for s, g, d in
+           ((0, "C@15", 1.0), (0, "C@25", 3.0), (1, "C@15", 1.0), (1, "C@25", 1.0))]
+    mine = [{**c, "dtl": 1.1 * c["dtl"]} if c["seed"] == 0 else c for c in two]
+    assert evaluate.dtl_ratio(mine, two) == pytest.approx(1.05)
+    # Without ISO roads, the means over the events; different roads are refused.
+    ev = [{"dtl": 0.2, "seed": None, "group": "bump"}]
+    assert evaluate.dtl_ratio([{**ev[0], "dtl": 0.3}], ev) == pytest.approx(1.5)
+    with pytest.raises(HalfcarError, match="same roads"):
+        evaluate.dtl_ratio(ev, ev + ev)
 
 
 def test_measures_take_the_worst_corner():
@@ -337,39 +434,27 @@ def test_every_parameter_is_documented(module):
 # ------------------------------------------------------------------- seeds and ranking
 
 
-def _groups(res) -> list[set[str]]:
-    """The ranking as ordered groups: a printed number is a group of one, a tie shares one."""
-    out: list[set[str]] = []
-    last = None
-    for r in res["ranking"]:
-        if r["status"] != "ok":
-            continue
-        if r["rank"] == last:
-            out[-1].add(r["controller"])
-        else:
-            out.append({r["controller"]})
-        last = r["rank"]
-    return out
-
-
-def _bound_gap(res, c) -> float:
-    """How far below the training tire-load bound a controller's tuned point is (relative)."""
-    limit = (1.0 + evaluate.DTL_TOLERANCE) * res["reference"]["train"]["dtl"]
-    return 1.0 - res["tuned"][c]["dtl"] / limit
+def _ranks(res) -> dict[str, tuple[int, bool]]:
+    """Each controller's (rank, printed as a number) in a league."""
+    return {r["controller"]: (r["rank"], "=" not in r["rank_text"]) for r in res["ranking"]
+            if r["status"] == "ok"}
 
 
 @pytest.mark.slow
 def test_another_optimiser_seed_gives_the_same_ranking_where_numbers_are_printed(tmp_path):
     """Seeds 0-2 against seeds 3-5 on the quarter car's smoke league (cap 12).
 
-    Measured (December 17): the order and the ties agree for every controller whose
-    test-set constraint verdict is the same in both leagues. Skyhook's does not: its
-    tuned c_sky sits on the training tire-load bound (0.997 and 1.006 of passive's
-    tire load on the three training roads, against the bound 1.01), its test tire load
-    is +0.9 % (unresolved, counted as met) with seeds 0-2 and +1.8 % (exceeded) with
-    seeds 3-5, which moves it from first to below every feasible controller. The test
-    checks that this is the only way the ranking changes: a verdict flips only for a
-    point within 2 % of the bound.
+    The issue's property: the same ranking where the report prints ranks, ties elsewhere.
+    Checked here as: every controller has the same constraint verdicts in both leagues;
+    no pair of controllers is in the opposite order (one league may tie what the other
+    separates); a rank that both leagues print as a number is the same number.
+
+    Measured (December 17) before the training tire-load bound left the events out and
+    before the refinement: skyhook's tuned c_sky was 1716 N s/m with seeds 0-2 and 2340
+    with seeds 3-5, its test tire load +0.9 % (unresolved) and +1.8 % (exceeded), and it
+    went from first to below every feasible controller. Now both leagues refine it onto
+    the same bound (2582 and 2583 N s/m), and the ranks are 1=, 1=, 3=, 3= against
+    1, 2, 3, 4 (skyhook, H-infinity, passive, LQR).
     """
     from halfcar_mj.league import run_league
 
@@ -378,25 +463,24 @@ def test_another_optimiser_seed_gives_the_same_ranking_where_numbers_are_printed
     db = tmp_path / "l.sqlite"
     a = run_league(LeagueOptions(**base, seed=0, seeds=3), db, workers=0)
     b = run_league(LeagueOptions(**base, seed=3, seeds=3), db, workers=0)
-    feas_a = {r["controller"]: r["feasible"] for r in a["ranking"]}
-    feas_b = {r["controller"]: r["feasible"] for r in b["ranking"]}
-    assert set(feas_a) == set(feas_b) == set(base["controllers"])
-    flipped = {c for c in feas_a if feas_a[c] != feas_b[c]}
-    for c in flipped:  # only a point on the tire-load bound may change its verdict
-        assert max(_bound_gap(a, c), _bound_gap(b, c)) < 0.02, c
-    ga = [g - flipped for g in _groups(a) if g - flipped]
-    gb = [g - flipped for g in _groups(b) if g - flipped]
-    where_a = {c: i for i, g in enumerate(ga) for c in g}
-    where_b = {c: i for i, g in enumerate(gb) for c in g}
-    # Controllers that both leagues separate are in the same order (ties may differ).
-    for x in where_a:
-        for y in where_a:
-            if where_a[x] < where_a[y] and where_b[x] != where_b[y]:
-                assert where_b[x] < where_b[y], (_groups(a), _groups(b))
-    if not flipped:  # then a number printed in both leagues is the same number
-        num_a = {r["controller"]: r["rank"] for r in a["ranking"] if "=" not in r["rank_text"]}
-        num_b = {r["controller"]: r["rank"] for r in b["ranking"] if "=" not in r["rank_text"]}
-        assert all(num_a[c] == num_b[c] for c in set(num_a) & set(num_b))
+    verdicts = [{r["controller"]: [(k["name"], k["status"] != "violated")
+                                   for k in r["constraints"]] for r in res["ranking"]}
+                for res in (a, b)]
+    assert set(verdicts[0]) == set(base["controllers"]) and verdicts[0] == verdicts[1]
+    ra, rb = _ranks(a), _ranks(b)
+    for x in ra:
+        for y in ra:
+            assert not (ra[x][0] < ra[y][0] and rb[x][0] > rb[y][0]), (x, y, ra, rb)
+            assert not (rb[x][0] < rb[y][0] and ra[x][0] > ra[y][0]), (x, y, ra, rb)
+        if ra[x][1] and rb[x][1]:
+            assert ra[x][0] == rb[x][0], (x, ra, rb)
+    # Skyhook's one parameter is refined onto its tire-load bound from either seed set.
+    sky = [res["tuned"]["skyhook"] for res in (a, b)]
+    assert sky[0]["values"]["c_sky"] == pytest.approx(sky[1]["values"]["c_sky"], rel=0.01)
+    for t, res in zip(sky, (a, b), strict=True):
+        ref = res["refinement"]["skyhook"]
+        assert ref["gap"] <= ref["first_gap"] / 2 ** optimise.REFINE_STEPS + 1e-12
+        assert 1.0 + evaluate.DTL_TOLERANCE - 0.005 < t["dtl_ratio"] <= 1.0 + evaluate.DTL_TOLERANCE
     # Three optimiser seeds per league; each records its verdicts and spread.
     for res, seeds in ((a, ["0", "1", "2"]), (b, ["3", "4", "5"])):
         for c in ("skyhook", "hinf", "lqr"):
@@ -405,7 +489,10 @@ def test_another_optimiser_seed_gives_the_same_ranking_where_numbers_are_printed
             assert all(x["evaluations"] == (x["at"] or 12) for x in v.values())
             assert all(x["verdict"] in ("converged", "capped") for x in v.values())
             sp = res["seed_spread"][c]
-            assert sp["n"] == 3 and res["tuned"][c]["objective"] == sp["min"]  # best seed
+            assert sp["n"] == 3 and res["tuned"][c]["objective"] <= sp["min"]  # best seed
+            ref = res["refinement"][c]  # ... or its refinement, never worse
+            if ref is None or not any(st["accepted"] for st in ref["steps"]):
+                assert res["tuned"][c]["objective"] == sp["min"]
             assert str(res["tuned"][c]["seed"]) in seeds
     assert b["runs"]["stored"] > 0  # the passive runs and the default points are reused
     # The same league again reuses every stored run.
