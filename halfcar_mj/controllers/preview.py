@@ -395,8 +395,14 @@ class PreviewLQR:
         n_calls = self._w.shape[0] - self.n_max
         f = np.zeros((n_calls, self.nc))
         if self.n_max:
-            win = np.lib.stride_tricks.sliding_window_view(self._w, self.n_max, axis=0)
-            f += np.einsum("jab,kbj->ka", self._Kw_masked, win[:n_calls])
+            # f[k, a] = sum_j sum_b Kw[j, a, b] w[k + j, b]: one correlation per gain
+            # column (numpy's direct sum, a few ms on a 5 s road; an einsum over a sliding
+            # window view of the same sum took 0.2 s per corner pair).
+            for a in range(self.nc):
+                for b in range(self._w.shape[1]):
+                    kern = self._Kw_masked[:, a, b]
+                    if np.any(kern):
+                        f[:, a] += np.correlate(self._w[:, b], kern, mode="valid")[:n_calls]
         if self._road is not None:
             f -= self._z[:n_calls] @ self.KE.T
         return f

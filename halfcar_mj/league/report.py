@@ -226,7 +226,8 @@ def _tuning_plot(res: dict, path: Path) -> None:
     """One panel per controller: best feasible a_wk so far per evaluation, one line per seed.
 
     The stop point of each search is marked: a filled circle where the
-    convergence rule stopped it, a cross where it reached the cap.
+    convergence rule stopped it, a cross where it reached the cap; a star is
+    the refined point, where the refinement kept a step.
     """
     hists = _histories(res)
     n = max(1, len(hists))
@@ -248,6 +249,11 @@ def _tuning_plot(res: dict, path: Path) -> None:
             done = v.get("verdict") == "converged"
             ax.plot(xs[-1], ys[-1], "o" if done else "x", color=line.get_color(), ms=6,
                     mfc=line.get_color() if done else "none")
+        ref = res.get("refinement", {}).get(c)
+        kept = [st for st in (ref or {}).get("steps", []) if st["accepted"]]
+        if kept:  # the refined point, after the best seed's evaluations
+            ax.plot(kept[-1]["evaluation"], kept[-1]["objective"], "*", color="k", ms=8,
+                    label="refined")
         ax.set_title(c, fontsize=8)
         ax.set_xlabel("evaluation", fontsize=7)
         ax.set_ylabel("best feasible a_wk, m/s²", fontsize=7)
@@ -259,7 +265,8 @@ def _tuning_plot(res: dict, path: Path) -> None:
     for ax in list(axes)[n:]:
         ax.set_visible(False)
     fig.suptitle(f"Tuning on {res['train']['name']}: best-so-far per evaluation (o: converged, "
-                 f"x: capped at {res['options']['budget']})", fontsize=9)
+                 f"x: capped at {res['options']['budget']}, *: refined onto the bound)",
+                 fontsize=9)
     _figure.save(fig, path)
 
 

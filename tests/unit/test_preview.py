@@ -120,3 +120,21 @@ def test_preview_lowers_the_lq_cost_on_the_bump():
         costs[name] = metrics.cost(res.t, res.x, res.u, Q, R)
     assert costs["wheelbase"] < costs["lqr"]
     assert costs["lookahead"] < costs["wheelbase"]
+
+
+@pytest.mark.parametrize("vehicle, scenario", [("pitch", "seed"), ("roll", "seed-roll"),
+                                               ("full", "full-bump"),
+                                               ("quarter", "quarter-bump")])
+def test_feedforward_equals_the_double_sum_over_window_and_tracks(vehicle, scenario):
+    """f_k = sum_j sum_b Kw[j, a, b] w[k + j, b], computed by correlation, against the sum."""
+    p = load_scenario(scenario).vehicle
+    c = PreviewLQR(p, lookahead=3.0)
+    simulate(c, scenario)  # prepares the road (the whole scenario: the bump is in it)
+    n = c._w.shape[0] - c.n_max
+    win = np.lib.stride_tricks.sliding_window_view(c._w, c.n_max, axis=0)[:n]
+    ref = np.einsum("jab,kbj->ka", c._Kw_masked, win)
+    if c._road is not None:
+        ref -= c._z[:n] @ c.KE.T
+    f = c.feedforward()
+    assert f.shape == ref.shape and np.abs(ref).max() > 0.0
+    np.testing.assert_allclose(f, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
