@@ -16,10 +16,10 @@ the sum of the relative excesses.
 
 Why the tire-load bound leaves the events out: the test set ranks tire load on
 its ISO seeds only. A training mean over every road let an event's lower tire
-load pay for an ISO excess: on the quarter car's smoke set, tuned skyhook, H∞
-and LQR were 1.7-5.8 % above passive on both ISO roads and 10-26 % below on
-the bump, inside the bound on the mean and 2-4 % above passive on the held-out
-ISO seeds, so a tuned point's test verdict hung on the events.
+load pay for an ISO excess: on the quarter car's smoke set, skyhook, H∞ and
+LQR tuned onto that bound were 1.7-5.8 % above passive on both ISO training
+roads and 9-26 % below on the bump, and 2.0-3.8 % above passive on the
+held-out ISO seeds, so a tuned point's test verdict hung on the events.
 
 Test: over the ISO cases, each seed's mean over the (class, speed) cells, then
 the mean over the seeds with a Student-t interval ``mean +- t(0.975, n-1)

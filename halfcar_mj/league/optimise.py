@@ -262,15 +262,20 @@ def convergence(history: list[dict], cap: int, fixed: bool = False) -> dict:
         ``verdict`` (``"converged"``, ``"capped"`` or ``"fixed"``), ``converged``
         (bool), ``at`` (the stopping evaluation, None unless converged),
         ``evaluations`` (done), ``cap``, ``improvement`` (over the last 25 %
-        of the cap, relative; None for an infeasible best) and
+        of the cap, relative; None for an infeasible best, and for a best
+        that only became feasible inside the window, which
+        ``became_feasible_in_window`` then says) and
         ``window`` (the evaluation it is measured from).
     """
     k = len(history)
     at = None if fixed else converged_at(history, cap)
     verdict = "fixed" if fixed else "converged" if at is not None else "capped"
     d = improvement(best_so_far(history), k, cap) if k else None
+    entered = d is not None and math.isinf(d)  # JSON has no infinity: said apart
     return {"verdict": verdict, "converged": at is not None, "at": at, "evaluations": k,
-            "cap": int(cap), "improvement": d, "window": window_start(k, cap) if k else None}
+            "cap": int(cap), "improvement": None if entered else d,
+            "became_feasible_in_window": entered,
+            "window": window_start(k, cap) if k else None}
 
 
 def spread(values: list[float | None]) -> dict:

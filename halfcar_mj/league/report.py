@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 from pathlib import Path
 
 from halfcar_mj import _figure, _io
@@ -120,7 +121,9 @@ def convergence_lines(res: dict) -> list[str]:
                        "capped": f"capped at {v['cap']}",
                        "fixed": "nothing to tune (one evaluation)"}[v["verdict"]]
             rows.append([c, seed + (" (best)" if int(seed) == best_seed[c] else ""), verdict,
-                         v["evaluations"], v["window"] or "-", _pct(v["improvement"])])
+                         v["evaluations"], v["window"] or "-",
+                         _pct(math.inf if v.get("became_feasible_in_window")
+                              else v["improvement"])])
     return table(["controller", "optimiser seed", "verdict", "evaluations",
                   "window from evaluation", "improvement over last 25 %"], rows)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -235,6 +236,9 @@ def test_an_infeasible_best_never_counts_as_converged():
     late = flat[:7] + _hist([0.4] * 5)
     assert optimise.improvement(optimise.best_so_far(late), 8, 12) == math.inf
     assert optimise.converged_at(late, 12) == 11  # window start 11 - 3 = 8 is feasible
+    entered = optimise.convergence(late[:9], cap=12)  # best(9) feasible, best(6) not
+    assert entered["improvement"] is None and entered["became_feasible_in_window"]
+    json.dumps(entered, allow_nan=False)  # the league writes it as strict JSON
     fixed = optimise.convergence(_hist([0.4]), cap=12, fixed=True)
     assert fixed["verdict"] == "fixed" and not fixed["converged"]
 
