@@ -472,19 +472,11 @@ def _tune(opts, tuned, train, runner, log, spec, ref_cases, nc) -> dict[str, dic
     history: dict[tuple[str, int], list[dict]] = {k: [] for k in searches}
     going = set(searches)
     for gen in range(opts.budget):
-        asked = {}
-        for key in sorted(going):
-            c = key[0]
-            vals = space.values(c, searches[key].ask())
-            o = space.options(c, vals, nc, opts.travel_limit)
-            asked[key] = (vals, o, spec(c, o, train.cases, "tune"))
+        asked = _evaluate(opts, {key: (key[0], searches[key].ask()) for key in sorted(going)},
+                          train, runner, spec, ref_cases, nc)
         if not asked:
             break
-        runner.run([a[2] for a in asked.values()])
-        for key, (vals, o, specs) in asked.items():
-            keys = [s["key"] for s in specs]
-            score = evaluate.training_score(runner.training_cases(keys, train.cases), ref_cases,
-                                            opts.travel_limit, opts.force_budget)
+        for key, (vals, o, keys, score) in asked.items():
             better = searches[key].tell(score)
             errs = runner.errors(keys)
             h = history[key]
@@ -508,6 +500,28 @@ def _tune(opts, tuned, train, runner, log, spec, ref_cases, nc) -> dict[str, dic
             "best_seed": top, "best": bests[top],
             "spread": optimise.spread([b["objective"] if optimise.rank_key(b)[0] == 0 else None
                                        for b in bests.values()])}
+    return out
+
+
+def _evaluate(opts, points: dict, train, runner, spec, ref_cases, nc) -> dict:
+    """Run candidates on the training roads in one batch and score them.
+
+    ``points`` maps a search's key to (controller, unit point); returns the same
+    keys to (values, options, run keys, :func:`evaluate.training_score`).
+    """
+    asked = {}
+    for key, (c, z) in points.items():
+        vals = space.values(c, z)
+        o = space.options(c, vals, nc, opts.travel_limit)
+        asked[key] = (vals, o, spec(c, o, train.cases, "tune"))
+    if asked:
+        runner.run([a[2] for a in asked.values()])
+    out = {}
+    for key, (vals, o, specs) in asked.items():
+        keys = [x["key"] for x in specs]
+        out[key] = (vals, o, keys, evaluate.training_score(
+            runner.training_cases(keys, train.cases), ref_cases, opts.travel_limit,
+            opts.force_budget))
     return out
 
 
@@ -538,18 +552,11 @@ def _refine(opts, tuning, train, runner, log, spec, ref_cases, nc) -> None:
                                "far": space.values(c, far), "first_gap": work[c].gap,
                                "steps": []}
     for step in range(optimise.REFINE_STEPS):
-        asked = {}
-        for c, b in work.items():
-            vals = space.values(c, b.ask())
-            o = space.options(c, vals, nc, opts.travel_limit)
-            asked[c] = (vals, o, spec(c, o, train.cases, "tune"))
+        asked = _evaluate(opts, {c: (c, b.ask()) for c, b in work.items()}, train, runner,
+                          spec, ref_cases, nc)
         if not asked:
             return
-        runner.run([a[2] for a in asked.values()])
-        for c, (vals, o, specs) in asked.items():
-            keys = [x["key"] for x in specs]
-            score = evaluate.training_score(runner.training_cases(keys, train.cases), ref_cases,
-                                            opts.travel_limit, opts.force_budget)
+        for c, (vals, o, _keys, score) in asked.items():
             n = len(tuning[c]["histories"][str(tuning[c]["best_seed"])])
             entry = {"evaluation": n + step + 1, "values": vals, "options": o, **score,
                      "refined": True}
